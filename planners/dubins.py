@@ -1,0 +1,105 @@
+"""Shortest curvature-bounded paths between oriented points (Dubins 1957)."""
+
+from __future__ import annotations
+
+import math
+from typing import Dict, List, Sequence, Tuple
+
+from .path import Path, Segment
+from .pose import Pose, as_pose, check_radius
+from .words import CSC_LABELS, LABELS, SNAP, relative, word_params
+
+Candidate = Tuple[str, Tuple[float, float, float]]
+
+_ORDER = {label: i for i, label in enumerate(LABELS)}  # CSC before CCC on ties
+_TIE = 1e-12  # relative: candidates this close in length are equally short
+
+
+def coincident(X: float, Y: float, b: float) -> bool:
+    """True when the normalised goal ``(X, Y, b)`` is the start itself (to SNAP)."""
+    return math.hypot(X, Y) < SNAP and min(b, 2.0 * math.pi - b) < SNAP
+
+
+def candidates(X: float, Y: float, b: float) -> List[Candidate]:
+    """The existing candidates ``(label, (t, p, q))`` for a normalised goal."""
+    return [(label, tpq) for label, tpq in word_params(X, Y, b).items() if tpq is not None]
+
+
+def best(cands: Sequence[Candidate]) -> Candidate:
+    """The shortest candidate; ties go to fewer non-zero segments, then CSC before CCC."""
+    lmin = min(sum(tpq) for _, tpq in cands)
+    tie = _TIE * (1.0 + lmin)
+    return min(
+        (c for c in cands if sum(c[1]) <= lmin + tie),
+        key=lambda c: (sum(1 for v in c[1] if v > 0.0), _ORDER[c[0]]),
+    )
+
+
+def build_path(start: Pose, radius: float, label: str, tpq, simplify: bool = True) -> Path:
+    """The path of a normalised candidate, scaled back to ``radius``."""
+    t, p, q = tpq
+    k1, k2, k3 = label[0], label[1], label[2]
+    segs = (
+        Segment(k1, t * radius, radius),
+        Segment(k2, p * radius, math.inf if k2 == "S" else radius),
+        Segment(k3, q * radius, radius),
+    )
+    path = Path(start, radius, segs)
+    return path.simplified() if simplify else path
+
+
+def shortest_path(start: Sequence[float], goal: Sequence[float], radius: float = 1.0) -> Path:
+    """The shortest curvature-bounded path from ``start`` to ``goal``.
+
+    Poses are ``(x, y, theta)`` (distance units; radians counter-clockwise from +x);
+    ``radius`` is the minimum turning radius. Zero-length segments are dropped, so a goal
+    on a turning circle gives a pure arc (word ``"L"`` or ``"R"``), a goal straight ahead
+    gives ``"S"`` and coincident poses give the empty path of length 0. Ties between
+    equally short words go to the one with fewer segments.
+    """
+    s = as_pose(start, "start")
+    g = as_pose(goal, "goal")
+    r = check_radius(radius)
+    X, Y, b = relative(s, g, r)
+    if coincident(X, Y, b):
+        return Path(s, r, ())
+    label, tpq = best(candidates(X, Y, b))
+    return build_path(s, r, label, tpq)
+
+
+def shortest_length(start: Sequence[float], goal: Sequence[float], radius: float = 1.0) -> float:
+    """Length of :func:`shortest_path` without building the path (distance units)."""
+    s = as_pose(start, "start")
+    g = as_pose(goal, "goal")
+    r = check_radius(radius)
+    X, Y, b = relative(s, g, r)
+    if coincident(X, Y, b):
+        return 0.0
+    return r * min(sum(tpq) for tpq in word_params(X, Y, b).values() if tpq is not None)
+
+
+def dubins_paths(start: Sequence[float], goal: Sequence[float], radius: float = 1.0) -> Dict[str, Path]:
+    """Every Dubins candidate from ``start`` to ``goal``, shortest first.
+
+    Keys are ``"LSL" "RSR" "LSR" "RSL"`` and, for the two solutions of each CCC word, the
+    paper's ``"RLR_s"``/``"RLR_l"`` and ``"LRL_s"``/``"LRL_l"`` (shorter and longer; when
+    only one solution exists, at centre distance 4r, both keys hold it). Words that do not
+    exist are absent. Each path keeps its three segments, zero-length ones included, so
+    ``path.word`` is the key's word.
+    """
+    s = as_pose(start, "start")
+    g = as_pose(goal, "goal")
+    r = check_radius(radius)
+    params = word_params(*relative(s, g, r))
+    out: Dict[str, Path] = {}
+    for label in CSC_LABELS:
+        if params[label] is not None:
+            out[label] = build_path(s, r, label, params[label], simplify=False)
+    for word in ("RLR", "LRL"):
+        pair = [params[word + "+"], params[word + "-"]]
+        if pair[0] is None:
+            continue
+        pair.sort(key=sum)
+        out[word + "_s"] = build_path(s, r, word, pair[0], simplify=False)
+        out[word + "_l"] = build_path(s, r, word, pair[1], simplify=False)
+    return dict(sorted(out.items(), key=lambda kv: kv[1].length))

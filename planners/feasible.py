@@ -1,0 +1,149 @@
+"""The exact set of lengths that a curvature-bounded path between two poses can have.
+
+Chen, Wang and Lu, *Elongation of Curvature-Bounded Path*, Theorem 1: with ``lm`` the
+shortest length, the set is ``[lm, inf)`` unless the pair lies in nabla-O (shortest path
+CSC, and none of O1..O5 holds), where it is ``[lm, l1] U [l2, inf)`` with
+
+- ``l1 = max(len RLR^s, len LRL^s)`` (the shorter solutions of the CCC words), and
+- ``l2 = min(lm + 2*pi*r, len RLR^l, len LRL^l, the other CSC lengths)``.
+
+Two facts go beyond the paper's lemmas and are checked by this package's tests:
+
+- in part of nabla-O the computed ``l1`` is not below ``l2`` (seen when a short CCC word
+  is missing, or for LSL/RSR shortest paths with ``lm > 2*pi*r``); the gap is then empty
+  and the set is ``[lm, inf)``;
+- for coincident poses (which the paper excludes) the set is ``{0} U [2*pi*r, inf)``:
+  ``lm = l1 = 0``, ``l2 = 2*pi*r``, region ``"nablaO"``.
+
+Membership (``s in fs``) allows ``MEMBER_TOL = 1e-12`` relative (to ``max(s, r)``) at
+interval ends, to absorb the rounding of a length the caller computed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional, Sequence, Tuple
+
+from .dubins import best, candidates, coincident
+from .pose import as_pose, check_radius
+from .words import CCC_LABELS, CSC_LABELS, centre_distances, relative
+
+TWO_PI = 2.0 * math.pi
+MEMBER_TOL = 1e-12
+REGIONS = ("CCC", "O1", "O2", "O3", "O4", "O5", "nablaO")
+
+
+@dataclass(frozen=True)
+class FeasibleLengths:
+    """The feasible path lengths between two poses, in distance units.
+
+    ``lm``, ``l1``, ``l2`` are the paper's quantities (``l1 = l2 = inf`` outside
+    nabla-O, as the paper's Table 4 prints them). ``region`` is ``"CCC"`` (the shortest
+    path is CCC), the first of ``"O1"``..``"O5"`` that holds, or ``"nablaO"``.
+    ``intervals`` is the set as a sorted tuple of disjoint closed ``(lo, hi)`` pairs;
+    the last ``hi`` is ``math.inf``.
+    """
+
+    lm: float
+    l1: float
+    l2: float
+    region: str
+    intervals: Tuple[Tuple[float, float], ...]
+    radius: float
+
+    @property
+    def has_gap(self) -> bool:
+        """True when some lengths above ``lm`` are infeasible."""
+        return len(self.intervals) > 1
+
+    def _tol(self, s: float) -> float:
+        return MEMBER_TOL * max(abs(s), self.radius)
+
+    def __contains__(self, s: object) -> bool:
+        try:
+            value = float(s)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            return False
+        if math.isnan(value):
+            return False
+        tol = self._tol(value)
+        return any(lo - tol <= value <= hi + tol for lo, hi in self.intervals)
+
+    def next_feasible(self, s: float) -> float:
+        """The smallest feasible length ``>= s`` (``s`` itself when feasible)."""
+        value = float(s)
+        if math.isnan(value):
+            raise ValueError("s must be a number, got NaN")
+        tol = self._tol(value)
+        for lo, hi in self.intervals:
+            if value <= hi + tol:
+                return lo if value < lo - tol else value
+        raise AssertionError("the last interval is unbounded")  # pragma: no cover
+
+    def prev_feasible(self, s: float) -> Optional[float]:
+        """The largest feasible length ``<= s``, or ``None`` when ``s < lm``."""
+        value = float(s)
+        if math.isnan(value):
+            raise ValueError("s must be a number, got NaN")
+        tol = self._tol(value)
+        below = None
+        for lo, hi in self.intervals:
+            if value >= lo - tol:
+                below = value if value <= hi + tol else hi
+        return below
+
+
+def _analyse(start, goal, radius):
+    """Feasible set plus the normalised problem, for the elongation code."""
+    s = as_pose(start, "start")
+    g = as_pose(goal, "goal")
+    r = check_radius(radius)
+    X, Y, b = relative(s, g, r)
+    if coincident(X, Y, b):
+        fs = FeasibleLengths(0.0, 0.0, TWO_PI * r, "nablaO", ((0.0, 0.0), (TWO_PI * r, math.inf)), r)
+        return fs, s, g, r, (X, Y, b), [], None
+    cands = candidates(X, Y, b)
+    label, (t, d, q) = best(cands)
+    lm = t + d + q
+    lengths = {lab: sum(tpq) for lab, tpq in cands}
+    if label in CCC_LABELS:
+        region = "CCC"
+    elif t >= math.pi:
+        region = "O1"
+    elif q >= math.pi:
+        region = "O2"
+    elif d >= 4.0:
+        region = "O3"
+    else:
+        dr, dl = centre_distances(X, Y, b)
+        region = "O4" if dr >= 4.0 else "O5" if dl >= 4.0 else "nablaO"
+    if region != "nablaO":
+        fs = FeasibleLengths(r * lm, math.inf, math.inf, region, ((r * lm, math.inf),), r)
+        return fs, s, g, r, (X, Y, b), cands, label
+    inf = math.inf
+
+    def ccc(word: str, pick):
+        pair = [lengths[word + sign] for sign in "+-" if word + sign in lengths]
+        return pick(pair) if pair else inf
+
+    l1 = max(ccc("LRL", min), ccc("RLR", min))
+    tie = 1e-12 * (1.0 + lm)
+    others = [lengths[lab] for lab in CSC_LABELS if lab in lengths and lengths[lab] > lm + tie]
+    l2 = min([lm + TWO_PI, ccc("LRL", max), ccc("RLR", max)] + others)
+    if l1 < l2:
+        intervals = ((r * lm, r * l1), (r * l2, inf))
+    else:
+        intervals = ((r * lm, inf),)
+    fs = FeasibleLengths(r * lm, r * l1, r * l2, "nablaO", intervals, r)
+    return fs, s, g, r, (X, Y, b), cands, label
+
+
+def feasible_lengths(start: Sequence[float], goal: Sequence[float], radius: float = 1.0) -> FeasibleLengths:
+    """The set of lengths of curvature-bounded paths from ``start`` to ``goal``.
+
+    Poses are ``(x, y, theta)`` in distance units and radians; ``radius`` is the minimum
+    turning radius. See the module docstring for the theory and its two extensions.
+    """
+    return _analyse(start, goal, radius)[0]
+

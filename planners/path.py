@@ -1,0 +1,208 @@
+"""Curvature-bounded paths: a start pose, a turning radius and typed segments.
+
+A path is evaluated exactly (closed-form arcs and straights); nothing is discretised until
+``sample`` is asked for points.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Mapping, NamedTuple, Sequence, Union
+
+import numpy as np
+
+from .pose import Pose, as_pose, check_radius, wrap_angle
+
+KINDS = ("L", "S", "R")
+_RADIUS_SLACK = 1e-12  # relative: an arc radius may fall this far below the turning radius
+
+
+class Segment(NamedTuple):
+    """One piece of a path.
+
+    ``kind`` is ``"L"`` (counter-clockwise arc), ``"R"`` (clockwise arc) or ``"S"``
+    (straight). ``length`` is the arc length in distance units (>= 0). ``radius`` is the
+    arc's radius (>= the path's turning radius), ``math.inf`` for ``"S"``.
+    """
+
+    kind: str
+    length: float
+    radius: float
+
+
+def advance(x: float, y: float, theta: float, kind: str, length: float, radius: float):
+    """Move the pose ``(x, y, theta)`` along one segment; returns the new ``(x, y, theta)``.
+
+    Arcs use the chord form ``2 R sin(phi / 2)`` along the mean heading, which stays exact
+    for tiny and for huge coordinates alike. The heading is wrapped to ``[-pi, pi]``.
+    """
+    if kind == "S":
+        return x + length * math.cos(theta), y + length * math.sin(theta), theta
+    phi = length / radius
+    chord = 2.0 * radius * math.sin(0.5 * phi)
+    if kind == "R":
+        phi = -phi
+    mid = theta + 0.5 * phi
+    return x + chord * math.cos(mid), y + chord * math.sin(mid), wrap_angle(theta + phi)
+
+
+def _check_segment(seg: Any, radius: float, index: int) -> Segment:
+    try:
+        kind, length, seg_radius = seg
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"segment {index} must be (kind, length, radius); got {seg!r}"
+        ) from None
+    if kind not in KINDS:
+        raise ValueError(f"segment {index} kind must be 'L', 'R' or 'S'; got {kind!r}")
+    length = float(length)
+    if not (math.isfinite(length) and length >= 0.0):
+        raise ValueError(f"segment {index} length must be finite and >= 0; got {length!r}")
+    seg_radius = float(seg_radius)
+    if kind == "S":
+        if seg_radius != math.inf:
+            raise ValueError(f"segment {index} is straight, its radius must be math.inf; got {seg_radius!r}")
+    elif not (math.isfinite(seg_radius) and seg_radius >= radius * (1.0 - _RADIUS_SLACK)):
+        raise ValueError(
+            f"segment {index} radius must be finite and >= the turning radius {radius!r}; "
+            f"got {seg_radius!r}"
+        )
+    return Segment(kind, length, seg_radius)
+
+
+@dataclass(frozen=True)
+class Path:
+    """An immutable curvature-bounded path.
+
+    Attributes: ``start`` (Pose), ``radius`` (the turning radius the path respects),
+    ``segments`` (tuple of :class:`Segment`). Derived: ``length``, ``word``, ``end``.
+    Lengths are in distance units, angles in radians counter-clockwise from +x.
+    """
+
+    start: Pose
+    radius: float
+    segments: tuple = ()
+    _offsets: tuple = field(init=False, repr=False, compare=False)
+    _knots: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        start = as_pose(self.start, "start")
+        radius = check_radius(self.radius)
+        segments = tuple(_check_segment(s, radius, i) for i, s in enumerate(self.segments))
+        offsets = [0.0]
+        knots = [start]
+        x, y, th = start
+        for seg in segments:
+            offsets.append(offsets[-1] + seg.length)
+            x, y, th = advance(x, y, th, *seg)
+            knots.append(Pose(x, y, th))
+        set_ = object.__setattr__
+        set_(self, "start", start)
+        set_(self, "radius", radius)
+        set_(self, "segments", segments)
+        set_(self, "_offsets", tuple(offsets))
+        set_(self, "_knots", tuple(knots))
+
+    @property
+    def length(self) -> float:
+        """Total arc length in distance units."""
+        return self._offsets[-1]
+
+    @property
+    def word(self) -> str:
+        """The segment kinds in order, e.g. ``"LSR"``; ``""`` for an empty path."""
+        return "".join(seg.kind for seg in self.segments)
+
+    @property
+    def end(self) -> Pose:
+        """The pose at the end of the path (heading wrapped to ``[-pi, pi]``)."""
+        return self._knots[-1]
+
+    def pose_at(self, s: Union[float, Sequence[float], np.ndarray]):
+        """Pose(s) at arc length ``s`` from the start.
+
+        A scalar gives a :class:`Pose`; an array of shape ``(K,)`` gives an array of shape
+        ``(K, 3)`` with columns ``x, y, theta``. ``s`` must lie in ``[0, length]``.
+        """
+        scalar = np.ndim(s) == 0
+        arr = np.atleast_1d(np.asarray(s, dtype=float))
+        if arr.ndim != 1:
+            raise ValueError(f"s must be a scalar or a 1-D array; got shape {np.shape(s)}")
+        total = self.length
+        slack = 1e-12 * max(1.0, total)
+        if not np.all(np.isfinite(arr)) or np.any(arr < -slack) or np.any(arr > total + slack):
+            raise ValueError(f"s must lie in [0, {total!r}] (the path length); got {s!r}")
+        arr = np.clip(arr, 0.0, total)
+        out = np.empty((arr.size, 3))
+        if not self.segments:
+            out[:] = self.start
+        else:
+            offsets = np.asarray(self._offsets)
+            idx = np.clip(np.searchsorted(offsets, arr, side="right") - 1, 0, len(self.segments) - 1)
+            for i, seg in enumerate(self.segments):
+                mask = idx == i
+                if not np.any(mask):
+                    continue
+                x0, y0, th0 = self._knots[i]
+                u = arr[mask] - offsets[i]
+                if seg.kind == "S":
+                    out[mask, 0] = x0 + u * math.cos(th0)
+                    out[mask, 1] = y0 + u * math.sin(th0)
+                    out[mask, 2] = th0
+                else:
+                    phi = u / seg.radius
+                    chord = 2.0 * seg.radius * np.sin(0.5 * phi)
+                    if seg.kind == "R":
+                        phi = -phi
+                    mid = th0 + 0.5 * phi
+                    out[mask, 0] = x0 + chord * np.cos(mid)
+                    out[mask, 1] = y0 + chord * np.sin(mid)
+                    out[mask, 2] = th0 + phi
+        out[:, 2] = np.remainder(out[:, 2] + math.pi, 2.0 * math.pi) - math.pi
+        if scalar:
+            return Pose(float(out[0, 0]), float(out[0, 1]), float(out[0, 2]))
+        return out
+
+    def sample(self, step: float) -> np.ndarray:
+        """Evenly spaced poses no more than ``step`` apart, both ends included: shape ``(K, 3)``."""
+        step = float(step)
+        if not (math.isfinite(step) and step > 0.0):
+            raise ValueError(f"step must be a positive finite number; got {step!r}")
+        count = max(1, math.ceil(self.length / step)) + 1
+        return self.pose_at(np.linspace(0.0, self.length, count))
+
+    def simplified(self) -> "Path":
+        """The same curve with zero-length segments dropped and equal neighbours merged."""
+        merged: list = []
+        for seg in self.segments:
+            if seg.length == 0.0:
+                continue
+            if merged and merged[-1].kind == seg.kind and merged[-1].radius == seg.radius:
+                merged[-1] = Segment(seg.kind, merged[-1].length + seg.length, seg.radius)
+            else:
+                merged.append(seg)
+        return Path(self.start, self.radius, tuple(merged))
+
+    def to_dict(self) -> dict:
+        """A JSON-ready dict (a straight's radius is written as ``None``)."""
+        return {
+            "start": list(self.start),
+            "radius": self.radius,
+            "segments": [
+                {"kind": s.kind, "length": s.length, "radius": None if s.kind == "S" else s.radius}
+                for s in self.segments
+            ],
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "Path":
+        """Inverse of :meth:`to_dict`."""
+        try:
+            segments: Iterable = [
+                (s["kind"], s["length"], math.inf if s.get("radius") is None else s["radius"])
+                for s in data["segments"]
+            ]
+            return cls(data["start"], data["radius"], tuple(segments))
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"not a path dict (needs start, radius, segments): {exc!r}") from None

@@ -1,0 +1,83 @@
+"""Oriented points in the plane and the checks every public function applies to them."""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple, Sequence
+
+TWO_PI = 2.0 * math.pi
+
+
+class Pose(NamedTuple):
+    """An oriented point: position ``(x, y)`` in distance units and heading ``theta``.
+
+    ``theta`` is in radians, counter-clockwise from the +x axis. Any function of this
+    package that takes a pose also accepts any sequence of three finite numbers.
+    """
+
+    x: float
+    y: float
+    theta: float
+
+
+def wrap_angle(theta: float) -> float:
+    """Return ``theta`` wrapped to ``[-pi, pi]`` (exactly, by IEEE remainder)."""
+    return math.remainder(theta, TWO_PI)
+
+
+def as_pose(value: object, name: str = "pose") -> Pose:
+    """Validate ``value`` as three finite numbers and return it as a :class:`Pose`.
+
+    The heading is kept exactly as given (not wrapped), so nothing the caller passed is
+    changed. Raises ``ValueError`` naming ``name`` when the value is not a sequence of
+    three finite real numbers.
+    """
+    if type(value) is Pose:
+        x, y, theta = value
+        if math.isfinite(x) and math.isfinite(y) and math.isfinite(theta):
+            return value
+        raise ValueError(f"{name} must have finite x, y and theta; got {tuple(value)!r}")
+    try:
+        items = list(value)  # type: ignore[call-overload]
+    except TypeError:
+        raise ValueError(
+            f"{name} must be a sequence of three numbers (x, y, theta); got {value!r}"
+        ) from None
+    if len(items) != 3:
+        raise ValueError(
+            f"{name} must have exactly three entries (x, y, theta); got {len(items)}: {value!r}"
+        )
+    try:
+        x, y, theta = (float(v) for v in items)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} entries must be real numbers; got {value!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
+        raise ValueError(f"{name} must have finite x, y and theta; got {value!r}")
+    return Pose(x, y, theta)
+
+
+def check_radius(radius: object, name: str = "radius") -> float:
+    """Return ``radius`` as a float, raising ``ValueError`` unless it is finite and > 0."""
+    try:
+        r = float(radius)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive finite number; got {radius!r}") from None
+    if not (math.isfinite(r) and r > 0.0):
+        raise ValueError(f"{name} must be a positive finite number; got {radius!r}")
+    return r
+
+
+def check_length(length: object, name: str = "length") -> float:
+    """Return ``length`` as a float, raising ``ValueError`` unless it is finite and >= 0."""
+    try:
+        s = float(length)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite number >= 0; got {length!r}") from None
+    if not (math.isfinite(s) and s >= 0.0):
+        raise ValueError(f"{name} must be a finite number >= 0; got {length!r}")
+    return s
+
+
+def problem_scale(start: Sequence[float], goal: Sequence[float], radius: float) -> float:
+    """The distance scale that relative tolerances refer to: the radius or the largest coordinate."""
+    return max(radius, abs(start[0]), abs(start[1]), abs(goal[0]), abs(goal[1]))
