@@ -1,0 +1,336 @@
+"""Paths of exactly a prescribed length between two poses.
+
+Strategies, tried in this order (each returns a path whose length is exact by
+construction or by a root verified to 1e-12):
+
+1. the shortest path itself, for ``length == lm``;
+2. **stretch**: a path with an arc of at least pi (a major arc, or a full loop) has two
+   anti-parallel tangents; a semicircle of it is moved out along them on two straights of
+   length ``lambda``, adding ``2 * lambda`` (paper, Lemma 1 and Fig. 8). Used for the
+   shortest path in O1/O2 and CCC, for the path realising ``l2`` in nabla-O, and for the
+   shortest path plus a full loop (any ``length >= lm + 2*pi*r``);
+3. **bump**: a straight of length ``>= 4r`` takes an ``L_phi R_2phi L_phi`` detour,
+   stretched once ``phi`` reaches pi/2 (paper, Lemma 2, region O3);
+4. **arc family**: an arc ``C_t`` (either direction) is prepended at the start, or
+   appended at the goal, and the rest is joined by a Dubins word; its length
+   ``r*t + L_word(t)`` is continuous in ``t`` except where the word stops existing or an arc
+   wraps through 2*pi. A sign change on a grid of ``t`` is refined by bisection and the
+   resulting path is kept only if its length is right; this covers ``[lm, l1]`` in
+   nabla-O and ``[lm, lm + 2*pi*r]`` elsewhere (checked by the tests).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import List, Optional, Sequence, Tuple
+
+from .dubins import build_path
+from .feasible import FeasibleLengths, _analyse
+from .path import Path, Segment, advance
+from .pose import Pose, check_length
+from .words import CCC_LABELS, relative, word_params
+
+TWO_PI = 2.0 * math.pi
+LENGTH_TOL = 1e-12  # relative to max(length, r): what counts as "exactly" the length
+_GRID = 64  # samples of the arc angle t in [0, 2*pi] per family
+
+
+class InfeasibleLengthError(ValueError):
+    """No curvature-bounded path between the poses has the requested length.
+
+    Attributes: ``length`` (requested), ``below`` and ``above`` (the nearest feasible
+    lengths under and over it; ``below`` is ``None`` when ``length < lm``) and
+    ``feasible`` (the :class:`~planners.FeasibleLengths`).
+    """
+
+    def __init__(self, length: float, feasible: FeasibleLengths):
+        self.length = length
+        self.feasible = feasible
+        self.below = feasible.prev_feasible(length)
+        self.above = feasible.next_feasible(length)
+        spans = " U ".join(f"[{lo:.12g}, {hi:.12g}]" for lo, hi in feasible.intervals)
+        below = "none (it is shorter than the shortest path)" if self.below is None else f"{self.below:.12g}"
+        super().__init__(
+            f"no curvature-bounded path has length {length!r}: the feasible lengths are {spans}; "
+            f"nearest feasible below: {below}, above: {self.above:.12g}"
+        )
+
+
+def _arc_angle(seg: Segment) -> float:
+    return seg.length / seg.radius if seg.kind != "S" else 0.0
+
+
+def stretchable(path: Path) -> bool:
+    """True when the path has an arc of at least pi (so it can be stretched by any amount)."""
+    return any(_arc_angle(seg) >= math.pi for seg in path.segments)
+
+
+def stretch(path: Path, extra: float) -> Path:
+    """``path`` lengthened by ``extra`` >= 0 by pulling a semicircle of its first major arc
+    out along two anti-parallel straights of length ``extra / 2`` each."""
+    for i, seg in enumerate(path.segments):
+        angle = _arc_angle(seg)
+        if angle >= math.pi:
+            side = 0.5 * (angle - math.pi) * seg.radius
+            half = 0.5 * extra
+            middle = (
+                Segment(seg.kind, side, seg.radius),
+                Segment("S", half, math.inf),
+                Segment(seg.kind, math.pi * seg.radius, seg.radius),
+                Segment("S", half, math.inf),
+                Segment(seg.kind, seg.length - side - math.pi * seg.radius, seg.radius),
+            )
+            segs = path.segments[:i] + middle + path.segments[i + 1 :]
+            return Path(path.start, path.radius, segs).simplified()
+    raise ValueError("the path has no arc of at least pi to stretch")
+
+
+def _phi_for_bump(extra: float, r: float) -> float:
+    """phi in [0, pi/2] with 4 r (phi - sin phi) = extra (monotone; bisection to full precision)."""
+    target = extra / (4.0 * r)
+    lo, hi = 0.0, 0.5 * math.pi
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        g = mid ** 3 / 6.0 - mid ** 5 / 120.0 + mid ** 7 / 5040.0 if mid < 1e-2 else mid - math.sin(mid)
+        if g < target:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-17:
+            break
+    return 0.5 * (lo + hi)
+
+
+def bump(path: Path, extra: float) -> Path:
+    """``path`` lengthened by ``extra`` >= 0 by an ``L R L`` detour on a straight of >= 4r."""
+    r = path.radius
+    full = (TWO_PI - 4.0) * r  # what the detour adds at phi = pi/2, where its R arc is a semicircle
+    for i, seg in enumerate(path.segments):
+        if seg.kind == "S" and seg.length >= 4.0 * r:
+            phi = 0.5 * math.pi if extra >= full else _phi_for_bump(extra, r)
+            side = 0.5 * (seg.length - 4.0 * r * math.sin(phi))
+            detour = (
+                Segment("S", side, math.inf),
+                Segment("L", phi * r, r),
+                Segment("R", 2.0 * phi * r, r),
+                Segment("L", phi * r, r),
+                Segment("S", side, math.inf),
+            )
+            bumped = Path(path.start, r, path.segments[:i] + detour + path.segments[i + 1 :])
+            if extra >= full:
+                return stretch(bumped, extra - full)
+            return bumped.simplified()
+    raise ValueError("the path has no straight of at least 4 turning radii")
+
+
+def _with_loop(start: Pose, r: float, path: Path) -> Path:
+    return Path(start, r, (Segment("L", TWO_PI * r, r),) + path.segments).simplified()
+
+
+# ----- the arc family -------------------------------------------------------------------
+
+_FAMILIES = (("start", "L"), ("start", "R"), ("goal", "L"), ("goal", "R"))
+_OPPOSITE = {"L": "R", "R": "L"}
+
+
+def _moved(start: Pose, goal: Pose, r: float, where: str, kind: str, t: float):
+    """The (start, goal) pair that the Dubins word joins once the arc C_t is taken off."""
+    if where == "start":
+        return Pose(*advance(start.x, start.y, start.theta, kind, t * r, r)), goal
+    # drive backwards from the goal: reversed heading, opposite turn
+    x, y, th = advance(goal.x, goal.y, goal.theta + math.pi, _OPPOSITE[kind], t * r, r)
+    return start, Pose(x, y, th - math.pi)
+
+
+def _word_lengths(a: Pose, b: Pose, r: float) -> dict:
+    return word_params(*relative(a, b, r))
+
+
+def _family_path(start, goal, r, where, kind, t, label, tpq) -> Path:
+    a, b = _moved(start, goal, r, where, kind, t)
+    word = build_path(a, r, label[:3], tpq, simplify=False)
+    arc = (Segment(kind, t * r, r),)
+    segs = arc + word.segments if where == "start" else word.segments + arc
+    return Path(start, r, segs).simplified()
+
+
+def _continuous(p: Tuple[float, float, float], q: Tuple[float, float, float]) -> bool:
+    return all(abs(u - v) < math.pi for u, v in zip(p, q))
+
+
+def _grid() -> List[float]:
+    # uniform in [0, 2*pi], denser near both ends where narrow intervals [lm, l1] are reached
+    ends = [10.0 ** -j for j in range(1, 13)]
+    uniform = [TWO_PI * k / _GRID for k in range(_GRID + 1)]
+    return sorted(set(uniform + ends + [TWO_PI - e for e in ends]))
+
+
+_T_GRID = _grid()
+
+
+def _golden(f, lo: float, hi: float, sign: float) -> Optional[float]:
+    """The t in [lo, hi] where sign * f is largest (f unimodal there), by golden section."""
+    inv = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = lo, hi
+    c, d = b - inv * (b - a), a + inv * (b - a)
+    fc, fd = f(c), f(d)
+    for _ in range(80):
+        if fc is None or fd is None:
+            return None
+        if sign * fc > sign * fd:
+            b, d, fd = d, c, fc
+            c = b - inv * (b - a)
+            fc = f(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + inv * (b - a)
+            fd = f(d)
+        if b - a <= 1e-15 * max(1.0, b):
+            break
+    return 0.5 * (a + b)
+
+
+def _arc_family(start: Pose, goal: Pose, r: float, length: float) -> Optional[Path]:
+    target = length / r
+    grid = _T_GRID
+    crossings: List[Tuple[float, str, str, str, float, float]] = []
+    extrema: List[Tuple[str, str, str, int, float]] = []
+    for where, kind in _FAMILIES:
+        rows = [_word_lengths(*_moved(start, goal, r, where, kind, t), r) for t in grid]
+        for label in rows[0]:
+            values = [None if row[label] is None else t + sum(row[label]) - target for t, row in zip(grid, rows)]
+            linked = [
+                values[k] is not None and values[k + 1] is not None
+                and _continuous(rows[k][label], rows[k + 1][label])
+                for k in range(len(grid) - 1)
+            ]
+            for k, ok in enumerate(linked):
+                if ok and (values[k] == 0.0 or values[k] * values[k + 1] < 0.0):
+                    crossings.append((grid[k], where, kind, label, grid[k], grid[k + 1]))
+            for k in range(1, len(grid) - 1):
+                if linked[k - 1] and linked[k]:
+                    here, before, after = values[k], values[k - 1], values[k + 1]
+                    if (here < 0.0 and here >= before and here >= after) or (
+                        here > 0.0 and here <= before and here <= after
+                    ):
+                        extrema.append((where, kind, label, k, 1.0 if here < 0.0 else -1.0))
+    crossings.sort(key=lambda item: item[0])
+    for _, where, kind, label, lo, hi in crossings:
+        path = _refine(start, goal, r, where, kind, label, lo, hi, target)
+        if path is not None:
+            return path
+    # No sign change on the grid: a local extremum between samples may still reach the target.
+    for where, kind, label, k, sign in extrema:
+        f = lambda t: _value(start, goal, r, where, kind, label, t, target)  # noqa: E731
+        t_star = _golden(f, grid[k - 1], grid[k + 1], sign)
+        f_star = None if t_star is None else f(t_star)
+        if f_star is None or sign * f_star < 0.0:
+            continue
+        for lo, hi in ((grid[k - 1], t_star), (t_star, grid[k + 1])):
+            path = _refine(start, goal, r, where, kind, label, lo, hi, target)
+            if path is not None:
+                return path
+    return None
+
+
+def _value(start, goal, r, where, kind, label, t, target) -> Optional[float]:
+    tpq = _word_lengths(*_moved(start, goal, r, where, kind, t), r)[label]
+    return None if tpq is None else t + sum(tpq) - target
+
+
+def _refine(start, goal, r, where, kind, label, lo, hi, target) -> Optional[Path]:
+    def f(t):
+        tpq = _word_lengths(*_moved(start, goal, r, where, kind, t), r)[label]
+        return (None, None) if tpq is None else (t + sum(tpq) - target, tpq)
+
+    flo, _ = f(lo)
+    if flo is None:
+        return None
+    t, tpq = lo, None
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        fm, tpq_mid = f(mid)
+        if fm is None:
+            return None
+        if fm == 0.0:
+            lo = hi = mid
+            break
+        if (fm < 0.0) == (flo < 0.0):
+            lo, flo = mid, fm
+        else:
+            hi = mid
+        if hi - lo <= 4e-16 * max(1.0, hi):
+            break
+    best = None
+    for t in (lo, hi):
+        value, tpq = f(t)
+        if value is not None and (best is None or abs(value) < abs(best[0])):
+            best = (value, t, tpq)
+    if best is None:
+        return None
+    path = _family_path(start, goal, r, where, kind, best[1], label, best[2])
+    if abs(path.length - target * r) > LENGTH_TOL * max(target * r, r) * 100:
+        return None  # the bracket straddled a jump, not a root
+    return path
+
+
+# ----- entry point ------------------------------------------------------------------------
+
+
+def _realising_l2(fs: FeasibleLengths, start: Pose, r: float, cands, shortest: Path) -> Optional[Path]:
+    """A stretchable path of length l2 (the paper's Lemma 4 and Proposition 3)."""
+    tol = 1e-9 * max(fs.l2, r)
+    for label, tpq in sorted(cands, key=lambda c: sum(c[1])):
+        if abs(sum(tpq) * r - fs.l2) <= tol:
+            path = build_path(start, r, label[:3], tpq)
+            if stretchable(path):
+                return path
+    if abs(fs.lm + TWO_PI * r - fs.l2) <= tol:
+        return _with_loop(start, r, shortest)
+    return None
+
+
+def elongate(start: Sequence[float], goal: Sequence[float], length: float, radius: float = 1.0) -> Path:
+    """A curvature-bounded path from ``start`` to ``goal`` of exactly ``length``.
+
+    Works for every length in :func:`feasible_lengths` (interval ends included, with the
+    membership tolerance stated there); the path's length equals ``length`` to 1e-12
+    relative and it ends on the goal to 1e-9 of the problem's scale. Raises
+    :class:`InfeasibleLengthError` (a ``ValueError``) outside the set, naming the nearest
+    feasible lengths, and ``ValueError`` for a NaN, negative or infinite ``length``.
+    """
+    fs, s, g, r, _, cands, label = _analyse(start, goal, radius)
+    want = check_length(length)
+    if want not in fs:
+        raise InfeasibleLengthError(want, fs)
+    tol = LENGTH_TOL * max(want, r)
+    if label is None:  # coincident poses
+        shortest = Path(s, r, ())
+    else:
+        tpq = dict(cands)[label]
+        shortest = build_path(s, r, label[:3], tpq)
+    extra = want - fs.lm
+    if abs(extra) <= tol:
+        return shortest
+    extra = max(extra, 0.0)
+    for cand_label, tpq in cands:  # l1, l2 and other ends are lengths of Dubins words
+        if abs(sum(tpq) * r - want) <= tol:
+            return build_path(s, r, cand_label[:3], tpq)
+    if stretchable(shortest):
+        return stretch(shortest, extra)
+    if any(seg.kind == "S" and seg.length >= 4.0 * r for seg in shortest.segments):
+        return bump(shortest, extra)
+    if fs.has_gap and want >= fs.l2 - tol:
+        p2 = _realising_l2(fs, s, r, cands, shortest)
+        if p2 is not None:
+            return stretch(p2, max(want - p2.length, 0.0))
+    if want >= fs.lm + TWO_PI * r - tol:
+        looped = _with_loop(s, r, shortest)
+        return stretch(looped, max(want - looped.length, 0.0))
+    path = _arc_family(s, g, r, want)
+    if path is None:
+        raise RuntimeError(
+            f"elongate found no path of length {want!r} from {tuple(s)} to {tuple(g)} "
+            f"although it is feasible ({fs}); please report this pair"
+        )
+    return path
