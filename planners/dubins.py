@@ -7,17 +7,12 @@ from typing import Dict, List, Sequence, Tuple
 
 from .path import Path, Segment
 from .pose import Pose, as_pose, check_radius
-from .words import CSC_LABELS, LABELS, SNAP, relative, word_params
+from .words import CSC_LABELS, LABELS, relative, word_params
 
 Candidate = Tuple[str, Tuple[float, float, float]]
 
 _ORDER = {label: i for i, label in enumerate(LABELS)}  # CSC before CCC on ties
 _TIE = 1e-12  # relative: candidates this close in length are equally short
-
-
-def coincident(X: float, Y: float, b: float) -> bool:
-    """True when the normalised goal ``(X, Y, b)`` is the start itself (to SNAP)."""
-    return math.hypot(X, Y) < SNAP and min(b, 2.0 * math.pi - b) < SNAP
 
 
 def candidates(X: float, Y: float, b: float) -> List[Candidate]:
@@ -60,11 +55,8 @@ def shortest_path(start: Sequence[float], goal: Sequence[float], radius: float =
     s = as_pose(start, "start")
     g = as_pose(goal, "goal")
     r = check_radius(radius)
-    X, Y, b = relative(s, g, r)
-    if coincident(X, Y, b):
-        return Path(s, r, ())
-    label, tpq = best(candidates(X, Y, b))
-    return build_path(s, r, label, tpq)
+    label, tpq = best(candidates(*relative(s, g, r)))
+    return build_path(s, r, label, tpq)  # coincident poses: every segment is 0, none is kept
 
 
 def shortest_length(start: Sequence[float], goal: Sequence[float], radius: float = 1.0) -> float:
@@ -73,8 +65,6 @@ def shortest_length(start: Sequence[float], goal: Sequence[float], radius: float
     g = as_pose(goal, "goal")
     r = check_radius(radius)
     X, Y, b = relative(s, g, r)
-    if coincident(X, Y, b):
-        return 0.0
     return r * min(sum(tpq) for tpq in word_params(X, Y, b).values() if tpq is not None)
 
 

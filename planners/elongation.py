@@ -9,8 +9,10 @@ construction or by a root verified to 1e-12):
    length ``lambda``, adding ``2 * lambda`` (paper, Lemma 1 and Fig. 8). Used for the
    shortest path in O1/O2 and CCC, for the path realising ``l2`` in nabla-O, and for the
    shortest path plus a full loop (any ``length >= lm + 2*pi*r``);
-3. **bump**: a straight of length ``>= 4r`` takes an ``L_phi R_2phi L_phi`` detour,
-   stretched once ``phi`` reaches pi/2 (paper, Lemma 2, region O3);
+3. **bump**: a straight takes an ``L_phi R_2phi L_phi`` detour of chord ``4 r sin(phi)``;
+   on a straight of ``>= 4r`` it is stretched once ``phi`` reaches pi/2, so any extra length
+   fits (paper, Lemma 2, region O3); on a shorter straight ``d`` it adds up to
+   ``4 r asin(d / 4r) - d`` (for a goal straight ahead that is all of ``[lm, l1]``);
 4. **arc family**: an arc ``C_t`` (either direction) is prepended at the start, or
    appended at the goal, and the rest is joined by a Dubins word; its length
    ``r*t + L_word(t)`` is continuous in ``t`` except where the word stops existing or an arc
@@ -101,26 +103,39 @@ def _phi_for_bump(extra: float, r: float) -> float:
     return 0.5 * (lo + hi)
 
 
+def bump_fits(path: Path, extra: float) -> bool:
+    """True when :func:`bump` can add ``extra``: a straight of >= 4r, or one long enough for
+    the detour's chord ``4 r sin(phi)``."""
+    r = path.radius
+    longest = max((seg.length for seg in path.segments if seg.kind == "S"), default=0.0)
+    if longest >= 4.0 * r:
+        return True
+    return longest > 0.0 and extra < (TWO_PI - 4.0) * r and 4.0 * r * math.sin(_phi_for_bump(extra, r)) <= longest
+
+
 def bump(path: Path, extra: float) -> Path:
-    """``path`` lengthened by ``extra`` >= 0 by an ``L R L`` detour on a straight of >= 4r."""
+    """``path`` lengthened by ``extra`` >= 0 by an ``L_phi R_2phi L_phi`` detour on its longest
+    straight (chord ``4 r sin(phi)``, added length ``4 r (phi - sin(phi))``); past
+    ``phi = pi/2`` the detour's semicircle is stretched, which needs a straight of >= 4r."""
+    if not bump_fits(path, extra):
+        raise ValueError(f"no straight of the path is long enough for a detour adding {extra!r}")
     r = path.radius
     full = (TWO_PI - 4.0) * r  # what the detour adds at phi = pi/2, where its R arc is a semicircle
-    for i, seg in enumerate(path.segments):
-        if seg.kind == "S" and seg.length >= 4.0 * r:
-            phi = 0.5 * math.pi if extra >= full else _phi_for_bump(extra, r)
-            side = 0.5 * (seg.length - 4.0 * r * math.sin(phi))
-            detour = (
-                Segment("S", side, math.inf),
-                Segment("L", phi * r, r),
-                Segment("R", 2.0 * phi * r, r),
-                Segment("L", phi * r, r),
-                Segment("S", side, math.inf),
-            )
-            bumped = Path(path.start, r, path.segments[:i] + detour + path.segments[i + 1 :])
-            if extra >= full:
-                return stretch(bumped, extra - full)
-            return bumped.simplified()
-    raise ValueError("the path has no straight of at least 4 turning radii")
+    i = max((k for k, seg in enumerate(path.segments) if seg.kind == "S"), key=lambda k: path.segments[k].length)
+    seg = path.segments[i]
+    phi = 0.5 * math.pi if extra >= full else _phi_for_bump(extra, r)
+    side = max(0.5 * (seg.length - 4.0 * r * math.sin(phi)), 0.0)
+    detour = (
+        Segment("S", side, math.inf),
+        Segment("L", phi * r, r),
+        Segment("R", 2.0 * phi * r, r),
+        Segment("L", phi * r, r),
+        Segment("S", side, math.inf),
+    )
+    bumped = Path(path.start, r, path.segments[:i] + detour + path.segments[i + 1 :])
+    if extra >= full:
+        return stretch(bumped, extra - full)
+    return bumped.simplified()
 
 
 def _with_loop(start: Pose, r: float, path: Path) -> Path:
@@ -195,6 +210,7 @@ def _arc_family(start: Pose, goal: Pose, r: float, length: float) -> Optional[Pa
     grid = _T_GRID
     crossings: List[Tuple[float, str, str, str, float, float]] = []
     extrema: List[Tuple[str, str, str, int, float]] = []
+    breaks: List[Tuple[str, str, str, int]] = []
     for where, kind in _FAMILIES:
         rows = [_word_lengths(*_moved(start, goal, r, where, kind, t), r) for t in grid]
         for label in rows[0]:
@@ -207,6 +223,8 @@ def _arc_family(start: Pose, goal: Pose, r: float, length: float) -> Optional[Pa
             for k, ok in enumerate(linked):
                 if ok and (values[k] == 0.0 or values[k] * values[k + 1] < 0.0):
                     crossings.append((grid[k], where, kind, label, grid[k], grid[k + 1]))
+                elif not ok and (values[k] is not None or values[k + 1] is not None):
+                    breaks.append((where, kind, label, k))
             for k in range(1, len(grid) - 1):
                 if linked[k - 1] and linked[k]:
                     here, before, after = values[k], values[k - 1], values[k + 1]
@@ -230,7 +248,39 @@ def _arc_family(start: Pose, goal: Pose, r: float, length: float) -> Optional[Pa
             path = _refine(start, goal, r, where, kind, label, lo, hi, target)
             if path is not None:
                 return path
+    # A word that ends (or wraps) inside a cell may cross the target before it does.
+    for where, kind, label, k in breaks:
+        for lo, hi in _continuous_parts(start, goal, r, where, kind, label, grid[k], grid[k + 1]):
+            f_lo = _value(start, goal, r, where, kind, label, lo, target)
+            f_hi = _value(start, goal, r, where, kind, label, hi, target)
+            if f_lo is not None and f_hi is not None and f_lo * f_hi <= 0.0:
+                path = _refine(start, goal, r, where, kind, label, lo, hi, target)
+                if path is not None:
+                    return path
     return None
+
+
+def _continuous_parts(start, goal, r, where, kind, label, lo, hi):
+    """The pieces ``[lo, b-]`` and ``[b+, hi]`` of a cell split at the word's break ``b``,
+    each end found by bisection on "still continuous with this end"."""
+    def params(t):
+        return _word_lengths(*_moved(start, goal, r, where, kind, t), r)[label]
+
+    parts = []
+    for anchor, other in ((lo, hi), (hi, lo)):
+        base = params(anchor)
+        if base is None:
+            continue
+        inside, outside = anchor, other
+        for _ in range(60):
+            mid = 0.5 * (inside + outside)
+            here = params(mid)
+            if here is not None and _continuous(base, here):
+                inside, base = mid, here
+            else:
+                outside = mid
+        parts.append((anchor, inside) if anchor < inside else (inside, anchor))
+    return parts
 
 
 def _value(start, goal, r, where, kind, label, t, target) -> Optional[float]:
@@ -304,11 +354,7 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
     if want not in fs:
         raise InfeasibleLengthError(want, fs)
     tol = LENGTH_TOL * max(want, r)
-    if label is None:  # coincident poses
-        shortest = Path(s, r, ())
-    else:
-        tpq = dict(cands)[label]
-        shortest = build_path(s, r, label[:3], tpq)
+    shortest = build_path(s, r, label[:3], dict(cands)[label])
     extra = want - fs.lm
     if abs(extra) <= tol:
         return shortest
@@ -318,7 +364,7 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
             return build_path(s, r, cand_label[:3], tpq)
     if stretchable(shortest):
         return stretch(shortest, extra)
-    if any(seg.kind == "S" and seg.length >= 4.0 * r for seg in shortest.segments):
+    if bump_fits(shortest, extra):
         return bump(shortest, extra)
     if fs.has_gap and want >= fs.l2 - tol:
         p2 = _realising_l2(fs, s, r, cands, shortest)

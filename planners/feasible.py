@@ -25,7 +25,7 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Sequence, Tuple
 
-from .dubins import best, candidates, coincident
+from .dubins import best, candidates
 from .pose import as_pose, check_radius
 from .words import CCC_LABELS, CSC_LABELS, centre_distances, relative
 
@@ -100,12 +100,12 @@ def _analyse(start, goal, radius):
     g = as_pose(goal, "goal")
     r = check_radius(radius)
     X, Y, b = relative(s, g, r)
-    if coincident(X, Y, b):
-        fs = FeasibleLengths(0.0, 0.0, TWO_PI * r, "nablaO", ((0.0, 0.0), (TWO_PI * r, math.inf)), r)
-        return fs, s, g, r, (X, Y, b), [], None
     cands = candidates(X, Y, b)
     label, (t, d, q) = best(cands)
     lm = t + d + q
+    if lm == 0.0:  # coincident poses (to the words' SNAP)
+        fs = FeasibleLengths(0.0, 0.0, TWO_PI * r, "nablaO", ((0.0, 0.0), (TWO_PI * r, math.inf)), r)
+        return fs, s, g, r, (X, Y, b), cands, label
     lengths = {lab: sum(tpq) for lab, tpq in cands}
     if label in CCC_LABELS:
         region = "CCC"
@@ -128,7 +128,9 @@ def _analyse(start, goal, radius):
         return pick(pair) if pair else inf
 
     l1 = max(ccc("LRL", min), ccc("RLR", min))
-    tie = 1e-12 * (1.0 + lm)
+    # "the other CSC lengths" leave out lm itself; 1e-9 covers the SNAP of the words, so a
+    # twin of the shortest path that differs only by a snapped sliver is not taken for l2
+    tie = 1e-9 * (1.0 + lm)
     others = [lengths[lab] for lab in CSC_LABELS if lab in lengths and lengths[lab] > lm + tie]
     l2 = min([lm + TWO_PI, ccc("LRL", max), ccc("RLR", max)] + others)
     if l1 < l2:

@@ -159,7 +159,7 @@ class Path:
                     out[mask, 0] = x0 + chord * np.cos(mid)
                     out[mask, 1] = y0 + chord * np.sin(mid)
                     out[mask, 2] = th0 + phi
-        out[:, 2] = np.remainder(out[:, 2] + math.pi, 2.0 * math.pi) - math.pi
+        out[:, 2] = [wrap_angle(v) for v in out[:, 2]]  # the same wrap as `end`
         if scalar:
             return Pose(float(out[0, 0]), float(out[0, 1]), float(out[0, 2]))
         return out

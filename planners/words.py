@@ -8,7 +8,8 @@ length (CSC) or the middle arc's angle (CCC). Its length is ``t + p + q`` radii.
 Tolerances (``SNAP = 1e-10``, in radians and in radii): outer arc angles within SNAP of
 0 or 2*pi are snapped to 0 (so no path is a full loop too long); circle-centre distances
 within SNAP of 0 are coincident circles (goal on a turning circle: a pure arc), and within
-SNAP of 2 (inner tangent) or 4 (CCC) are tangent.
+SNAP of 2 (inner tangent) or 4 (CCC) are tangent. A goal within ``STRAIGHT_SNAP = 1e-12`` (relative) of the start's heading
+line, facing the same way, is straight ahead.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import math
 
 TWO_PI = 2.0 * math.pi
 SNAP = 1e-10
+STRAIGHT_SNAP = 1e-12
 
 CSC_LABELS = ("LSL", "RSR", "LSR", "RSL")
 CCC_LABELS = ("LRL+", "LRL-", "RLR+", "RLR-")
@@ -104,6 +106,10 @@ def word_params(X: float, Y: float, b: float) -> dict:
     """
     sb = math.sin(b)
     cb = math.cos(b)
+    if X > 0.0 and abs(Y) <= STRAIGHT_SNAP * max(1.0, X) and (b < SNAP or b > TWO_PI - SNAP):
+        # Goal straight ahead: at tiny distances the rounding of the input coordinates
+        # would otherwise tilt the straight and turn S into a loop or an LR wiggle.
+        sb, cb, b, Y = 0.0, 1.0, 0.0, 0.0
     # goal turning-circle centres; the start's are (0, 1) left and (0, -1) right
     glx, gly = X - sb, Y + cb
     grx, gry = X + sb, Y - cb

@@ -1,0 +1,110 @@
+"""elongate: a path of exactly every feasible length, and a clear error for the others."""
+import math
+import random
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from planners import InfeasibleLengthError, elongate, feasible_lengths, shortest_path, verify_path
+
+from .helpers import left_arc_goal, pose_pairs
+
+TWO_PI = 2 * math.pi
+
+
+def _lengths_to_try(fs, u):
+    out = [fs.lm]
+    for lo, hi in fs.intervals:
+        if hi < math.inf:
+            out += [lo, hi, lo + u * (hi - lo), hi - 1e-9 * (hi - lo)]
+        else:
+            out += [lo, lo + 1e-9, lo + u * 3.0, lo + 7.0 * u + 2.0, lo + 1e3 * u]
+    return [s for s in out if s in fs]
+
+
+@given(pose_pairs(), st.floats(0.0, 1.0), st.sampled_from([0.5, 1.0, 2.5]))
+def test_every_feasible_length_is_built_exactly(pair, u, r):
+    start, goal = pair
+    fs = feasible_lengths(start, goal, r)
+    for s in _lengths_to_try(fs, u):
+        path = elongate(start, goal, s, r)
+        verify_path(path, start, goal, r, length=s)
+        assert path.length == pytest.approx(s, rel=1e-12, abs=1e-12 * r)
+        assert path.radius == r
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_many_random_pairs_and_lengths(seed):
+    rng = random.Random(seed)
+    for _ in range(300):
+        start = (rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-7, 7))
+        goal = (start[0] + rng.uniform(-2, 2), start[1] + rng.uniform(-2, 2), rng.uniform(-7, 7))
+        fs = feasible_lengths(start, goal)
+        for s in _lengths_to_try(fs, rng.random()):
+            verify_path(elongate(start, goal, s), start, goal, 1.0, length=s)
+
+
+def test_paper_case_b_uav2_at_the_common_length():
+    start, goal = (-2.3376, 0.27, 0.2919), (0.0, 1.0, 0.0)
+    path = elongate(start, goal, 8.727894437377259)
+    verify_path(path, start, goal, 1.0, length=8.727894437377259)
+
+
+def test_lengths_in_the_gap_or_below_lm_raise():
+    start, goal = (-2.3376, 0.27, 0.2919), (0.0, 1.0, 0.0)
+    fs = feasible_lengths(start, goal)
+    mid = 0.5 * (fs.l1 + fs.l2)
+    with pytest.raises(InfeasibleLengthError) as info:
+        elongate(start, goal, mid)
+    err = info.value
+    assert isinstance(err, ValueError)
+    assert err.below == fs.l1 and err.above == fs.l2 and err.length == mid
+    assert f"{fs.l1:.12g}" in str(err) and f"{fs.l2:.12g}" in str(err)
+    with pytest.raises(InfeasibleLengthError) as info:
+        elongate(start, goal, fs.lm * 0.5)
+    assert info.value.below is None and info.value.above == fs.lm
+    with pytest.raises(InfeasibleLengthError):
+        elongate(start, goal, fs.l1 + 1e-6)
+    with pytest.raises(InfeasibleLengthError):
+        elongate(start, goal, fs.l2 - 1e-6)
+
+
+def test_coincident_poses():
+    pose = (1.0, -2.0, 0.3)
+    assert elongate(pose, pose, 0.0).length == 0.0
+    for s in (TWO_PI, TWO_PI + 1e-9, 10.0, 1e4):
+        verify_path(elongate(pose, pose, s), pose, pose, 1.0, length=s)
+    with pytest.raises(InfeasibleLengthError):
+        elongate(pose, pose, 1.0)
+
+
+def test_isolated_arc_and_its_loops():
+    start = (0.0, 0.0, 0.0)
+    goal = left_arc_goal(start, 1.0)
+    assert elongate(start, goal, 1.0).word == "L"
+    for s in (1.0 + TWO_PI, 9.0, 50.0):
+        verify_path(elongate(start, goal, s), start, goal, 1.0, length=s)
+    with pytest.raises(InfeasibleLengthError):
+        elongate(start, goal, 2.0)
+
+
+def test_closed_forms_are_used_where_they_apply():
+    # O3 (a straight of >= 4r): the bump keeps the path's ends, L R L appears in the middle
+    p = elongate((0, 0, 0), (10, 0, 0), 10.5)
+    assert p.word == "SLRLS"
+    # beyond 2*pi - 4 extra the bump's semicircle is stretched
+    p = elongate((0, 0, 0), (10, 0, 0), 20.0)
+    assert p.word.count("S") == 4
+    # O1/O2 and CCC: a major arc is stretched by two straights
+    start, goal = (0, 0, 0), (0.5, 0.2, 3.0)
+    base = shortest_path(start, goal)
+    longer = elongate(start, goal, base.length + 3.0)
+    assert longer.word.count("S") >= 2
+    verify_path(longer, start, goal, 1.0, length=base.length + 3.0)
+
+
+def test_huge_lengths_and_coordinates():
+    start, goal = (1e6, -1e6, 0.4), (1e6 + 3.0, -1e6 + 1.0, 2.0)
+    for s in (feasible_lengths(start, goal).l2 if feasible_lengths(start, goal).has_gap else 20.0, 1e5):
+        verify_path(elongate(start, goal, s), start, goal, 1.0, length=s)

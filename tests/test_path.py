@@ -1,0 +1,94 @@
+"""Path: exact evaluation, sampling, serialisation and validation."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from planners import Path, Pose, Segment, elongate, shortest_path, verify_path
+
+
+def test_pose_at_matches_the_analytic_circle():
+    r = 2.0
+    path = Path((1.0, 1.0, 0.0), r, [Segment("L", math.pi * r, r), Segment("S", 3.0, math.inf)])
+    s = np.linspace(0, math.pi * r, 50)
+    poses = path.pose_at(s)
+    phi = s / r
+    assert np.allclose(poses[:, 0], 1.0 + r * np.sin(phi), atol=1e-12)
+    assert np.allclose(poses[:, 1], 1.0 + r - r * np.cos(phi), atol=1e-12)
+    x, y, th = path.pose_at(math.pi * r + 3.0)
+    assert (x, y) == pytest.approx((-2.0, 1.0 + 2 * r), abs=1e-12)
+    assert abs(math.remainder(th - math.pi, 2 * math.pi)) < 1e-12
+    assert isinstance(path.pose_at(0.5), Pose)
+    assert tuple(path.end) == tuple(path.pose_at(path.length))
+
+
+def test_derived_attributes():
+    path = shortest_path((0, 0, 0), (4, 3, 1.0), 1.0)
+    assert path.length == pytest.approx(sum(s.length for s in path.segments))
+    assert path.word == "".join(s.kind for s in path.segments)
+    verify_path(path, (0, 0, 0), (4, 3, 1.0), 1.0)
+
+
+def test_sample_includes_both_ends_and_respects_the_step():
+    path = elongate((0, 0, 0), (3, 1, 2.0), 9.0)
+    pts = path.sample(0.1)
+    assert np.allclose(pts[0], path.start) and np.allclose(pts[-1][:2], path.end[:2])
+    gaps = np.hypot(*np.diff(pts[:, :2], axis=0).T)
+    assert gaps.max() <= 0.1 + 1e-12
+    assert len(pts) == math.ceil(9.0 / 0.1) + 1
+    assert Path((0, 0, 0), 1.0, ()).sample(0.5).shape == (2, 3)
+
+
+def test_dict_round_trip_is_exact_and_json_ready():
+    path = elongate((0, 0, 0), (3, 1, 2.0), 9.0)
+    text = json.dumps(path.to_dict(), allow_nan=False)
+    back = Path.from_dict(json.loads(text))
+    assert back == path and back.end == path.end
+
+
+def test_path_is_immutable():
+    path = shortest_path((0, 0, 0), (4, 3, 1.0))
+    with pytest.raises(AttributeError):
+        path.radius = 2.0  # type: ignore[misc]
+    assert isinstance(path.segments, tuple)
+
+
+@pytest.mark.parametrize(
+    "segments, match",
+    [
+        ([("X", 1.0, 1.0)], "kind"),
+        ([("L", -1.0, 1.0)], "length"),
+        ([("L", math.nan, 1.0)], "length"),
+        ([("L", 1.0, 0.5)], "radius"),
+        ([("S", 1.0, 1.0)], "straight"),
+        ([("L", 1.0)], r"\(kind, length, radius\)"),
+    ],
+)
+def test_bad_segments_are_rejected(segments, match):
+    with pytest.raises(ValueError, match=match):
+        Path((0, 0, 0), 1.0, segments)
+
+
+def test_pose_at_outside_the_path_is_an_error():
+    path = shortest_path((0, 0, 0), (4, 3, 1.0))
+    with pytest.raises(ValueError, match="must lie in"):
+        path.pose_at(path.length + 1.0)
+    with pytest.raises(ValueError, match="must lie in"):
+        path.pose_at([-1.0])
+    with pytest.raises(ValueError, match="step"):
+        path.sample(0.0)
+
+
+def test_verify_path_names_what_is_wrong():
+    path = shortest_path((0, 0, 0), (4, 3, 1.0))
+    with pytest.raises(ValueError, match="from goal"):
+        verify_path(path, (0, 0, 0), (4, 3.1, 1.0), 1.0)
+    with pytest.raises(ValueError, match="heading"):
+        verify_path(path, (0, 0, 0), (path.end.x, path.end.y, 2.0), 1.0)
+    with pytest.raises(ValueError, match="length"):
+        verify_path(path, (0, 0, 0), (4, 3, 1.0), 1.0, length=path.length + 0.01)
+    with pytest.raises(ValueError, match="radius"):
+        verify_path(path, (0, 0, 0), (4, 3, 1.0), 1.5)
+    with pytest.raises(ValueError, match="starts at"):
+        verify_path(path, (0, 0.1, 0), (4, 3, 1.0), 1.0)

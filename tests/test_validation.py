@@ -1,0 +1,53 @@
+"""Bad input gets a ValueError that says what was wrong, from every public function."""
+import math
+
+import numpy as np
+import pytest
+
+from planners import dubins_paths, elongate, feasible_lengths, shortest_length, shortest_path
+
+GOOD = (0.0, 0.0, 0.0)
+BAD_POSES = [
+    ((math.nan, 0, 0), "finite"),
+    ((0, math.inf, 0), "finite"),
+    ((0, 0, -math.inf), "finite"),
+    ((0, 0), "three"),
+    ((0, 0, 0, 0), "three"),
+    (np.zeros((3, 1)), "real numbers"),
+    ("abc", "real numbers"),
+    (5.0, "sequence"),
+    (None, "sequence"),
+]
+FUNCS = [shortest_path, shortest_length, dubins_paths, feasible_lengths]
+
+
+@pytest.mark.parametrize("func", FUNCS)
+@pytest.mark.parametrize("bad, match", BAD_POSES)
+def test_bad_poses(func, bad, match):
+    with pytest.raises(ValueError, match=match):
+        func(bad, GOOD)
+    with pytest.raises(ValueError, match="goal"):
+        func(GOOD, bad)
+    with pytest.raises(ValueError, match="start"):
+        elongate(bad, GOOD, 1.0)
+
+
+@pytest.mark.parametrize("func", FUNCS)
+@pytest.mark.parametrize("radius", [0.0, -1.0, math.nan, math.inf, "one", None])
+def test_bad_radius(func, radius):
+    with pytest.raises(ValueError, match="radius"):
+        func(GOOD, (1, 1, 1), radius)
+
+
+@pytest.mark.parametrize("length", [math.nan, -1.0, math.inf, -math.inf, "long", None])
+def test_bad_length(length):
+    with pytest.raises(ValueError, match="length"):
+        elongate(GOOD, (5, 0, 0), length)
+
+
+def test_numpy_and_list_poses_are_accepted_and_not_changed():
+    start = np.array([0.0, 0.0, 7.0])
+    goal = [3, 4, -1]
+    path = shortest_path(start, goal)
+    assert path.start.theta == 7.0  # the heading the caller gave is kept, not wrapped
+    assert list(start) == [0.0, 0.0, 7.0] and goal == [3, 4, -1]
