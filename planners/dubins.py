@@ -31,16 +31,14 @@ def best(cands: Sequence[Candidate]) -> Candidate:
 
 
 def build_path(start: Pose, radius: float, label: str, tpq, simplify: bool = True) -> Path:
-    """The path of a normalised candidate, scaled back to ``radius``."""
-    t, p, q = tpq
-    k1, k2, k3 = label[0], label[1], label[2]
-    segs = (
-        Segment(k1, t * radius, radius),
-        Segment(k2, p * radius, math.inf if k2 == "S" else radius),
-        Segment(k3, q * radius, radius),
+    """The path of a normalised candidate, scaled back to ``radius``; with ``simplify``,
+    zero-length segments are left out."""
+    segs = tuple(
+        Segment(kind, value * radius, math.inf if kind == "S" else radius)
+        for kind, value in zip(label[:3], tpq)
+        if value > 0.0 or not simplify
     )
-    path = Path(start, radius, segs)
-    return path.simplified() if simplify else path
+    return Path._trusted(start, radius, segs)
 
 
 def shortest_path(start: Sequence[float], goal: Sequence[float], radius: float = 1.0) -> Path:

@@ -83,31 +83,53 @@ class Path:
     start: Pose
     radius: float
     segments: tuple = ()
-    _offsets: tuple = field(init=False, repr=False, compare=False)
-    _knots: tuple = field(init=False, repr=False, compare=False)
+    _cache: dict = field(init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
         start = as_pose(self.start, "start")
         radius = check_radius(self.radius)
         segments = tuple(_check_segment(s, radius, i) for i, s in enumerate(self.segments))
-        offsets = [0.0]
-        knots = [start]
-        x, y, th = start
-        for seg in segments:
-            offsets.append(offsets[-1] + seg.length)
-            x, y, th = advance(x, y, th, *seg)
-            knots.append(Pose(x, y, th))
         set_ = object.__setattr__
         set_(self, "start", start)
         set_(self, "radius", radius)
         set_(self, "segments", segments)
-        set_(self, "_offsets", tuple(offsets))
-        set_(self, "_knots", tuple(knots))
+        set_(self, "_cache", {})
+
+    @classmethod
+    def _trusted(cls, start: Pose, radius: float, segments: tuple) -> "Path":
+        # For this package's own constructions, whose segments are valid by design:
+        # skips validation, which is most of the cost of a shortest-path query.
+        path = object.__new__(cls)
+        set_ = object.__setattr__
+        set_(path, "start", start)
+        set_(path, "radius", radius)
+        set_(path, "segments", segments)
+        set_(path, "_cache", {})
+        return path
+
+    def _knots(self) -> tuple:
+        """Cumulative lengths and the pose at every segment boundary (computed once)."""
+        cached = self._cache.get("knots")
+        if cached is None:
+            offsets = [0.0]
+            knots = [self.start]
+            x, y, th = self.start
+            for seg in self.segments:
+                offsets.append(offsets[-1] + seg.length)
+                x, y, th = advance(x, y, th, *seg)
+                knots.append(Pose(x, y, th))
+            if self.segments:  # the end's heading is wrapped like every computed heading
+                knots[-1] = Pose(x, y, wrap_angle(th))
+            cached = self._cache["knots"] = (tuple(offsets), tuple(knots))
+        return cached
 
     @property
     def length(self) -> float:
         """Total arc length in distance units."""
-        return self._offsets[-1]
+        total = self._cache.get("length")
+        if total is None:
+            total = self._cache["length"] = sum(seg.length for seg in self.segments)
+        return total
 
     @property
     def word(self) -> str:
@@ -116,8 +138,9 @@ class Path:
 
     @property
     def end(self) -> Pose:
-        """The pose at the end of the path (heading wrapped to ``[-pi, pi]``)."""
-        return self._knots[-1]
+        """The pose at the end of the path (heading wrapped to ``[-pi, pi]``, except for an
+        empty path, whose end is its start as given)."""
+        return self._knots()[1][-1]
 
     def pose_at(self, s: Union[float, Sequence[float], np.ndarray]):
         """Pose(s) at arc length ``s`` from the start.
@@ -138,13 +161,14 @@ class Path:
         if not self.segments:
             out[:] = self.start
         else:
-            offsets = np.asarray(self._offsets)
+            offsets_t, knots = self._knots()
+            offsets = np.asarray(offsets_t)
             idx = np.clip(np.searchsorted(offsets, arr, side="right") - 1, 0, len(self.segments) - 1)
             for i, seg in enumerate(self.segments):
                 mask = idx == i
                 if not np.any(mask):
                     continue
-                x0, y0, th0 = self._knots[i]
+                x0, y0, th0 = knots[i]
                 u = arr[mask] - offsets[i]
                 if seg.kind == "S":
                     out[mask, 0] = x0 + u * math.cos(th0)
@@ -182,7 +206,7 @@ class Path:
                 merged[-1] = Segment(seg.kind, merged[-1].length + seg.length, seg.radius)
             else:
                 merged.append(seg)
-        return Path(self.start, self.radius, tuple(merged))
+        return Path._trusted(self.start, self.radius, tuple(merged))
 
     def to_dict(self) -> dict:
         """A JSON-ready dict (a straight's radius is written as ``None``)."""

@@ -32,11 +32,12 @@ def as_pose(value: object, name: str = "pose") -> Pose:
     changed. Raises ``ValueError`` naming ``name`` when the value is not a sequence of
     three finite real numbers.
     """
-    if type(value) is Pose:
+    if type(value) in (Pose, tuple) and len(value) == 3:  # the common case, kept fast
         x, y, theta = value
-        if math.isfinite(x) and math.isfinite(y) and math.isfinite(theta):
-            return value
-        raise ValueError(f"{name} must have finite x, y and theta; got {tuple(value)!r}")
+        if type(x) is float and type(y) is float and type(theta) is float:
+            if math.isfinite(x) and math.isfinite(y) and math.isfinite(theta):
+                return value if type(value) is Pose else Pose(x, y, theta)
+            raise ValueError(f"{name} must have finite x, y and theta; got {tuple(value)!r}")
     try:
         items = list(value)  # type: ignore[call-overload]
     except TypeError:

@@ -1,0 +1,89 @@
+"""Queries per second of the scalar planners, side by side with OMPL when it is installed.
+
+    python benchmarks/bench_planners.py [--queries 20000] [--seed 0]
+
+OMPL's ``DubinsStateSpace.distance`` is called from Python the way a user would: set the
+two states, then ask for the distance. Every row runs in this one process on the same
+random queries, so the ratios are comparable even on a noisy machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import random
+import time
+
+from planners import elongate, feasible_lengths, shortest_length, shortest_path
+
+
+def rate(func, items, repeat: int = 3) -> float:
+    """Best of `repeat` runs, in calls per second."""
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for item in items:
+            func(*item)
+        best = min(best, time.perf_counter() - t0)
+    return len(items) / best
+
+
+def ompl_distance():
+    try:
+        from ompl import base as ob
+    except ImportError:
+        return None
+    space = ob.DubinsStateSpace(1.0)
+    a, b = space.allocState(), space.allocState()
+
+    def distance(s, g):
+        a.setX(s[0]); a.setY(s[1]); a.setYaw(s[2])  # noqa: E702
+        b.setX(g[0]); b.setY(g[1]); b.setYaw(g[2])  # noqa: E702
+        return space.distance(a, b)
+
+    return distance
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--queries", type=int, default=20000)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    rng = random.Random(args.seed)
+
+    def pose():
+        return (rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-math.pi, math.pi))
+
+    pairs = [(pose(), pose()) for _ in range(args.queries)]
+    few = pairs[: max(1, args.queries // 10)]
+    with_length = []
+    for s, g in few:
+        fs = feasible_lengths(s, g)
+        lo, hi = fs.intervals[rng.randrange(len(fs.intervals))]
+        with_length.append((s, g, lo + rng.random() * (min(hi, lo + 10.0) - lo)))
+
+    ompl = ompl_distance()
+    if ompl is not None:  # the two must agree before their speeds mean anything
+        worst = max(abs(ompl(s, g) - shortest_length(s, g)) for s, g in pairs[:2000])
+        assert worst < 1e-9, f"OMPL and planners disagree by {worst}"
+
+    rows = [
+        ("shortest_length", rate(shortest_length, pairs)),
+        ("shortest_path", rate(shortest_path, pairs)),
+        ("feasible_lengths", rate(feasible_lengths, pairs)),
+        ("elongate", rate(elongate, with_length, repeat=1)),
+    ]
+    peer = rate(ompl, pairs) if ompl is not None else None
+    print(f"{len(pairs)} random queries (elongate: {len(with_length)}), poses in [-5, 5]^2, radius 1")
+    print(f"{'function':<34}{'queries/s':>12}{'vs OMPL':>10}")
+    for name, value in rows:
+        ratio = f"{value / peer:>9.3f}x" if peer else "       n/a"
+        print(f"{'planners.' + name:<34}{value:>12,.0f}{ratio}")
+    if peer:
+        print(f"{'ompl DubinsStateSpace.distance':<34}{peer:>12,.0f}{1.0:>9.3f}x")
+    else:
+        print("(OMPL not installed: pip install '.[bench]' for the peer column)")
+
+
+if __name__ == "__main__":
+    main()

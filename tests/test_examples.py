@@ -1,0 +1,19 @@
+"""The examples run as documented."""
+import pathlib
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def test_plot_elongation_writes_a_png(tmp_path):
+    out = tmp_path / "fig.png"
+    subprocess.run([sys.executable, str(ROOT / "examples" / "plot_elongation.py"), "--out", str(out)],
+                   check=True, cwd=ROOT)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 20000
+
+
+def test_bench_planners_runs_on_a_small_budget():
+    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_planners.py"), "--queries", "200"],
+                          check=True, cwd=ROOT, capture_output=True, text=True)
+    assert "planners.shortest_path" in proc.stdout and "queries/s" in proc.stdout
