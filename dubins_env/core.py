@@ -1,0 +1,133 @@
+"""The batched simulation core: ``E`` environments x ``N`` vehicles as numpy arrays.
+
+Kinematics are integrated exactly: over a step of length ``dt`` a vehicle with speed
+``v``, turning radius ``r`` and command ``u`` in ``[-1, 1]`` flies an arc of curvature
+``u / r`` (a straight for ``u = 0``), evaluated in closed form with the chord
+``v dt sinc(phi / 2)`` along the mean heading, so positions match the analytic arc to
+rounding whatever ``dt`` is. Headings are kept wrapped to ``[-pi, pi)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+
+
+def wrap(theta: np.ndarray) -> np.ndarray:
+    """Angles wrapped to ``[-pi, pi)``."""
+    return np.remainder(theta + math.pi, TWO_PI) - math.pi
+
+
+class Fleet:
+    """State of ``num_envs`` x ``n_agents`` vehicles; every array's first axis is the env.
+
+    Arrays: ``poses`` (E, N, 3), ``slots`` (E, N, 3), ``speeds`` and ``radii`` (E, N),
+    ``time`` and ``arrival_time`` (E,), ``first_arrival`` (E, N; NaN until the vehicle is
+    first within ``pos_tol`` and ``heading_tol`` of its slot).
+    """
+
+    def __init__(self, num_envs: int, n_agents: int, dt: float, pos_tol: float, heading_tol: float):
+        self.num_envs, self.n_agents = int(num_envs), int(n_agents)
+        shape = (self.num_envs, self.n_agents)
+        self.dt = float(dt)
+        self.pos_tol, self.heading_tol = float(pos_tol), float(heading_tol)
+        self.poses = np.zeros(shape + (3,))
+        self.slots = np.zeros(shape + (3,))
+        self.speeds = np.ones(shape)
+        self.radii = np.ones(shape)
+        self.time = np.zeros(self.num_envs)
+        self.arrival_time = np.ones(self.num_envs)
+        self.first_arrival = np.full(shape, np.nan)
+
+    def step_durations(self) -> tuple:
+        """``(dt_eff, last)``: this step's duration per env and whether it ends at T.
+
+        The last step is shortened so that it ends exactly at the arrival time; a remainder
+        shorter than ``1e-9 * dt`` is folded into the previous step instead of making a step
+        of its own.
+        """
+        remaining = self.arrival_time - self.time
+        last = remaining <= self.dt * (1.0 + 1e-9)
+        return np.where(last, np.maximum(remaining, 0.0), self.dt), last
+
+    def integrate(self, commands: np.ndarray, durations: np.ndarray, envs=slice(None)) -> None:
+        """Fly every vehicle of ``envs`` for ``durations`` (E,) with ``commands`` (E, N) in [-1, 1]."""
+        poses = self.poses[envs]
+        ds = self.speeds[envs] * durations[:, None]
+        phi = ds * commands / self.radii[envs]
+        theta = poses[..., 2]
+        chord = ds * np.sinc(phi / TWO_PI)  # np.sinc(x) = sin(pi x) / (pi x): exact at phi = 0
+        mid = theta + 0.5 * phi
+        poses[..., 0] += chord * np.cos(mid)
+        poses[..., 1] += chord * np.sin(mid)
+        poses[..., 2] = wrap(theta + phi)
+        self.poses[envs] = poses
+        self.time[envs] += durations
+
+    def errors(self) -> tuple:
+        """``(position_error, heading_error)``, each (E, N): distance to the slot and the
+        absolute wrapped heading difference."""
+        d = self.poses - self.slots
+        return np.hypot(d[..., 0], d[..., 1]), np.abs(wrap(d[..., 2]))
+
+    def record_arrivals(self) -> None:
+        """Stamp the current time on vehicles that are within tolerance for the first time."""
+        pos, head = self.errors()
+        new = (pos <= self.pos_tol) & (head <= self.heading_tol) & np.isnan(self.first_arrival)
+        self.first_arrival[new] = np.broadcast_to(self.time[:, None], new.shape)[new]
+
+    def scores(self) -> dict:
+        """Formation scores per env at the current time (meant for t = T).
+
+        ``formation_error``: RMS over vehicles of the position error; ``heading_rmse``: RMS of
+        the heading error; ``shape_error``: RMS position error after removing the mean
+        translation; ``arrival_spread``: max - min of the first arrival times (NaN unless
+        every vehicle arrived); ``success``: every vehicle within tolerance now.
+        """
+        pos, head = self.errors()
+        d = self.poses[..., :2] - self.slots[..., :2]
+        centred = d - d.mean(axis=1, keepdims=True)
+        arrived = ~np.isnan(self.first_arrival)
+        spread = np.where(
+            arrived.all(axis=1),
+            np.nanmax(np.where(arrived, self.first_arrival, -np.inf), axis=1)
+            - np.nanmin(np.where(arrived, self.first_arrival, np.inf), axis=1),
+            np.nan,
+        )
+        return {
+            "formation_error": np.sqrt(np.mean(pos**2, axis=1)),
+            "heading_rmse": np.sqrt(np.mean(head**2, axis=1)),
+            "shape_error": np.sqrt(np.mean(np.sum(centred**2, axis=-1), axis=1)),
+            "arrival_spread": spread,
+            "success": np.all((pos <= self.pos_tol) & (head <= self.heading_tol), axis=1),
+        }
+
+    def relative_slots(self) -> np.ndarray:
+        """Each vehicle's slot in its own frame: (E, N, 4) = x, y, sin and cos of the heading offset."""
+        d = self.slots - self.poses
+        c, s = np.cos(self.poses[..., 2]), np.sin(self.poses[..., 2])
+        dtheta = d[..., 2]
+        return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1],
+                         np.sin(dtheta), np.cos(dtheta)], axis=-1)
+
+    def neighbours(self, k: int) -> np.ndarray:
+        """The ``k`` nearest other vehicles in each vehicle's frame: (E, N, k, 4) = x, y,
+        sin and cos of the relative heading, nearest first."""
+        if k == 0:
+            return np.zeros((self.num_envs, self.n_agents, 0, 4))
+        p = self.poses
+        dx = p[:, None, :, 0] - p[:, :, None, 0]  # [e, i, j] = x_j - x_i
+        dy = p[:, None, :, 1] - p[:, :, None, 1]
+        dist = np.hypot(dx, dy)
+        idx = np.arange(self.n_agents)
+        dist[:, idx, idx] = np.inf
+        order = np.argsort(dist, axis=2, kind="stable")[:, :, :k]
+        gx = np.take_along_axis(dx, order, axis=2)
+        gy = np.take_along_axis(dy, order, axis=2)
+        th = p[..., 2]
+        gth = np.take_along_axis(np.broadcast_to(th[:, None, :], dist.shape), order, axis=2) - th[..., None]
+        c, s = np.cos(th)[..., None], np.sin(th)[..., None]
+        return np.stack([c * gx + s * gy, -s * gx + c * gy, np.sin(gth), np.cos(gth)], axis=-1)

@@ -1,0 +1,27 @@
+"""``formation_v0``: simultaneous arrival of a Dubins fleet in a formation (PettingZoo).
+
+    from dubins_env import formation_v0
+    env = formation_v0.parallel_env(n_agents=6, formation="triangle", scenario="paper-A")
+    observations, infos = env.reset(seed=0)
+
+``parallel_env(**kw)`` is the parallel API, ``env(**kw)`` the AEC API (through
+``parallel_to_aec``) and ``raw_env`` the unwrapped class. Spaces, rewards, arguments and
+episode rules: :mod:`dubins_env.multiagent`.
+"""
+
+from pettingzoo.utils.conversions import parallel_to_aec
+
+from .multiagent import FormationParallelEnv, raw_env
+
+
+def parallel_env(**kwargs) -> FormationParallelEnv:
+    """The parallel environment."""
+    return FormationParallelEnv(**kwargs)
+
+
+def env(**kwargs):
+    """The AEC environment (the parallel one through ``parallel_to_aec``)."""
+    return parallel_to_aec(FormationParallelEnv(**kwargs))
+
+
+__all__ = ["env", "parallel_env", "raw_env"]

@@ -1,0 +1,255 @@
+"""PettingZoo parallel environment: a fleet of Dubins vehicles flies to formation slots and
+must arrive simultaneously. Import it through :mod:`dubins_env.formation_v0`.
+
+## Description
+
+``n_agents`` constant-speed vehicles with bounded curvature (agents ``vehicle_0``,
+``vehicle_1``, ...) start apart and must all be on their formation slots, with the slot
+heading, at one arrival time ``T``. By default ``T`` is the *minimum common feasible time*:
+the earliest ``T`` at which every vehicle ``i`` has a curvature-bounded path of length
+``v_i * T`` to its slot (computed exactly by :func:`planners.feasible_lengths`; the sets can
+have gaps, so this is not simply the largest shortest-path time). The episode ends exactly
+at ``T``.
+
+## Action space
+
+| action_type | space | meaning |
+| --- | --- | --- |
+| ``"continuous"`` (default) | ``Box(-1, 1, (1,), float32)`` | turn command ``u``: curvature ``u / r_i`` (``+1`` full left, ``-1`` full right); out-of-range values are clipped, NaN/inf raise ``ValueError`` |
+| ``"discrete"`` | ``Discrete(3)`` | ``0`` full right, ``1`` straight, ``2`` full left (the Dubins extremals) |
+
+## Observation space
+
+``Box(-inf, inf, (7 + 4k [+ 3],), float32)`` per agent, ``k = min(n_neighbours, n_agents - 1)``:
+
+| index | observation | unit |
+| --- | --- | --- |
+| 0, 1 | slot position in the vehicle's frame (x forward, y left) | distance |
+| 2, 3 | sin, cos of slot heading minus own heading | - |
+| 4 | time to go, ``T - t`` | time |
+| 5, 6 | own speed ``v_i``, own turning radius ``r_i`` | distance/time, distance |
+| 7 + 4j ... 10 + 4j | neighbour ``j`` (nearest first): x, y in own frame, sin, cos of relative heading | distance, - |
+| last 3 (``feasibility_features=True``) | ``(lm - b) / r_i``, ``(l1 - b) / r_i``, ``(l2 - b) / r_i`` of the remaining problem (own pose to slot), ``b = v_i (T - t)``; clipped to ``[-100, 100]``, ``+100`` for ``+inf`` | turning radii |
+
+## Rewards
+
+| reward | per step | at the end of the episode |
+| --- | --- | --- |
+| ``"sparse"`` (default) | 0 | ``-e_i / r_i``, ``e_i`` the vehicle's distance to its slot |
+| ``"shaped"`` | ``gamma * Phi(s') - Phi(s)`` with ``Phi = -dist(v_i (T - t), F_i) / r_i`` | the same ``-e_i / r_i``; ``Phi`` of the terminal state is 0 |
+
+``F_i`` is the feasible set of lengths from the vehicle's current pose to its slot and
+``dist`` the distance of the remaining flight length to it: 0 while the vehicle can still
+arrive exactly on time, positive when it is too close (shorter than ``lm``) or in a gap.
+Shaping is potential-based (Ng et al. 1999), so it does not change optimal policies;
+``shaping_gamma`` (default 1) should equal the learner's discount.
+
+## Starting state
+
+``scenario="random"``: positions uniform in ``start_region`` (default ``(-5, 5, -5, 5)``),
+at least ``min_separation`` apart, headings uniform in ``[0, 2 pi)``; ``"paper-A"``,
+``"paper-B"``, ``"paper-C"``: exactly the paper's Tables 1-3 (6 vehicles, formation
+``"triangle"``).
+
+## Episode end
+
+All agents terminate in the step that reaches ``T`` (that step is shortened so the poses
+are evaluated at ``T`` exactly), or, with ``on_collision="terminate"``, in the step in which
+a collision begins. With ``max_cycles``, all agents are truncated after that many steps.
+Finished agents are removed from ``agents`` in the step where they finish. The final info
+of every agent holds ``formation_error`` (RMS position error at the end), ``heading_rmse``,
+``shape_error`` (RMS error after removing the mean translation), ``arrival_times`` (first
+step-end time each vehicle was within ``pos_tol`` and ``heading_tol`` of its slot, NaN if
+never), ``arrival_spread`` (max - min of those, NaN unless all arrived), ``success``
+(all within tolerance at the end), ``collisions`` (contacts that began), ``arrival_time``,
+``min_common_time``, ``position_errors`` and ``heading_errors``.
+
+## Arguments
+
+| argument | default | meaning |
+| --- | --- | --- |
+| ``n_agents`` | 6 | number of vehicles; must match a fixed formation's slot count |
+| ``formation`` | ``"triangle"`` | ``"triangle"`` (paper, 6 slots), ``"line"``, ``"wedge"``, ``"circle"``, ``"grid"``, or an ``(N, 2)``/``(N, 3)`` array of slots |
+| ``scenario`` | ``"random"`` | ``"random"``, ``"paper-A"``, ``"paper-B"``, ``"paper-C"`` |
+| ``dt`` | 0.05 | step duration |
+| ``speed``, ``radius`` | 1.0, 1.0 | per-vehicle speed and minimum turning radius (number or sequence of N) |
+| ``arrival_time`` | ``"min"`` | ``"min"`` or a number (solvable or not) |
+| ``arrival_slack`` | 0.0 | with ``"min"``: ``T`` = earliest common feasible time ``>= (1 + slack) T_min`` |
+| ``max_cycles`` | None | truncate after this many steps |
+| ``action_type`` | ``"continuous"`` | or ``"discrete"`` |
+| ``reward`` | ``"sparse"`` | or ``"shaped"`` (``shaping_gamma`` 1.0) |
+| ``n_neighbours`` | 3 | neighbours per observation |
+| ``feasibility_features`` | False | append lm, l1, l2 of the remaining problem |
+| ``pos_tol``, ``heading_tol`` | 0.1, 0.1 | arrival tolerances (distance, radians) |
+| ``collision_radius`` | 0.25 | vehicle disc radius in pymunk (0 disables collisions) |
+| ``obstacles`` | () | static polygons, each an ``(M, 2)`` array |
+| ``on_collision`` | ``"count"`` | or ``"terminate"`` |
+| ``start_region``, ``min_separation`` | ``(-5, 5, -5, 5)``, 1.0 | random starts |
+| ``formation_spacing``, ``formation_heading`` | 2.0, 0.0 | slot spacing and heading |
+| ``render_mode`` | None | ``"human"`` or ``"rgb_array"`` |
+
+The unwrapped env exposes read-only arrays for baselines and tests: ``poses`` (N, 3),
+``slots`` (N, 3), ``speeds``, ``radii``, and ``dt``, ``time``, ``arrival_time``.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any, Dict, Optional
+
+import numpy as np
+from gymnasium import logger, spaces
+from gymnasium.utils import seeding
+from pettingzoo import ParallelEnv
+
+from .rendering import Renderer
+from .task import FormationTask, TaskConfig
+
+
+def _readonly(arr: np.ndarray) -> np.ndarray:
+    view = arr.view()
+    view.flags.writeable = False
+    return view
+
+
+class FormationParallelEnv(ParallelEnv):
+    """The ``formation_v0`` parallel environment (see the module docstring)."""
+
+    metadata = {"render_modes": ["human", "rgb_array"], "name": "formation_v0", "render_fps": 20,
+                "is_parallelizable": True}
+
+    def __init__(self, render_mode: Optional[str] = None, **kwargs: Any):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}; got {render_mode!r}")
+        self.render_mode = render_mode
+        self.config = TaskConfig(**kwargs)
+        self.task = FormationTask(self.config, num_envs=1)
+        self.possible_agents = [f"vehicle_{i}" for i in range(self.config.n_agents)]
+        self.agents: list = []
+        self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        self._np_random, self._seed = seeding.np_random(None)
+        self._renderer = Renderer(render_mode, self.metadata["render_fps"]) if render_mode else None
+
+    # spaces are cached per agent (one object per agent, made once)
+    @functools.lru_cache(maxsize=None)
+    def observation_space(self, agent: str) -> spaces.Box:
+        return spaces.Box(-np.inf, np.inf, (self.config.obs_dim,), np.float32)
+
+    @functools.lru_cache(maxsize=None)
+    def action_space(self, agent: str) -> spaces.Space:
+        if self.config.action_type == "discrete":
+            return spaces.Discrete(3)
+        return spaces.Box(-1.0, 1.0, (1,), np.float32)
+
+    # read-only state for baselines and tests
+    @property
+    def poses(self) -> np.ndarray:
+        return _readonly(self.task.fleet.poses[0])
+
+    @property
+    def slots(self) -> np.ndarray:
+        return _readonly(self.task.fleet.slots[0])
+
+    @property
+    def speeds(self) -> np.ndarray:
+        return _readonly(self.task.fleet.speeds[0])
+
+    @property
+    def radii(self) -> np.ndarray:
+        return _readonly(self.task.fleet.radii[0])
+
+    @property
+    def dt(self) -> float:
+        return self.config.dt
+
+    @property
+    def time(self) -> float:
+        return float(self.task.fleet.time[0])
+
+    @property
+    def arrival_time(self) -> float:
+        return float(self.task.fleet.arrival_time[0])
+
+    @property
+    def min_common_time(self) -> float:
+        return float(self.task.min_common_time[0])
+
+    def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
+        if seed is not None:
+            self._np_random, self._seed = seeding.np_random(seed)
+        options = dict(options or {})
+        self.task.reset(0, self._np_random, starts=options.pop("starts", None), slots=options.pop("slots", None),
+                        arrival_time=options.pop("arrival_time", None))
+        if options:  # other keys are not ours (API checkers pass some); say so, do not fail
+            logger.warn(f"reset ignores unknown options {sorted(options)}; known: starts, slots, arrival_time")
+        self.agents = list(self.possible_agents)
+        if self._renderer is not None:
+            self._renderer.start_episode(self.task.fleet.poses[0], self.task.fleet.slots[0], self.config.obstacles,
+                                         float(self.config.radii.max()))
+        obs = self.task.observe()[0]
+        info = self.task.step_info(0)
+        if self.render_mode == "human":
+            self.render()
+        return ({a: obs[i] for i, a in enumerate(self.agents)}, {a: dict(info) for a in self.agents})
+
+    def _action_array(self, actions: Dict[str, Any]) -> np.ndarray:
+        # one float per vehicle; FormationTask.commands checks ranges and integrality
+        missing = [a for a in self.agents if a not in actions]
+        extra = [a for a in actions if a not in self.agents]
+        if missing or extra:
+            raise ValueError(f"actions must have one entry per live agent; missing {missing}, unknown {extra}")
+        out = np.empty((1, self.config.n_agents))
+        for a in self.agents:
+            try:
+                value = np.asarray(actions[a], dtype=float).reshape(-1)
+            except (TypeError, ValueError):
+                raise ValueError(f"action of {a} must be a number; got {actions[a]!r}") from None
+            if value.size != 1:
+                raise ValueError(f"action of {a} must be one number; got shape {np.shape(actions[a])}")
+            out[0, self._index[a]] = value[0]
+        return out
+
+    def step(self, actions: Dict[str, Any]):
+        if not self.agents:
+            raise ValueError("step() called on a finished episode; call reset() first")
+        raw = self._action_array(actions)
+        rewards, terminated, truncated = self.task.step(raw, envs=np.array([0]))
+        term, trunc = bool(terminated[0]), bool(truncated[0])
+        obs = self.task.observe()[0]
+        info = self.task.final_info(0) if (term or trunc) else self.task.step_info(0)
+        agents = self.agents
+        if self._renderer is not None:
+            self._renderer.record(self.task.fleet.poses[0])
+        result = (
+            {a: obs[self._index[a]] for a in agents},
+            {a: float(rewards[0, self._index[a]]) for a in agents},
+            {a: term for a in agents},
+            {a: trunc for a in agents},
+            {a: {**info, "position_error": float(info["position_errors"][self._index[a]])} if "position_errors" in info
+             else dict(info) for a in agents},
+        )
+        if term or trunc:
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return result
+
+    def set_planned_paths(self, paths: Dict[str, Any]) -> None:
+        """Show planned paths (agent name -> planners.Path) in renders."""
+        if self._renderer is not None:
+            self._renderer.set_planned_paths({self._index[a]: p for a, p in paths.items()})
+
+    def render(self):
+        if self._renderer is None:
+            return None
+        f = self.task.fleet
+        return self._renderer.draw(f.poses[0], f.slots[0], self.config.obstacles, self.config.collision_radius,
+                                   float(f.time[0]), float(f.arrival_time[0] - f.time[0]),
+                                   f"collisions = {int(self.task.collisions[0])}")
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+
+
+raw_env = FormationParallelEnv

@@ -1,0 +1,89 @@
+"""Start configurations and arrival times.
+
+The arrival time comes from the planner: vehicle ``i`` can arrive at time ``T`` exactly
+when ``v_i * T`` is in its feasible set of lengths, so the earliest common time is the
+smallest value in the intersection of the sets divided by the speeds.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence, Tuple, Union
+
+import numpy as np
+
+from planners import feasible_lengths
+from planners.intervals import earliest_common, scale
+from planners.paper import CASES
+
+PAPER_SCENARIOS = {"paper-A": "A", "paper-B": "B", "paper-C": "C"}
+SCENARIOS = ("random",) + tuple(PAPER_SCENARIOS)
+
+
+def paper_starts(scenario: str) -> np.ndarray:
+    """The paper's start poses of UAV 1..6 (its Tables 1-3) for ``"paper-A"``, ``"-B"``, ``"-C"``."""
+    return np.array(CASES[PAPER_SCENARIOS[scenario]], dtype=float)
+
+
+def random_starts(
+    rng: np.random.Generator,
+    n: int,
+    region: Sequence[float],
+    min_separation: float,
+    max_tries: int = 10000,
+) -> np.ndarray:
+    """``n`` poses uniform in ``region = (xmin, xmax, ymin, ymax)``, headings uniform in
+    ``[0, 2*pi)``, every two positions at least ``min_separation`` apart (rejection sampling)."""
+    xmin, xmax, ymin, ymax = (float(v) for v in region)
+    if not (xmin < xmax and ymin < ymax):
+        raise ValueError(f"start_region must be (xmin, xmax, ymin, ymax) with min < max; got {tuple(region)}")
+    out = np.empty((n, 3))
+    placed = 0
+    for _ in range(max_tries * n):
+        x, y = rng.uniform(xmin, xmax), rng.uniform(ymin, ymax)
+        if placed and np.min(np.hypot(out[:placed, 0] - x, out[:placed, 1] - y)) < min_separation:
+            continue
+        out[placed] = (x, y, rng.uniform(0.0, 2 * math.pi))
+        placed += 1
+        if placed == n:
+            return out
+    raise ValueError(
+        f"could not place {n} vehicles {min_separation} apart in start_region {tuple(region)}; "
+        "enlarge the region or lower min_separation"
+    )
+
+
+def feasible_times(starts: np.ndarray, slots: np.ndarray, speeds: np.ndarray, radii: np.ndarray):
+    """Per vehicle, the set of feasible arrival times (intervals in time units)."""
+    return [
+        scale(feasible_lengths(s, g, r).intervals, 1.0 / v)
+        for s, g, v, r in zip(starts, slots, speeds, radii)
+    ]
+
+
+def resolve_arrival_time(
+    spec: Union[str, float],
+    slack: float,
+    starts: np.ndarray,
+    slots: np.ndarray,
+    speeds: np.ndarray,
+    radii: np.ndarray,
+) -> Tuple[float, float, list]:
+    """``(T, T_min, sets)``: the episode's arrival time, the minimum common time and the sets.
+
+    ``spec="min"`` gives the earliest common feasible time at or after ``(1 + slack) * T_min``
+    (``slack = 0``: ``T = T_min``); a number gives exactly that time, solvable or not.
+    """
+    sets = feasible_times(starts, slots, speeds, radii)
+    t_min = earliest_common(sets)
+    if isinstance(spec, str):
+        if spec != "min":
+            raise ValueError(f"arrival_time must be 'min' or a positive number; got {spec!r}")
+        t = earliest_common(sets, lower=(1.0 + slack) * t_min) if slack else t_min
+    else:
+        t = float(spec)
+        if not (math.isfinite(t) and t > 0):
+            raise ValueError(f"arrival_time must be 'min' or a positive finite number; got {spec!r}")
+    if not t > 0:
+        raise ValueError("every vehicle already sits on its slot: the arrival time would be 0")
+    return t, t_min, sets

@@ -1,0 +1,283 @@
+"""The formation task on top of the batched core: scenarios, actions, rewards, episode ends.
+
+One :class:`FormationTask` serves every adapter (PettingZoo, Gymnasium single- and
+multi-vehicle, vector envs); all of its state lives in arrays over environments x
+vehicles, in :attr:`FormationTask.fleet`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Dict, Optional, Sequence, Union
+
+import numpy as np
+
+from planners import feasible_lengths
+
+from .collisions import Collider, check_obstacles
+from .core import Fleet
+from .formations import formation_slots
+from .scenarios import SCENARIOS, paper_starts, random_starts, resolve_arrival_time
+
+FEATURE_CAP = 100.0  # feasibility features are clipped to +-100 turning radii (+100 stands for +inf)
+ACTION_TYPES = ("continuous", "discrete")
+REWARDS = ("sparse", "shaped")
+ON_COLLISION = ("count", "terminate")
+
+
+def _per_vehicle(value, n: int, name: str) -> np.ndarray:
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy() if np.ndim(value) == 0 else np.asarray(value, dtype=float)
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must be a number or a sequence of {n} numbers (one per vehicle); got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise ValueError(f"{name} must be positive and finite; got {value!r}")
+    return arr
+
+
+def _positive(value, name: str, allow_zero: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number; got {value!r}") from None
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        raise ValueError(f"{name} must be {'>= 0' if allow_zero else '> 0'} and finite; got {value!r}")
+    return v
+
+
+def _choice(value, allowed, name: str):
+    if value not in allowed:
+        raise ValueError(f"{name} must be one of {allowed}; got {value!r}")
+    return value
+
+
+@dataclass
+class TaskConfig:
+    """Every constructor argument of the environments, validated (see the env docstrings)."""
+
+    n_agents: int = 6
+    formation: Any = "triangle"
+    scenario: str = "random"
+    dt: float = 0.05
+    speed: Any = 1.0
+    radius: Any = 1.0
+    arrival_time: Union[str, float] = "min"
+    arrival_slack: float = 0.0
+    max_cycles: Optional[int] = None
+    action_type: str = "continuous"
+    reward: str = "sparse"
+    shaping_gamma: float = 1.0
+    n_neighbours: int = 3
+    feasibility_features: bool = False
+    pos_tol: float = 0.1
+    heading_tol: float = 0.1
+    collision_radius: float = 0.25
+    obstacles: Sequence = ()
+    on_collision: str = "count"
+    start_region: Sequence[float] = (-5.0, 5.0, -5.0, 5.0)
+    min_separation: float = 1.0
+    formation_spacing: float = 2.0
+    formation_heading: float = 0.0
+    speeds: np.ndarray = field(init=False, repr=False)
+    radii: np.ndarray = field(init=False, repr=False)
+    slots: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.n_agents, (int, np.integer)) or isinstance(self.n_agents, bool) or self.n_agents < 1:
+            raise ValueError(f"n_agents must be a positive integer; got {self.n_agents!r}")
+        self.n_agents = int(self.n_agents)
+        self.dt = _positive(self.dt, "dt")
+        self.speeds = _per_vehicle(self.speed, self.n_agents, "speed")
+        self.radii = _per_vehicle(self.radius, self.n_agents, "radius")
+        _choice(self.scenario, SCENARIOS, "scenario")
+        if self.scenario != "random" and self.n_agents != 6:
+            raise ValueError(f"scenario {self.scenario!r} has the paper's 6 vehicles; n_agents is {self.n_agents}")
+        self.slots = formation_slots(self.formation, self.n_agents, float(self.formation_spacing), float(self.formation_heading))
+        if not (isinstance(self.arrival_time, str) and self.arrival_time == "min"):
+            if isinstance(self.arrival_time, str):
+                raise ValueError(f"arrival_time must be 'min' or a positive number; got {self.arrival_time!r}")
+            self.arrival_time = _positive(self.arrival_time, "arrival_time")
+        self.arrival_slack = _positive(self.arrival_slack, "arrival_slack", allow_zero=True)
+        if self.max_cycles is not None and (not isinstance(self.max_cycles, (int, np.integer)) or self.max_cycles < 1):
+            raise ValueError(f"max_cycles must be None or a positive integer; got {self.max_cycles!r}")
+        _choice(self.action_type, ACTION_TYPES, "action_type")
+        _choice(self.reward, REWARDS, "reward")
+        self.shaping_gamma = _positive(self.shaping_gamma, "shaping_gamma")
+        if not isinstance(self.n_neighbours, (int, np.integer)) or self.n_neighbours < 0:
+            raise ValueError(f"n_neighbours must be an integer >= 0; got {self.n_neighbours!r}")
+        self.feasibility_features = bool(self.feasibility_features)
+        self.pos_tol = _positive(self.pos_tol, "pos_tol")
+        self.heading_tol = _positive(self.heading_tol, "heading_tol")
+        self.collision_radius = _positive(self.collision_radius, "collision_radius", allow_zero=True)
+        self.obstacles = check_obstacles(self.obstacles)
+        _choice(self.on_collision, ON_COLLISION, "on_collision")
+        self.min_separation = _positive(self.min_separation, "min_separation", allow_zero=True)
+
+    @property
+    def k(self) -> int:
+        """Neighbours in each observation: ``min(n_neighbours, n_agents - 1)``."""
+        return min(int(self.n_neighbours), self.n_agents - 1)
+
+    @property
+    def obs_dim(self) -> int:
+        return 7 + 4 * self.k + (3 if self.feasibility_features else 0)
+
+
+class FormationTask:
+    """``num_envs`` formation episodes stepped as one array program."""
+
+    def __init__(self, config: TaskConfig, num_envs: int = 1):
+        self.config = config
+        self.num_envs = int(num_envs)
+        n = config.n_agents
+        self.fleet = Fleet(self.num_envs, n, config.dt, config.pos_tol, config.heading_tol)
+        self.fleet.speeds[:] = config.speeds
+        self.fleet.radii[:] = config.radii
+        self.colliders = [Collider(n, config.collision_radius, config.obstacles) for _ in range(self.num_envs)]
+        self.collisions = np.zeros(self.num_envs, dtype=np.int64)
+        self.cycles = np.zeros(self.num_envs, dtype=np.int64)
+        self.min_common_time = np.zeros(self.num_envs)
+        self.done = np.zeros(self.num_envs, dtype=bool)
+        self._potential = np.zeros((self.num_envs, n))
+        self._feasible = np.zeros((self.num_envs, n, 3))
+
+    # -- episodes ---------------------------------------------------------------------------
+
+    def reset(self, env: int, rng: np.random.Generator, starts=None, slots=None, arrival_time=None) -> None:
+        """Start a new episode in ``env``; ``starts``, ``slots``, ``arrival_time`` override the config."""
+        cfg, f = self.config, self.fleet
+        if starts is None:
+            if cfg.scenario == "random":
+                starts = random_starts(rng, cfg.n_agents, cfg.start_region, cfg.min_separation)
+            else:
+                starts = paper_starts(cfg.scenario)
+        f.poses[env] = starts
+        f.slots[env] = cfg.slots if slots is None else slots
+        spec = cfg.arrival_time if arrival_time is None else arrival_time
+        t, t_min, _ = resolve_arrival_time(spec, cfg.arrival_slack, f.poses[env], f.slots[env], f.speeds[env], f.radii[env])
+        f.arrival_time[env] = t
+        f.time[env] = 0.0
+        f.first_arrival[env] = np.nan
+        self.min_common_time[env] = t_min
+        self.collisions[env] = 0
+        self.cycles[env] = 0
+        self.done[env] = False
+        self.colliders[env].reset()
+        self.colliders[env].update(f.poses[env, :, :2])  # contacts at the start do not count
+        f.record_arrivals()
+        self._refresh(np.array([env]))
+
+    def _refresh(self, envs: np.ndarray) -> None:
+        """Recompute the feasible sets of the remaining problems and the shaping potential."""
+        cfg, f = self.config, self.fleet
+        if not (cfg.feasibility_features or cfg.reward == "shaped"):
+            return
+        for e in envs:
+            ttg = f.arrival_time[e] - f.time[e]
+            for i in range(cfg.n_agents):
+                fs = feasible_lengths(f.poses[e, i], f.slots[e, i], f.radii[e, i])
+                budget = f.speeds[e, i] * ttg
+                self._feasible[e, i] = (fs.lm, fs.l1, fs.l2)
+                if budget < fs.lm:
+                    dist = fs.lm - budget
+                elif fs.l1 < budget < fs.l2:
+                    dist = min(budget - fs.l1, fs.l2 - budget)
+                else:
+                    dist = 0.0
+                self._potential[e, i] = -dist / f.radii[e, i]
+
+    def commands(self, actions: np.ndarray) -> np.ndarray:
+        """Turn commands in [-1, 1] from raw actions (E, N): clipped, or mapped from Discrete(3)."""
+        a = np.asarray(actions)
+        if self.config.action_type == "discrete":
+            if not np.issubdtype(a.dtype, np.integer):
+                if not np.all(np.isfinite(a.astype(float))) or np.any(a != np.round(a)):
+                    raise ValueError(f"discrete actions must be integers 0, 1, 2 (right, straight, left); got {actions!r}")
+            if np.any((a < 0) | (a > 2)):
+                raise ValueError(f"discrete actions must be 0, 1 or 2 (right, straight, left); got {actions!r}")
+            return a.astype(float) - 1.0
+        a = a.astype(float)
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"actions must be finite turn commands in [-1, 1]; got {actions!r}")
+        return np.clip(a, -1.0, 1.0)
+
+    def step(self, actions: np.ndarray, envs: Optional[np.ndarray] = None):
+        """Step ``envs`` (default: all not done) with raw ``actions`` (len(envs), N).
+
+        Returns ``(rewards (len, N), terminated (len,), truncated (len,))``.
+        """
+        cfg, f = self.config, self.fleet
+        envs = np.flatnonzero(~self.done) if envs is None else np.asarray(envs)
+        u = self.commands(actions)
+        durations, last = f.step_durations()
+        durations, last = durations[envs], last[envs]
+        before = self._potential[envs].copy()
+        f.integrate(u, durations, envs)
+        f.time[envs[last]] = f.arrival_time[envs[last]]  # land exactly on T, no rounding residue
+        self.cycles[envs] += 1
+        f.record_arrivals()
+        crashed = np.zeros(len(envs), dtype=bool)
+        for j, e in enumerate(envs):
+            began = self.colliders[e].update(f.poses[e, :, :2])
+            self.collisions[e] += began
+            crashed[j] = began > 0 and cfg.on_collision == "terminate"
+        terminated = last | crashed
+        truncated = ~terminated & (cfg.max_cycles is not None) & (self.cycles[envs] >= (cfg.max_cycles or 0))
+        self._refresh(envs)
+        rewards = np.zeros((len(envs), cfg.n_agents))
+        if cfg.reward == "shaped":
+            after = np.where(terminated[:, None], 0.0, self._potential[envs])  # terminal potential is 0
+            rewards += cfg.shaping_gamma * after - before
+        if np.any(terminated):
+            pos, _ = f.errors()
+            rewards[terminated] -= pos[envs[terminated]] / f.radii[envs[terminated]]
+        self.done[envs] = terminated | truncated
+        return rewards, terminated, truncated
+
+    # -- observations and info --------------------------------------------------------------
+
+    def observe(self, envs=slice(None)) -> np.ndarray:
+        """Observations (E, N, obs_dim) float32; the layout is documented in the env modules."""
+        cfg, f = self.config, self.fleet
+        parts = [
+            f.relative_slots()[envs],
+            (f.arrival_time - f.time)[envs, None, None] * np.ones((1, cfg.n_agents, 1)),
+            f.speeds[envs][..., None],
+            f.radii[envs][..., None],
+        ]
+        neigh = f.neighbours(cfg.k)[envs]
+        parts.append(neigh.reshape(neigh.shape[0], cfg.n_agents, 4 * cfg.k))
+        if cfg.feasibility_features:
+            ttg = (f.arrival_time - f.time)[envs, None, None]
+            budget = f.speeds[envs][..., None] * ttg
+            rel = (self._feasible[envs] - budget) / f.radii[envs][..., None]
+            parts.append(np.clip(np.nan_to_num(rel, posinf=FEATURE_CAP), -FEATURE_CAP, FEATURE_CAP))
+        return np.concatenate(parts, axis=-1).astype(np.float32)
+
+    def step_info(self, env: int) -> Dict[str, Any]:
+        """Per-step info shared by the env's agents (deterministic: no wall-clock values)."""
+        f = self.fleet
+        return {
+            "time": float(f.time[env]),
+            "time_to_go": float(f.arrival_time[env] - f.time[env]),
+            "collisions": int(self.collisions[env]),
+        }
+
+    def final_info(self, env: int) -> Dict[str, Any]:
+        """Scores of a finished episode, shared by every agent."""
+        f = self.fleet
+        scores = {k: v[env] for k, v in f.scores().items()}
+        pos, head = f.errors()
+        return {
+            **self.step_info(env),
+            "formation_error": float(scores["formation_error"]),
+            "heading_rmse": float(scores["heading_rmse"]),
+            "shape_error": float(scores["shape_error"]),
+            "arrival_times": f.first_arrival[env].copy(),
+            "arrival_spread": float(scores["arrival_spread"]),
+            "success": bool(scores["success"]),
+            "arrival_time": float(f.arrival_time[env]),
+            "min_common_time": float(self.min_common_time[env]),
+            "position_errors": pos[env].copy(),
+            "heading_errors": head[env].copy(),
+        }
