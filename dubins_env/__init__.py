@@ -1,7 +1,14 @@
 """Gymnasium and PettingZoo environments for fleets of Dubins vehicles.
 
-The environments are built on :mod:`planners`; this package also holds the ``dubins-env``
-command line (:mod:`dubins_env.cli`).
+Importing the package registers ``dubins_env/Arrival-v0`` and ``dubins_env/Formation-v0``
+with Gymnasium; the PettingZoo environment is :mod:`dubins_env.formation_v0`.
 """
 
+import gymnasium
+
 __version__ = "0.1.0"
+
+for _id, _entry in (("dubins_env/Arrival-v0", "dubins_env.arrival:ArrivalEnv"),
+                    ("dubins_env/Formation-v0", "dubins_env.centralized:FormationEnv")):
+    if _id not in gymnasium.registry:
+        gymnasium.register(id=_id, entry_point=_entry)

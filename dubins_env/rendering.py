@@ -65,7 +65,6 @@ class Renderer:
         import pygame  # lazy: only rendering needs it
 
         if self._screen is None:
-            pygame.init()
             if self.mode == "human":
                 pygame.display.init()
                 self._screen = pygame.display.set_mode((self.size, self.size))

@@ -1,0 +1,188 @@
+"""``dubins_env/Arrival-v0``: one Dubins vehicle must reach an oriented goal at time ``T``.
+
+The single-vehicle version of the formation task (same core, rewards and observation
+layout as :mod:`dubins_env.multiagent`, with no neighbours). The point is the timing: a
+curvature-bounded vehicle cannot fly every length, so ``T`` is drawn from what is feasible.
+
+| | |
+| --- | --- |
+| Action space | ``Box(-1, 1, (1,), float32)`` turn command (curvature ``u / r``); ``action_type="discrete"``: ``Discrete(3)`` (right, straight, left) |
+| Observation space | ``Box(-inf, inf, (7 [+ 3],), float32)``: goal x, y in the vehicle's frame, sin and cos of the heading offset, time to go, speed, radius [, ``(lm - b)/r``, ``(l1 - b)/r``, ``(l2 - b)/r`` with ``b = v (T - t)``] |
+| Reward | ``"sparse"``: ``-e / r`` at the end (``e`` the distance to the goal); ``"shaped"``: plus ``gamma Phi(s') - Phi(s)``, ``Phi = -dist(v (T - t), F) / r`` |
+| Starting state | start and goal poses uniform in ``start_region`` (default ``(-5, 5, -5, 5)``), headings uniform in ``[0, 2 pi)`` |
+| Episode end | terminated exactly at ``T`` (the last step is shortened); truncated after ``max_cycles`` steps if given |
+| Info | per step ``time``, ``time_to_go``; at the end ``position_error`` and the scores of ``formation_v0`` (``success``, ``arrival_times``, ...) and ``length_drawn`` |
+
+``arrival_time`` (also a reset option, for curricula):
+
+| value | ``T`` |
+| --- | --- |
+| ``"random"`` (default) | ``s / v`` with ``s`` uniform over the feasible lengths in ``[lm, lm + max_extra_length * r]`` (always solvable) |
+| ``"min"`` | ``lm / v``, the shortest path |
+| ``"gap"`` | ``s / v`` with ``s`` uniform in the gap ``(l1, l2)``: unsolvable on purpose (pairs are redrawn until one has a gap) |
+| a number | exactly that |
+
+Other arguments: ``dt`` (0.05), ``speed`` (1.0), ``radius`` (1.0), ``max_cycles``,
+``action_type``, ``reward``, ``shaping_gamma``, ``feasibility_features``, ``pos_tol``,
+``heading_tol``, ``start_region``, ``max_extra_length`` (``2 pi``), ``obstacles``,
+``collision_radius``, ``on_collision``, ``render_mode``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, Optional
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import logger, spaces
+
+from planners import feasible_lengths
+
+from .rendering import Renderer
+from .task import FormationTask, TaskConfig
+
+ARRIVAL_MODES = ("random", "min", "gap")
+_NOT_HERE = ("n_agents", "formation", "scenario", "n_neighbours", "arrival_slack", "formation_spacing",
+             "formation_heading", "min_separation")
+
+
+class ArrivalEnv(gym.Env):
+    """One vehicle, one goal, one arrival time (see the module docstring)."""
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
+
+    def __init__(self, render_mode: Optional[str] = None, arrival_time: Any = "random",
+                 max_extra_length: float = 2 * math.pi, **kwargs: Any):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}; got {render_mode!r}")
+        bad = [k for k in kwargs if k in _NOT_HERE]
+        if bad:
+            raise ValueError(f"Arrival-v0 has one vehicle and no formation; it takes no {bad}")
+        self.arrival_mode = self._check_arrival(arrival_time)
+        if not (math.isfinite(max_extra_length) and max_extra_length > 0):
+            raise ValueError(f"max_extra_length must be positive and finite; got {max_extra_length!r}")
+        self.max_extra_length = float(max_extra_length)
+        self.render_mode = render_mode
+        self.config = TaskConfig(n_agents=1, formation=np.zeros((1, 3)), **kwargs)
+        self.task = FormationTask(self.config, num_envs=1)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (self.config.obs_dim,), np.float32)
+        self.action_space = (spaces.Discrete(3) if self.config.action_type == "discrete"
+                             else spaces.Box(-1.0, 1.0, (1,), np.float32))
+        self._renderer = Renderer(render_mode, self.metadata["render_fps"]) if render_mode else None
+        self._finished = True
+        self.length_drawn = math.nan
+
+    @staticmethod
+    def _check_arrival(value):
+        if isinstance(value, str):
+            if value not in ARRIVAL_MODES:
+                raise ValueError(f"arrival_time must be one of {ARRIVAL_MODES} or a positive number; got {value!r}")
+            return value
+        t = float(value)
+        if not (math.isfinite(t) and t > 0):
+            raise ValueError(f"arrival_time must be one of {ARRIVAL_MODES} or a positive number; got {value!r}")
+        return t
+
+    @property
+    def poses(self) -> np.ndarray:
+        view = self.task.fleet.poses[0].view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def slots(self) -> np.ndarray:
+        view = self.task.fleet.slots[0].view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def time(self) -> float:
+        return float(self.task.fleet.time[0])
+
+    @property
+    def arrival_time(self) -> float:
+        return float(self.task.fleet.arrival_time[0])
+
+    def _draw_problem(self, mode):
+        """Start, goal and the length to fly, for this episode's arrival mode."""
+        rng, cfg = self.np_random, self.config
+        x0, x1, y0, y1 = cfg.start_region
+        r, v = float(cfg.radii[0]), float(cfg.speeds[0])
+        for _ in range(10000):
+            start = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(0, 2 * math.pi)])
+            goal = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(0, 2 * math.pi)])
+            fs = feasible_lengths(start, goal, r)
+            if not isinstance(mode, str):
+                return start, goal, mode * v
+            if mode == "min":
+                return start, goal, fs.lm
+            if mode == "gap":
+                if fs.has_gap and fs.l2 > fs.l1:
+                    return start, goal, rng.uniform(fs.l1, fs.l2)
+                continue
+            top = fs.lm + self.max_extra_length * r
+            pieces = [(lo, min(hi, top)) for lo, hi in fs.intervals if lo <= top]
+            total = sum(hi - lo for lo, hi in pieces)
+            u = rng.uniform(0.0, total)
+            for lo, hi in pieces:
+                if u <= hi - lo:
+                    return start, goal, lo + u
+                u -= hi - lo
+            return start, goal, pieces[-1][1]
+        raise ValueError("no start/goal pair with a gap was found in start_region")  # pragma: no cover
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        mode = self._check_arrival(options.pop("arrival_time", self.arrival_mode))
+        if options:
+            logger.warn(f"reset ignores unknown options {sorted(options)}; known: arrival_time")
+        start, goal, length = self._draw_problem(mode)
+        if length <= 0:
+            length = self.max_extra_length * float(self.config.radii[0])  # start on the goal: fly a loop's worth
+        self.length_drawn = float(length)
+        self.task.reset(0, self.np_random, starts=start[None], slots=goal[None],
+                        arrival_time=length / float(self.config.speeds[0]))
+        self._finished = False
+        if self._renderer is not None:
+            f = self.task.fleet
+            self._renderer.start_episode(f.poses[0], f.slots[0], self.config.obstacles, float(self.config.radii[0]))
+        if self.render_mode == "human":
+            self.render()
+        return self.task.observe()[0, 0], self.task.step_info(0)
+
+    def step(self, action):
+        if self._finished:
+            raise ValueError("step() called on a finished episode; call reset() first")
+        try:
+            raw = np.asarray(action, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be one number; got {action!r}") from None
+        if raw.size != 1:
+            raise ValueError(f"action must be one number (shape (1,)); got shape {np.shape(action)}")
+        rewards, terminated, truncated = self.task.step(raw.reshape(1, 1), envs=np.array([0]))
+        term, trunc = bool(terminated[0]), bool(truncated[0])
+        self._finished = term or trunc
+        if self._finished:
+            info = self.task.final_info(0)
+            info["position_error"] = float(info["position_errors"][0])
+            info["length_drawn"] = self.length_drawn
+        else:
+            info = self.task.step_info(0)
+        if self._renderer is not None:
+            self._renderer.record(self.task.fleet.poses[0])
+        if self.render_mode == "human":
+            self.render()
+        return self.task.observe()[0, 0], float(rewards[0, 0]), term, trunc, info
+
+    def render(self):
+        if self._renderer is None:
+            return None
+        f = self.task.fleet
+        return self._renderer.draw(f.poses[0], f.slots[0], self.config.obstacles, 0.0,
+                                   float(f.time[0]), float(f.arrival_time[0] - f.time[0]))
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
