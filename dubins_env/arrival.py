@@ -35,27 +35,25 @@ from typing import Any, Dict, Optional
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import logger, spaces
+from gymnasium import spaces
 
 from planners import feasible_lengths
 
-from .rendering import Renderer
-from .task import FormationTask, TaskConfig
+from .adapter import RENDER_MODES, SingleEnvAdapter
+from .task import TaskConfig
 
 ARRIVAL_MODES = ("random", "min", "gap")
 _NOT_HERE = ("n_agents", "formation", "scenario", "n_neighbours", "arrival_slack", "formation_spacing",
              "formation_heading", "min_separation")
 
 
-class ArrivalEnv(gym.Env):
+class ArrivalEnv(SingleEnvAdapter, gym.Env):
     """One vehicle, one goal, one arrival time (see the module docstring)."""
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
+    metadata = {"render_modes": RENDER_MODES, "render_fps": SingleEnvAdapter.render_fps}
 
     def __init__(self, render_mode: Optional[str] = None, arrival_time: Any = "random",
                  max_extra_length: float = 2 * math.pi, **kwargs: Any):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}; got {render_mode!r}")
         bad = [k for k in kwargs if k in _NOT_HERE]
         if bad:
             raise ValueError(f"Arrival-v0 has one vehicle and no formation; it takes no {bad}")
@@ -63,13 +61,10 @@ class ArrivalEnv(gym.Env):
         if not (math.isfinite(max_extra_length) and max_extra_length > 0):
             raise ValueError(f"max_extra_length must be positive and finite; got {max_extra_length!r}")
         self.max_extra_length = float(max_extra_length)
-        self.render_mode = render_mode
-        self.config = TaskConfig(n_agents=1, formation=np.zeros((1, 3)), **kwargs)
-        self.task = FormationTask(self.config, num_envs=1)
+        self._setup(render_mode, TaskConfig(n_agents=1, formation=np.zeros((1, 3)), **kwargs))
         self.observation_space = spaces.Box(-np.inf, np.inf, (self.config.obs_dim,), np.float32)
         self.action_space = (spaces.Discrete(3) if self.config.action_type == "discrete"
                              else spaces.Box(-1.0, 1.0, (1,), np.float32))
-        self._renderer = Renderer(render_mode, self.metadata["render_fps"]) if render_mode else None
         self._finished = True
         self.length_drawn = math.nan
 
@@ -83,26 +78,6 @@ class ArrivalEnv(gym.Env):
         if not (math.isfinite(t) and t > 0):
             raise ValueError(f"arrival_time must be one of {ARRIVAL_MODES} or a positive number; got {value!r}")
         return t
-
-    @property
-    def poses(self) -> np.ndarray:
-        view = self.task.fleet.poses[0].view()
-        view.flags.writeable = False
-        return view
-
-    @property
-    def slots(self) -> np.ndarray:
-        view = self.task.fleet.slots[0].view()
-        view.flags.writeable = False
-        return view
-
-    @property
-    def time(self) -> float:
-        return float(self.task.fleet.time[0])
-
-    @property
-    def arrival_time(self) -> float:
-        return float(self.task.fleet.arrival_time[0])
 
     def _draw_problem(self, mode):
         """Start, goal and the length to fly, for this episode's arrival mode."""
@@ -136,20 +111,13 @@ class ArrivalEnv(gym.Env):
         super().reset(seed=seed)
         options = dict(options or {})
         mode = self._check_arrival(options.pop("arrival_time", self.arrival_mode))
-        if options:
-            logger.warn(f"reset ignores unknown options {sorted(options)}; known: arrival_time")
         start, goal, length = self._draw_problem(mode)
         if length <= 0:
             length = self.max_extra_length * float(self.config.radii[0])  # start on the goal: fly a loop's worth
         self.length_drawn = float(length)
-        self.task.reset(0, self.np_random, starts=start[None], slots=goal[None],
-                        arrival_time=length / float(self.config.speeds[0]))
+        self._begin(self.np_random, options, known=(), starts=start[None], slots=goal[None],
+                    arrival_time=length / float(self.config.speeds[0]))
         self._finished = False
-        if self._renderer is not None:
-            f = self.task.fleet
-            self._renderer.start_episode(f.poses[0], f.slots[0], self.config.obstacles, float(self.config.radii[0]))
-        if self.render_mode == "human":
-            self.render()
         return self.task.observe()[0, 0], self.task.step_info(0)
 
     def step(self, action):
@@ -170,19 +138,5 @@ class ArrivalEnv(gym.Env):
             info["length_drawn"] = self.length_drawn
         else:
             info = self.task.step_info(0)
-        if self._renderer is not None:
-            self._renderer.record(self.task.fleet.poses[0])
-        if self.render_mode == "human":
-            self.render()
+        self._after_step()
         return self.task.observe()[0, 0], float(rewards[0, 0]), term, trunc, info
-
-    def render(self):
-        if self._renderer is None:
-            return None
-        f = self.task.fleet
-        return self._renderer.draw(f.poses[0], f.slots[0], self.config.obstacles, 0.0,
-                                   float(f.time[0]), float(f.arrival_time[0] - f.time[0]))
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()

@@ -22,65 +22,31 @@ from typing import Any, Dict, Optional
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import logger, spaces
+from gymnasium import spaces
 
-from .rendering import Renderer
-from .task import FormationTask, TaskConfig
+from .adapter import RENDER_MODES, SingleEnvAdapter
+from .task import TaskConfig
 
 
-class FormationEnv(gym.Env):
+class FormationEnv(SingleEnvAdapter, gym.Env):
     """Centralized formation control (see the module docstring)."""
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
+    metadata = {"render_modes": RENDER_MODES, "render_fps": SingleEnvAdapter.render_fps}
 
     def __init__(self, render_mode: Optional[str] = None, **kwargs: Any):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}; got {render_mode!r}")
-        self.render_mode = render_mode
-        self.config = TaskConfig(**kwargs)
-        self.task = FormationTask(self.config, num_envs=1)
+        self._setup(render_mode, TaskConfig(**kwargs))
         n = self.config.n_agents
         self.observation_space = spaces.Box(-np.inf, np.inf, (n * self.config.obs_dim,), np.float32)
         if self.config.action_type == "discrete":
             self.action_space = spaces.MultiDiscrete([3] * n)
         else:
             self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        self._renderer = Renderer(render_mode, self.metadata["render_fps"]) if render_mode else None
         self._finished = True
-
-    @property
-    def poses(self) -> np.ndarray:
-        view = self.task.fleet.poses[0].view()
-        view.flags.writeable = False
-        return view
-
-    @property
-    def slots(self) -> np.ndarray:
-        view = self.task.fleet.slots[0].view()
-        view.flags.writeable = False
-        return view
-
-    @property
-    def time(self) -> float:
-        return float(self.task.fleet.time[0])
-
-    @property
-    def arrival_time(self) -> float:
-        return float(self.task.fleet.arrival_time[0])
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         super().reset(seed=seed)
-        options = dict(options or {})
-        self.task.reset(0, self.np_random, starts=options.pop("starts", None), slots=options.pop("slots", None),
-                        arrival_time=options.pop("arrival_time", None))
-        if options:
-            logger.warn(f"reset ignores unknown options {sorted(options)}; known: starts, slots, arrival_time")
+        self._begin(self.np_random, options)
         self._finished = False
-        if self._renderer is not None:
-            f = self.task.fleet
-            self._renderer.start_episode(f.poses[0], f.slots[0], self.config.obstacles, float(self.config.radii.max()))
-        if self.render_mode == "human":
-            self.render()
         return self.task.observe()[0].reshape(-1), self.task.step_info(0)
 
     def step(self, action):
@@ -96,19 +62,5 @@ class FormationEnv(gym.Env):
         term, trunc = bool(terminated[0]), bool(truncated[0])
         self._finished = term or trunc
         info = self.task.final_info(0) if self._finished else self.task.step_info(0)
-        if self._renderer is not None:
-            self._renderer.record(self.task.fleet.poses[0])
-        if self.render_mode == "human":
-            self.render()
+        self._after_step()
         return self.task.observe()[0].reshape(-1), float(rewards[0].sum()), term, trunc, info
-
-    def render(self):
-        if self._renderer is None:
-            return None
-        f = self.task.fleet
-        return self._renderer.draw(f.poses[0], f.slots[0], self.config.obstacles, self.config.collision_radius,
-                                   float(f.time[0]), float(f.arrival_time[0] - f.time[0]))
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()

@@ -7,7 +7,7 @@ once, and counts again only after it has separated.
 
 from __future__ import annotations
 
-from typing import Iterable, List, Sequence, Set, Tuple
+from typing import List, Sequence, Set, Tuple
 
 import numpy as np
 import pymunk
@@ -76,5 +76,3 @@ class Collider:
         return began
 
 
-def polygons_to_lists(obstacles: Iterable[np.ndarray]) -> List[list]:
-    return [poly.tolist() for poly in obstacles]

@@ -98,37 +98,26 @@ import functools
 from typing import Any, Dict, Optional
 
 import numpy as np
-from gymnasium import logger, spaces
+from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from .rendering import Renderer
-from .task import FormationTask, TaskConfig
+from .adapter import RENDER_MODES, SingleEnvAdapter
+from .task import TaskConfig
 
 
-def _readonly(arr: np.ndarray) -> np.ndarray:
-    view = arr.view()
-    view.flags.writeable = False
-    return view
-
-
-class FormationParallelEnv(ParallelEnv):
+class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
     """The ``formation_v0`` parallel environment (see the module docstring)."""
 
-    metadata = {"render_modes": ["human", "rgb_array"], "name": "formation_v0", "render_fps": 20,
+    metadata = {"render_modes": RENDER_MODES, "name": "formation_v0", "render_fps": SingleEnvAdapter.render_fps,
                 "is_parallelizable": True}
 
     def __init__(self, render_mode: Optional[str] = None, **kwargs: Any):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}; got {render_mode!r}")
-        self.render_mode = render_mode
-        self.config = TaskConfig(**kwargs)
-        self.task = FormationTask(self.config, num_envs=1)
+        self._setup(render_mode, TaskConfig(**kwargs))
         self.possible_agents = [f"vehicle_{i}" for i in range(self.config.n_agents)]
         self.agents: list = []
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         self._np_random, self._seed = seeding.np_random(None)
-        self._renderer = Renderer(render_mode, self.metadata["render_fps"]) if render_mode else None
 
     # spaces are cached per agent (one object per agent, made once)
     @functools.lru_cache(maxsize=None)
@@ -141,55 +130,13 @@ class FormationParallelEnv(ParallelEnv):
             return spaces.Discrete(3)
         return spaces.Box(-1.0, 1.0, (1,), np.float32)
 
-    # read-only state for baselines and tests
-    @property
-    def poses(self) -> np.ndarray:
-        return _readonly(self.task.fleet.poses[0])
-
-    @property
-    def slots(self) -> np.ndarray:
-        return _readonly(self.task.fleet.slots[0])
-
-    @property
-    def speeds(self) -> np.ndarray:
-        return _readonly(self.task.fleet.speeds[0])
-
-    @property
-    def radii(self) -> np.ndarray:
-        return _readonly(self.task.fleet.radii[0])
-
-    @property
-    def dt(self) -> float:
-        return self.config.dt
-
-    @property
-    def time(self) -> float:
-        return float(self.task.fleet.time[0])
-
-    @property
-    def arrival_time(self) -> float:
-        return float(self.task.fleet.arrival_time[0])
-
-    @property
-    def min_common_time(self) -> float:
-        return float(self.task.min_common_time[0])
-
     def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         if seed is not None:
             self._np_random, self._seed = seeding.np_random(seed)
-        options = dict(options or {})
-        self.task.reset(0, self._np_random, starts=options.pop("starts", None), slots=options.pop("slots", None),
-                        arrival_time=options.pop("arrival_time", None))
-        if options:  # other keys are not ours (API checkers pass some); say so, do not fail
-            logger.warn(f"reset ignores unknown options {sorted(options)}; known: starts, slots, arrival_time")
+        self._begin(self._np_random, options)
         self.agents = list(self.possible_agents)
-        if self._renderer is not None:
-            self._renderer.start_episode(self.task.fleet.poses[0], self.task.fleet.slots[0], self.config.obstacles,
-                                         float(self.config.radii.max()))
         obs = self.task.observe()[0]
         info = self.task.step_info(0)
-        if self.render_mode == "human":
-            self.render()
         return ({a: obs[i] for i, a in enumerate(self.agents)}, {a: dict(info) for a in self.agents})
 
     def _action_array(self, actions: Dict[str, Any]) -> np.ndarray:
@@ -218,8 +165,6 @@ class FormationParallelEnv(ParallelEnv):
         obs = self.task.observe()[0]
         info = self.task.final_info(0) if (term or trunc) else self.task.step_info(0)
         agents = self.agents
-        if self._renderer is not None:
-            self._renderer.record(self.task.fleet.poses[0])
         result = (
             {a: obs[self._index[a]] for a in agents},
             {a: float(rewards[0, self._index[a]]) for a in agents},
@@ -230,26 +175,12 @@ class FormationParallelEnv(ParallelEnv):
         )
         if term or trunc:
             self.agents = []
-        if self.render_mode == "human":
-            self.render()
+        self._after_step()
         return result
 
-    def set_planned_paths(self, paths: Dict[str, Any]) -> None:
-        """Show planned paths (agent name -> planners.Path) in renders."""
-        if self._renderer is not None:
-            self._renderer.set_planned_paths({self._index[a]: p for a, p in paths.items()})
-
-    def render(self):
-        if self._renderer is None:
-            return None
-        f = self.task.fleet
-        return self._renderer.draw(f.poses[0], f.slots[0], self.config.obstacles, self.config.collision_radius,
-                                   float(f.time[0]), float(f.arrival_time[0] - f.time[0]),
-                                   f"collisions = {int(self.task.collisions[0])}")
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
+    def set_planned_paths(self, paths: Dict[Any, Any]) -> None:
+        """Show planned paths (agent name or vehicle index -> ``planners.Path``) in renders."""
+        super().set_planned_paths({self._index.get(a, a): p for a, p in paths.items()})
 
 
 raw_env = FormationParallelEnv

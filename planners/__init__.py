@@ -1,7 +1,26 @@
-"""Exact planning for curvature-bounded (Dubins) vehicles."""
-from .pose import Pose
-from .path import Path, Segment
-from .dubins import dubins_paths, shortest_path, shortest_length
-from .verify import verify_path
-from .feasible import FeasibleLengths, feasible_lengths
+"""Exact planning for curvature-bounded (Dubins) vehicles.
+
+Lengths are in distance units, angles in radians counter-clockwise from +x; a pose is
+``(x, y, theta)``; ``radius`` is the minimum turning radius.
+"""
+
+from .dubins import dubins_paths, shortest_length, shortest_path
 from .elongation import InfeasibleLengthError, elongate
+from .feasible import FeasibleLengths, feasible_lengths
+from .path import Path, Segment
+from .pose import Pose
+from .verify import verify_path
+
+__all__ = [
+    "FeasibleLengths",
+    "InfeasibleLengthError",
+    "Path",
+    "Pose",
+    "Segment",
+    "dubins_paths",
+    "elongate",
+    "feasible_lengths",
+    "shortest_length",
+    "shortest_path",
+    "verify_path",
+]

@@ -30,7 +30,7 @@ from .dubins import build_path
 from .feasible import FeasibleLengths, _analyse
 from .path import Path, Segment, advance
 from .pose import Pose, check_length
-from .words import CCC_LABELS, relative, word_params
+from .words import relative, word_params
 
 TWO_PI = 2.0 * math.pi
 LENGTH_TOL = 1e-12  # relative to max(length, r): what counts as "exactly" the length

@@ -1,14 +1,13 @@
 """Shortest paths: exactness, and the degenerate configurations that trip other libraries."""
 import math
 
-import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from planners import Path, dubins_paths, shortest_length, shortest_path, verify_path
+from planners import dubins_paths, shortest_length, shortest_path, verify_path
 
-from .helpers import angle, left_arc_goal, pose_pairs, poses, right_arc_goal
+from .helpers import left_arc_goal, pose_pairs, poses, right_arc_goal
 
 TWO_PI = 2 * math.pi
 HEADINGS = [k * math.pi / 12 for k in range(-24, 25)] + [1e-12, -1e-12, TWO_PI - 1e-15, 1e-300]
