@@ -94,7 +94,6 @@ The unwrapped env exposes read-only arrays for baselines and tests: ``poses`` (N
 
 from __future__ import annotations
 
-import functools
 from typing import Any, Dict, Optional
 
 import numpy as np
@@ -118,17 +117,17 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         self.agents: list = []
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         self._np_random, self._seed = seeding.np_random(None)
+        # spaces are made once, one object per agent
+        self._observation_spaces = {a: spaces.Box(-np.inf, np.inf, (self.config.obs_dim,), np.float32)
+                                    for a in self.possible_agents}
+        self._action_spaces = {a: spaces.Discrete(3) if self.config.action_type == "discrete"
+                               else spaces.Box(-1.0, 1.0, (1,), np.float32) for a in self.possible_agents}
 
-    # spaces are cached per agent (one object per agent, made once)
-    @functools.lru_cache(maxsize=None)
     def observation_space(self, agent: str) -> spaces.Box:
-        return spaces.Box(-np.inf, np.inf, (self.config.obs_dim,), np.float32)
+        return self._observation_spaces[agent]
 
-    @functools.lru_cache(maxsize=None)
     def action_space(self, agent: str) -> spaces.Space:
-        if self.config.action_type == "discrete":
-            return spaces.Discrete(3)
-        return spaces.Box(-1.0, 1.0, (1,), np.float32)
+        return self._action_spaces[agent]
 
     def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         if seed is not None:
