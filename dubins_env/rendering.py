@@ -26,18 +26,24 @@ class Renderer:
         self.trail_length = trail_length
         self.planned: Dict[int, np.ndarray] = {}
         self._bounds = (-1.0, 1.0, -1.0, 1.0)
+        self._points: list = [np.zeros((1, 2))]
+        self._margin = 2.0
         self._screen = None
         self._clock = None
         self._font = None
 
-    def start_episode(self, poses: np.ndarray, slots: np.ndarray, obstacles: Sequence[np.ndarray], radius: float) -> None:
-        """Fit the view to starts, slots and obstacles; clear trails and plans."""
-        pts = [poses[:, :2], slots[:, :2]] + [np.asarray(o) for o in obstacles]
-        allp = np.vstack(pts)
-        lo, hi = allp.min(axis=0) - 2.0 * radius, allp.max(axis=0) + 2.0 * radius
+    def _fit(self, points: Sequence[np.ndarray], margin: float) -> None:
+        allp = np.vstack(points)
+        lo, hi = allp.min(axis=0) - margin, allp.max(axis=0) + margin
         span = max(hi - lo)
         centre = (lo + hi) / 2
         self._bounds = (centre[0] - span / 2, centre[0] + span / 2, centre[1] - span / 2, centre[1] + span / 2)
+
+    def start_episode(self, poses: np.ndarray, slots: np.ndarray, obstacles: Sequence[np.ndarray], radius: float) -> None:
+        """Fit the view to starts, slots and obstacles (plus two turning radii); clear trails and plans."""
+        self._margin = 2.0 * radius
+        self._points = [poses[:, :2], slots[:, :2]] + [np.asarray(o) for o in obstacles]
+        self._fit(self._points, self._margin)
         self.trails = [deque([tuple(p[:2])], maxlen=self.trail_length) for p in poses]
         self.planned = {}
 
@@ -46,8 +52,11 @@ class Renderer:
             trail.append((float(p[0]), float(p[1])))
 
     def set_planned_paths(self, paths: Dict[int, object], step: float = 0.05) -> None:
-        """Draw these planned paths (vehicle index -> planners.Path) as thin lines."""
+        """Draw these planned paths (vehicle index -> planners.Path) as thin lines; the view
+        grows to hold them."""
         self.planned = {i: p.sample(step)[:, :2] for i, p in paths.items()}
+        if self.planned:
+            self._fit(self._points + list(self.planned.values()), 0.5 * self._margin)
 
     def _to_screen(self, x: float, y: float):
         x0, x1, y0, y1 = self._bounds

@@ -25,6 +25,19 @@ def test_readme_example_runs_as_written():
         exec(last, env)  # noqa: S102
 
 
+def test_readme_environment_examples_run():
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)[1:]
+    assert len(blocks) >= 2
+    for block in blocks:
+        env: dict = {}
+        exec(block, env)  # noqa: S102 - our own README
+    # the comments of the first environment example say what it prints
+    first: dict = {}
+    exec(blocks[0].replace("print(", "_ = ("), first)  # noqa: S102
+    assert round(first["env"].arrival_time, 4) == 9.7219
+    assert first["infos"]["vehicle_0"]["formation_error"] > 0
+
+
 def test_quick_start_has_exactly_two_commands():
     text = README.read_text()
     section = text.split("## Quick start", 1)[1]
