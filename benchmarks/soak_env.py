@@ -6,7 +6,7 @@
    its pose is compared with the closed-form circle at the same time (drift), and the
    heading must stay in [-pi, pi).
 2. ``formation_v0`` (6 vehicles, collisions on) runs ``--env-steps`` steps with resets;
-   traced Python memory is sampled as it goes and must not grow.
+   the resident memory of the process is sampled as it goes and must not grow.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import math
 import time
-import tracemalloc
+import os
 
 import numpy as np
 
@@ -40,25 +40,27 @@ def drift(steps: int, dt: float = 0.05) -> None:
           f"position drift vs closed form {err:.2e}; max |heading| {worst_heading:.6f} (<= pi)")
 
 
+def rss_kib() -> int:
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * (os.sysconf("SC_PAGE_SIZE") // 1024)
+
+
 def memory(env_steps: int) -> None:
     env = formation_v0.parallel_env(max_cycles=500)
     rng = np.random.default_rng(0)
     env.reset(seed=0)
-    tracemalloc.start()
     samples = []
     t0 = time.perf_counter()
     for k in range(env_steps):
         if not env.agents:
             env.reset()
         env.step({a: rng.uniform(-1, 1, 1).astype(np.float32) for a in env.agents})
-        if k % (env_steps // 10) == 0:
-            samples.append(tracemalloc.get_traced_memory()[0])
+        if k % max(1, env_steps // 10) == 0:
+            samples.append(rss_kib())
     elapsed = time.perf_counter() - t0
-    tracemalloc.stop()
-    print(f"formation_v0: {env_steps:,} steps in {elapsed:.1f} s; traced memory at 10 points (KiB): "
-          + ", ".join(f"{s / 1024:.0f}" for s in samples))
-    growth = samples[-1] - samples[1]
-    print(f"growth from the 2nd to the last sample: {growth / 1024:.1f} KiB")
+    print(f"formation_v0: {env_steps:,} steps ({env_steps // 500} episodes) in {elapsed:.1f} s; "
+          f"resident memory at 10 points (KiB): " + ", ".join(str(s) for s in samples))
+    print(f"growth from the 2nd to the last sample: {samples[-1] - samples[1]} KiB")
 
 
 def main() -> None:

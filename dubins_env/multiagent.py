@@ -86,6 +86,7 @@ never), ``arrival_spread`` (max - min of those, NaN unless all arrived), ``succe
 | ``on_collision`` | ``"count"`` | or ``"terminate"`` |
 | ``start_region``, ``min_separation`` | ``(-5, 5, -5, 5)``, 1.0 | random starts |
 | ``formation_spacing``, ``formation_heading`` | 2.0, 0.0 | slot spacing and heading |
+| ``assignment`` | ``"fixed"`` | vehicle ``i`` takes slot ``i``; ``"optimal"``: the assignment with the smallest common arrival time (:func:`planners.assign_slots`) |
 | ``render_mode`` | None | ``"human"`` or ``"rgb_array"`` |
 
 The unwrapped env exposes read-only arrays for baselines and tests: ``poses`` (N, 3),

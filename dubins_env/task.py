@@ -13,7 +13,7 @@ from typing import Any, Dict, Optional, Sequence, Union
 
 import numpy as np
 
-from planners import feasible_lengths
+from planners import assign_slots, feasible_lengths
 
 from .collisions import Collider, check_obstacles
 from .core import Fleet
@@ -24,6 +24,7 @@ FEATURE_CAP = 100.0  # feasibility features are clipped to +-100 turning radii (
 ACTION_TYPES = ("continuous", "discrete")
 REWARDS = ("sparse", "shaped")
 ON_COLLISION = ("count", "terminate")
+ASSIGNMENTS = ("fixed", "optimal")
 
 
 def _per_vehicle(value, n: int, name: str) -> np.ndarray:
@@ -78,6 +79,7 @@ class TaskConfig:
     min_separation: float = 1.0
     formation_spacing: float = 2.0
     formation_heading: float = 0.0
+    assignment: str = "fixed"
     speeds: np.ndarray = field(init=False, repr=False)
     radii: np.ndarray = field(init=False, repr=False)
     slots: np.ndarray = field(init=False, repr=False)
@@ -112,6 +114,7 @@ class TaskConfig:
         self.obstacles = check_obstacles(self.obstacles)
         _choice(self.on_collision, ON_COLLISION, "on_collision")
         self.min_separation = _positive(self.min_separation, "min_separation", allow_zero=True)
+        _choice(self.assignment, ASSIGNMENTS, "assignment")
 
     @property
     def k(self) -> int:
@@ -153,6 +156,9 @@ class FormationTask:
                 starts = paper_starts(cfg.scenario)
         f.poses[env] = starts
         f.slots[env] = cfg.slots if slots is None else slots
+        if cfg.assignment == "optimal":  # vehicle i takes the slot that minimises the common time
+            slot_of = assign_slots(f.poses[env], f.slots[env], f.speeds[env], f.radii[env]).slot_of
+            f.slots[env] = f.slots[env][list(slot_of)]
         spec = cfg.arrival_time if arrival_time is None else arrival_time
         t, t_min, _ = resolve_arrival_time(spec, cfg.arrival_slack, f.poses[env], f.slots[env], f.speeds[env], f.radii[env])
         f.arrival_time[env] = t

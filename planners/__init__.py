@@ -4,14 +4,21 @@ Lengths are in distance units, angles in radians counter-clockwise from +x; a po
 ``(x, y, theta)``; ``radius`` is the minimum turning radius.
 """
 
+from .assignment import Assignment, assign_slots
 from .dubins import dubins_paths, shortest_length, shortest_path
-from .elongation import InfeasibleLengthError, elongate
+from .elongation import elongate
+from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, feasible_lengths
 from .path import Path, Segment
 from .pose import Pose
+from .schedule import Schedule, schedule_arrival
 from .verify import verify_path
 
 __all__ = [
+    "Assignment",
+    "Schedule",
+    "assign_slots",
+    "schedule_arrival",
     "FeasibleLengths",
     "InfeasibleLengthError",
     "Path",

@@ -27,6 +27,7 @@ import math
 from typing import List, Optional, Sequence, Tuple
 
 from .dubins import build_path
+from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, _analyse
 from .path import Path, Segment, advance
 from .pose import Pose, check_length
@@ -35,27 +36,6 @@ from .words import relative, word_params
 TWO_PI = 2.0 * math.pi
 LENGTH_TOL = 1e-12  # relative to max(length, r): what counts as "exactly" the length
 _GRID = 64  # samples of the arc angle t in [0, 2*pi] per family
-
-
-class InfeasibleLengthError(ValueError):
-    """No curvature-bounded path between the poses has the requested length.
-
-    Attributes: ``length`` (requested), ``below`` and ``above`` (the nearest feasible
-    lengths under and over it; ``below`` is ``None`` when ``length < lm``) and
-    ``feasible`` (the :class:`~planners.FeasibleLengths`).
-    """
-
-    def __init__(self, length: float, feasible: FeasibleLengths):
-        self.length = length
-        self.feasible = feasible
-        self.below = feasible.prev_feasible(length)
-        self.above = feasible.next_feasible(length)
-        spans = " U ".join(f"[{lo:.12g}, {hi:.12g}]" for lo, hi in feasible.intervals)
-        below = "none (it is shorter than the shortest path)" if self.below is None else f"{self.below:.12g}"
-        super().__init__(
-            f"no curvature-bounded path has length {length!r}: the feasible lengths are {spans}; "
-            f"nearest feasible below: {below}, above: {self.above:.12g}"
-        )
 
 
 def _arc_angle(seg: Segment) -> float:
@@ -352,7 +332,7 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
     fs, s, g, r, _, cands, label = _analyse(start, goal, radius)
     want = check_length(length)
     if want not in fs:
-        raise InfeasibleLengthError(want, fs)
+        raise InfeasibleLengthError.for_length(want, fs)
     tol = LENGTH_TOL * max(want, r)
     shortest = build_path(s, r, label[:3], dict(cands)[label])
     extra = want - fs.lm

@@ -1,0 +1,259 @@
+"""Baseline policies for ``formation_v0``, behind one small interface.
+
+A policy is any object with
+
+- ``reset(env)``: called once per episode right after ``env.reset``; ``env`` is the
+  parallel env, whose read-only ``poses``, ``slots``, ``speeds``, ``radii``, ``dt``,
+  ``time`` and ``arrival_time`` a planner may use;
+- ``act(env, observations) -> {agent: action}``: one action per live agent.
+
+:class:`OraclePolicy` flies the analytically elongated paths of :mod:`planners`;
+:class:`ShortestPolicy` flies shortest paths and arrives early; :class:`RandomPolicy`
+samples the action spaces. A learned policy only needs ``act`` (``reset`` may do nothing).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, Optional
+
+import numpy as np
+
+from planners import Path, elongate, feasible_lengths, shortest_path
+
+
+def turn_command(path: Path, ds: float) -> float:
+    """The constant turn command in [-1, 1] whose arc of length ``ds`` turns as much as the
+    first ``ds`` of ``path`` does (so the heading after the step is the path's)."""
+    if ds <= 0.0:
+        return 0.0
+    left = ds
+    turn = 0.0
+    for seg in path.segments:
+        if left <= 0.0:
+            break
+        part = min(seg.length, left)
+        if seg.kind != "S":
+            turn += (part if seg.kind == "L" else -part) / seg.radius
+        left -= part
+    return float(np.clip(turn * path.radius / ds, -1.0, 1.0))
+
+
+class Policy:
+    """The interface (see the module docstring). Subclasses override :meth:`act`."""
+
+    name = "policy"
+
+    def reset(self, env) -> None:  # noqa: B027 - optional hook
+        """Called once per episode after ``env.reset``."""
+
+    def act(self, env, observations: Dict[str, Any]) -> Dict[str, Any]:
+        raise NotImplementedError
+
+
+def _require_continuous(env, who: str) -> None:
+    if env.config.action_type != "continuous":
+        raise ValueError(f"the {who} policy gives turn commands; use action_type='continuous'")
+
+
+def _step_length(env, i: int) -> float:
+    return float(env.speeds[i]) * min(env.dt, env.arrival_time - env.time)
+
+
+def _rollout(pose, v: float, r: float, u: np.ndarray, durations: np.ndarray):
+    """Poses before every step and the final pose, as the env integrates them (exact arcs)."""
+    ds = v * durations
+    phi = ds * u / r
+    theta = float(pose[2]) + np.concatenate([[0.0], np.cumsum(phi)])
+    chord = ds * np.sinc(phi / (2 * np.pi))
+    mid = theta[:-1] + 0.5 * phi
+    z = complex(pose[0], pose[1]) + np.concatenate([[0.0], np.cumsum(chord * np.exp(1j * mid))])
+    return z, theta, ds, phi, chord, mid
+
+
+def shoot(pose, target, v: float, r: float, durations: np.ndarray, guess: np.ndarray, iterations: int = 20):
+    """Commands (m,) in [-1, 1] for the next m steps that end as close as possible to ``target``.
+
+    Projected Gauss-Newton with minimum-norm steps on three residuals (x, y, and ``r``
+    times the wrapped heading error) and the analytic Jacobian of the exact-arc rollout.
+    Returns ``(commands, residual norm)``.
+    """
+    u = np.clip(np.asarray(guess, dtype=float), -1.0, 1.0)
+    tz = complex(target[0], target[1])
+
+    def residual(z, theta):
+        dth = np.remainder(theta[-1] - target[2] + np.pi, 2 * np.pi) - np.pi
+        return np.array([(z[-1] - tz).real, (z[-1] - tz).imag, r * dth])
+
+    z, theta, ds, phi, chord, mid = _rollout(pose, v, r, u, durations)
+    res = residual(z, theta)
+    best_u, best = u, float(np.linalg.norm(res))
+    for _ in range(iterations):
+        if best < 1e-12 * max(1.0, r):
+            break
+        # d(end)/d(phi_k): the step's own chord, plus turning the rest of the flight about its end
+        half = 0.5 * phi
+        safe = np.where(np.abs(half) < 1e-8, 1.0, half)
+        dchord = np.where(np.abs(half) < 1e-8, -ds * half / 3.0, 0.5 * ds * (np.cos(half) / safe - np.sin(half) / safe**2))
+        own = (dchord + 0.5j * chord) * np.exp(1j * mid)
+        dz = own + 1j * (z[-1] - z[1:])
+        dphi_du = ds / r
+        jac = np.vstack([dz.real * dphi_du, dz.imag * dphi_du, r * dphi_du])  # (3, m)
+        grad = jac.T @ res
+        free = ~(((u >= 1.0) & (grad < 0)) | ((u <= -1.0) & (grad > 0)))
+        jf = jac[:, free]
+        if jf.shape[1] == 0:
+            break
+        step = -jf.T @ np.linalg.solve(jf @ jf.T + 1e-14 * np.eye(3), res)
+        for scale in (1.0, 0.5, 0.25, 0.1):
+            cand = u.copy()
+            cand[free] = np.clip(u[free] + scale * step, -1.0, 1.0)
+            z2, th2, ds, phi2, chord2, mid2 = _rollout(pose, v, r, cand, durations)
+            res2 = residual(z2, th2)
+            err = float(np.linalg.norm(res2))
+            if err < best:
+                best_u, best, u = cand, err, cand
+                z, theta, phi, chord, mid, res = z2, th2, phi2, chord2, mid2, res2
+                break
+        else:
+            break
+    return best_u, best
+
+
+class OraclePolicy(Policy):
+    """Flies the analytically elongated paths, as exactly as constant commands per step allow.
+
+    At reset every vehicle gets a path of exactly ``v_i T`` to its slot (:func:`planners.elongate`).
+    A path's switches fall inside steps, so its per-step commands (:func:`turn_command`)
+    miss the slot by ``O(ds^2)`` per switch; the commands of the whole remaining flight are
+    therefore corrected jointly (:func:`shoot`) to end on the slot at ``T``. Each step the
+    vehicle takes the first command and keeps the rest for the next step (closed loop: the
+    correction is re-solved from the current pose). If the miss grows, the path is
+    re-elongated from the current pose with the remaining time, falling back to the nearest
+    feasible length when drift has put that length outside the feasible set; ``fallbacks``
+    counts those.
+    """
+
+    name = "oracle"
+
+    def __init__(self) -> None:
+        self.fallbacks = 0
+        self.replans = 0
+
+    def plan(self, env, i: int) -> Path:
+        """A path from vehicle ``i``'s pose to its slot of (the nearest feasible to) the remaining length."""
+        pose, slot, r = env.poses[i], env.slots[i], float(env.radii[i])
+        budget = float(env.speeds[i]) * (env.arrival_time - env.time)
+        fs = feasible_lengths(pose, slot, r)
+        if budget not in fs:
+            self.fallbacks += 1
+            below, above = fs.prev_feasible(budget), fs.next_feasible(budget)
+            budget = above if below is None or above - budget < budget - below else below
+        return elongate(pose, slot, budget, r)
+
+    @staticmethod
+    def _durations(env) -> np.ndarray:
+        remaining = env.arrival_time - env.time
+        k = max(1, int(np.ceil(remaining / env.dt * (1 - 1e-9))))
+        d = np.full(k, env.dt)
+        d[-1] = remaining - env.dt * (k - 1)
+        return d
+
+    def _commands(self, env, i: int, durations: np.ndarray, path: Path) -> tuple:
+        v, r = float(env.speeds[i]), float(env.radii[i])
+        ends = np.concatenate([[0.0], np.cumsum(v * durations)])
+        ends = np.minimum(ends, path.length)
+        guess = np.array([turn_command(_tail(path, a), b - a) for a, b in zip(ends[:-1], ends[1:])])
+        return shoot(env.poses[i], env.slots[i], v, r, durations, guess)
+
+    def reset(self, env) -> None:
+        _require_continuous(env, "oracle")
+        self.fallbacks = self.replans = 0
+        durations = self._durations(env)
+        plans = {i: self.plan(env, i) for i in range(len(env.possible_agents))}
+        self._state = {i: self._commands(env, i, durations, p) for i, p in plans.items()}
+        env.set_planned_paths(plans)
+
+    def act(self, env, observations):
+        out = {}
+        durations = self._durations(env)
+        for agent in env.agents:
+            i = env.possible_agents.index(agent)
+            v, r = float(env.speeds[i]), float(env.radii[i])
+            commands, miss = self._state[i]
+            commands = commands[1:] if len(commands) == len(durations) + 1 else np.resize(commands, len(durations))
+            commands, now = shoot(env.poses[i], env.slots[i], v, r, durations, commands, iterations=3)
+            if now > 10.0 * miss + 1e-9 * max(1.0, r):
+                self.replans += 1
+                commands, now = self._commands(env, i, durations, self.plan(env, i))
+            self._state[i] = (commands, now)
+            out[agent] = np.array([commands[0]], dtype=np.float32)
+        return out
+
+
+def _tail(path: Path, s: float) -> Path:
+    """The part of ``path`` from arc length ``s`` on."""
+    segs, start = [], path.pose_at(min(s, path.length))
+    acc = 0.0
+    for seg in path.segments:
+        if acc + seg.length > s:
+            cut = max(0.0, s - acc)
+            segs.append(type(seg)(seg.kind, seg.length - cut, seg.radius))
+        acc += seg.length
+    return Path(start, path.radius, segs)
+
+
+class ShortestPolicy(Policy):
+    """Flies the shortest Dubins path to the slot (re-planned every step), then holds a
+    left circle of minimum radius: it arrives early, the way a planner that ignores the
+    timing would."""
+
+    name = "shortest"
+
+    def reset(self, env) -> None:
+        _require_continuous(env, "shortest")
+        self.arrived = np.zeros(len(env.possible_agents), dtype=bool)
+
+    def act(self, env, observations):
+        out = {}
+        for agent in env.agents:
+            i = env.possible_agents.index(agent)
+            ds = _step_length(env, i)
+            if not self.arrived[i]:
+                path = shortest_path(env.poses[i], env.slots[i], float(env.radii[i]))
+                self.arrived[i] = path.length <= ds
+                u = turn_command(path, ds) if path.length > 0 else 1.0
+            else:
+                u = 1.0
+            out[agent] = np.array([u], dtype=np.float32)
+        return out
+
+
+class RandomPolicy(Policy):
+    """Uniformly random actions from each agent's action space (seeded)."""
+
+    name = "random"
+
+    def __init__(self, seed: Optional[int] = None) -> None:
+        self.seed = seed
+        self._episode = 0
+
+    def reset(self, env) -> None:
+        for k, agent in enumerate(env.possible_agents):
+            env.action_space(agent).seed(None if self.seed is None else self.seed + 1000 * self._episode + k)
+        self._episode += 1
+
+    def act(self, env, observations):
+        return {agent: env.action_space(agent).sample() for agent in env.agents}
+
+
+POLICIES = {"oracle": OraclePolicy, "shortest": ShortestPolicy, "random": RandomPolicy}
+
+
+def make_policy(name: str, seed: Optional[int] = None) -> Policy:
+    """A baseline by name: ``"oracle"``, ``"shortest"`` or ``"random"``."""
+    if name not in POLICIES:
+        raise ValueError(f"policy must be one of {sorted(POLICIES)}; got {name!r}")
+    return RandomPolicy(seed) if name == "random" else POLICIES[name]()
+
+
+__all__ = ["Policy", "OraclePolicy", "ShortestPolicy", "RandomPolicy", "make_policy", "turn_command"]

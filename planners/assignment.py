@@ -1,0 +1,132 @@
+"""Which vehicle takes which slot so that the common arrival time is smallest.
+
+A bottleneck assignment over feasible sets: vehicle ``i`` can take slot ``j`` at time ``T``
+when ``v_i T`` lies in ``F_ij``, the feasible lengths from start ``i`` to slot ``j``. The set
+of times at which an edge exists is a union of closed intervals, so the smallest ``T`` with
+a perfect matching is the left end of one of them: the candidates are scanned in
+increasing order, each tested by a bipartite matching (Hopcroft-Karp, warm-started from the
+previous candidate's matching). The paper fixes the assignment; this goes beyond it.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import List, Sequence, Tuple
+
+from .feasible import feasible_lengths
+from .intervals import earliest_common, scale
+from .schedule import as_fleet
+
+_TOL = 1e-12  # relative, on times: membership of a candidate time in a pair's set
+
+
+@dataclass(frozen=True)
+class Assignment:
+    """``slot_of[i]`` is the slot of vehicle ``i``; ``arrival_time`` the common time it allows."""
+
+    slot_of: Tuple[int, ...]
+    arrival_time: float
+
+
+def _hopcroft_karp(adj: List[List[int]], n: int, match_l: List[int], match_r: List[int]) -> int:
+    """Maximum matching, improving the given one in place; returns its size."""
+    inf = float("inf")
+
+    def bfs(dist):
+        q = deque()
+        found = False
+        for u in range(n):
+            if match_l[u] < 0:
+                dist[u] = 0
+                q.append(u)
+            else:
+                dist[u] = inf
+        while q:
+            u = q.popleft()
+            for w in adj[u]:
+                m = match_r[w]
+                if m < 0:
+                    found = True
+                elif dist[m] == inf:
+                    dist[m] = dist[u] + 1
+                    q.append(m)
+        return found
+
+    def dfs(u, dist, visited):
+        # iterative augmenting-path search along the BFS layers
+        stack = [(u, iter(adj[u]))]
+        path = []
+        while stack:
+            node, it = stack[-1]
+            for w in it:
+                m = match_r[w]
+                if m < 0 or (dist[m] == dist[node] + 1 and m not in visited):
+                    path.append((node, w))
+                    if m < 0:
+                        for a, b in path:
+                            match_l[a], match_r[b] = b, a
+                        return True
+                    visited.add(m)
+                    stack.append((m, iter(adj[m])))
+                    break
+            else:
+                stack.pop()
+                if path:
+                    path.pop()
+                dist[node] = inf
+        return False
+
+    size = sum(1 for x in match_l if x >= 0)
+    dist = [0.0] * n
+    while bfs(dist):
+        for u in range(n):
+            if match_l[u] < 0:
+                if dfs(u, dist, set()):
+                    size += 1
+    return size
+
+
+def assign_slots(
+    starts: Sequence[Sequence[float]],
+    slots: Sequence[Sequence[float]],
+    speeds=1.0,
+    radii=1.0,
+    lower: float = 0.0,
+) -> Assignment:
+    """The assignment of vehicles to slots with the smallest common arrival time.
+
+    ``starts`` and ``slots`` are N poses each; ``speeds`` and ``radii`` a number or one
+    per vehicle. ``lower`` makes the search start at that time (for a time window). Costs
+    ``N**2`` feasible-set computations plus one matching per candidate tried.
+    """
+    starts, slots, v, r = as_fleet(starts, slots, speeds, radii)
+    n = len(starts)
+    sets = [[scale(feasible_lengths(starts[i], slots[j], r[i]).intervals, 1.0 / v[i]) for j in range(n)]
+            for i in range(n)]
+    # no vehicle arrives before its own earliest slot, no slot is reached before its earliest vehicle
+    bound = max(lower,
+                max(min(sets[i][j][0][0] for j in range(n)) for i in range(n)),
+                max(min(sets[i][j][0][0] for i in range(n)) for j in range(n)))
+    candidates = sorted({lo for row in sets for ivs in row for lo, _ in ivs if lo >= bound} | {bound})
+    match_l = [-1] * n
+    match_r = [-1] * n
+    for t in candidates:
+        tol = _TOL * max(1.0, t)
+        adj = [[j for j in range(n) if any(lo - tol <= t <= hi + tol for lo, hi in sets[i][j])] for i in range(n)]
+        for i in range(n):  # keep the part of the last matching that is still valid
+            j = match_l[i]
+            if j >= 0 and j not in adj[i]:
+                match_l[i] = match_r[j] = -1
+        if _hopcroft_karp(adj, n, match_l, match_r) == n:
+            return Assignment(tuple(match_l), float(t))
+    raise AssertionError("unreachable: every feasible set ends in [l, inf)")  # pragma: no cover
+
+
+def assignment_time(starts, slots, slot_of: Sequence[int], speeds=1.0, radii=1.0) -> float:
+    """The earliest common arrival time of a given assignment (vehicle ``i`` to ``slots[slot_of[i]]``)."""
+    starts, slots, v, r = as_fleet(starts, slots, speeds, radii)
+    if sorted(slot_of) != list(range(len(slots))):
+        raise ValueError(f"slot_of must be a permutation of 0..{len(slots) - 1}; got {list(slot_of)!r}")
+    return earliest_common(scale(feasible_lengths(starts[i], slots[j], r[i]).intervals, 1.0 / v[i])
+                           for i, j in enumerate(slot_of))
