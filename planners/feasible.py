@@ -7,13 +7,17 @@ CSC, and none of O1..O5 holds), where it is ``[lm, l1] U [l2, inf)`` with
 - ``l1 = max(len RLR^s, len LRL^s)`` (the shorter solutions of the CCC words), and
 - ``l2 = min(lm + 2*pi*r, len RLR^l, len LRL^l, the other CSC lengths)``.
 
-Two facts go beyond the paper's lemmas and are checked by this package's tests:
+Three facts go beyond the paper's lemmas and are checked by this package's tests:
 
-- in part of nabla-O the computed ``l1`` is not below ``l2`` (seen when a short CCC word
-  is missing, or for LSL/RSR shortest paths with ``lm > 2*pi*r``); the gap is then empty
-  and the set is ``[lm, inf)``;
+- in part of nabla-O the computed ``l1`` is not below ``l2`` (seen for LSL/RSR shortest
+  paths, some with ``lm > 2*pi*r``, whose "short" CCC words then have an arc of at least
+  pi, against the paper's Lemma 3); the gap is then empty and the set is ``[lm, inf)``;
 - for coincident poses (which the paper excludes) the set is ``{0} U [2*pi*r, inf)``:
-  ``lm = l1 = 0``, ``l2 = 2*pi*r``, region ``"nablaO"``.
+  ``lm = l1 = 0``, ``l2 = 2*pi*r``, region ``"nablaO"``;
+- when ``l1`` and ``l2`` agree to ``1e-9 (1 + lm/r)`` relative, both short CCC words are
+  the shortest path plus a loop (near-tangent pairs a few 1e-7 radii apart): ``lm`` is
+  isolated and the set is ``{lm} U [l2, inf)``; the gap-free case needs ``l1 > l2`` beyond
+  that tolerance (in random pairs it exceeds it by at least 3e-3 radii).
 
 Membership (``s in fs``) allows ``MEMBER_TOL = 1e-12`` relative (to ``max(s, r)``) at
 interval ends, to absorb the rounding of a length the caller computed.
@@ -133,8 +137,12 @@ def _analyse(start, goal, radius):
     tie = 1e-9 * (1.0 + lm)
     others = [lengths[lab] for lab in CSC_LABELS if lab in lengths and lengths[lab] > lm + tie]
     l2 = min([lm + TWO_PI, ccc("LRL", max), ccc("RLR", max)] + others)
-    if l1 < l2:
+    if l1 < l2 - tie:
         intervals = ((r * lm, r * l1), (r * l2, inf))
+    elif l1 <= l2 + tie:
+        # Both "short" CCC words are the shortest path plus a loop (seen for near-tangent
+        # pairs a few 1e-7 radii apart): there is no pocket to deform in, lm is isolated.
+        intervals = ((r * lm, r * lm), (r * l2, inf))
     else:
         intervals = ((r * lm, inf),)
     fs = FeasibleLengths(r * lm, r * l1, r * l2, "nablaO", intervals, r)

@@ -107,6 +107,16 @@ def test_no_gap_when_l1_is_not_below_l2():
     assert seen > 50
 
 
+def test_near_tangent_pairs_where_l1_equals_l2_have_an_isolated_lm():
+    # (2e, 0, e) radii: the shortest path is a snapped R-L on touching circles; both short
+    # CCC words are that path plus a loop, so l1 == l2 and nothing lies between lm and l2.
+    for e in (1e-7, 1e-6, 1e-5):
+        fs = feasible_lengths((0, 0, 0), (2 * e, 0, e))
+        assert fs.l1 == pytest.approx(fs.l2, abs=1e-12)
+        assert fs.intervals == ((fs.lm, fs.lm), (fs.l2, math.inf))
+        assert fs.lm + 0.1 not in fs
+
+
 @given(pose_pairs())
 def test_regions_and_intervals_are_consistent(pair):
     fs = feasible_lengths(*pair)
