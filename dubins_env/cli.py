@@ -1,28 +1,45 @@
 """The ``dubins-env`` command line.
 
-``dubins-env paper`` reproduces the numerical examples of the elongation paper: Table 4
-(``lm``, ``l1``, ``l2`` of the six UAVs in cases A, B, C) next to the printed values, and
-the minimum common lengths. Errors are one line on stderr and exit code 2.
+    dubins-env paper [--out-dir out]
+    dubins-env evaluate --policy oracle --scenario paper-A --episodes 5 --dt 0.05 --seed 0 [--json]
+    dubins-env plan --start 0 0 0 --goal 4 3 1.57 --length 9 [--radius 1] [--plot path.png] [--json]
+    dubins-env feasible --start 0 0 0 --goal 0.5 0.2 3 [--radius 1] [--json]
+    dubins-env render --scenario paper-A --policy oracle --out episode.gif
+
+Bad arguments give one line on stderr and exit code 2, never a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
+import os
 import sys
 from typing import List, Optional
 
-from planners import feasible_lengths
+from planners import InfeasibleLengthError, elongate, feasible_lengths
 from planners.intervals import earliest_common
 from planners.paper import CASES, MIN_COMMON, RADIUS, TABLE4, goals
+
+from .scenarios import SCENARIOS
+
+
+class UsageError(Exception):
+    """A bad command line: reported as one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, no usage dump, exit 2
+        raise UsageError(message)
 
 
 def _fmt(value: float) -> str:
     return "+inf" if value == math.inf else f"{value:.4f}"
 
 
-def paper(_: argparse.Namespace) -> int:
-    """Print Table 4 as computed, with the paper's values, and the minimum common lengths."""
+def cmd_paper(args) -> int:
+    """Table 4 and the minimum common lengths as computed, with the printed values, and figures."""
     worst = 0.0
     print("Table 4: lm, l1, l2 of UAV i (computed | paper)")
     print(f"{'item':<6}" + "".join(f"{'case ' + c:>24}" for c in CASES))
@@ -45,17 +62,207 @@ def paper(_: argparse.Namespace) -> int:
         gaps = [f"UAV {i + 1} ({fs.region}, gap ({fs.l1:.4f}, {fs.l2:.4f}))"
                 for i, fs in enumerate(sets[c]) if fs.has_gap]
         print(f"  case {c}: {t:.4f} | {MIN_COMMON[c]:.4f}   " + ("; ".join(gaps) or "no gaps"))
-    print(f"\nlargest difference from the printed values: {worst:.1e} (the paper prints 4 decimals)")
+    print(f"\nlargest difference from the printed values: {worst:.2e} (the paper prints 4 decimals)")
+    if not args.no_figures:
+        from .figures import plot_paper_case
+
+        os.makedirs(args.out_dir, exist_ok=True)
+        for c in CASES:
+            out = os.path.join(args.out_dir, f"paper_case_{c}.png")
+            plot_paper_case(c, out)
+            print(f"wrote {out} (elongated paths solid, shortest paths dashed)")
     return 0 if worst <= 5e-5 else 1
 
 
-def main(argv: Optional[List[str]] = None) -> int:
-    parser = argparse.ArgumentParser(prog="dubins-env", description=__doc__.split("\n\n")[0])
-    sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("paper", help="reproduce the elongation paper's Table 4 and minimum times").set_defaults(run=paper)
-    args = parser.parse_args(argv)
+def _table(result: dict) -> str:
+    spread = result["spread"]
+    lines = [
+        f"policy {result['policy']}, scenario {result['scenario']}, {result['episodes']} episodes, "
+        f"dt {result['dt']}, seed {result['seed']}",
+        f"arrival time T (mean) {result['arrival_time']:.4f}, minimum common time (mean) {result['min_common_time']:.4f}",
+        f"{'metric':<18}{'mean':>12}{'std':>12}{'min':>12}{'max':>12}",
+    ]
+    for key in ("formation_error", "heading_rmse", "shape_error", "arrival_spread", "collisions"):
+        s = spread[key]
+        cells = ["n/a" if s[k] is None else f"{s[k]:.3e}" for k in ("mean", "std", "min", "max")]
+        lines.append(f"{key:<18}" + "".join(f"{c:>12}" for c in cells))
+    lines.append(f"{'success_rate':<18}{result['success_rate']:>12.3f}")
+    return "\n".join(lines)
+
+
+def cmd_evaluate(args) -> int:
+    from .evaluation import evaluate, json_ready
+
+    kwargs = dict(scenario=args.scenario, dt=args.dt, n_agents=args.n_agents, formation=args.formation)
+    if args.scenario.startswith("paper-"):
+        kwargs.update(n_agents=6, formation="triangle")
+    result = evaluate(args.policy, episodes=args.episodes, seed=args.seed, progress=True, **kwargs)
+    if args.json:
+        result.pop("per_episode")
+        print(json.dumps(json_ready(result), allow_nan=False))
+    else:
+        print(_table(result))
+    return 0
+
+
+def _pose(values, name):
+    if values is None:
+        raise UsageError(f"--{name} X Y THETA is required")
+    return tuple(values)
+
+
+def cmd_plan(args) -> int:
+    start, goal = _pose(args.start, "start"), _pose(args.goal, "goal")
+    path = elongate(start, goal, args.length, args.radius)
+    if args.plot:
+        from .figures import plot_path
+
+        plot_path(path, args.plot, goal)
+    if args.json:
+        print(json.dumps(path.to_dict()))
+    else:
+        print(f"path {path.word} of length {path.length:.12g} (radius {path.radius:g})")
+        for seg in path.segments:
+            radius = "" if seg.kind == "S" else f"  radius {seg.radius:g}"
+            print(f"  {seg.kind}  {seg.length:.12g}{radius}")
+        if args.plot:
+            print(f"wrote {args.plot}")
+    return 0
+
+
+def cmd_feasible(args) -> int:
+    fs = feasible_lengths(_pose(args.start, "start"), _pose(args.goal, "goal"), args.radius)
+    if args.json:
+        print(json.dumps({"lm": fs.lm, "l1": None if fs.l1 == math.inf else fs.l1,
+                          "l2": None if fs.l2 == math.inf else fs.l2, "region": fs.region,
+                          "intervals": [[lo, None if hi == math.inf else hi] for lo, hi in fs.intervals]}))
+    else:
+        spans = " U ".join(f"[{lo:.12g}, {'inf' if hi == math.inf else f'{hi:.12g}'}]" for lo, hi in fs.intervals)
+        print(f"region {fs.region}: lm = {fs.lm:.12g}, l1 = {fs.l1:.12g}, l2 = {fs.l2:.12g}")
+        print(f"feasible lengths: {spans}")
+    return 0
+
+
+def cmd_render(args) -> int:
+    import numpy as np
+
+    from . import formation_v0
+    from .policies import make_policy
+
+    out = args.out
+    ext = os.path.splitext(out)[1].lower()
+    if ext not in (".gif", ".png"):
+        raise UsageError(f"--out must end in .gif (an animation) or .png (numbered frames); got {out!r}")
+    kwargs = dict(scenario=args.scenario, dt=args.dt, render_mode="rgb_array")
+    if not args.scenario.startswith("paper-"):
+        kwargs.update(n_agents=args.n_agents, formation=args.formation)
+    env = formation_v0.parallel_env(**kwargs)
+    policy = make_policy(args.policy, seed=args.seed)
+    obs, _ = env.reset(seed=args.seed)
+    policy.reset(env)
+    frames = [env.render()]
+    step = 0
+    while env.agents:
+        obs, _, _, _, infos = env.step(policy.act(env, obs))
+        step += 1
+        if step % args.every == 0 or not env.agents:
+            frames.append(env.render())
     try:
+        from PIL import Image
+    except ImportError:
+        raise UsageError("render needs Pillow (it comes with the render extra): pip install 'dubins-env[render]'") from None
+    images = [Image.fromarray(np.asarray(f)) for f in frames]
+    if ext == ".gif":
+        images[0].save(out, save_all=True, append_images=images[1:], duration=int(1000 * args.dt * args.every), loop=0)
+        print(f"wrote {out} ({len(images)} frames)")
+    else:
+        stem = out[:-4]
+        for k, img in enumerate(images):
+            img.save(f"{stem}_{k:04d}.png")
+        print(f"wrote {len(images)} frames {stem}_0000.png ... {stem}_{len(images) - 1:04d}.png")
+    info = next(iter(infos.values()))
+    print(f"formation error {info['formation_error']:.3e} at T = {info['arrival_time']:.4f}")
+    return 0
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive number: {text!r}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer: {text!r}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="dubins-env", description="Exact planning and environments for Dubins fleets.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("paper", help="reproduce the elongation paper's Table 4, minimum times and figures")
+    p.add_argument("--out-dir", default="out", help="where the figures go (default: out)")
+    p.add_argument("--no-figures", action="store_true", help="print the tables only")
+    p.set_defaults(run=cmd_paper)
+
+    def episode_args(q, policy_default="oracle"):
+        q.add_argument("--policy", choices=("oracle", "shortest", "random"), default=policy_default)
+        q.add_argument("--scenario", choices=SCENARIOS, default="paper-A")
+        q.add_argument("--dt", type=_positive_float, default=0.05)
+        q.add_argument("--seed", type=int, default=0)
+        q.add_argument("--n-agents", type=_positive_int, default=6, help="for --scenario random")
+        q.add_argument("--formation", choices=("triangle", "line", "wedge", "circle", "grid"), default="triangle",
+                       help="for --scenario random")
+
+    p = sub.add_parser("evaluate", help="run episodes of formation_v0 with a baseline policy and score them")
+    episode_args(p)
+    p.add_argument("--episodes", type=_positive_int, default=10)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=cmd_evaluate)
+
+    def pose_args(q):
+        q.add_argument("--start", type=float, nargs=3, metavar=("X", "Y", "THETA"))
+        q.add_argument("--goal", type=float, nargs=3, metavar=("X", "Y", "THETA"))
+        q.add_argument("--radius", type=_positive_float, default=1.0)
+        q.add_argument("--json", action="store_true")
+
+    p = sub.add_parser("plan", help="a path of exactly --length between two poses")
+    pose_args(p)
+    p.add_argument("--length", type=float, required=True)
+    p.add_argument("--plot", metavar="FILE", help="save a picture of the path (needs matplotlib)")
+    p.set_defaults(run=cmd_plan)
+
+    p = sub.add_parser("feasible", help="the feasible path lengths between two poses")
+    pose_args(p)
+    p.set_defaults(run=cmd_feasible)
+
+    p = sub.add_parser("render", help="render an episode to a GIF (or numbered PNG frames)")
+    episode_args(p)
+    p.add_argument("--out", required=True, metavar="FILE.gif")
+    p.add_argument("--every", type=_positive_int, default=2, help="keep every n-th frame (default 2)")
+    p.set_defaults(run=cmd_render)
+    return parser
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
         return args.run(args)
+    except UsageError as exc:
+        print(f"dubins-env: error: {exc}", file=sys.stderr)
+        return 2
+    except InfeasibleLengthError as exc:
+        print(f"dubins-env: infeasible: {exc}", file=sys.stderr)
+        return 2
     except ValueError as exc:  # bad input reaches the user as one line
         print(f"dubins-env: error: {exc}", file=sys.stderr)
         return 2

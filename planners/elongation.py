@@ -31,7 +31,7 @@ from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, _analyse
 from .path import Path, Segment, advance
 from .pose import Pose, check_length
-from .words import relative, word_params
+from .words import SNAP, relative, word_params
 
 TWO_PI = 2.0 * math.pi
 LENGTH_TOL = 1e-12  # relative to max(length, r): what counts as "exactly" the length
@@ -43,24 +43,26 @@ def _arc_angle(seg: Segment) -> float:
 
 
 def stretchable(path: Path) -> bool:
-    """True when the path has an arc of at least pi (so it can be stretched by any amount)."""
-    return any(_arc_angle(seg) >= math.pi for seg in path.segments)
+    """True when the path has an arc of at least pi (to SNAP), so it can be stretched by any amount."""
+    return any(_arc_angle(seg) >= math.pi - SNAP for seg in path.segments)
 
 
 def stretch(path: Path, extra: float) -> Path:
     """``path`` lengthened by ``extra`` >= 0 by pulling a semicircle of its first major arc
-    out along two anti-parallel straights of length ``extra / 2`` each."""
+    out along two anti-parallel straights of length ``extra / 2`` each (an arc short of pi
+    by less than SNAP serves as the semicircle)."""
     for i, seg in enumerate(path.segments):
         angle = _arc_angle(seg)
-        if angle >= math.pi:
-            side = 0.5 * (angle - math.pi) * seg.radius
+        if angle >= math.pi - SNAP:
+            half_turn = min(math.pi, angle) * seg.radius
+            side = 0.5 * (seg.length - half_turn)
             half = 0.5 * extra
             middle = (
                 Segment(seg.kind, side, seg.radius),
                 Segment("S", half, math.inf),
-                Segment(seg.kind, math.pi * seg.radius, seg.radius),
+                Segment(seg.kind, half_turn, seg.radius),
                 Segment("S", half, math.inf),
-                Segment(seg.kind, seg.length - side - math.pi * seg.radius, seg.radius),
+                Segment(seg.kind, seg.length - side - half_turn, seg.radius),
             )
             segs = path.segments[:i] + middle + path.segments[i + 1 :]
             return Path(path.start, path.radius, segs).simplified()
@@ -88,7 +90,7 @@ def bump_fits(path: Path, extra: float) -> bool:
     the detour's chord ``4 r sin(phi)``."""
     r = path.radius
     longest = max((seg.length for seg in path.segments if seg.kind == "S"), default=0.0)
-    if longest >= 4.0 * r:
+    if longest >= (4.0 - SNAP) * r:
         return True
     return longest > 0.0 and extra < (TWO_PI - 4.0) * r and 4.0 * r * math.sin(_phi_for_bump(extra, r)) <= longest
 

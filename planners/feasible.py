@@ -31,7 +31,7 @@ from typing import Optional, Sequence, Tuple
 
 from .dubins import best, candidates
 from .pose import as_pose, check_radius
-from .words import CCC_LABELS, CSC_LABELS, centre_distances, relative
+from .words import CCC_LABELS, CSC_LABELS, SNAP, centre_distances, relative
 
 TWO_PI = 2.0 * math.pi
 MEMBER_TOL = 1e-12
@@ -111,17 +111,19 @@ def _analyse(start, goal, radius):
         fs = FeasibleLengths(0.0, 0.0, TWO_PI * r, "nablaO", ((0.0, 0.0), (TWO_PI * r, math.inf)), r)
         return fs, s, g, r, (X, Y, b), cands, label
     lengths = {lab: sum(tpq) for lab, tpq in cands}
+    # O1..O5 are closed sets; SNAP keeps a semicircle or a 4r straight that rounding left a
+    # hair short inside them (the elongation strategies absorb that hair)
     if label in CCC_LABELS:
         region = "CCC"
-    elif t >= math.pi:
+    elif t >= math.pi - SNAP:
         region = "O1"
-    elif q >= math.pi:
+    elif q >= math.pi - SNAP:
         region = "O2"
-    elif d >= 4.0:
+    elif d >= 4.0 - SNAP:
         region = "O3"
     else:
         dr, dl = centre_distances(X, Y, b)
-        region = "O4" if dr >= 4.0 else "O5" if dl >= 4.0 else "nablaO"
+        region = "O4" if dr >= 4.0 - SNAP else "O5" if dl >= 4.0 - SNAP else "nablaO"
     if region != "nablaO":
         fs = FeasibleLengths(r * lm, math.inf, math.inf, region, ((r * lm, math.inf),), r)
         return fs, s, g, r, (X, Y, b), cands, label

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from planners import Path, Segment, feasible_lengths, shortest_length
+from planners import Path, Segment, elongate, feasible_lengths, shortest_length, verify_path
 
 from .helpers import left_arc_goal, pose_pairs, right_arc_goal
 
@@ -105,6 +105,16 @@ def test_no_gap_when_l1_is_not_below_l2():
             seen += 1
             assert fs.intervals == ((fs.lm, math.inf),)
     assert seen > 50
+
+
+@pytest.mark.parametrize("th", [0.0, 1e-12, -1e-12, 2 * math.pi - 1e-13])
+def test_semicircles_rounded_a_hair_short_still_stretch(th):
+    # goal 2r straight behind: L_pi S_2 L_pi (or its mirror); rounding may leave each arc
+    # 1e-12 short of pi, which must not invent a gap
+    fs = feasible_lengths((0.0, 0.0, th), (-2.0, 0.0, 0.0))
+    assert fs.region in ("O1", "O2") and fs.intervals == ((fs.lm, math.inf),)
+    for s in (fs.lm, 9.0, 1e4):
+        verify_path(elongate((0.0, 0.0, th), (-2.0, 0.0, 0.0), s), (0.0, 0.0, th), (-2.0, 0.0, 0.0), 1.0, length=s)
 
 
 def test_near_tangent_pairs_where_l1_equals_l2_have_an_isolated_lm():
