@@ -309,11 +309,13 @@ def _refine(start, goal, r, where, kind, label, lo, hi, target) -> Optional[Path
 # ----- entry point ------------------------------------------------------------------------
 
 
-def _realising_l2(fs: FeasibleLengths, start: Pose, r: float, cands, shortest: Path) -> Optional[Path]:
-    """A stretchable path of length l2 (the paper's Lemma 4 and Proposition 3)."""
+def _realising_l2(fs: FeasibleLengths, start: Pose, r: float, cands, shortest: Path, want: float) -> Optional[Path]:
+    """A stretchable path of length l2 (the paper's Lemma 4 and Proposition 3), no longer than ``want``."""
     tol = 1e-9 * max(fs.l2, r)
+    top = want + LENGTH_TOL * max(want, r)
     for label, tpq in sorted(cands, key=lambda c: sum(c[1])):
-        if abs(sum(tpq) * r - fs.l2) <= tol:
+        length = sum(tpq) * r
+        if abs(length - fs.l2) <= tol and length <= top:
             path = build_path(start, r, label[:3], tpq)
             if stretchable(path):
                 return path
@@ -349,7 +351,7 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
     if bump_fits(shortest, extra):
         return bump(shortest, extra)
     if fs.has_gap and want >= fs.l2 - tol:
-        p2 = _realising_l2(fs, s, r, cands, shortest)
+        p2 = _realising_l2(fs, s, r, cands, shortest, want)
         if p2 is not None:
             return stretch(p2, max(want - p2.length, 0.0))
     if want >= fs.lm + TWO_PI * r - tol:

@@ -8,7 +8,8 @@ length (CSC) or the middle arc's angle (CCC). Its length is ``t + p + q`` radii.
 Tolerances (``SNAP = 1e-10``, in radians and in radii): outer arc angles within SNAP of
 0 or 2*pi are snapped to 0 (so no path is a full loop too long); circle-centre distances
 within SNAP of 0 are coincident circles (goal on a turning circle: a pure arc), and within
-SNAP of 2 (inner tangent) or 4 (CCC) are tangent. A goal within ``STRAIGHT_SNAP = 1e-12`` (relative) of the start's heading
+SNAP of 2 (inner tangent: the straight is 0) or 4 (CCC) are tangent. A goal within
+``STRAIGHT_SNAP = 1e-12`` (relative) of the start's heading
 line, facing the same way, is straight ahead.
 """
 
@@ -62,7 +63,9 @@ def _csc_cross(vx: float, vy: float, b: float, left_first: bool):
     d = math.hypot(vx, vy)
     if d < 2.0 - SNAP:
         return None
-    p = math.sqrt(max(d * d - 4.0, 0.0))
+    # within SNAP of tangency the straight is 0: sqrt would turn the rounding of d into a
+    # straight of ~1e-8 and an arbitrary extra segment
+    p = 0.0 if d < 2.0 + SNAP else math.sqrt(d * d - 4.0)
     if left_first:
         psi = math.atan2(vy, vx) + math.atan2(2.0, p)
         return (mod2pi(psi), p, mod2pi(psi - b))

@@ -1,0 +1,100 @@
+"""Baselines: the oracle flies the elongated paths, shortest arrives early, random is seeded."""
+import math
+
+import numpy as np
+import pytest
+
+from dubins_env import formation_v0
+from dubins_env.evaluation import evaluate, run_episode
+from dubins_env.policies import OraclePolicy, Policy, ShortestPolicy, shoot, turn_command
+from planners import Path, Segment, shortest_path
+
+
+@pytest.mark.parametrize("case", "ABC")
+def test_oracle_meets_the_formation_on_the_paper_cases(case):
+    result = evaluate("oracle", episodes=1, scenario=f"paper-{case}", dt=0.05)
+    assert result["formation_error"] <= 1e-3
+    assert result["heading_rmse"] <= 1e-3
+    assert result["success_rate"] == 1.0
+    assert result["arrival_spread"] == pytest.approx(0.0, abs=0.051)  # all arrive in the last step
+
+
+def test_oracle_error_shrinks_with_dt():
+    coarse = np.mean([evaluate("oracle", episodes=1, scenario=f"paper-{c}", dt=0.2)["formation_error"] for c in "ABC"])
+    fine = np.mean([evaluate("oracle", episodes=1, scenario=f"paper-{c}", dt=0.025)["formation_error"] for c in "ABC"])
+    assert fine < coarse / 4
+
+
+def test_oracle_on_random_formations_with_heterogeneous_vehicles():
+    env = formation_v0.parallel_env(n_agents=4, formation="line", speed=[1.0, 1.5, 0.8, 1.2], radius=[1.0, 0.7, 1.3, 1.0],
+                                    start_region=(-8, 8, -8, 8))
+    for seed in range(3):
+        info = run_episode(env, OraclePolicy(), seed=seed)
+        assert info["formation_error"] <= 1e-3, seed
+
+
+def test_shortest_arrives_early_and_misses_the_formation_at_T():
+    oracle = evaluate("oracle", episodes=1, scenario="paper-B")
+    short = evaluate("shortest", episodes=1, scenario="paper-B")
+    assert short["formation_error"] > 100 * oracle["formation_error"] and short["success_rate"] == 0.0
+    info = run_episode(formation_v0.parallel_env(scenario="paper-B"), ShortestPolicy(), seed=0)
+    early = info["arrival_times"][~np.isnan(info["arrival_times"])]
+    assert np.sum(early < info["arrival_time"] - 0.5) >= 3  # at their slots well before T
+
+
+def test_random_policy_is_reproducible():
+    a = evaluate("random", episodes=2, seed=5, scenario="paper-C")
+    b = evaluate("random", episodes=2, seed=5, scenario="paper-C")
+    c = evaluate("random", episodes=2, seed=6, scenario="paper-C")
+    assert repr(a["per_episode"]) == repr(b["per_episode"]) and repr(a["per_episode"]) != repr(c["per_episode"])
+
+
+def test_a_user_policy_needs_only_act():
+    class Straight(Policy):
+        name = "straight"
+
+        def act(self, env, observations):
+            return {agent: np.zeros(1, np.float32) for agent in env.agents}
+
+    result = evaluate(Straight(), episodes=1, scenario="paper-A")
+    assert result["policy"] == "straight" and result["formation_error"] > 0.1
+    with pytest.raises(ValueError, match="act"):
+        evaluate(object(), episodes=1)
+
+
+def test_turn_command_matches_the_path_heading_change():
+    path = Path((0, 0, 0), 1.0, [Segment("L", 0.02, 1.0), Segment("S", 0.03, math.inf)])
+    assert turn_command(path, 0.05) == pytest.approx(0.02 / 0.05)
+    path = shortest_path((0, 0, 0), (0, -2, math.pi))  # a right semicircle
+    assert turn_command(path, 0.1) == pytest.approx(-1.0)
+
+
+def test_shoot_lands_on_a_reachable_target_exactly():
+    rng = np.random.default_rng(0)
+    durations = np.full(30, 0.05)
+    truth = rng.uniform(-0.9, 0.9, 30)
+    from dubins_env.policies import _rollout
+
+    z, theta, *_ = _rollout((0.0, 0.0, 0.0), 1.0, 1.0, truth, durations)
+    target = (z[-1].real, z[-1].imag, theta[-1])
+    u, miss = shoot((0.0, 0.0, 0.0), target, 1.0, 1.0, durations, np.zeros(30))
+    assert miss < 1e-10 and np.all(np.abs(u) <= 1.0)
+
+
+def test_oracle_and_shortest_need_continuous_actions():
+    env = formation_v0.parallel_env(action_type="discrete")
+    env.reset(seed=0)
+    for policy in (OraclePolicy(), ShortestPolicy()):
+        with pytest.raises(ValueError, match="continuous"):
+            policy.reset(env)
+
+
+def test_optimal_assignment_in_the_env():
+    fixed = formation_v0.parallel_env(scenario="paper-A")
+    fixed.reset(seed=0)
+    best = formation_v0.parallel_env(scenario="paper-A", assignment="optimal")
+    best.reset(seed=0)
+    assert best.arrival_time < fixed.arrival_time - 1.0
+    assert sorted(map(tuple, best.slots)) == sorted(map(tuple, fixed.slots))
+    info = run_episode(best, OraclePolicy(), seed=0)
+    assert info["formation_error"] <= 1e-3
