@@ -1,17 +1,73 @@
-"""The command line: `dubins-env paper` reproduces the paper and exits 0."""
+"""The command line: every subcommand, and one-line errors with exit code 2."""
+import json
 import subprocess
 import sys
 
+import pytest
+
 from dubins_env.cli import main
 
+REQUIRED = {"policy", "scenario", "episodes", "dt", "arrival_time", "min_common_time", "formation_error",
+            "heading_rmse", "arrival_spread", "success_rate", "collisions"}
 
-def test_paper_reproduces_table4(capsys):
-    assert main(["paper"]) == 0
+
+def test_paper_reproduces_table4_and_writes_figures(capsys, tmp_path):
+    assert main(["paper", "--out-dir", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "case B: 8.7279 | 8.7279" in out and "case A: 9.7219 | 9.7219" in out
     assert "2.7219 | 2.7219" in out and "7.8609 | 7.8609" in out
+    for case in "ABC":
+        assert (tmp_path / f"paper_case_{case}.png").read_bytes()[:4] == b"\x89PNG"
 
 
-def test_bad_arguments_are_one_line_and_nonzero():
-    proc = subprocess.run([sys.executable, "-m", "dubins_env.cli", "nonsense"], capture_output=True, text=True)
-    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+def test_evaluate_json(capsys):
+    assert main(["evaluate", "--policy", "oracle", "--scenario", "paper-C", "--episodes", "1", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert REQUIRED <= set(result)
+    assert result["policy"] == "oracle" and result["episodes"] == 1 and result["formation_error"] < 1e-3
+    assert result["min_common_time"] == pytest.approx(8.0845, abs=5e-5)
+
+
+def test_evaluate_table_and_random_scenario(capsys):
+    assert main(["evaluate", "--policy", "shortest", "--scenario", "random", "--episodes", "2", "--n-agents", "3",
+                 "--formation", "line"]) == 0
+    out = capsys.readouterr().out
+    assert "formation_error" in out and "success_rate" in out and "2 episodes" in out
+
+
+def test_plan_and_feasible(capsys, tmp_path):
+    assert main(["plan", "--start", "0", "0", "0", "--goal", "4", "3", "1.57", "--length", "9", "--json",
+                 "--plot", str(tmp_path / "p.png")]) == 0
+    path = json.loads(capsys.readouterr().out)
+    assert abs(sum(s["length"] for s in path["segments"]) - 9.0) < 1e-9
+    assert (tmp_path / "p.png").exists()
+    assert main(["feasible", "--start", "-2.3376", "0.27", "0.2919", "--goal", "0", "1", "0", "--json"]) == 0
+    fs = json.loads(capsys.readouterr().out)
+    assert fs["region"] == "nablaO" and len(fs["intervals"]) == 2 and fs["intervals"][1][1] is None
+
+
+def test_render_gif(tmp_path, capsys):
+    out = tmp_path / "episode.gif"
+    assert main(["render", "--scenario", "paper-B", "--policy", "oracle", "--dt", "0.2", "--out", str(out)]) == 0
+    assert out.read_bytes()[:3] == b"GIF"
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["nonsense"],
+        ["plan", "--start", "0", "0", "--goal", "1", "1", "1", "--length", "3"],
+        ["plan", "--start", "-2.3376", "0.27", "0.2919", "--goal", "0", "1", "0", "--length", "5"],
+        ["plan", "--start", "0", "0", "0", "--goal", "1", "1", "1", "--length", "nan"],
+        ["evaluate", "--dt", "-1"],
+        ["evaluate", "--episodes", "0"],
+        ["evaluate", "--policy", "genius"],
+        ["feasible", "--start", "0", "0", "0", "--goal", "1", "1", "1", "--radius", "0"],
+        ["render", "--out", "x.mp4"],
+    ],
+)
+def test_bad_arguments_are_one_line_and_exit_2(argv):
+    proc = subprocess.run([sys.executable, "-m", "dubins_env.cli", *argv], capture_output=True, text=True)
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and proc.stderr.startswith("dubins-env: ")

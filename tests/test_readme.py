@@ -11,7 +11,7 @@ README = pathlib.Path(__file__).resolve().parents[1] / "README.md"
 
 
 def test_readme_example_runs_as_written():
-    block = re.search(r"```python\n(.*?)```", README.read_text(), re.S).group(1)
+    block = _blocks()[0]
     lines = block.rstrip("\n").split("\n")
     *body, last = lines
     env: dict = {}
@@ -25,17 +25,36 @@ def test_readme_example_runs_as_written():
         exec(last, env)  # noqa: S102
 
 
-def test_readme_environment_examples_run():
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)[1:]
-    assert len(blocks) >= 2
+def _blocks():
+    return re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
+
+
+def test_every_other_readme_example_runs_and_says_what_it_does():
+    blocks = _blocks()[1:]
+    assert len(blocks) >= 4
+    seen = set()
     for block in blocks:
         env: dict = {}
-        exec(block, env)  # noqa: S102 - our own README
-    # the comments of the first environment example say what it prints
-    first: dict = {}
-    exec(blocks[0].replace("print(", "_ = ("), first)  # noqa: S102
-    assert round(first["env"].arrival_time, 4) == 9.7219
-    assert first["infos"]["vehicle_0"]["formation_error"] > 0
+        exec(block.replace("print(", "_ = ("), env)  # noqa: S102 - our own README
+        if "schedule_arrival" in block:
+            seen.add("schedule")
+            assert round(env["plan"].arrival_time, 4) == 8.7279 and round(env["plan"].paths[1].length, 4) == 8.7279
+        if "formation_v0.parallel_env" in block:
+            seen.add("env")
+            assert round(env["env"].arrival_time, 4) == 9.7219
+            assert env["infos"]["vehicle_0"]["formation_error"] > 0
+        if "class TurnLeft" in block:
+            seen.add("policy")
+            assert env["result"]["policy"] == "turn-left" and env["result"]["episodes"] == 5
+    assert seen == {"schedule", "env", "policy"}
+
+
+def test_readme_assign_slots_claim():
+    from planners import assign_slots
+    from planners.paper import CASES, goals
+
+    assert "7.7359 instead of 9.7219" in README.read_text()
+    assert round(assign_slots(CASES["A"], goals()).arrival_time, 4) == 7.7359
 
 
 def test_quick_start_has_exactly_two_commands():
