@@ -1,6 +1,9 @@
-"""Queries per second of the scalar planners, side by side with OMPL when it is installed.
+"""Queries per second of the planners, scalar and batched, side by side with OMPL.
 
-    python benchmarks/bench_planners.py [--queries 20000] [--seed 0]
+    python benchmarks/bench_planners.py [--queries 20000] [--batch 200000] [--seed 0] [--plot FILE]
+
+Scalar rows use ``--queries`` random pairs, batched rows ``--batch`` (one call each);
+``--plot`` also saves the batched throughput against the number of queries.
 
 OMPL's ``DubinsStateSpace.distance`` is called from Python the way a user would: set the
 two states, then ask for the distance. Every row runs in this one process on the same
@@ -14,7 +17,9 @@ import math
 import random
 import time
 
-from planners import elongate, feasible_lengths, shortest_length, shortest_path
+import numpy as np
+
+from planners import batch, elongate, feasible_lengths, shortest_length, shortest_path
 
 
 def rate(func, items, repeat: int = 3) -> float:
@@ -48,6 +53,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--queries", type=int, default=20000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--batch", type=int, default=200000)
+    parser.add_argument("--plot", help="save the scaling curve (needs matplotlib)")
     args = parser.parse_args()
     rng = random.Random(args.seed)
 
@@ -73,8 +80,14 @@ def main() -> None:
         ("feasible_lengths", rate(feasible_lengths, pairs)),
         ("elongate", rate(elongate, with_length, repeat=1)),
     ]
+    nb = args.batch
+    brng = np.random.default_rng(args.seed)
+    bs = np.column_stack([brng.uniform(-5, 5, nb), brng.uniform(-5, 5, nb), brng.uniform(-np.pi, np.pi, nb)])
+    bg = np.column_stack([brng.uniform(-5, 5, nb), brng.uniform(-5, 5, nb), brng.uniform(-np.pi, np.pi, nb)])
+    for name, func in (("batch.shortest_lengths", batch.shortest_lengths), ("batch.feasible_lengths", batch.feasible_lengths)):
+        rows.append((name, rate(lambda a, b: func(a, b), [(bs, bg)]) * nb))
     peer = rate(ompl, pairs) if ompl is not None else None
-    print(f"{len(pairs)} random queries (elongate: {len(with_length)}), poses in [-5, 5]^2, radius 1")
+    print(f"{len(pairs)} random scalar queries (elongate: {len(with_length)}), {nb} batched, poses in [-5, 5]^2, radius 1")
     print(f"{'function':<34}{'queries/s':>12}{'vs OMPL':>10}")
     for name, value in rows:
         ratio = f"{value / peer:>9.3f}x" if peer else "       n/a"
@@ -83,6 +96,31 @@ def main() -> None:
         print(f"{'ompl DubinsStateSpace.distance':<34}{peer:>12,.0f}{1.0:>9.3f}x")
     else:
         print("(OMPL not installed: pip install '.[bench]' for the peer column)")
+    sizes = [10, 100, 1000, 10000, 100000, nb]
+    curve = [(m, rate(lambda a, b: batch.feasible_lengths(a, b), [(bs[:m], bg[:m])], repeat=5) * m,
+              rate(lambda a, b: batch.shortest_lengths(a, b), [(bs[:m], bg[:m])], repeat=5) * m) for m in sizes]
+    print("batched throughput against the number of queries (queries/s):")
+    print(f"{'queries':>10}{'shortest_lengths':>20}{'feasible_lengths':>20}")
+    for m, feas, short in curve:
+        print(f"{m:>10}{short:>20,.0f}{feas:>20,.0f}")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(6, 4))
+        ax.loglog([c[0] for c in curve], [c[2] for c in curve], "o-", label="batch.shortest_lengths")
+        ax.loglog([c[0] for c in curve], [c[1] for c in curve], "s-", label="batch.feasible_lengths")
+        if peer:
+            ax.axhline(peer, color="k", ls="--", label="OMPL distance, per query from Python")
+        ax.set_xlabel("queries per call")
+        ax.set_ylabel("queries / s")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(args.plot, dpi=110)
+        print(f"wrote {args.plot}")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,280 @@
+"""Batched planners: shortest lengths and feasible sets for arrays of queries.
+
+The same closed forms and tolerances as the scalar API (:mod:`planners.words`,
+:mod:`planners.feasible`), vectorised with numpy over ``M`` queries: no Python loop over
+queries. ``starts`` and ``goals`` are ``(M, 3)`` arrays of poses ``(x, y, theta)``;
+``radius`` is a number or an ``(M,)`` array. Answers agree with the scalar functions to
+1e-12 (the tests check random and degenerate inputs).
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from typing import NamedTuple, Tuple
+
+import numpy as np
+
+from .words import LABELS, SNAP, STRAIGHT_SNAP
+
+TWO_PI = 2.0 * np.pi
+REGIONS = ("CCC", "O1", "O2", "O3", "O4", "O5", "nablaO")
+_CCC = {"LRL": (4, 5), "RLR": (6, 7)}  # indices of the two solutions in LABELS
+
+
+_CHUNK = 16384  # queries per block: keeps the temporaries in cache
+_pool = None
+
+
+def _map_chunks(func, s, g, r) -> list:
+    """``func`` over blocks of the queries, on a thread pool (numpy releases the GIL)."""
+    global _pool
+    m = s.shape[0]
+    if m <= 2 * _CHUNK:
+        return [func(s, g, r)]
+    if _pool is None:
+        _pool = ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1)))
+    return list(_pool.map(lambda k: func(s[k:k + _CHUNK], g[k:k + _CHUNK], r[k:k + _CHUNK]), range(0, m, _CHUNK)))
+
+
+def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    s = np.asarray(starts, dtype=float)
+    g = np.asarray(goals, dtype=float)
+    if s.ndim != 2 or s.shape[1] != 3 or g.shape != s.shape:
+        raise ValueError(f"starts and goals must both have shape (M, 3); got {s.shape} and {g.shape}")
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(g))):
+        raise ValueError("starts and goals must be finite")
+    r = np.ascontiguousarray(np.broadcast_to(np.asarray(radius, dtype=float), (s.shape[0],)))
+    if not (np.all(np.isfinite(r)) and np.all(r > 0)):
+        raise ValueError("radius must be positive and finite (a number or one per query)")
+    return s, g, r
+
+
+_INV_2PI = 1.0 / TWO_PI
+
+
+def _mod(a: np.ndarray) -> np.ndarray:
+    # a - 2 pi floor(a / 2 pi) is np.mod without its sign fix-ups; a result that rounds to
+    # 2 pi is snapped to 0 with the rest
+    a = a - TWO_PI * np.floor(a * _INV_2PI)
+    a[np.abs(a - np.pi) > np.pi - SNAP] = 0.0
+    return a
+
+
+def _mod_middle(a: np.ndarray) -> np.ndarray:
+    a = a - TWO_PI * np.floor(a * _INV_2PI)
+    a[(a < SNAP) | (a >= TWO_PI)] = 0.0
+    return a
+
+
+def relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray):
+    """Goals in the starts' frames at unit radius: ``(X, Y, b)`` arrays, b in [0, 2 pi)."""
+    dx = (goals[:, 0] - starts[:, 0]) / r
+    dy = (goals[:, 1] - starts[:, 1]) / r
+    c, s = np.cos(starts[:, 2]), np.sin(starts[:, 2])
+    return c * dx + s * dy, -s * dx + c * dy, np.mod(goals[:, 2] - starts[:, 2], TWO_PI)
+
+
+def _csc_same(vx, vy, b, left):
+    d = np.hypot(vx, vy)
+    same = d < SNAP
+    psi = np.arctan2(vy, vx)
+    if left:
+        t, q = _mod(psi), _mod(b - psi)
+        t[same] = _mod(b[same])
+    else:
+        t, q = _mod(-psi), _mod(psi - b)
+        t[same] = _mod(-b[same])
+    q[same] = 0.0
+    return t, np.where(same, 0.0, d), q
+
+
+def _csc_cross(vx, vy, b, left_first):
+    d = np.hypot(vx, vy)
+    p = np.where(d < 2.0 + SNAP, 0.0, np.sqrt(np.maximum(d * d - 4.0, 0.0)))
+    # psi = atan2(vy, vx) +- atan2(2, p), as one atan2 of the product (or quotient) of the two vectors
+    if left_first:
+        psi = np.arctan2(vy * p + 2.0 * vx, vx * p - 2.0 * vy)
+        t, q = _mod(psi), _mod(psi - b)
+    else:
+        psi = np.arctan2(vy * p - 2.0 * vx, vx * p + 2.0 * vy)
+        t, q = _mod(-psi), _mod(b - psi)
+    missing = d < 2.0 - SNAP
+    for arr in (t, p, q):
+        arr[missing] = np.nan
+    return t, p, q
+
+
+def _ccc(c1y: float, c2x, c2y, b, left_outer):
+    """Both solutions. The middle circle's centre is at 2r from both outer centres, at angle
+    ``theta_v +- alpha`` from the first (``alpha = acos(D / 4)``) and ``theta_v + pi -+ alpha``
+    from the second, so one atan2 and one acos give every arc. Only queries whose centres
+    are within 4r are computed; the others are NaN."""
+    vx, vy = c2x, c2y - c1y
+    d = np.hypot(vx, vy)
+    idx = np.flatnonzero(d <= 4.0 + SNAP)
+    m = len(d)
+    out = []
+    if len(idx) < m:
+        vx, vy, d, b = vx[idx], vy[idx], d[idx], b[idx]
+    same = d < SNAP
+    theta_v = np.arctan2(vy, vx)
+    alpha = np.arccos(np.minimum(0.25 * d, 1.0))
+    for sign in (1.0, -1.0):
+        to_mid = theta_v + sign * alpha  # direction from the first centre to the middle one
+        from_second = theta_v + np.pi - sign * alpha  # from the second centre to the middle one
+        if left_outer:
+            psi1, psi2 = to_mid + 0.5 * np.pi, from_second + 0.5 * np.pi
+            t, p, q = _mod(psi1), _mod_middle(psi1 - psi2), _mod(b - psi2)
+            t[same] = _mod(b[same])
+        else:
+            psi1, psi2 = to_mid - 0.5 * np.pi, from_second - 0.5 * np.pi
+            t, p, q = _mod(-psi1), _mod_middle(psi2 - psi1), _mod(psi2 - b)
+            t[same] = _mod(-b[same])
+        p[same] = 0.0 if sign > 0 else TWO_PI
+        q[same] = 0.0
+        if len(idx) < m:
+            full = []
+            for arr in (t, p, q):
+                spread = np.full(m, np.nan)
+                spread[idx] = arr
+                full.append(spread)
+            t, p, q = full
+        out.append((t, p, q))
+    return out
+
+
+def _words(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> list:
+    """The eight candidates as a list of ``(t, p, q)`` arrays, NaN where a word does not exist."""
+    ahead = (X > 0.0) & (np.abs(Y) <= STRAIGHT_SNAP * np.maximum(1.0, X)) & ((b < SNAP) | (b > TWO_PI - SNAP))
+    if ahead.any():
+        Y, b = Y.copy(), b.copy()
+        Y[ahead] = 0.0
+        b[ahead] = 0.0
+    sb, cb = np.sin(b), np.cos(b)
+    glx, gly = X - sb, Y + cb
+    grx, gry = X + sb, Y - cb
+    lrl = _ccc(1.0, glx, gly, b, True)
+    rlr = _ccc(-1.0, grx, gry, b, False)
+    return [
+        _csc_same(glx, gly - 1.0, b, True),
+        _csc_same(grx, gry + 1.0, b, False),
+        _csc_cross(grx, gry - 1.0, b, True),
+        _csc_cross(glx, gly + 1.0, b, False),
+        lrl[0], lrl[1], rlr[0], rlr[1],
+    ]
+
+
+def word_params(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """All eight candidates as an array (8, 3, M) of ``(t, p, q)``, NaN where a word does not
+    exist; the first axis follows :data:`planners.words.LABELS`."""
+    return np.array([np.stack(w) for w in _words(X, Y, b)])
+
+
+def _lengths(words: list) -> np.ndarray:
+    out = np.empty((8, len(words[0][0])))
+    for k, (t, p, q) in enumerate(words):
+        np.add(t, p, out=out[k])
+        out[k] += q
+    return out
+
+
+def _best(words: list, lengths: np.ndarray):
+    """Index (M,) of the shortest candidate with the scalar tie-break, and its length."""
+    lmin = np.nanmin(lengths, axis=0)
+    tie = 1e-12 * (1.0 + lmin)
+    nonzero = np.array([(t > 0.0).astype(np.int8) + (p > 0.0) + (q > 0.0) for t, p, q in words])
+    key = np.where(lengths <= lmin + tie, nonzero * 8 + np.arange(8)[:, None], 10**6)
+    return np.argmin(key, axis=0), lmin
+
+
+def shortest_lengths(starts, goals, radius=1.0, words: bool = False):
+    """Shortest path lengths (M,) in distance units; with ``words=True`` also the candidate
+    labels (M,) of the shortest paths (``"LSL"``, ..., ``"RLR-"``; the segments may include
+    zero-length ones, as in :func:`planners.dubins_paths`)."""
+    s, g, r = _queries(starts, goals, radius)
+    parts = _map_chunks(lambda a, b_, c: _shortest_chunk(a, b_, c, words), s, g, r)
+    if not words:
+        return np.concatenate(parts)
+    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+
+def _shortest_chunk(s, g, r, words):
+    cands = _words(*relative(s, g, r))
+    if not words:
+        best = None
+        for t, p, q in cands:
+            total = t + p
+            total += q
+            best = total if best is None else np.fmin(best, total, out=best)
+        return r * best
+    idx, lmin = _best(cands, _lengths(cands))
+    return r * lmin, np.asarray(LABELS)[idx]
+
+
+def _nan_inf(a: np.ndarray) -> np.ndarray:
+    return np.where(np.isnan(a), np.inf, a)
+
+
+class FeasibleBatch(NamedTuple):
+    """Feasible sets of M queries: ``lm``, ``l1``, ``l2`` (inf outside nabla-O) and
+    ``region`` codes (int8 into :data:`REGIONS`); the sets are ``[lm, first_hi] U
+    [second_lo, inf)`` with ``first_hi = inf`` (and ``second_lo = inf``) when there is no gap."""
+
+    lm: np.ndarray
+    l1: np.ndarray
+    l2: np.ndarray
+    region: np.ndarray
+    first_hi: np.ndarray
+    second_lo: np.ndarray
+
+    def contains(self, s: np.ndarray, tol: float = 1e-12) -> np.ndarray:
+        """Whether each length ``s`` (M,) is feasible (tolerance relative, as the scalar API)."""
+        s = np.asarray(s, dtype=float)
+        slack = tol * np.maximum(np.abs(s), self.lm * 0 + 1e-300)
+        first = (s >= self.lm - slack) & (s <= self.first_hi + slack)
+        return first | (s >= self.second_lo - slack)
+
+
+def feasible_lengths(starts, goals, radius=1.0) -> FeasibleBatch:
+    """Feasible length sets of M queries (see :func:`planners.feasible_lengths` for the theory)."""
+    s, g, r = _queries(starts, goals, radius)
+    parts = _map_chunks(_feasible_chunk, s, g, r)
+    return FeasibleBatch(*(np.concatenate(field) for field in zip(*parts)))
+
+
+def _feasible_chunk(s, g, r) -> FeasibleBatch:
+    X, Y, b = relative(s, g, r)
+    cands = _words(X, Y, b)
+    lengths = _lengths(cands)
+    idx, lm = _best(cands, lengths)
+    t, d, q = (np.choose(idx, [w[k] for w in cands]) for k in range(3))
+    sb, cb = np.sin(b), np.cos(b)
+    dr = np.hypot(X + sb, Y - cb + 1.0)
+    dl = np.hypot(X - sb, Y + cb - 1.0)
+    region = np.full(len(lm), 6, dtype=np.int8)
+    for code, cond in reversed(list(enumerate([
+        idx >= 4, t >= np.pi - SNAP, q >= np.pi - SNAP, d >= 4.0 - SNAP, dr >= 4.0 - SNAP, dl >= 4.0 - SNAP,
+    ]))):
+        region[cond] = code
+    with np.errstate(invalid="ignore"):
+        short = {w: np.fmin(lengths[i], lengths[j]) for w, (i, j) in _CCC.items()}
+        long_ = {w: np.fmax(lengths[i], lengths[j]) for w, (i, j) in _CCC.items()}
+        l1 = np.fmax(_nan_inf(short["LRL"]), _nan_inf(short["RLR"]))
+        tie = 1e-9 * (1.0 + lm)
+        csc = lengths[:4]
+        others = np.where(csc > lm + tie, csc, np.inf)
+        others = _nan_inf(others).min(axis=0)
+        l2 = np.minimum.reduce([lm + TWO_PI, _nan_inf(long_["LRL"]), _nan_inf(long_["RLR"]), others])
+    nabla = region == 6
+    coincident = lm == 0.0
+    l1 = np.where(coincident, 0.0, l1)
+    l2 = np.where(coincident, TWO_PI, l2)
+    inf = np.full(len(lm), np.inf)
+    first_hi = np.where(l1 < l2 - tie, l1, np.where(l1 <= l2 + tie, lm, inf))
+    first_hi = np.where(coincident, 0.0, first_hi)
+    second_lo = np.where(np.isinf(first_hi), inf, l2)
+    first_hi = np.where(nabla, first_hi, inf)
+    second_lo = np.where(nabla, second_lo, inf)
+    return FeasibleBatch(r * lm, np.where(nabla, r * l1, inf), np.where(nabla, r * l2, inf), region,
+                         r * first_hi, r * second_lo)

@@ -1,0 +1,83 @@
+"""planners.batch agrees with the scalar API to 1e-12, on random and degenerate inputs."""
+import math
+
+import numpy as np
+import pytest
+
+from planners import batch, feasible_lengths, shortest_length
+from planners.dubins import best, candidates
+from planners.words import relative
+from planners.feasible import REGIONS
+
+from .helpers import left_arc_goal, right_arc_goal
+
+
+def _close(a, b):
+    return a == b or abs(a - b) <= 1e-12 * max(1.0, abs(a))
+
+
+def _check(starts, goals, radii):
+    lengths, words = batch.shortest_lengths(starts, goals, radii, words=True)
+    fb = batch.feasible_lengths(starts, goals, radii)
+    for i in range(len(starts)):
+        fs = feasible_lengths(starts[i], goals[i], radii[i])
+        assert _close(lengths[i], shortest_length(starts[i], goals[i], radii[i])), i
+        assert _close(fb.lm[i], fs.lm) and _close(fb.l1[i], fs.l1) and _close(fb.l2[i], fs.l2), (i, fs)
+        assert REGIONS[fb.region[i]] == fs.region, (i, fs)
+        hi = fs.intervals[0][1]
+        lo2 = fs.intervals[1][0] if len(fs.intervals) > 1 else math.inf
+        assert _close(fb.first_hi[i], hi) and _close(fb.second_lo[i], lo2), (i, fs)
+        label, _ = best(candidates(*relative(starts[i], goals[i], radii[i])))
+        assert words[i] == label, (i, words[i], label)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_random_queries_match_the_scalar_api(seed):
+    rng = np.random.default_rng(seed)
+    m = 3000
+    starts = np.column_stack([rng.uniform(-5, 5, m), rng.uniform(-5, 5, m), rng.uniform(-7, 7, m)])
+    goals = np.column_stack([rng.uniform(-5, 5, m), rng.uniform(-5, 5, m), rng.uniform(-7, 7, m)])
+    near = rng.random(m) < 0.5
+    goals[near, :2] = starts[near, :2] + rng.uniform(-1.5, 1.5, (near.sum(), 2))
+    _check(starts, goals, rng.choice([0.5, 1.0, 2.0], m))
+
+
+def test_degenerate_queries_match_the_scalar_api():
+    starts, goals = [], []
+    for th in (0.0, 1e-12, -1e-12, 2.0, 2 * math.pi - 1e-13):
+        s = (1.0, -2.0, th)
+        for a in (1e-6, 1.0, math.pi, 4.0):
+            starts += [s, s]
+            goals += [left_arc_goal(s, a), right_arc_goal(s, a)]
+        for d in (1e-9, 0.5, 2.0, 4.0, 40.0):  # straight ahead
+            starts.append(s)
+            goals.append((s[0] + d * math.cos(th), s[1] + d * math.sin(th), th))
+        starts += [s, s, s, s]
+        goals += [s, (s[0], s[1], th + 2 * math.pi), (s[0] - 2 * math.sin(th) * 0, s[1], th + math.pi),
+                  (s[0] + 1e-7, s[1], th + 1e-7)]
+    starts += [(0, 0, 0), (0, 0, 0), (0, 0, 1e-12), (5.1367, 0, 0), (1e6, 1e6, 0.3)]
+    goals += [(0, 2, math.pi), (4, 0, 0), (-2, 0, 0), (7.1367, 2, 0), (1e6 + 2, 1e6 + 1, 1.0)]
+    starts, goals = np.array(starts, dtype=float), np.array(goals, dtype=float)
+    _check(starts, goals, np.ones(len(starts)))
+
+
+def test_contains_and_chunked_large_batches():
+    rng = np.random.default_rng(7)
+    m = 70000  # more than two blocks: runs on the thread pool
+    starts = np.column_stack([rng.uniform(-3, 3, m), rng.uniform(-3, 3, m), rng.uniform(0, 6.3, m)])
+    goals = starts + np.column_stack([rng.uniform(-1, 1, m), rng.uniform(-1, 1, m), rng.uniform(-1, 1, m)])
+    fb = batch.feasible_lengths(starts, goals)
+    probe = fb.lm + rng.uniform(0, 8, m)
+    inside = fb.contains(probe)
+    for i in rng.choice(m, 300, replace=False):
+        assert inside[i] == (probe[i] in feasible_lengths(starts[i], goals[i]))
+    assert np.array_equal(batch.shortest_lengths(starts, goals), fb.lm)
+
+
+def test_bad_batches_raise():
+    with pytest.raises(ValueError, match="shape"):
+        batch.shortest_lengths(np.zeros((3, 2)), np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="finite"):
+        batch.feasible_lengths(np.full((2, 3), np.nan), np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="radius"):
+        batch.shortest_lengths(np.zeros((2, 3)), np.ones((2, 3)), radius=[1.0, -1.0])
