@@ -68,11 +68,20 @@ def _mod_middle(a: np.ndarray) -> np.ndarray:
 
 
 def relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray):
-    """Goals in the starts' frames at unit radius: ``(X, Y, b)`` arrays, b in [0, 2 pi)."""
+    """Goals in the starts' frames at unit radius: ``(X, Y, b)`` arrays, b in [0, 2 pi),
+    canonical within SNAP as in :func:`planners.words.relative`."""
     dx = (goals[:, 0] - starts[:, 0]) / r
     dy = (goals[:, 1] - starts[:, 1]) / r
     c, s = np.cos(starts[:, 2]), np.sin(starts[:, 2])
-    return c * dx + s * dy, -s * dx + c * dy, np.mod(goals[:, 2] - starts[:, 2], TWO_PI)
+    X, Y = c * dx + s * dy, -s * dx + c * dy
+    diff = goals[:, 2] - starts[:, 2]
+    b = diff - TWO_PI * np.round(diff * _INV_2PI)  # in [-pi, pi], small ones keep their precision
+    b[np.abs(b) < SNAP] = 0.0
+    b[b < 0.0] += TWO_PI
+    at = np.hypot(X, Y) < SNAP
+    X[at] = 0.0
+    Y[at] = 0.0
+    return X, Y, b
 
 
 def _csc_same(vx, vy, b, left):
@@ -179,8 +188,17 @@ def _lengths(words: list) -> np.ndarray:
     return out
 
 
+def _contenders(words: list, lengths: np.ndarray) -> np.ndarray:
+    """Lengths with CCC words of a minor middle arc left out (see planners.dubins.can_be_shortest)."""
+    out = lengths.copy()
+    for k in range(4, 8):
+        out[k][~(words[k][1] > np.pi)] = np.nan
+    return out
+
+
 def _best(words: list, lengths: np.ndarray):
     """Index (M,) of the shortest candidate with the scalar tie-break, and its length."""
+    lengths = _contenders(words, lengths)
     lmin = np.nanmin(lengths, axis=0)
     tie = 1e-12 * (1.0 + lmin)
     nonzero = np.array([(t > 0.0).astype(np.int8) + (p > 0.0) + (q > 0.0) for t, p, q in words])
@@ -203,9 +221,11 @@ def _shortest_chunk(s, g, r, words):
     cands = _words(*relative(s, g, r))
     if not words:
         best = None
-        for t, p, q in cands:
+        for k, (t, p, q) in enumerate(cands):
             total = t + p
             total += q
+            if k >= 4:
+                total[~(p > np.pi)] = np.nan
             best = total if best is None else np.fmin(best, total, out=best)
         return r * best
     idx, lmin = _best(cands, _lengths(cands))
@@ -260,7 +280,7 @@ def _feasible_chunk(s, g, r) -> FeasibleBatch:
     with np.errstate(invalid="ignore"):
         short = {w: np.fmin(lengths[i], lengths[j]) for w, (i, j) in _CCC.items()}
         long_ = {w: np.fmax(lengths[i], lengths[j]) for w, (i, j) in _CCC.items()}
-        l1 = np.fmax(_nan_inf(short["LRL"]), _nan_inf(short["RLR"]))
+        l1 = np.maximum(np.fmax(_nan_inf(short["LRL"]), _nan_inf(short["RLR"])), lm)
         tie = 1e-9 * (1.0 + lm)
         csc = lengths[:4]
         others = np.where(csc > lm + tie, csc, np.inf)

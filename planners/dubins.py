@@ -20,8 +20,15 @@ def candidates(X: float, Y: float, b: float) -> List[Candidate]:
     return [(label, tpq) for label, tpq in word_params(X, Y, b).items() if tpq is not None]
 
 
+def can_be_shortest(label: str, tpq) -> bool:
+    """A CCC word is shortest only with a major middle arc (Bui et al. 1994, Lemma 3); a CCC
+    with a minor middle arc that looks shorter is an artifact of snapping a near-loop."""
+    return label in CSC_LABELS or tpq[1] > math.pi
+
+
 def best(cands: Sequence[Candidate]) -> Candidate:
     """The shortest candidate; ties go to fewer non-zero segments, then CSC before CCC."""
+    cands = [c for c in cands if can_be_shortest(*c)]
     lmin = min(sum(tpq) for _, tpq in cands)
     tie = _TIE * (1.0 + lmin)
     return min(
@@ -63,7 +70,8 @@ def shortest_length(start: Sequence[float], goal: Sequence[float], radius: float
     g = as_pose(goal, "goal")
     r = check_radius(radius)
     X, Y, b = relative(s, g, r)
-    return r * min(sum(tpq) for tpq in word_params(X, Y, b).values() if tpq is not None)
+    return r * min(sum(tpq) for label, tpq in word_params(X, Y, b).items()
+                   if tpq is not None and can_be_shortest(label, tpq))
 
 
 def dubins_paths(start: Sequence[float], goal: Sequence[float], radius: float = 1.0) -> Dict[str, Path]:

@@ -133,7 +133,7 @@ def _analyse(start, goal, radius):
         pair = [lengths[word + sign] for sign in "+-" if word + sign in lengths]
         return pick(pair) if pair else inf
 
-    l1 = max(ccc("LRL", min), ccc("RLR", min))
+    l1 = max(ccc("LRL", min), ccc("RLR", min), lm)  # never below lm (rounding of equal lengths)
     # "the other CSC lengths" leave out lm itself; 1e-9 covers the SNAP of the words, so a
     # twin of the shortest path that differs only by a snapped sliver is not taken for l2
     tie = 1e-9 * (1.0 + lm)

@@ -10,7 +10,8 @@ Tolerances (``SNAP = 1e-10``, in radians and in radii): outer arc angles within 
 within SNAP of 0 are coincident circles (goal on a turning circle: a pure arc), and within
 SNAP of 2 (inner tangent: the straight is 0) or 4 (CCC) are tangent. A goal within
 ``STRAIGHT_SNAP = 1e-12`` (relative) of the start's heading
-line, facing the same way, is straight ahead.
+line, facing the same way, is straight ahead. A relative heading within SNAP of 0 or
+2*pi is 0, and a goal within SNAP of the start's position is at it.
 """
 
 from __future__ import annotations
@@ -46,7 +47,14 @@ def relative(start, goal, radius: float):
     dy = (goal[1] - start[1]) / radius
     c = math.cos(start[2])
     s = math.sin(start[2])
-    return c * dx + s * dy, -s * dx + c * dy, (goal[2] - start[2]) % TWO_PI
+    X, Y = c * dx + s * dy, -s * dx + c * dy
+    # canonical within SNAP, the same way for a pair and its mirror image: the heading
+    # difference is taken in [-pi, pi] first, where a small one keeps its precision
+    b = math.remainder(goal[2] - start[2], TWO_PI)
+    b = 0.0 if abs(b) < SNAP else b % TWO_PI
+    if math.hypot(X, Y) < SNAP:
+        X = Y = 0.0
+    return X, Y, b
 
 
 def _csc_same(vx: float, vy: float, b: float, left: bool):
