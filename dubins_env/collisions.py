@@ -27,52 +27,79 @@ def check_obstacles(obstacles) -> List[np.ndarray]:
 
 
 class Collider:
-    """One environment's collision world."""
+    """One environment's collision world; :func:`broad_phase` picks what it must check."""
 
     def __init__(self, n_agents: int, collision_radius: float, obstacles: Sequence[np.ndarray] = ()):
         self.space = pymunk.Space()
         self.enabled = collision_radius > 0.0
         self.bodies: List[pymunk.Body] = []
-        self._index = {}
+        self.shapes: List[pymunk.Shape] = []
+        self.obstacles: List[pymunk.Shape] = []
         if self.enabled:
-            for i in range(n_agents):
+            for _ in range(n_agents):
                 body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
                 shape = pymunk.Circle(body, collision_radius)
                 self.space.add(body, shape)
                 self.bodies.append(body)
-                self._index[shape] = i
-            for k, poly in enumerate(obstacles):
+                self.shapes.append(shape)
+            for poly in obstacles:
                 shape = pymunk.Poly(self.space.static_body, [tuple(v) for v in poly])
                 self.space.add(shape)
-                self._index[shape] = -1 - k
+                self.obstacles.append(shape)
         self.touching: Set[Contact] = set()
 
     def reset(self) -> None:
         self.touching = set()
 
-    def contacts(self, positions: np.ndarray) -> Set[Contact]:
-        """Every pair in contact with vehicles at ``positions`` (N, 2)."""
-        if not self.enabled:
-            return set()
-        for body, (x, y) in zip(self.bodies, positions):
-            body.position = (float(x), float(y))
-            self.space.reindex_shapes_for_body(body)
+    def narrow_phase(self, positions: np.ndarray, candidates: Sequence[Contact]) -> Set[Contact]:
+        """The candidate pairs that pymunk finds in contact, vehicles at ``positions`` (N, 2)."""
+        moved = set()
         found: Set[Contact] = set()
-        for body in self.bodies:
-            for shape in body.shapes:
-                i = self._index[shape]
-                for hit in self.space.shape_query(shape):
-                    j = self._index.get(hit.shape)
-                    if j is None or j == i:
-                        continue
-                    found.add((min(i, j), max(i, j)) if j >= 0 else (i, j))
+        for i, j in candidates:
+            for k in (i, j) if j >= 0 else (i,):
+                if k not in moved:
+                    self.bodies[k].position = (float(positions[k, 0]), float(positions[k, 1]))
+                    self.space.reindex_shapes_for_body(self.bodies[k])
+                    moved.add(k)
+            other = self.shapes[j] if j >= 0 else self.obstacles[-1 - j]
+            if self.shapes[i].shapes_collide(other).points:
+                found.add((i, j))
         return found
 
-    def update(self, positions: np.ndarray) -> int:
-        """Move the vehicles, return how many contacts began since the last update."""
-        now = self.contacts(positions)
+    def update(self, positions: np.ndarray, candidates: Sequence[Contact]) -> int:
+        """Contacts now (from the candidates); returns how many began since the last update."""
+        now = self.narrow_phase(positions, candidates) if self.enabled else set()
         began = len(now - self.touching)
         self.touching = now
         return began
 
 
+def obstacle_boxes(obstacles: Sequence[np.ndarray]) -> np.ndarray:
+    """Axis-aligned bounding boxes (K, 4) = xmin, ymin, xmax, ymax of the obstacles."""
+    if not obstacles:
+        return np.zeros((0, 4))
+    return np.array([[p[:, 0].min(), p[:, 1].min(), p[:, 0].max(), p[:, 1].max()] for p in obstacles])
+
+
+def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> List[List[Contact]]:
+    """Candidate contacts per env for positions (E, N, 2): vehicle pairs closer than
+    ``2 radius`` (plus a margin of 1e-9) and vehicle/obstacle pairs whose bounding boxes
+    overlap. Exact for the narrow phase: no contact pymunk would report is left out."""
+    e_count, n = positions.shape[:2]
+    out: List[List[Contact]] = [[] for _ in range(e_count)]
+    if radius <= 0.0:
+        return out
+    reach = 2.0 * radius * (1.0 + 1e-9) + 1e-12
+    if n > 1:
+        iu, ju = np.triu_indices(n, 1)
+        dx = positions[:, iu, 0] - positions[:, ju, 0]
+        dy = positions[:, iu, 1] - positions[:, ju, 1]
+        for e, k in np.argwhere(dx * dx + dy * dy < reach * reach):
+            out[e].append((int(iu[k]), int(ju[k])))
+    if len(boxes):
+        x, y = positions[..., 0, None], positions[..., 1, None]
+        hit = ((x + radius >= boxes[:, 0]) & (x - radius <= boxes[:, 2])
+               & (y + radius >= boxes[:, 1]) & (y - radius <= boxes[:, 3]))
+        for e, i, k in np.argwhere(hit):
+            out[e].append((int(i), -1 - int(k)))
+    return out

@@ -67,17 +67,20 @@ class Fleet:
         self.poses[envs] = poses
         self.time[envs] += durations
 
-    def errors(self) -> tuple:
+    def errors(self, envs=slice(None)) -> tuple:
         """``(position_error, heading_error)``, each (E, N): distance to the slot and the
         absolute wrapped heading difference."""
-        d = self.poses - self.slots
+        d = self.poses[envs] - self.slots[envs]
         return np.hypot(d[..., 0], d[..., 1]), np.abs(wrap(d[..., 2]))
 
-    def record_arrivals(self) -> None:
+    def record_arrivals(self, envs=slice(None)) -> None:
         """Stamp the current time on vehicles that are within tolerance for the first time."""
-        pos, head = self.errors()
-        new = (pos <= self.pos_tol) & (head <= self.heading_tol) & np.isnan(self.first_arrival)
-        self.first_arrival[new] = np.broadcast_to(self.time[:, None], new.shape)[new]
+        pos, head = self.errors(envs)
+        first = self.first_arrival[envs]
+        new = (pos <= self.pos_tol) & (head <= self.heading_tol) & np.isnan(first)
+        if new.any():
+            first[new] = np.broadcast_to(self.time[envs][:, None], new.shape)[new]
+            self.first_arrival[envs] = first
 
     def scores(self) -> dict:
         """Formation scores per env at the current time (meant for t = T).
@@ -121,13 +124,16 @@ class Fleet:
         p = self.poses
         dx = p[:, None, :, 0] - p[:, :, None, 0]  # [e, i, j] = x_j - x_i
         dy = p[:, None, :, 1] - p[:, :, None, 1]
-        dist = np.hypot(dx, dy)
+        dist = dx * dx + dy * dy
         idx = np.arange(self.n_agents)
         dist[:, idx, idx] = np.inf
         order = np.argsort(dist, axis=2, kind="stable")[:, :, :k]
         gx = np.take_along_axis(dx, order, axis=2)
         gy = np.take_along_axis(dy, order, axis=2)
         th = p[..., 2]
-        gth = np.take_along_axis(np.broadcast_to(th[:, None, :], dist.shape), order, axis=2) - th[..., None]
-        c, s = np.cos(th)[..., None], np.sin(th)[..., None]
-        return np.stack([c * gx + s * gy, -s * gx + c * gy, np.sin(gth), np.cos(gth)], axis=-1)
+        cos_t, sin_t = np.cos(th), np.sin(th)
+        cj = np.take_along_axis(np.broadcast_to(cos_t[:, None, :], dist.shape), order, axis=2)
+        sj = np.take_along_axis(np.broadcast_to(sin_t[:, None, :], dist.shape), order, axis=2)
+        c, s = cos_t[..., None], sin_t[..., None]
+        # relative heading th_j - th_i from the sines and cosines already at hand
+        return np.stack([c * gx + s * gy, -s * gx + c * gy, sj * c - cj * s, cj * c + sj * s], axis=-1)

@@ -13,9 +13,9 @@ from typing import Any, Dict, Optional, Sequence, Union
 
 import numpy as np
 
-from planners import assign_slots, feasible_lengths
+from planners import assign_slots, batch
 
-from .collisions import Collider, check_obstacles
+from .collisions import Collider, broad_phase, check_obstacles, obstacle_boxes
 from .core import Fleet
 from .formations import formation_slots
 from .scenarios import SCENARIOS, paper_starts, random_starts, resolve_arrival_time
@@ -137,6 +137,7 @@ class FormationTask:
         self.fleet.speeds[:] = config.speeds
         self.fleet.radii[:] = config.radii
         self.colliders = [Collider(n, config.collision_radius, config.obstacles) for _ in range(self.num_envs)]
+        self._boxes = obstacle_boxes(config.obstacles)
         self.collisions = np.zeros(self.num_envs, dtype=np.int64)
         self.cycles = np.zeros(self.num_envs, dtype=np.int64)
         self.min_common_time = np.zeros(self.num_envs)
@@ -169,28 +170,37 @@ class FormationTask:
         self.cycles[env] = 0
         self.done[env] = False
         self.colliders[env].reset()
-        self.colliders[env].update(f.poses[env, :, :2])  # contacts at the start do not count
-        f.record_arrivals()
+        self._collide(np.array([env]))  # contacts at the start do not count
+        f.record_arrivals(np.array([env]))
         self._refresh(np.array([env]))
 
+    def _collide(self, envs: np.ndarray) -> np.ndarray:
+        """Contacts that began in each of ``envs``: numpy broad phase, pymunk narrow phase."""
+        began = np.zeros(len(envs), dtype=np.int64)
+        if self.config.collision_radius <= 0.0:
+            return began
+        positions = self.fleet.poses[envs, :, :2]
+        candidates = broad_phase(positions, self.config.collision_radius, self._boxes)
+        for j, e in enumerate(envs):
+            collider = self.colliders[e]
+            if candidates[j] or collider.touching:  # nothing near and nothing touching: no change
+                began[j] = collider.update(positions[j], candidates[j])
+        return began
+
     def _refresh(self, envs: np.ndarray) -> None:
-        """Recompute the feasible sets of the remaining problems and the shaping potential."""
+        """Recompute the feasible sets of the remaining problems (batched) and the shaping potential."""
         cfg, f = self.config, self.fleet
-        if not (cfg.feasibility_features or cfg.reward == "shaped"):
+        if not (cfg.feasibility_features or cfg.reward == "shaped") or len(envs) == 0:
             return
-        for e in envs:
-            ttg = f.arrival_time[e] - f.time[e]
-            for i in range(cfg.n_agents):
-                fs = feasible_lengths(f.poses[e, i], f.slots[e, i], f.radii[e, i])
-                budget = f.speeds[e, i] * ttg
-                self._feasible[e, i] = (fs.lm, fs.l1, fs.l2)
-                if budget < fs.lm:
-                    dist = fs.lm - budget
-                elif fs.l1 < budget < fs.l2:
-                    dist = min(budget - fs.l1, fs.l2 - budget)
-                else:
-                    dist = 0.0
-                self._potential[e, i] = -dist / f.radii[e, i]
+        n = cfg.n_agents
+        fb = batch.feasible_lengths(f.poses[envs].reshape(-1, 3), f.slots[envs].reshape(-1, 3),
+                                    f.radii[envs].reshape(-1))
+        budget = (f.speeds[envs] * (f.arrival_time[envs] - f.time[envs])[:, None]).reshape(-1)
+        self._feasible[envs] = np.stack([fb.lm, fb.l1, fb.l2], axis=-1).reshape(len(envs), n, 3)
+        in_gap = (budget > fb.first_hi) & (budget < fb.second_lo)
+        dist = np.where(budget < fb.lm, fb.lm - budget,
+                        np.where(in_gap, np.minimum(budget - fb.first_hi, fb.second_lo - budget), 0.0))
+        self._potential[envs] = (-dist / f.radii[envs].reshape(-1)).reshape(len(envs), n)
 
     def commands(self, actions: np.ndarray) -> np.ndarray:
         """Turn commands in [-1, 1] from raw actions (E, N): clipped, or mapped from Discrete(3)."""
@@ -221,12 +231,10 @@ class FormationTask:
         f.integrate(u, durations, envs)
         f.time[envs[last]] = f.arrival_time[envs[last]]  # land exactly on T, no rounding residue
         self.cycles[envs] += 1
-        f.record_arrivals()
-        crashed = np.zeros(len(envs), dtype=bool)
-        for j, e in enumerate(envs):
-            began = self.colliders[e].update(f.poses[e, :, :2])
-            self.collisions[e] += began
-            crashed[j] = began > 0 and cfg.on_collision == "terminate"
+        f.record_arrivals(envs)
+        began = self._collide(envs)
+        self.collisions[envs] += began
+        crashed = (began > 0) & (cfg.on_collision == "terminate")
         terminated = last | crashed
         truncated = ~terminated & (cfg.max_cycles is not None) & (self.cycles[envs] >= (cfg.max_cycles or 0))
         self._refresh(envs)
