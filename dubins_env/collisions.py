@@ -7,6 +7,7 @@ once, and counts again only after it has separated.
 
 from __future__ import annotations
 
+import functools
 from typing import List, Sequence, Set, Tuple
 
 import numpy as np
@@ -81,6 +82,11 @@ def obstacle_boxes(obstacles: Sequence[np.ndarray]) -> np.ndarray:
     return np.array([[p[:, 0].min(), p[:, 1].min(), p[:, 0].max(), p[:, 1].max()] for p in obstacles])
 
 
+@functools.lru_cache(maxsize=64)
+def _pairs(n: int):
+    return np.triu_indices(n, 1)
+
+
 def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> List[List[Contact]]:
     """Candidate contacts per env for positions (E, N, 2): vehicle pairs closer than
     ``2 radius`` (plus a margin of 1e-9) and vehicle/obstacle pairs whose bounding boxes
@@ -91,7 +97,7 @@ def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> List
         return out
     reach = 2.0 * radius * (1.0 + 1e-9) + 1e-12
     if n > 1:
-        iu, ju = np.triu_indices(n, 1)
+        iu, ju = _pairs(n)
         dx = positions[:, iu, 0] - positions[:, ju, 0]
         dy = positions[:, iu, 1] - positions[:, ju, 1]
         for e, k in np.argwhere(dx * dx + dy * dy < reach * reach):

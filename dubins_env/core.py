@@ -128,12 +128,12 @@ class Fleet:
         idx = np.arange(self.n_agents)
         dist[:, idx, idx] = np.inf
         order = np.argsort(dist, axis=2, kind="stable")[:, :, :k]
-        gx = np.take_along_axis(dx, order, axis=2)
-        gy = np.take_along_axis(dy, order, axis=2)
+        e_idx = np.arange(p.shape[0])[:, None, None]
+        i_idx = np.arange(self.n_agents)[None, :, None]
+        gx, gy = dx[e_idx, i_idx, order], dy[e_idx, i_idx, order]
         th = p[..., 2]
         cos_t, sin_t = np.cos(th), np.sin(th)
-        cj = np.take_along_axis(np.broadcast_to(cos_t[:, None, :], dist.shape), order, axis=2)
-        sj = np.take_along_axis(np.broadcast_to(sin_t[:, None, :], dist.shape), order, axis=2)
+        cj, sj = cos_t[e_idx, order], sin_t[e_idx, order]
         c, s = cos_t[..., None], sin_t[..., None]
         # relative heading th_j - th_i from the sines and cosines already at hand
         return np.stack([c * gx + s * gy, -s * gx + c * gy, sj * c - cj * s, cj * c + sj * s], axis=-1)
