@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from planners import batch, elongate, feasible_lengths, shortest_length, shortest_path
+from planners import assign_slots, batch, elongate, feasible_lengths, schedule_arrival, shortest_length, shortest_path
 
 
 def rate(func, items, repeat: int = 3) -> float:
@@ -96,6 +96,17 @@ def main() -> None:
         print(f"{'ompl DubinsStateSpace.distance':<34}{peer:>12,.0f}{1.0:>9.3f}x")
     else:
         print("(OMPL not installed: pip install '.[bench]' for the peer column)")
+    for n in (100, 1000):
+        starts = np.column_stack([brng.uniform(-50, 50, n), brng.uniform(-50, 50, n), brng.uniform(0, 2 * np.pi, n)])
+        slots = np.column_stack([brng.uniform(-20, 20, n), brng.uniform(-20, 20, n), np.zeros(n)])
+        t0 = time.perf_counter()
+        schedule_arrival(starts, slots)
+        took = time.perf_counter() - t0
+        print(f"schedule_arrival, {n} vehicles (feasible sets, common time, every elongated path): {took:.3f} s")
+    for n in (100, 1000):
+        t0 = time.perf_counter()
+        assign_slots(starts[:n], slots[:n])
+        print(f"assign_slots, {n} vehicles ({n * n} feasible sets and the matchings): {time.perf_counter() - t0:.3f} s")
     sizes = [10, 100, 1000, 10000, 100000, nb]
     curve = [(m, rate(lambda a, b: batch.feasible_lengths(a, b), [(bs[:m], bg[:m])], repeat=5) * m,
               rate(lambda a, b: batch.shortest_lengths(a, b), [(bs[:m], bg[:m])], repeat=5) * m) for m in sizes]

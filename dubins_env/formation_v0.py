@@ -11,7 +11,10 @@ episode rules: :mod:`dubins_env.multiagent`.
 
 from pettingzoo.utils.conversions import parallel_to_aec
 
+from . import multiagent
 from .multiagent import FormationParallelEnv, raw_env
+
+__doc__ = (__doc__ or "") + "\n" + (multiagent.__doc__ or "")  # help(formation_v0) shows the env tables
 
 
 def parallel_env(**kwargs) -> FormationParallelEnv:

@@ -14,6 +14,9 @@ from collections import deque
 from dataclasses import dataclass
 from typing import List, Sequence, Tuple
 
+import numpy as np
+
+from . import batch
 from .feasible import feasible_lengths
 from .intervals import earliest_common, scale
 from .schedule import as_fleet
@@ -98,25 +101,31 @@ def assign_slots(
 
     ``starts`` and ``slots`` are N poses each; ``speeds`` and ``radii`` a number or one
     per vehicle. ``lower`` makes the search start at that time (for a time window). Costs
-    ``N**2`` feasible-set computations plus one matching per candidate tried.
+    ``N**2`` feasible sets (batched, :mod:`planners.batch`) plus one matching per candidate
+    time tried.
     """
     starts, slots, v, r = as_fleet(starts, slots, speeds, radii)
     n = len(starts)
-    sets = [[scale(feasible_lengths(starts[i], slots[j], r[i]).intervals, 1.0 / v[i]) for j in range(n)]
-            for i in range(n)]
+    # every pair's feasible set at once, in time units: [lo, hi] U [lo2, inf) per (vehicle, slot)
+    s_arr, g_arr = np.asarray(starts, dtype=float), np.asarray(slots, dtype=float)
+    fb = batch.feasible_lengths(np.repeat(s_arr, n, axis=0), np.tile(g_arr, (n, 1)), np.repeat(r, n))
+    speed = np.repeat(v, n)
+    lo, hi, lo2 = (np.asarray(a / speed).reshape(n, n) for a in (fb.lm, fb.first_hi, fb.second_lo))
     # no vehicle arrives before its own earliest slot, no slot is reached before its earliest vehicle
-    bound = max(lower,
-                max(min(sets[i][j][0][0] for j in range(n)) for i in range(n)),
-                max(min(sets[i][j][0][0] for i in range(n)) for j in range(n)))
-    candidates = sorted({lo for row in sets for ivs in row for lo, _ in ivs if lo >= bound} | {bound})
+    bound = max(lower, lo.min(axis=1).max(), lo.min(axis=0).max())
+    ends = np.concatenate([lo.ravel(), lo2[np.isfinite(lo2)].ravel()])
+    candidates = np.unique(np.concatenate([ends[ends >= bound], [bound]]))
     match_l = [-1] * n
     match_r = [-1] * n
     for t in candidates:
         tol = _TOL * max(1.0, t)
-        adj = [[j for j in range(n) if any(lo - tol <= t <= hi + tol for lo, hi in sets[i][j])] for i in range(n)]
+        ok = ((lo - tol <= t) & (t <= hi + tol)) | (t >= lo2 - tol)
+        if not ok.any(axis=1).all() or not ok.any(axis=0).all():
+            continue  # some vehicle or slot has no edge yet
+        adj = [np.flatnonzero(row).tolist() for row in ok]
         for i in range(n):  # keep the part of the last matching that is still valid
             j = match_l[i]
-            if j >= 0 and j not in adj[i]:
+            if j >= 0 and not ok[i, j]:
                 match_l[i] = match_r[j] = -1
         if _hopcroft_karp(adj, n, match_l, match_r) == n:
             return Assignment(tuple(match_l), float(t))

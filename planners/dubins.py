@@ -12,6 +12,7 @@ from .words import CSC_LABELS, LABELS, relative, word_params
 Candidate = Tuple[str, Tuple[float, float, float]]
 
 _ORDER = {label: i for i, label in enumerate(LABELS)}  # CSC before CCC on ties
+_CSC = frozenset(CSC_LABELS)
 _TIE = 1e-12  # relative: candidates this close in length are equally short
 
 
@@ -28,23 +29,34 @@ def can_be_shortest(label: str, tpq) -> bool:
 
 def best(cands: Sequence[Candidate]) -> Candidate:
     """The shortest candidate; ties go to fewer non-zero segments, then CSC before CCC."""
-    cands = [c for c in cands if can_be_shortest(*c)]
-    lmin = min(sum(tpq) for _, tpq in cands)
-    tie = _TIE * (1.0 + lmin)
-    return min(
-        (c for c in cands if sum(c[1]) <= lmin + tie),
-        key=lambda c: (sum(1 for v in c[1] if v > 0.0), _ORDER[c[0]]),
-    )
+    # plain loops: this runs on every shortest-path query
+    pi = math.pi
+    lengths = []
+    lmin = math.inf
+    for label, tpq in cands:
+        t, p, q = tpq
+        total = t + p + q if (label in _CSC or p > pi) else math.inf
+        lengths.append(total)
+        if total < lmin:
+            lmin = total
+    limit = lmin + _TIE * (1.0 + lmin)
+    chosen, chosen_key = None, None
+    for (label, tpq), total in zip(cands, lengths):
+        if total <= limit:
+            key = ((tpq[0] > 0.0) + (tpq[1] > 0.0) + (tpq[2] > 0.0), _ORDER[label])
+            if chosen_key is None or key < chosen_key:
+                chosen, chosen_key = (label, tpq), key
+    return chosen
 
 
 def build_path(start: Pose, radius: float, label: str, tpq, simplify: bool = True) -> Path:
     """The path of a normalised candidate, scaled back to ``radius``; with ``simplify``,
     zero-length segments are left out."""
-    segs = tuple(
-        Segment(kind, value * radius, math.inf if kind == "S" else radius)
-        for kind, value in zip(label[:3], tpq)
-        if value > 0.0 or not simplify
-    )
+    t, p, q = tpq
+    middle = Segment("S", p * radius, math.inf) if label[1] == "S" else Segment(label[1], p * radius, radius)
+    segs = (Segment(label[0], t * radius, radius), middle, Segment(label[2], q * radius, radius))
+    if simplify:
+        segs = tuple(seg for seg in segs if seg.length > 0.0)
     return Path._trusted(start, radius, segs)
 
 
