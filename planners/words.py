@@ -138,11 +138,6 @@ def word_params(X: float, Y: float, b: float) -> dict:
     }
 
 
-def kinds_of(label: str) -> str:
-    """The three segment kinds of a candidate label, e.g. ``"LRL"`` for ``"LRL+"``."""
-    return label[:3]
-
-
 def centre_distances(X: float, Y: float, b: float):
     """Distances (in radii) between the right centres and between the left centres of start and goal."""
     sb = math.sin(b)

@@ -1,7 +1,6 @@
 """Cooperative planning: schedule_arrival and assign_slots."""
 import itertools
 import math
-import time
 
 import numpy as np
 import pytest
