@@ -144,6 +144,9 @@ class FormationTask:
         self.done = np.zeros(self.num_envs, dtype=bool)
         self._potential = np.zeros((self.num_envs, n))
         self._feasible = np.zeros((self.num_envs, n, 3))
+        self._obs = np.zeros((self.num_envs, n, config.obs_dim), dtype=np.float32)
+        self._obs[..., 5] = self.fleet.speeds
+        self._obs[..., 6] = self.fleet.radii
 
     # -- episodes ---------------------------------------------------------------------------
 
@@ -224,14 +227,16 @@ class FormationTask:
         """
         cfg, f = self.config, self.fleet
         envs = np.flatnonzero(~self.done) if envs is None else np.asarray(envs)
+        # every env at once (indices 0..E-1): work on views instead of gathered copies
+        sel = slice(None) if len(envs) == self.num_envs else envs
         u = self.commands(actions)
         durations, last = f.step_durations()
-        durations, last = durations[envs], last[envs]
-        before = self._potential[envs].copy()
-        f.integrate(u, durations, envs)
+        durations, last = durations[sel], last[sel]
+        before = self._potential[sel].copy()
+        f.integrate(u, durations, sel)
         f.time[envs[last]] = f.arrival_time[envs[last]]  # land exactly on T, no rounding residue
-        self.cycles[envs] += 1
-        f.record_arrivals(envs)
+        self.cycles[sel] += 1
+        f.record_arrivals(sel)
         began = self._collide(envs)
         self.collisions[envs] += began
         crashed = (began > 0) & (cfg.on_collision == "terminate")
@@ -251,22 +256,19 @@ class FormationTask:
     # -- observations and info --------------------------------------------------------------
 
     def observe(self, envs=slice(None)) -> np.ndarray:
-        """Observations (E, N, obs_dim) float32; the layout is documented in the env modules."""
+        """Observations (E, N, obs_dim) float32, a new array; the layout is documented in the env modules."""
         cfg, f = self.config, self.fleet
-        parts = [
-            f.relative_slots()[envs],
-            (f.arrival_time - f.time)[envs, None, None] * np.ones((1, cfg.n_agents, 1)),
-            f.speeds[envs][..., None],
-            f.radii[envs][..., None],
-        ]
-        neigh = f.neighbours(cfg.k)[envs]
-        parts.append(neigh.reshape(neigh.shape[0], cfg.n_agents, 4 * cfg.k))
+        out = self._obs  # speed and radius columns were filled once; the rest is written here
+        out[..., 0:4] = f.relative_slots()
+        out[..., 4] = (f.arrival_time - f.time)[:, None]
+        k = cfg.k
+        if k:
+            out[..., 7:7 + 4 * k] = f.neighbours(k).reshape(self.num_envs, cfg.n_agents, 4 * k)
         if cfg.feasibility_features:
-            ttg = (f.arrival_time - f.time)[envs, None, None]
-            budget = f.speeds[envs][..., None] * ttg
-            rel = (self._feasible[envs] - budget) / f.radii[envs][..., None]
-            parts.append(np.clip(np.nan_to_num(rel, posinf=FEATURE_CAP), -FEATURE_CAP, FEATURE_CAP))
-        return np.concatenate(parts, axis=-1).astype(np.float32)
+            budget = f.speeds * (f.arrival_time - f.time)[:, None]
+            rel = (self._feasible - budget[..., None]) / f.radii[..., None]
+            out[..., 7 + 4 * k:] = np.clip(np.nan_to_num(rel, posinf=FEATURE_CAP), -FEATURE_CAP, FEATURE_CAP)
+        return out[envs].copy()
 
     def step_info(self, env: int) -> Dict[str, Any]:
         """Per-step info shared by the env's agents (deterministic: no wall-clock values)."""
