@@ -108,32 +108,36 @@ class Fleet:
             "success": np.all((pos <= self.pos_tol) & (head <= self.heading_tol), axis=1),
         }
 
+    def frame_features(self, k: int) -> tuple:
+        """Slots and the ``k`` nearest other vehicles in each vehicle's frame, in one pass.
+
+        Returns ``(slots (E, N, 4), neighbours (E, N, k, 4))``; each row is x (ahead), y
+        (left), sin and cos of the other's heading minus the vehicle's; neighbours nearest
+        first.
+        """
+        p = self.poses
+        e_count, n = p.shape[:2]
+        pts = np.concatenate([self.slots, p], axis=1)  # (E, 2N, 3): slots, then vehicles
+        dx = pts[:, None, :, 0] - p[:, :, None, 0]  # [e, i, j] = x_j - x_i
+        dy = pts[:, None, :, 1] - p[:, :, None, 1]
+        c, s = np.cos(p[..., 2])[..., None], np.sin(p[..., 2])[..., None]
+        ch, sh = np.cos(pts[..., 2])[:, None, :], np.sin(pts[..., 2])[:, None, :]
+        # relative headings from the sines and cosines at hand: sin(a - b), cos(a - b)
+        feats = np.stack([c * dx + s * dy, c * dy - s * dx, sh * c - ch * s, ch * c + sh * s], axis=-1)
+        diag = np.arange(n)
+        slots = feats[:, diag, diag]
+        if k == 0:
+            return slots, np.zeros((e_count, n, 0, 4))
+        dist = dx[:, :, n:] ** 2 + dy[:, :, n:] ** 2
+        dist[:, diag, diag] = np.inf
+        order = np.argsort(dist, axis=2, kind="stable")[:, :, :k]
+        neigh = feats[np.arange(e_count)[:, None, None], diag[None, :, None], n + order]
+        return slots, neigh
+
     def relative_slots(self) -> np.ndarray:
         """Each vehicle's slot in its own frame: (E, N, 4) = x, y, sin and cos of the heading offset."""
-        d = self.slots - self.poses
-        c, s = np.cos(self.poses[..., 2]), np.sin(self.poses[..., 2])
-        dtheta = d[..., 2]
-        return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1],
-                         np.sin(dtheta), np.cos(dtheta)], axis=-1)
+        return self.frame_features(0)[0]
 
     def neighbours(self, k: int) -> np.ndarray:
-        """The ``k`` nearest other vehicles in each vehicle's frame: (E, N, k, 4) = x, y,
-        sin and cos of the relative heading, nearest first."""
-        if k == 0:
-            return np.zeros((self.num_envs, self.n_agents, 0, 4))
-        p = self.poses
-        dx = p[:, None, :, 0] - p[:, :, None, 0]  # [e, i, j] = x_j - x_i
-        dy = p[:, None, :, 1] - p[:, :, None, 1]
-        dist = dx * dx + dy * dy
-        idx = np.arange(self.n_agents)
-        dist[:, idx, idx] = np.inf
-        order = np.argsort(dist, axis=2, kind="stable")[:, :, :k]
-        e_idx = np.arange(p.shape[0])[:, None, None]
-        i_idx = np.arange(self.n_agents)[None, :, None]
-        gx, gy = dx[e_idx, i_idx, order], dy[e_idx, i_idx, order]
-        th = p[..., 2]
-        cos_t, sin_t = np.cos(th), np.sin(th)
-        cj, sj = cos_t[e_idx, order], sin_t[e_idx, order]
-        c, s = cos_t[..., None], sin_t[..., None]
-        # relative heading th_j - th_i from the sines and cosines already at hand
-        return np.stack([c * gx + s * gy, -s * gx + c * gy, sj * c - cj * s, cj * c + sj * s], axis=-1)
+        """The ``k`` nearest other vehicles in each vehicle's frame: (E, N, k, 4), nearest first."""
+        return self.frame_features(k)[1]

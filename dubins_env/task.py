@@ -259,11 +259,12 @@ class FormationTask:
         """Observations (E, N, obs_dim) float32, a new array; the layout is documented in the env modules."""
         cfg, f = self.config, self.fleet
         out = self._obs  # speed and radius columns were filled once; the rest is written here
-        out[..., 0:4] = f.relative_slots()
-        out[..., 4] = (f.arrival_time - f.time)[:, None]
         k = cfg.k
+        slots, neigh = f.frame_features(k)
+        out[..., 0:4] = slots
+        out[..., 4] = (f.arrival_time - f.time)[:, None]
         if k:
-            out[..., 7:7 + 4 * k] = f.neighbours(k).reshape(self.num_envs, cfg.n_agents, 4 * k)
+            out[..., 7:7 + 4 * k] = neigh.reshape(self.num_envs, cfg.n_agents, 4 * k)
         if cfg.feasibility_features:
             budget = f.speeds * (f.arrival_time - f.time)[:, None]
             rel = (self._feasible - budget[..., None]) / f.radii[..., None]
