@@ -113,26 +113,36 @@ class Fleet:
 
         Returns ``(slots (E, N, 4), neighbours (E, N, k, 4))``; each row is x (ahead), y
         (left), sin and cos of the other's heading minus the vehicle's; neighbours nearest
-        first.
+        first. Distances are computed for every pair, features only for the chosen ones.
         """
         p = self.poses
         e_count, n = p.shape[:2]
-        pts = np.concatenate([self.slots, p], axis=1)  # (E, 2N, 3): slots, then vehicles
-        dx = pts[:, None, :, 0] - p[:, :, None, 0]  # [e, i, j] = x_j - x_i
-        dy = pts[:, None, :, 1] - p[:, :, None, 1]
-        c, s = np.cos(p[..., 2])[..., None], np.sin(p[..., 2])[..., None]
-        ch, sh = np.cos(pts[..., 2])[:, None, :], np.sin(pts[..., 2])[:, None, :]
+        cos_t, sin_t = np.cos(p[..., 2]), np.sin(p[..., 2])
+        sx = (self.slots[..., 0] - p[..., 0])[..., None]  # (E, N, 1)
+        sy = (self.slots[..., 1] - p[..., 1])[..., None]
+        so = self.slots[..., 2][..., None]
+        if k:
+            dx = p[:, None, :, 0] - p[:, :, None, 0]  # [e, i, j] = x_j - x_i
+            dy = p[:, None, :, 1] - p[:, :, None, 1]
+            dist = dx * dx + dy * dy
+            diag = np.arange(n)
+            dist[:, diag, diag] = np.inf
+            if 4 * k < n:  # partial selection, then order the chosen few
+                part = np.argpartition(dist, k, axis=2)[:, :, :k]
+                order = np.take_along_axis(part, np.argsort(np.take_along_axis(dist, part, axis=2), axis=2), axis=2)
+            else:
+                order = np.argsort(dist, axis=2, kind="stable")[:, :, :k]
+            e_idx, i_idx = np.arange(e_count)[:, None, None], diag[None, :, None]
+            X = np.concatenate([sx, dx[e_idx, i_idx, order]], axis=2)  # (E, N, 1 + k)
+            Y = np.concatenate([sy, dy[e_idx, i_idx, order]], axis=2)
+            ch = np.concatenate([np.cos(so), cos_t[e_idx, order]], axis=2)
+            sh = np.concatenate([np.sin(so), sin_t[e_idx, order]], axis=2)
+        else:
+            X, Y, ch, sh = sx, sy, np.cos(so), np.sin(so)
+        c, s = cos_t[..., None], sin_t[..., None]
         # relative headings from the sines and cosines at hand: sin(a - b), cos(a - b)
-        feats = np.stack([c * dx + s * dy, c * dy - s * dx, sh * c - ch * s, ch * c + sh * s], axis=-1)
-        diag = np.arange(n)
-        slots = feats[:, diag, diag]
-        if k == 0:
-            return slots, np.zeros((e_count, n, 0, 4))
-        dist = dx[:, :, n:] ** 2 + dy[:, :, n:] ** 2
-        dist[:, diag, diag] = np.inf
-        order = np.argsort(dist, axis=2, kind="stable")[:, :, :k]
-        neigh = feats[np.arange(e_count)[:, None, None], diag[None, :, None], n + order]
-        return slots, neigh
+        feats = np.stack([c * X + s * Y, c * Y - s * X, sh * c - ch * s, ch * c + sh * s], axis=-1)
+        return feats[:, :, 0], feats[:, :, 1:]
 
     def relative_slots(self) -> np.ndarray:
         """Each vehicle's slot in its own frame: (E, N, 4) = x, y, sin and cos of the heading offset."""
