@@ -86,6 +86,21 @@ def main() -> None:
     bg = np.column_stack([brng.uniform(-5, 5, nb), brng.uniform(-5, 5, nb), brng.uniform(-np.pi, np.pi, nb)])
     for name, func in (("batch.shortest_lengths", batch.shortest_lengths), ("batch.feasible_lengths", batch.feasible_lengths)):
         rows.append((name, rate(lambda a, b: func(a, b), [(bs, bg)]) * nb))
+    # elongate, many pairs at once: closed-form lengths (>= lm + 2 pi r), and a mix of all kinds
+    ne = max(1, nb // 40)
+    fb = batch.feasible_lengths(bs[:ne], bg[:ne])
+    loop_len = fb.lm + 2 * np.pi + brng.uniform(0, 10, ne)
+    mixed = fb.lm + brng.uniform(0, 10, ne)
+    mixed = np.where(fb.contains(mixed), mixed, np.where(np.isfinite(fb.second_lo), fb.second_lo, fb.lm))
+    for name, lens in (("closed-form lengths", loop_len), ("any feasible lengths", mixed)):
+        t0 = time.perf_counter()
+        batch.elongate(bs[:ne], bg[:ne], lens)
+        fast = ne / (time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        for i in range(ne):
+            elongate(bs[i], bg[i], lens[i])
+        slow = ne / (time.perf_counter() - t0)
+        print(f"batch.elongate, {ne} pairs, {name}: {fast:,.0f} paths/s (scalar loop {slow:,.0f} paths/s)")
     peer = rate(ompl, pairs) if ompl is not None else None
     print(f"{len(pairs)} random scalar queries (elongate: {len(with_length)}), {nb} batched, poses in [-5, 5]^2, radius 1")
     print(f"{'function':<34}{'queries/s':>12}{'vs OMPL':>10}")

@@ -298,3 +298,56 @@ def _feasible_chunk(s, g, r) -> FeasibleBatch:
     second_lo = np.where(nabla, second_lo, inf)
     return FeasibleBatch(r * lm, np.where(nabla, r * l1, inf), np.where(nabla, r * l2, inf), region,
                          r * first_hi, r * second_lo)
+
+
+def elongate(starts, goals, lengths, radius=1.0) -> list:
+    """Paths of exactly ``lengths[i]`` from ``starts[i]`` to ``goals[i]`` (a list of M
+    :class:`~planners.Path`), as :func:`planners.elongate` builds them.
+
+    The feasibility test and the choice of strategy are vectorised; the closed forms (the
+    shortest path itself, a stretched major arc of it, or the shortest path plus a stretched
+    loop) are then assembled directly, and only the remaining queries go through the scalar
+    :func:`planners.elongate` one by one. An infeasible length raises
+    :class:`~planners.InfeasibleLengthError` for the first such query, naming its index.
+    """
+    from .dubins import build_path
+    from .elongation import LENGTH_TOL, _with_loop, stretch
+    from .elongation import elongate as elongate_one
+    from .errors import InfeasibleLengthError
+    from .feasible import feasible_lengths as feasible_one
+    from .pose import Pose
+
+    s, g, r = _queries(starts, goals, radius)
+    want = np.asarray(lengths, dtype=float).reshape(-1)
+    if want.shape != (s.shape[0],) or not np.all(np.isfinite(want)) or np.any(want < 0):
+        raise ValueError(f"lengths must be {s.shape[0]} finite numbers >= 0")
+    fb = feasible_lengths(s, g, r)
+    bad = np.flatnonzero(~fb.contains(want))
+    if bad.size:
+        i = int(bad[0])
+        err = InfeasibleLengthError.for_length(float(want[i]), feasible_one(s[i], g[i], r[i]))
+        raise InfeasibleLengthError(f"query {i}: {err}", length=err.length, below=err.below, above=err.above,
+                                    feasible=err.feasible)
+    cands = _words(*relative(s, g, r))
+    idx, lm = _best(cands, _lengths(cands))
+    t, p, q = (np.choose(idx, [w[k] for w in cands]) for k in range(3))
+    tol = LENGTH_TOL * np.maximum(want, r)
+    exact = np.abs(want - r * lm) <= tol
+    major = np.where(idx < 4, np.maximum(t, q), np.maximum(np.maximum(t, q), p)) >= np.pi - SNAP
+    looped = want >= r * (lm + TWO_PI) - tol
+    labels = np.asarray(LABELS)[idx]
+    out = []
+    for i in range(len(want)):
+        if exact[i] or major[i] or looped[i]:
+            start = Pose(float(s[i, 0]), float(s[i, 1]), float(s[i, 2]))
+            base = build_path(start, float(r[i]), labels[i][:3], (t[i], p[i], q[i]))
+            if exact[i]:
+                out.append(base)
+            elif major[i]:
+                out.append(stretch(base, max(float(want[i]) - base.length, 0.0)))
+            else:
+                loop = _with_loop(start, float(r[i]), base)
+                out.append(stretch(loop, max(float(want[i]) - loop.length, 0.0)))
+        else:
+            out.append(elongate_one(s[i], g[i], float(want[i]), float(r[i])))
+    return out

@@ -81,3 +81,25 @@ def test_bad_batches_raise():
         batch.feasible_lengths(np.full((2, 3), np.nan), np.zeros((2, 3)))
     with pytest.raises(ValueError, match="radius"):
         batch.shortest_lengths(np.zeros((2, 3)), np.ones((2, 3)), radius=[1.0, -1.0])
+
+
+def test_batch_elongate_builds_exact_paths_and_names_an_infeasible_query():
+    from planners import InfeasibleLengthError, verify_path
+
+    rng = np.random.default_rng(11)
+    m = 400
+    starts = np.column_stack([rng.uniform(-4, 4, m), rng.uniform(-4, 4, m), rng.uniform(-3.2, 3.2, m)])
+    goals = starts + np.column_stack([rng.uniform(-2, 2, m), rng.uniform(-2, 2, m), rng.uniform(-3, 3, m)])
+    fb = batch.feasible_lengths(starts, goals)
+    pick = rng.integers(0, 4, m)
+    lengths = np.select([pick == 0, pick == 1, pick == 2], [fb.lm, fb.lm + 2 * np.pi + rng.uniform(0, 5, m),
+                        np.where(np.isfinite(fb.second_lo), fb.second_lo, fb.lm + 1.0)],
+                        fb.lm + 0.5 * (np.minimum(fb.first_hi, fb.lm + 3) - fb.lm))
+    paths = batch.elongate(starts, goals, lengths)
+    for i in range(m):
+        verify_path(paths[i], starts[i], goals[i], 1.0, length=lengths[i])
+    gap = np.flatnonzero(np.isfinite(fb.second_lo) & (fb.second_lo > fb.first_hi + 1e-6))
+    bad = lengths.copy()
+    bad[gap[0]] = 0.5 * (fb.first_hi[gap[0]] + fb.second_lo[gap[0]])
+    with pytest.raises(InfeasibleLengthError, match=f"query {gap[0]}"):
+        batch.elongate(starts, goals, bad)
