@@ -87,7 +87,7 @@ def main() -> None:
     for name, func in (("batch.shortest_lengths", batch.shortest_lengths), ("batch.feasible_lengths", batch.feasible_lengths)):
         rows.append((name, rate(lambda a, b: func(a, b), [(bs, bg)]) * nb))
     # elongate, many pairs at once: closed-form lengths (>= lm + 2 pi r), and a mix of all kinds
-    ne = max(1, nb // 40)
+    ne = max(1, min(2000, nb // 40))
     fb = batch.feasible_lengths(bs[:ne], bg[:ne])
     loop_len = fb.lm + 2 * np.pi + brng.uniform(0, 10, ne)
     mixed = fb.lm + brng.uniform(0, 10, ne)

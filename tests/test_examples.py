@@ -14,6 +14,6 @@ def test_plot_elongation_writes_a_png(tmp_path):
 
 
 def test_bench_planners_runs_on_a_small_budget():
-    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_planners.py"), "--queries", "200"],
+    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_planners.py"), "--queries", "200", "--batch", "2000"],
                           check=True, cwd=ROOT, capture_output=True, text=True)
     assert "planners.shortest_path" in proc.stdout and "queries/s" in proc.stdout
