@@ -113,18 +113,18 @@ class Fleet:
 
         Returns ``(slots (E, N, 4), neighbours (E, N, k, 4))``; each row is x (ahead), y
         (left), sin and cos of the other's heading minus the vehicle's; neighbours nearest
-        first. Distances are computed for every pair, features only for the chosen ones.
+        first. Positions and headings are complex numbers here: ``(z_j - z_i) conj(h_i)`` is
+        j seen from i, ``h_j conj(h_i)`` the relative heading, with ``h = exp(i theta)``.
         """
-        p = self.poses
-        e_count, n = p.shape[:2]
-        cos_t, sin_t = np.cos(p[..., 2]), np.sin(p[..., 2])
-        sx = (self.slots[..., 0] - p[..., 0])[..., None]  # (E, N, 1)
-        sy = (self.slots[..., 1] - p[..., 1])[..., None]
-        so = self.slots[..., 2][..., None]
+        p, sl = self.poses, self.slots
+        n = p.shape[1]
+        z = p[..., 0] + 1j * p[..., 1]
+        back = np.exp(-1j * p[..., 2])  # conj(h_i): rotates into vehicle i's frame
+        where = ((sl[..., 0] + 1j * sl[..., 1]) - z) * back  # (E, N)
+        facing = np.exp(1j * sl[..., 2]) * back
         if k:
-            dx = p[:, None, :, 0] - p[:, :, None, 0]  # [e, i, j] = x_j - x_i
-            dy = p[:, None, :, 1] - p[:, :, None, 1]
-            dist = dx * dx + dy * dy
+            rel = (z[:, None, :] - z[:, :, None]) * back[..., None]  # [e, i, j]: j seen from i
+            dist = rel.real ** 2 + rel.imag ** 2
             diag = np.arange(n)
             dist[:, diag, diag] = np.inf
             if 4 * k < n:  # partial selection, then order the chosen few
@@ -132,16 +132,13 @@ class Fleet:
                 order = np.take_along_axis(part, np.argsort(np.take_along_axis(dist, part, axis=2), axis=2), axis=2)
             else:
                 order = np.argsort(dist, axis=2, kind="stable")[:, :, :k]
-            e_idx, i_idx = np.arange(e_count)[:, None, None], diag[None, :, None]
-            X = np.concatenate([sx, dx[e_idx, i_idx, order]], axis=2)  # (E, N, 1 + k)
-            Y = np.concatenate([sy, dy[e_idx, i_idx, order]], axis=2)
-            ch = np.concatenate([np.cos(so), cos_t[e_idx, order]], axis=2)
-            sh = np.concatenate([np.sin(so), sin_t[e_idx, order]], axis=2)
+            rows = np.arange(p.shape[0])[:, None, None], diag[None, :, None]
+            where = np.concatenate([where[..., None], rel[rows[0], rows[1], order]], axis=2)
+            heads = np.exp(1j * p[..., 2])
+            facing = np.concatenate([facing[..., None], heads[rows[0], order] * back[..., None]], axis=2)
         else:
-            X, Y, ch, sh = sx, sy, np.cos(so), np.sin(so)
-        c, s = cos_t[..., None], sin_t[..., None]
-        # relative headings from the sines and cosines at hand: sin(a - b), cos(a - b)
-        feats = np.stack([c * X + s * Y, c * Y - s * X, sh * c - ch * s, ch * c + sh * s], axis=-1)
+            where, facing = where[..., None], facing[..., None]
+        feats = np.stack([where.real, where.imag, facing.imag, facing.real], axis=-1)
         return feats[:, :, 0], feats[:, :, 1:]
 
     def relative_slots(self) -> np.ndarray:
