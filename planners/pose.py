@@ -48,6 +48,9 @@ def as_pose(value: object, name: str = "pose") -> Pose:
         raise ValueError(
             f"{name} must have exactly three entries (x, y, theta); got {len(items)}: {value!r}"
         )
+    if any(getattr(v, "ndim", 0) != 0 or isinstance(v, (list, tuple, str, bytes)) for v in items):
+        # older numpy turns a one-element array into a float without a word
+        raise ValueError(f"{name} entries must be real numbers, not sequences; got {value!r}")
     try:
         x, y, theta = (float(v) for v in items)
     except (TypeError, ValueError):
