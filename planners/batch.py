@@ -53,6 +53,11 @@ def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]
 _INV_2PI = 1.0 / TWO_PI
 
 
+def _norm(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    # sqrt(x^2 + y^2): np.hypot is ten times slower here, and within 1 ulp of it
+    return np.sqrt(x * x + y * y)
+
+
 def _mod(a: np.ndarray) -> np.ndarray:
     # a - 2 pi floor(a / 2 pi) is np.mod without its sign fix-ups; a result that rounds to
     # 2 pi is snapped to 0 with the rest
@@ -78,14 +83,14 @@ def relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray):
     b = diff - TWO_PI * np.round(diff * _INV_2PI)  # in [-pi, pi], small ones keep their precision
     b[np.abs(b) < SNAP] = 0.0
     b[b < 0.0] += TWO_PI
-    at = np.hypot(X, Y) < SNAP
+    at = X * X + Y * Y < SNAP * SNAP
     X[at] = 0.0
     Y[at] = 0.0
     return X, Y, b
 
 
 def _csc_same(vx, vy, b, left):
-    d = np.hypot(vx, vy)
+    d = _norm(vx, vy)
     same = d < SNAP
     psi = np.arctan2(vy, vx)
     if left:
@@ -99,7 +104,7 @@ def _csc_same(vx, vy, b, left):
 
 
 def _csc_cross(vx, vy, b, left_first):
-    d = np.hypot(vx, vy)
+    d = _norm(vx, vy)
     p = np.where(d < 2.0 + SNAP, 0.0, np.sqrt(np.maximum(d * d - 4.0, 0.0)))
     # psi = atan2(vy, vx) +- atan2(2, p), as one atan2 of the product (or quotient) of the two vectors
     if left_first:
@@ -120,7 +125,7 @@ def _ccc(c1y: float, c2x, c2y, b, left_outer):
     from the second, so one atan2 and one acos give every arc. Only queries whose centres
     are within 4r are computed; the others are NaN."""
     vx, vy = c2x, c2y - c1y
-    d = np.hypot(vx, vy)
+    d = _norm(vx, vy)
     idx = np.flatnonzero(d <= 4.0 + SNAP)
     m = len(d)
     out = []
@@ -270,8 +275,8 @@ def _feasible_chunk(s, g, r) -> FeasibleBatch:
     idx, lm = _best(cands, lengths)
     t, d, q = (np.choose(idx, [w[k] for w in cands]) for k in range(3))
     sb, cb = np.sin(b), np.cos(b)
-    dr = np.hypot(X + sb, Y - cb + 1.0)
-    dl = np.hypot(X - sb, Y + cb - 1.0)
+    dr = _norm(X + sb, Y - cb + 1.0)
+    dl = _norm(X - sb, Y + cb - 1.0)
     region = np.full(len(lm), 6, dtype=np.int8)
     for code, cond in reversed(list(enumerate([
         idx >= 4, t >= np.pi - SNAP, q >= np.pi - SNAP, d >= 4.0 - SNAP, dr >= 4.0 - SNAP, dl >= 4.0 - SNAP,
