@@ -89,7 +89,7 @@ class Renderer:
         scale = 0.35 * (x1 - x0) / 20.0 + 0.15
         for poly in obstacles:
             pygame.draw.polygon(surf, (120, 120, 120), [self._to_screen(*v) for v in poly])
-        for i, path in self.planned.items():
+        for path in self.planned.values():
             pts = [self._to_screen(*p) for p in path]
             if len(pts) > 1:
                 pygame.draw.lines(surf, (200, 200, 200), False, pts, 1)

@@ -6,8 +6,9 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 from dubins_env import formation_v0
-from dubins_env.policies import turn_command
+from dubins_env.policies import _tail, turn_command
 from dubins_env.vector import FormationVectorEnv
+from planners import elongate
 
 
 def test_spaces_shapes_and_dtypes():
@@ -60,8 +61,6 @@ def test_next_step_autoreset_and_final_scores():
 def test_oracle_commands_fly_every_env_to_its_formation():
     envs = FormationVectorEnv(num_envs=2, n_agents=6, scenario="paper-A", dt=0.25)
     envs.reset(seed=0)
-    from planners import elongate
-
     plans = [[elongate(envs.poses[e, i], envs.slots[e, i], envs.arrival_time[e]) for i in range(6)] for e in range(2)]
     while True:
         t = envs.task.fleet.time
@@ -71,12 +70,6 @@ def test_oracle_commands_fly_every_env_to_its_formation():
         if term.all():
             break
     assert np.all(info["formation_error"] < 0.5)  # open loop on coarse steps: close, not exact
-
-
-def _tail(path, s):
-    from dubins_env.policies import _tail as tail
-
-    return tail(path, s)
 
 
 def test_bad_arguments():
