@@ -117,6 +117,7 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         self.possible_agents = [f"vehicle_{i}" for i in range(self.config.n_agents)]
         self.agents: list = []
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        self._env0 = np.array([0])
         self._np_random, self._seed = seeding.np_random(None)
         # spaces are made once, one object per agent
         self._observation_spaces = {a: spaces.Box(-np.inf, np.inf, (self.config.obs_dim,), np.float32)
@@ -141,37 +142,47 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
 
     def _action_array(self, actions: Dict[str, Any]) -> np.ndarray:
         # one float per vehicle; FormationTask.commands checks ranges and integrality
-        missing = [a for a in self.agents if a not in actions]
-        extra = [a for a in actions if a not in self.agents]
-        if missing or extra:
+        agents = self.agents
+        if len(actions) != len(agents) or any(a not in actions for a in agents):
+            missing = [a for a in agents if a not in actions]
+            extra = [a for a in actions if a not in agents]
             raise ValueError(f"actions must have one entry per live agent; missing {missing}, unknown {extra}")
+        try:  # the common case in one call: one number (or a (1,) array) per agent
+            values = np.array([actions[a] for a in agents], dtype=float).reshape(len(agents), -1)
+        except (TypeError, ValueError):
+            values = None
+        if values is None or values.shape[1] != 1:
+            for a in agents:
+                shape = np.shape(actions[a]) if not isinstance(actions[a], (str, bytes)) else None
+                if shape is None or int(np.prod(shape)) != 1:
+                    raise ValueError(f"action of {a} must be one number; got {actions[a]!r}")
+            raise ValueError(f"actions must be numbers; got {actions!r}")
         out = np.empty((1, self.config.n_agents))
-        for a in self.agents:
-            try:
-                value = np.asarray(actions[a], dtype=float).reshape(-1)
-            except (TypeError, ValueError):
-                raise ValueError(f"action of {a} must be a number; got {actions[a]!r}") from None
-            if value.size != 1:
-                raise ValueError(f"action of {a} must be one number; got shape {np.shape(actions[a])}")
-            out[0, self._index[a]] = value[0]
+        out[0, [self._index[a] for a in agents]] = values[:, 0]
         return out
 
     def step(self, actions: Dict[str, Any]):
         if not self.agents:
             raise ValueError("step() called on a finished episode; call reset() first")
         raw = self._action_array(actions)
-        rewards, terminated, truncated = self.task.step(raw, envs=np.array([0]))
+        rewards, terminated, truncated = self.task.step(raw, envs=self._env0)
         term, trunc = bool(terminated[0]), bool(truncated[0])
         obs = self.task.observe()[0]
-        info = self.task.final_info(0) if (term or trunc) else self.task.step_info(0)
         agents = self.agents
+        index = [self._index[a] for a in agents]
+        if term or trunc:
+            info = self.task.final_info(0)
+            errors = info["position_errors"]
+            infos = {a: {**info, "position_error": float(errors[i])} for a, i in zip(agents, index)}
+        else:
+            info = self.task.step_info(0)
+            infos = {a: dict(info) for a in agents}
         result = (
-            {a: obs[self._index[a]] for a in agents},
-            {a: float(rewards[0, self._index[a]]) for a in agents},
-            {a: term for a in agents},
-            {a: trunc for a in agents},
-            {a: {**info, "position_error": float(info["position_errors"][self._index[a]])} if "position_errors" in info
-             else dict(info) for a in agents},
+            dict(zip(agents, obs[index])),
+            dict(zip(agents, rewards[0, index].tolist())),
+            dict.fromkeys(agents, term),
+            dict.fromkeys(agents, trunc),
+            infos,
         )
         if term or trunc:
             self.agents = []

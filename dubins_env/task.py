@@ -232,7 +232,7 @@ class FormationTask:
         u = self.commands(actions)
         durations, last = f.step_durations()
         durations, last = durations[sel], last[sel]
-        before = self._potential[sel].copy()
+        before = self._potential[sel].copy() if cfg.reward == "shaped" else None
         f.integrate(u, durations, sel)
         f.time[envs[last]] = f.arrival_time[envs[last]]  # land exactly on T, no rounding residue
         self.cycles[sel] += 1
@@ -241,7 +241,10 @@ class FormationTask:
         self.collisions[envs] += began
         crashed = (began > 0) & (cfg.on_collision == "terminate")
         terminated = last | crashed
-        truncated = ~terminated & (cfg.max_cycles is not None) & (self.cycles[envs] >= (cfg.max_cycles or 0))
+        if cfg.max_cycles is None:
+            truncated = np.zeros_like(terminated)
+        else:
+            truncated = ~terminated & (self.cycles[envs] >= cfg.max_cycles)
         self._refresh(envs)
         rewards = np.zeros((len(envs), cfg.n_agents))
         if cfg.reward == "shaped":
