@@ -87,6 +87,14 @@ class FormationVectorEnv(VectorEnv):
         info = self._info(rewards, finished=np.flatnonzero(terminated | truncated))
         return self.task.observe(), rewards.sum(axis=1), terminated, truncated, info
 
+    def reset_finished(self) -> np.ndarray:
+        """Reset now the envs whose episodes ended in the last step (rather than at the next
+        step, for libraries that expect same-step autoreset); returns the observations."""
+        for e in np.flatnonzero(self._needs_reset):
+            self.task.reset(e, self._rngs[e])
+        self._needs_reset[:] = False
+        return self.task.observe()
+
     def _info(self, agent_rewards: np.ndarray, finished: Optional[np.ndarray] = None) -> Dict[str, Any]:
         f = self.task.fleet
         info: Dict[str, Any] = {

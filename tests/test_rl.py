@@ -1,0 +1,58 @@
+"""Training paths with Stable-Baselines3 and SuperSuit (the ``rl`` extra), on tiny budgets.
+
+Skipped, with the reason, when the extra is not installed.
+"""
+import json
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3", reason="the rl extra is not installed: pip install '.[rl]'")
+pytest.importorskip("supersuit", reason="the rl extra is not installed: pip install '.[rl]'")
+
+from dubins_env.sb3 import vehicle_vec_env  # noqa: E402
+from dubins_env.vector import FormationVectorEnv  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+KEYS = {"policy", "scenario", "episodes", "formation_error", "success_rate", "arrival_spread", "collisions"}
+
+
+def _run(script, *args, tmp):
+    proc = subprocess.run([sys.executable, str(ROOT / "examples" / script), *args, "--out-dir", str(tmp)],
+                          capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_ppo_on_arrival_end_to_end(tmp_path):
+    result = _run("train_sb3_arrival.py", "--timesteps", "1024", "--episodes", "2", tmp=tmp_path)
+    assert KEYS <= set(result) and result["episodes"] == 2 and result["n_agents"] == 1
+    assert (tmp_path / "model.zip").exists() and (tmp_path / "learning_curve.png").exists()
+    assert (tmp_path / "learning_curve.csv").read_text().startswith("timesteps,episode_return")
+
+
+@pytest.mark.parametrize("backend", ["supersuit", "vector"])
+def test_parameter_shared_ppo_on_formation_end_to_end(tmp_path, backend):
+    result = _run("train_sb3_formation.py", "--backend", backend, "--timesteps", "2000", "--num-envs", "2",
+                  "--episodes", "1", tmp=tmp_path)
+    assert KEYS <= set(result) and result["policy"] == f"ppo-{backend}"
+    assert (tmp_path / f"model_{backend}.zip").exists()
+
+
+def test_vehicle_vec_env_resets_in_the_same_step():
+    envs = FormationVectorEnv(num_envs=2, n_agents=3, formation="line", dt=2.0, arrival_time=3.0)
+    venv = vehicle_vec_env(envs)
+    assert venv.num_envs == 6
+    obs = venv.reset()
+    assert obs.shape == (6, envs.config.obs_dim)
+    venv.step_async(np.zeros((6, 1)))
+    obs, rewards, dones, infos = venv.step_wait()
+    assert not dones.any() and rewards.shape == (6,)
+    venv.step_async(np.zeros((6, 1)))  # T = 3: the second step (shortened to 1) ends every episode
+    obs, rewards, dones, infos = venv.step_wait()
+    assert dones.all() and all("terminal_observation" in info for info in infos)
+    assert np.all(envs.task.fleet.time == 0.0)  # already reset: SB3's same-step convention
+    assert np.allclose(obs[:, 4], envs.arrival_time.repeat(3))  # fresh episodes: full time to go
