@@ -20,7 +20,8 @@ def check_render_mode(render_mode: Optional[str]) -> Optional[str]:
     return render_mode
 
 
-def _readonly(arr: np.ndarray) -> np.ndarray:
+def readonly(arr: np.ndarray) -> np.ndarray:
+    """A read-only view: baselines may look at the state, not change it."""
     view = arr.view()
     view.flags.writeable = False
     return view
@@ -47,19 +48,19 @@ class SingleEnvAdapter:
 
     @property
     def poses(self) -> np.ndarray:
-        return _readonly(self.task.fleet.poses[0])
+        return readonly(self.task.fleet.poses[0])
 
     @property
     def slots(self) -> np.ndarray:
-        return _readonly(self.task.fleet.slots[0])
+        return readonly(self.task.fleet.slots[0])
 
     @property
     def speeds(self) -> np.ndarray:
-        return _readonly(self.task.fleet.speeds[0])
+        return readonly(self.task.fleet.speeds[0])
 
     @property
     def radii(self) -> np.ndarray:
-        return _readonly(self.task.fleet.radii[0])
+        return readonly(self.task.fleet.radii[0])
 
     @property
     def dt(self) -> float:

@@ -140,11 +140,3 @@ class Fleet:
             where, facing = where[..., None], facing[..., None]
         feats = np.stack([where.real, where.imag, facing.imag, facing.real], axis=-1)
         return feats[:, :, 0], feats[:, :, 1:]
-
-    def relative_slots(self) -> np.ndarray:
-        """Each vehicle's slot in its own frame: (E, N, 4) = x, y, sin and cos of the heading offset."""
-        return self.frame_features(0)[0]
-
-    def neighbours(self, k: int) -> np.ndarray:
-        """The ``k`` nearest other vehicles in each vehicle's frame: (E, N, k, 4), nearest first."""
-        return self.frame_features(k)[1]

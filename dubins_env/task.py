@@ -14,6 +14,7 @@ from typing import Any, Dict, Optional, Sequence, Union
 import numpy as np
 
 from planners import assign_slots, batch
+from planners.pose import per_vehicle
 
 from .collisions import Collider, broad_phase, check_obstacles, obstacle_boxes
 from .core import Fleet
@@ -25,15 +26,6 @@ ACTION_TYPES = ("continuous", "discrete")
 REWARDS = ("sparse", "shaped")
 ON_COLLISION = ("count", "terminate")
 ASSIGNMENTS = ("fixed", "optimal")
-
-
-def _per_vehicle(value, n: int, name: str) -> np.ndarray:
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy() if np.ndim(value) == 0 else np.asarray(value, dtype=float)
-    if arr.shape != (n,):
-        raise ValueError(f"{name} must be a number or a sequence of {n} numbers (one per vehicle); got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
-        raise ValueError(f"{name} must be positive and finite; got {value!r}")
-    return arr
 
 
 def _positive(value, name: str, allow_zero: bool = False) -> float:
@@ -89,8 +81,8 @@ class TaskConfig:
             raise ValueError(f"n_agents must be a positive integer; got {self.n_agents!r}")
         self.n_agents = int(self.n_agents)
         self.dt = _positive(self.dt, "dt")
-        self.speeds = _per_vehicle(self.speed, self.n_agents, "speed")
-        self.radii = _per_vehicle(self.radius, self.n_agents, "radius")
+        self.speeds = per_vehicle(self.speed, self.n_agents, "speed")
+        self.radii = per_vehicle(self.radius, self.n_agents, "radius")
         _choice(self.scenario, SCENARIOS, "scenario")
         if self.scenario != "random" and self.n_agents != 6:
             raise ValueError(f"scenario {self.scenario!r} has the paper's 6 vehicles; n_agents is {self.n_agents}")

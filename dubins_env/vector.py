@@ -30,6 +30,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from .adapter import readonly
 from .task import FormationTask, TaskConfig
 
 _FINAL = ("formation_error", "heading_rmse", "shape_error", "arrival_spread", "success")
@@ -118,15 +119,12 @@ class FormationVectorEnv(VectorEnv):
     @property
     def poses(self) -> np.ndarray:
         """(num_envs, N, 3), read-only."""
-        view = self.task.fleet.poses.view()
-        view.flags.writeable = False
-        return view
+        return readonly(self.task.fleet.poses)
 
     @property
     def slots(self) -> np.ndarray:
-        view = self.task.fleet.slots.view()
-        view.flags.writeable = False
-        return view
+        """(num_envs, N, 3), read-only."""
+        return readonly(self.task.fleet.slots)
 
     @property
     def arrival_time(self) -> np.ndarray:

@@ -82,6 +82,24 @@ def check_length(length: object, name: str = "length") -> float:
     return s
 
 
+def per_vehicle(value, n: int, name: str):
+    """``value`` as an (n,) float array of positive finite numbers: a number is repeated,
+    a sequence must have one entry per vehicle. Raises ``ValueError`` naming ``name``."""
+    import numpy as np
+
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number or one number per vehicle ({n}); got {value!r}") from None
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must be a number or one number per vehicle ({n}); got shape {arr.shape}")
+    if not (np.all(np.isfinite(arr)) and np.all(arr > 0)):
+        raise ValueError(f"{name} must be positive and finite; got {value!r}")
+    return arr
+
+
 def problem_scale(start: Sequence[float], goal: Sequence[float], radius: float) -> float:
     """The distance scale that relative tolerances refer to: the radius or the largest coordinate."""
     return max(radius, abs(start[0]), abs(start[1]), abs(goal[0]), abs(goal[1]))

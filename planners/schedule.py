@@ -12,14 +12,13 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Sequence, Tuple
 
-import numpy as np
 
 from .elongation import elongate
 from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, feasible_lengths
 from .intervals import Intervals, intersect, intersect_all, scale
 from .path import Path
-from .pose import as_pose, check_radius
+from .pose import as_pose, per_vehicle
 
 
 def as_fleet(starts, goals, speeds=1.0, radii=1.0):
@@ -31,7 +30,7 @@ def as_fleet(starts, goals, speeds=1.0, radii=1.0):
     if not starts:
         raise ValueError("the fleet is empty: give at least one start and one goal")
     n = len(starts)
-    return starts, goals, _per_vehicle(speeds, n, "speeds"), _per_vehicle(radii, n, "radii")
+    return starts, goals, per_vehicle(speeds, n, "speeds"), per_vehicle(radii, n, "radii")
 
 
 def _rows(value, name: str):
@@ -40,17 +39,6 @@ def _rows(value, name: str):
     except TypeError:
         raise ValueError(f"{name} must be a sequence of poses (x, y, theta); got {value!r}") from None
     return rows
-
-
-def _per_vehicle(value, n: int, name: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise ValueError(f"{name} must be a number or one number per vehicle ({n}); got shape {arr.shape}")
-    for i, v in enumerate(arr):
-        check_radius(v, f"{name}[{i}]")  # positive and finite
-    return arr
 
 
 @dataclass(frozen=True)
