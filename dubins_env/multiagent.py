@@ -62,7 +62,7 @@ of every agent holds ``formation_error`` (RMS position error at the end), ``head
 step-end time each vehicle was within ``pos_tol`` and ``heading_tol`` of its slot, NaN if
 never), ``arrival_spread`` (max - min of those, NaN unless all arrived), ``success``
 (all within tolerance at the end), ``collisions`` (contacts that began), ``arrival_time``,
-``min_common_time``, ``position_errors`` and ``heading_errors``.
+``min_common_time``, ``position_errors`` and ``heading_errors`` (all vehicles) and the agent's own ``position_error``.
 
 ## Arguments
 
