@@ -18,7 +18,7 @@ from typing import Any, Dict, Optional
 
 import numpy as np
 
-from planners import Path, elongate, feasible_lengths, shortest_path
+from planners import InfeasibleLengthError, Path, elongate, shortest_path
 
 
 def turn_command(path: Path, ds: float) -> float:
@@ -143,12 +143,13 @@ class OraclePolicy(Policy):
         """A path from vehicle ``i``'s pose to its slot of (the nearest feasible to) the remaining length."""
         pose, slot, r = env.poses[i], env.slots[i], float(env.radii[i])
         budget = float(env.speeds[i]) * (env.arrival_time - env.time)
-        fs = feasible_lengths(pose, slot, r)
-        if budget not in fs:
+        try:
+            return elongate(pose, slot, budget, r)
+        except InfeasibleLengthError as err:  # it names the nearest feasible lengths
             self.fallbacks += 1
-            below, above = fs.prev_feasible(budget), fs.next_feasible(budget)
-            budget = above if below is None or above - budget < budget - below else below
-        return elongate(pose, slot, budget, r)
+            below, above = err.below, err.above
+            nearest = above if below is None or above - budget < budget - below else below
+            return elongate(pose, slot, nearest, r)
 
     @staticmethod
     def _durations(env) -> np.ndarray:

@@ -12,8 +12,8 @@ from typing import Sequence, Tuple, Union
 
 import numpy as np
 
-from planners import feasible_lengths
-from planners.intervals import earliest_common, scale
+from planners.intervals import earliest_common
+from planners.schedule import feasible_times
 from planners.paper import CASES
 
 PAPER_SCENARIOS = {"paper-A": "A", "paper-B": "B", "paper-C": "C"}
@@ -53,14 +53,6 @@ def random_starts(
     )
 
 
-def feasible_times(starts: np.ndarray, slots: np.ndarray, speeds: np.ndarray, radii: np.ndarray):
-    """Per vehicle, the set of feasible arrival times (intervals in time units)."""
-    return [
-        scale(feasible_lengths(s, g, r).intervals, 1.0 / v)
-        for s, g, v, r in zip(starts, slots, speeds, radii)
-    ]
-
-
 def resolve_arrival_time(
     spec: Union[str, float],
     slack: float,
@@ -74,7 +66,7 @@ def resolve_arrival_time(
     ``spec="min"`` gives the earliest common feasible time at or after ``(1 + slack) * T_min``
     (``slack = 0``: ``T = T_min``); a number gives exactly that time, solvable or not.
     """
-    sets = feasible_times(starts, slots, speeds, radii)
+    _, sets = feasible_times(starts, slots, speeds, radii)
     t_min = earliest_common(sets)
     if isinstance(spec, str):
         if spec != "min":

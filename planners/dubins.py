@@ -24,18 +24,16 @@ def candidates(X: float, Y: float, b: float) -> List[Candidate]:
 def can_be_shortest(label: str, tpq) -> bool:
     """A CCC word is shortest only with a major middle arc (Bui et al. 1994, Lemma 3); a CCC
     with a minor middle arc that looks shorter is an artifact of snapping a near-loop."""
-    return label in CSC_LABELS or tpq[1] > math.pi
+    return label in _CSC or tpq[1] > math.pi
 
 
 def best(cands: Sequence[Candidate]) -> Candidate:
     """The shortest candidate; ties go to fewer non-zero segments, then CSC before CCC."""
     # plain loops: this runs on every shortest-path query
-    pi = math.pi
     lengths = []
     lmin = math.inf
     for label, tpq in cands:
-        t, p, q = tpq
-        total = t + p + q if (label in _CSC or p > pi) else math.inf
+        total = tpq[0] + tpq[1] + tpq[2] if can_be_shortest(label, tpq) else math.inf
         lengths.append(total)
         if total < lmin:
             lmin = total

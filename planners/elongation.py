@@ -139,8 +139,9 @@ def _moved(start: Pose, goal: Pose, r: float, where: str, kind: str, t: float):
     return start, Pose(x, y, th - math.pi)
 
 
-def _word_lengths(a: Pose, b: Pose, r: float) -> dict:
-    return word_params(*relative(a, b, r))
+def _words_at(start: Pose, goal: Pose, r: float, where: str, kind: str, t: float) -> dict:
+    """Every Dubins word's (t, p, q) once the arc C_t is taken off (see :func:`_moved`)."""
+    return word_params(*relative(*_moved(start, goal, r, where, kind, t), r))
 
 
 def _family_path(start, goal, r, where, kind, t, label, tpq) -> Path:
@@ -194,7 +195,7 @@ def _arc_family(start: Pose, goal: Pose, r: float, length: float) -> Optional[Pa
     extrema: List[Tuple[str, str, str, int, float]] = []
     breaks: List[Tuple[str, str, str, int]] = []
     for where, kind in _FAMILIES:
-        rows = [_word_lengths(*_moved(start, goal, r, where, kind, t), r) for t in grid]
+        rows = [_words_at(start, goal, r, where, kind, t) for t in grid]
         for label in rows[0]:
             values = [None if row[label] is None else t + sum(row[label]) - target for t, row in zip(grid, rows)]
             linked = [
@@ -246,7 +247,7 @@ def _continuous_parts(start, goal, r, where, kind, label, lo, hi):
     """The pieces ``[lo, b-]`` and ``[b+, hi]`` of a cell split at the word's break ``b``,
     each end found by bisection on "still continuous with this end"."""
     def params(t):
-        return _word_lengths(*_moved(start, goal, r, where, kind, t), r)[label]
+        return _words_at(start, goal, r, where, kind, t)[label]
 
     parts = []
     for anchor, other in ((lo, hi), (hi, lo)):
@@ -266,22 +267,21 @@ def _continuous_parts(start, goal, r, where, kind, label, lo, hi):
 
 
 def _value(start, goal, r, where, kind, label, t, target) -> Optional[float]:
-    tpq = _word_lengths(*_moved(start, goal, r, where, kind, t), r)[label]
+    tpq = _words_at(start, goal, r, where, kind, t)[label]
     return None if tpq is None else t + sum(tpq) - target
 
 
 def _refine(start, goal, r, where, kind, label, lo, hi, target) -> Optional[Path]:
     def f(t):
-        tpq = _word_lengths(*_moved(start, goal, r, where, kind, t), r)[label]
+        tpq = _words_at(start, goal, r, where, kind, t)[label]
         return (None, None) if tpq is None else (t + sum(tpq) - target, tpq)
 
     flo, _ = f(lo)
     if flo is None:
         return None
-    t, tpq = lo, None
     for _ in range(200):
         mid = 0.5 * (lo + hi)
-        fm, tpq_mid = f(mid)
+        fm, _ = f(mid)
         if fm is None:
             return None
         if fm == 0.0:

@@ -41,6 +41,12 @@ def _rows(value, name: str):
     return rows
 
 
+def feasible_times(starts, goals, speeds, radii) -> Tuple[list, list]:
+    """Per vehicle, its :class:`FeasibleLengths` and the same set in time units (``/ v_i``)."""
+    sets = [feasible_lengths(s, g, ri) for s, g, ri in zip(starts, goals, radii)]
+    return sets, [scale(fs.intervals, 1.0 / vi) for fs, vi in zip(sets, speeds)]
+
+
 @dataclass(frozen=True)
 class Schedule:
     """A simultaneous arrival plan.
@@ -79,8 +85,7 @@ def schedule_arrival(
     vehicles that cannot arrive inside it at all.
     """
     starts, goals, v, r = as_fleet(starts, goals, speeds, radii)
-    sets = [feasible_lengths(s, g, ri) for s, g, ri in zip(starts, goals, r)]
-    times = [scale(fs.intervals, 1.0 / vi) for fs, vi in zip(sets, v)]
+    sets, times = feasible_times(starts, goals, v, r)
     common = intersect_all(times)
     if not common:  # cannot happen (every set ends in [l, inf)), kept as a guard against bad sets
         raise InfeasibleLengthError("the vehicles have no common feasible arrival time", feasible=common)
