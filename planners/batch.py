@@ -15,6 +15,7 @@ from typing import NamedTuple, Tuple
 
 import numpy as np
 
+from .feasible import MEMBER_TOL
 from .words import LABELS, SNAP, STRAIGHT_SNAP
 
 TWO_PI = 2.0 * np.pi
@@ -244,7 +245,8 @@ def _nan_inf(a: np.ndarray) -> np.ndarray:
 class FeasibleBatch(NamedTuple):
     """Feasible sets of M queries: ``lm``, ``l1``, ``l2`` (inf outside nabla-O) and
     ``region`` codes (int8 into :data:`REGIONS`); the sets are ``[lm, first_hi] U
-    [second_lo, inf)`` with ``first_hi = inf`` (and ``second_lo = inf``) when there is no gap."""
+    [second_lo, inf)`` with ``first_hi = inf`` (and ``second_lo = inf``) when there is no gap;
+    ``radius`` is each query's turning radius."""
 
     lm: np.ndarray
     l1: np.ndarray
@@ -252,11 +254,13 @@ class FeasibleBatch(NamedTuple):
     region: np.ndarray
     first_hi: np.ndarray
     second_lo: np.ndarray
+    radius: np.ndarray
 
-    def contains(self, s: np.ndarray, tol: float = 1e-12) -> np.ndarray:
-        """Whether each length ``s`` (M,) is feasible (tolerance relative, as the scalar API)."""
+    def contains(self, s: np.ndarray, tol: float = MEMBER_TOL) -> np.ndarray:
+        """Whether each length ``s`` (M,) is feasible, with the scalar API's tolerance
+        (``MEMBER_TOL`` relative to ``max(|s|, radius)``)."""
         s = np.asarray(s, dtype=float)
-        slack = tol * np.maximum(np.abs(s), self.lm * 0 + 1e-300)
+        slack = tol * np.maximum(np.abs(s), self.radius)
         first = (s >= self.lm - slack) & (s <= self.first_hi + slack)
         return first | (s >= self.second_lo - slack)
 
@@ -302,7 +306,7 @@ def _feasible_chunk(s, g, r) -> FeasibleBatch:
     first_hi = np.where(nabla, first_hi, inf)
     second_lo = np.where(nabla, second_lo, inf)
     return FeasibleBatch(r * lm, np.where(nabla, r * l1, inf), np.where(nabla, r * l2, inf), region,
-                         r * first_hi, r * second_lo)
+                         r * first_hi, r * second_lo, r)
 
 
 def elongate(starts, goals, lengths, radius=1.0) -> list:
