@@ -8,7 +8,7 @@ curvature-bounded vehicle cannot fly every length, so ``T`` is drawn from what i
 | --- | --- |
 | Action space | ``Box(-1, 1, (1,), float32)`` turn command (curvature ``u / r``); ``action_type="discrete"``: ``Discrete(3)`` (right, straight, left) |
 | Observation space | ``Box(-inf, inf, (7 [+ 3],), float32)``: goal x, y in the vehicle's frame, sin and cos of the heading offset, time to go, speed, radius [, ``(lm - b)/r``, ``(l1 - b)/r``, ``(l2 - b)/r`` with ``b = v (T - t)``] |
-| Reward | ``"sparse"``: ``-e / r`` at the end (``e`` the distance to the goal); ``"shaped"``: plus ``gamma Phi(s') - Phi(s)``, ``Phi = -dist(v (T - t), F) / r`` |
+| Reward | ``"sparse"``: ``-(e / r + w h)`` at the end (``e`` the distance to the goal, ``h`` the heading error in radians, ``w`` = ``heading_weight``, default 1); ``"shaped"``: plus ``gamma Phi(s') - Phi(s)``, ``Phi = -dist(v (T - t), F) / r`` |
 | Starting state | start and goal poses uniform in ``start_region`` (default ``(-5, 5, -5, 5)``), headings uniform in ``[0, 2 pi)`` |
 | Episode end | terminated exactly at ``T`` (the last step is shortened); truncated after ``max_cycles`` steps if given |
 | Info | per step ``time``, ``time_to_go``; at the end ``position_error`` and the scores of ``formation_v0`` (``success``, ``arrival_times``, ...) and ``length_drawn`` |
@@ -23,7 +23,7 @@ curvature-bounded vehicle cannot fly every length, so ``T`` is drawn from what i
 | a number | exactly that |
 
 Other arguments: ``dt`` (0.05), ``speed`` (1.0), ``radius`` (1.0), ``max_cycles``,
-``action_type``, ``reward``, ``shaping_gamma``, ``feasibility_features``, ``pos_tol``,
+``action_type``, ``reward``, ``shaping_gamma``, ``heading_weight``, ``feasibility_features``, ``pos_tol``,
 ``heading_tol``, ``start_region``, ``max_extra_length`` (``2 pi``), ``obstacles``,
 ``collision_radius``, ``on_collision``, ``render_mode``.
 """

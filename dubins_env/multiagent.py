@@ -35,8 +35,8 @@ at ``T``.
 
 | reward | per step | at the end of the episode |
 | --- | --- | --- |
-| ``"sparse"`` (default) | 0 | ``-e_i / r_i``, ``e_i`` the vehicle's distance to its slot |
-| ``"shaped"`` | ``gamma * Phi(s') - Phi(s)`` with ``Phi = -dist(v_i (T - t), F_i) / r_i`` | the same ``-e_i / r_i``; ``Phi`` of the terminal state is 0 |
+| ``"sparse"`` (default) | 0 | ``-(e_i / r_i + w h_i)``, ``e_i`` the vehicle's distance to its slot, ``h_i`` its heading error in ``[0, pi]`` radians, ``w`` = ``heading_weight`` (default 1) |
+| ``"shaped"`` | ``gamma * Phi(s') - Phi(s)`` with ``Phi = -dist(v_i (T - t), F_i) / r_i`` | the same ``-(e_i / r_i + w h_i)``; ``Phi`` of the terminal state is 0 |
 
 ``F_i`` is the feasible set of lengths from the vehicle's current pose to its slot and
 ``dist`` the distance of the remaining flight length to it: 0 while the vehicle can still
@@ -78,6 +78,7 @@ never), ``arrival_spread`` (max - min of those, NaN unless all arrived), ``succe
 | ``max_cycles`` | None | truncate after this many steps |
 | ``action_type`` | ``"continuous"`` | or ``"discrete"`` |
 | ``reward`` | ``"sparse"`` | or ``"shaped"`` (``shaping_gamma`` 1.0) |
+| ``heading_weight`` | 1.0 | weight of the final heading error (radians) against the position error (turning radii) in the reward; 0 scores position only |
 | ``n_neighbours`` | 3 | neighbours per observation |
 | ``feasibility_features`` | False | append lm, l1, l2 of the remaining problem |
 | ``pos_tol``, ``heading_tol`` | 0.1, 0.1 | arrival tolerances (distance, radians) |

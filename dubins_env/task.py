@@ -60,6 +60,7 @@ class TaskConfig:
     action_type: str = "continuous"
     reward: str = "sparse"
     shaping_gamma: float = 1.0
+    heading_weight: float = 1.0
     n_neighbours: int = 3
     feasibility_features: bool = False
     pos_tol: float = 0.1
@@ -97,6 +98,7 @@ class TaskConfig:
         _choice(self.action_type, ACTION_TYPES, "action_type")
         _choice(self.reward, REWARDS, "reward")
         self.shaping_gamma = _positive(self.shaping_gamma, "shaping_gamma")
+        self.heading_weight = _positive(self.heading_weight, "heading_weight", allow_zero=True)
         if not isinstance(self.n_neighbours, (int, np.integer)) or self.n_neighbours < 0:
             raise ValueError(f"n_neighbours must be an integer >= 0; got {self.n_neighbours!r}")
         self.feasibility_features = bool(self.feasibility_features)
@@ -243,8 +245,10 @@ class FormationTask:
             after = np.where(terminated[:, None], 0.0, self._potential[envs])  # terminal potential is 0
             rewards += cfg.shaping_gamma * after - before
         if np.any(terminated):
-            pos, _ = f.errors()
-            rewards[terminated] -= pos[envs[terminated]] / f.radii[envs[terminated]]
+            # the slot is a pose: miss it in position (in turning radii) or in heading (radians)
+            pos, head = f.errors()
+            ended = envs[terminated]
+            rewards[terminated] -= pos[ended] / f.radii[ended] + cfg.heading_weight * head[ended]
         self.done[envs] = terminated | truncated
         return rewards, terminated, truncated
 

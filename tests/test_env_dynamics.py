@@ -159,6 +159,20 @@ def test_shaped_reward_telescopes_to_the_sparse_reward_when_T_is_feasible():
     assert any(abs(step[1]["vehicle_0"]) > 1e-6 for step in shaped[:-1])
 
 
+@pytest.mark.parametrize("weight", [0.0, 1.0, 2.5])
+def test_final_reward_is_minus_the_position_and_heading_miss(weight):
+    env = formation_v0.parallel_env(n_agents=3, formation="line", collision_radius=0.0, radius=[1.0, 2.0, 0.5],
+                                    heading_weight=weight)
+    trace = _run(env, lambda a, o: np.array([0.3], np.float32))
+    final = trace[-1]
+    info = next(iter(final[4].values()))
+    for i, agent in enumerate(env.possible_agents):
+        miss = info["position_errors"][i] / env.radii[i] + weight * info["heading_errors"][i]
+        assert final[1][agent] == pytest.approx(-miss, rel=1e-12)
+        assert info["heading_errors"][i] > 0.01  # the heading term is really exercised
+    assert all(r == 0.0 for step in trace[:-1] for r in step[1].values())
+
+
 def test_shaped_potential_is_the_distance_to_the_feasible_set():
     env = gym.make("dubins_env/Arrival-v0", reward="shaped", arrival_time="gap").unwrapped
     env.reset(seed=4)
@@ -274,6 +288,8 @@ def test_arrival_times_are_recorded_when_vehicles_reach_their_slots():
         ({"max_cycles": 0}, "max_cycles"),
         ({"action_type": "joystick"}, "action_type"),
         ({"reward": "dense"}, "reward"),
+        ({"heading_weight": -1.0}, "heading_weight"),
+        ({"heading_weight": float("nan")}, "heading_weight"),
         ({"scenario": "paper-D"}, "scenario"),
         ({"n_agents": 4, "formation": "line", "scenario": "paper-A"}, "6 vehicles"),
         ({"obstacles": [[[0, 0], [1, 1]]]}, "obstacle"),
