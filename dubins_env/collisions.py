@@ -83,8 +83,8 @@ def obstacle_boxes(obstacles: Sequence[np.ndarray]) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=64)
-def _pairs(n: int):
-    return np.triu_indices(n, 1)
+def _upper(n: int) -> np.ndarray:
+    return np.triu(np.ones((n, n), dtype=bool), 1)
 
 
 def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> List[List[Contact]]:
@@ -97,15 +97,18 @@ def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> List
         return out
     reach = 2.0 * radius * (1.0 + 1e-9) + 1e-12
     if n > 1:
-        iu, ju = _pairs(n)
-        dx = positions[:, iu, 0] - positions[:, ju, 0]
-        dy = positions[:, iu, 1] - positions[:, ju, 1]
-        for e, k in np.argwhere(dx * dx + dy * dy < reach * reach):
-            out[e].append((int(iu[k]), int(ju[k])))
+        x, y = positions[..., 0], positions[..., 1]
+        dx = x[:, :, None] - x[:, None, :]  # the full N x N square: broadcasting beats gathering pairs
+        dy = y[:, :, None] - y[:, None, :]
+        close = dx * dx + dy * dy < reach * reach
+        close &= _upper(n)
+        if np.count_nonzero(close):  # most steps: nobody is close
+            for e, i, j in np.argwhere(close).tolist():
+                out[e].append((i, j))
     if len(boxes):
         x, y = positions[..., 0, None], positions[..., 1, None]
         hit = ((x + radius >= boxes[:, 0]) & (x - radius <= boxes[:, 2])
                & (y + radius >= boxes[:, 1]) & (y - radius <= boxes[:, 3]))
-        for e, i, k in np.argwhere(hit):
-            out[e].append((int(i), -1 - int(k)))
+        for e, i, k in np.argwhere(hit).tolist():
+            out[e].append((i, -1 - k))
     return out

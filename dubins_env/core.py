@@ -41,6 +41,17 @@ class Fleet:
         self.time = np.zeros(self.num_envs)
         self.arrival_time = np.ones(self.num_envs)
         self.first_arrival = np.full(shape, np.nan)
+        self._row_offsets = (np.arange(self.num_envs * self.n_agents) * self.n_agents).reshape(shape + (1,))
+        # the slots as complex numbers, for frame_features (kept in step by place_slots)
+        self._slot_z = np.zeros(shape, dtype=complex)
+        self._slot_ih = np.full(shape, 1j)
+
+    def place_slots(self, env: int, slots: np.ndarray) -> None:
+        """Give env ``env`` its slots (N, 3) for the episode."""
+        self.slots[env] = slots
+        s = self.slots[env]
+        self._slot_z[env] = s[:, 0] + 1j * s[:, 1]
+        self._slot_ih[env] = 1j * np.exp(-1j * s[:, 2])
 
     def step_durations(self) -> tuple:
         """``(dt_eff, last)``: this step's duration per env and whether it ends at T.
@@ -55,16 +66,17 @@ class Fleet:
 
     def integrate(self, commands: np.ndarray, durations: np.ndarray, envs=slice(None)) -> None:
         """Fly every vehicle of ``envs`` for ``durations`` (E,) with ``commands`` (E, N) in [-1, 1]."""
-        poses = self.poses[envs]
+        poses = self.poses[envs]  # a view when envs is a slice
         ds = self.speeds[envs] * durations[:, None]
-        phi = ds * commands / self.radii[envs]
-        theta = poses[..., 2]
-        chord = ds * np.sinc(phi / TWO_PI)  # np.sinc(x) = sin(pi x) / (pi x): exact at phi = 0
-        mid = theta + 0.5 * phi
+        half = 0.5 * ds * commands / self.radii[envs]  # half the turn angle
+        # chord of the arc: ds sin(half) / half, and ds on a straight (half = 0)
+        chord = ds * np.divide(np.sin(half), half, out=np.ones_like(half), where=half != 0.0)
+        mid = poses[..., 2] + half
         poses[..., 0] += chord * np.cos(mid)
         poses[..., 1] += chord * np.sin(mid)
-        poses[..., 2] = wrap(theta + phi)
-        self.poses[envs] = poses
+        poses[..., 2] = wrap(mid + half)
+        if not isinstance(envs, slice):
+            self.poses[envs] = poses
         self.time[envs] += durations
 
     def errors(self, envs=slice(None)) -> tuple:
@@ -78,7 +90,7 @@ class Fleet:
         pos, head = self.errors(envs)
         first = self.first_arrival[envs]
         new = (pos <= self.pos_tol) & (head <= self.heading_tol) & np.isnan(first)
-        if new.any():
+        if np.count_nonzero(new):
             first[new] = np.broadcast_to(self.time[envs][:, None], new.shape)[new]
             self.first_arrival[envs] = first
 
@@ -108,35 +120,38 @@ class Fleet:
             "success": np.all((pos <= self.pos_tol) & (head <= self.heading_tol), axis=1),
         }
 
-    def frame_features(self, k: int) -> tuple:
-        """Slots and the ``k`` nearest other vehicles in each vehicle's frame, in one pass.
+    def frame_features(self, k: int) -> np.ndarray:
+        """The slot and the ``k`` nearest other vehicles in each vehicle's frame, in one pass.
 
-        Returns ``(slots (E, N, 4), neighbours (E, N, k, 4))``; each row is x (ahead), y
-        (left), sin and cos of the other's heading minus the vehicle's; neighbours nearest
-        first. Positions and headings are complex numbers here: ``(z_j - z_i) conj(h_i)`` is
-        j seen from i, ``h_j conj(h_i)`` the relative heading, with ``h = exp(i theta)``.
+        Returns (E, N, 4 (k + 1)): four numbers for the slot, then four for each neighbour,
+        nearest first (ties by index): x (ahead), y (left), sin and cos of its heading minus
+        the vehicle's. Positions and headings are complex numbers here: ``(z_j - z_i) conj(h_i)``
+        is j seen from i and ``h_j conj(h_i)`` the relative heading, ``h = exp(i theta)``; a
+        pair of complex numbers ``(z, i conj(h))`` is the four floats ``x, y, sin, cos`` in
+        memory. The slot sits on the diagonal (a vehicle is its own nearest "neighbour"), so
+        one sort and one gather serve both.
         """
-        p, sl = self.poses, self.slots
-        n = p.shape[1]
+        p = self.poses
+        e, n = p.shape[:2]
         z = p[..., 0] + 1j * p[..., 1]
-        back = np.exp(-1j * p[..., 2])  # conj(h_i): rotates into vehicle i's frame
-        where = ((sl[..., 0] + 1j * sl[..., 1]) - z) * back  # (E, N)
-        facing = np.exp(1j * sl[..., 2]) * back
-        if k:
-            rel = (z[:, None, :] - z[:, :, None]) * back[..., None]  # [e, i, j]: j seen from i
-            dist = rel.real ** 2 + rel.imag ** 2
-            diag = np.arange(n)
-            dist[:, diag, diag] = np.inf
-            if 4 * k < n:  # partial selection, then order the chosen few
-                part = np.argpartition(dist, k, axis=2)[:, :, :k]
-                order = np.take_along_axis(part, np.argsort(np.take_along_axis(dist, part, axis=2), axis=2), axis=2)
-            else:
-                order = np.argsort(dist, axis=2, kind="stable")[:, :, :k]
-            rows = np.arange(p.shape[0])[:, None, None], diag[None, :, None]
-            where = np.concatenate([where[..., None], rel[rows[0], rows[1], order]], axis=2)
-            heads = np.exp(1j * p[..., 2])
-            facing = np.concatenate([facing[..., None], heads[rows[0], order] * back[..., None]], axis=2)
+        heads = np.exp(1j * p[..., 2])
+        back = heads.conj()  # rotates into vehicle i's frame
+        pairs = np.empty((e, n, n, 2), dtype=complex)
+        rel = pairs[..., 0]
+        np.multiply(z[:, None, :] - z[:, :, None], back[:, :, None], out=rel)  # [e, i, j]: j seen from i
+        np.multiply(1j * back[:, None, :], heads[:, :, None], out=pairs[..., 1])  # i conj(h_j conj(h_i))
+        on_diag = pairs.reshape(e, n * n, 2)[:, ::n + 1]  # a view of the [e, i, i] entries
+        np.multiply(self._slot_z - z, back, out=on_diag[..., 0])
+        np.multiply(self._slot_ih, heads, out=on_diag[..., 1])
+        if k == 0:
+            return on_diag.view(np.float64).reshape(e, n, 4)
+        dist = rel.real * rel.real + rel.imag * rel.imag
+        dist.reshape(e, n * n)[:, ::n + 1] = -1.0  # the slot first
+        if 4 * k < n:  # partial selection, then order the chosen few
+            part = np.argpartition(dist, k, axis=2)[:, :, :k + 1]
+            order = np.take_along_axis(part, np.take_along_axis(dist, part, axis=2).argsort(axis=2, kind="stable"),
+                                       axis=2)
         else:
-            where, facing = where[..., None], facing[..., None]
-        feats = np.stack([where.real, where.imag, facing.imag, facing.real], axis=-1)
-        return feats[:, :, 0], feats[:, :, 1:]
+            order = dist.argsort(axis=2, kind="stable")[:, :, :k + 1]
+        order += self._row_offsets  # [e, i, :] indexes row e * n + i of the flattened pairs
+        return pairs.reshape(-1, 2)[order].view(np.float64).reshape(e, n, 4 * (k + 1))

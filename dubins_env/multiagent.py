@@ -118,6 +118,7 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         self.possible_agents = [f"vehicle_{i}" for i in range(self.config.n_agents)]
         self.agents: list = []
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        self._agent_set = frozenset(self.possible_agents)
         self._env0 = np.array([0])
         self._np_random, self._seed = seeding.np_random(None)
         # spaces are made once, one object per agent
@@ -142,11 +143,14 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         return ({a: obs[i] for i, a in enumerate(self.agents)}, {a: dict(info) for a in self.agents})
 
     def _action_array(self, actions: Dict[str, Any]) -> np.ndarray:
-        # one float per vehicle; FormationTask.commands checks ranges and integrality
+        # one float per vehicle; FormationTask.commands checks ranges and integrality.
+        # While an episode runs every vehicle is live (they all finish in the same step).
         agents = self.agents
-        if len(actions) != len(agents) or any(a not in actions for a in agents):
+        if not isinstance(actions, dict):
+            raise ValueError(f"actions must be a dict from agent name to action; got {type(actions).__name__}")
+        if actions.keys() != self._agent_set:
             missing = [a for a in agents if a not in actions]
-            extra = [a for a in actions if a not in agents]
+            extra = [a for a in actions if a not in self._agent_set]
             raise ValueError(f"actions must have one entry per live agent; missing {missing}, unknown {extra}")
         try:  # the common case in one call: one number (or a (1,) array) per agent
             values = np.array([actions[a] for a in agents], dtype=float).reshape(len(agents), -1)
@@ -158,9 +162,7 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
                 if shape is None or int(np.prod(shape)) != 1:
                     raise ValueError(f"action of {a} must be one number; got {actions[a]!r}")
             raise ValueError(f"actions must be numbers; got {actions!r}")
-        out = np.empty((1, self.config.n_agents))
-        out[0, [self._index[a] for a in agents]] = values[:, 0]
-        return out
+        return values.reshape(1, -1)
 
     def step(self, actions: Dict[str, Any]):
         if not self.agents:
@@ -170,17 +172,16 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         term, trunc = bool(terminated[0]), bool(truncated[0])
         obs = self.task.observe()[0]
         agents = self.agents
-        index = [self._index[a] for a in agents]
         if term or trunc:
             info = self.task.final_info(0)
-            errors = info["position_errors"]
-            infos = {a: {**info, "position_error": float(errors[i])} for a, i in zip(agents, index)}
+            errors = info["position_errors"].tolist()
+            infos = {a: {**info, "position_error": errors[i]} for i, a in enumerate(agents)}
         else:
             info = self.task.step_info(0)
-            infos = {a: dict(info) for a in agents}
+            infos = {a: info.copy() for a in agents}
         result = (
-            dict(zip(agents, obs[index])),
-            dict(zip(agents, rewards[0, index].tolist())),
+            dict(zip(agents, obs)),
+            dict(zip(agents, rewards[0].tolist())),
             dict.fromkeys(agents, term),
             dict.fromkeys(agents, trunc),
             infos,

@@ -153,10 +153,11 @@ class FormationTask:
             else:
                 starts = paper_starts(cfg.scenario)
         f.poses[env] = starts
-        f.slots[env] = cfg.slots if slots is None else slots
+        slots = cfg.slots if slots is None else slots
         if cfg.assignment == "optimal":  # vehicle i takes the slot that minimises the common time
-            slot_of = assign_slots(f.poses[env], f.slots[env], f.speeds[env], f.radii[env]).slot_of
-            f.slots[env] = f.slots[env][list(slot_of)]
+            slot_of = assign_slots(f.poses[env], slots, f.speeds[env], f.radii[env]).slot_of
+            slots = np.asarray(slots)[list(slot_of)]
+        f.place_slots(env, slots)
         spec = cfg.arrival_time if arrival_time is None else arrival_time
         t, t_min, _ = resolve_arrival_time(spec, cfg.arrival_slack, f.poses[env], f.slots[env], f.speeds[env], f.radii[env])
         f.arrival_time[env] = t
@@ -176,9 +177,9 @@ class FormationTask:
         began = np.zeros(len(envs), dtype=np.int64)
         if self.config.collision_radius <= 0.0:
             return began
-        positions = self.fleet.poses[envs, :, :2]
+        positions = self.fleet.poses[envs if len(envs) < self.num_envs else slice(None), :, :2]
         candidates = broad_phase(positions, self.config.collision_radius, self._boxes)
-        for j, e in enumerate(envs):
+        for j, e in enumerate(envs.tolist()):
             collider = self.colliders[e]
             if candidates[j] or collider.touching:  # nothing near and nothing touching: no change
                 began[j] = collider.update(positions[j], candidates[j])
@@ -210,9 +211,9 @@ class FormationTask:
                 raise ValueError(f"discrete actions must be 0, 1 or 2 (right, straight, left); got {actions!r}")
             return a.astype(float) - 1.0
         a = a.astype(float)
-        if not np.all(np.isfinite(a)):
+        if np.count_nonzero(~np.isfinite(a)):
             raise ValueError(f"actions must be finite turn commands in [-1, 1]; got {actions!r}")
-        return np.clip(a, -1.0, 1.0)
+        return np.minimum(np.maximum(a, -1.0, out=a), 1.0, out=a)
 
     def step(self, actions: np.ndarray, envs: Optional[np.ndarray] = None):
         """Step ``envs`` (default: all not done) with raw ``actions`` (len(envs), N).
@@ -226,30 +227,32 @@ class FormationTask:
         u = self.commands(actions)
         durations, last = f.step_durations()
         durations, last = durations[sel], last[sel]
-        before = self._potential[sel].copy() if cfg.reward == "shaped" else None
+        shaped = cfg.reward == "shaped"
+        before = self._potential[sel].copy() if shaped else None
         f.integrate(u, durations, sel)
-        f.time[envs[last]] = f.arrival_time[envs[last]]  # land exactly on T, no rounding residue
+        if np.count_nonzero(last):
+            f.time[envs[last]] = f.arrival_time[envs[last]]  # land exactly on T, no rounding residue
         self.cycles[sel] += 1
         f.record_arrivals(sel)
         began = self._collide(envs)
-        self.collisions[envs] += began
-        crashed = (began > 0) & (cfg.on_collision == "terminate")
-        terminated = last | crashed
+        self.collisions[sel] += began
+        terminated = last | (began > 0) if cfg.on_collision == "terminate" else last
         if cfg.max_cycles is None:
-            truncated = np.zeros_like(terminated)
+            truncated = np.zeros(len(envs), dtype=bool)
         else:
-            truncated = ~terminated & (self.cycles[envs] >= cfg.max_cycles)
+            truncated = ~terminated & (self.cycles[sel] >= cfg.max_cycles)
         self._refresh(envs)
-        rewards = np.zeros((len(envs), cfg.n_agents))
-        if cfg.reward == "shaped":
-            after = np.where(terminated[:, None], 0.0, self._potential[envs])  # terminal potential is 0
-            rewards += cfg.shaping_gamma * after - before
-        if np.any(terminated):
+        if shaped:
+            after = np.where(terminated[:, None], 0.0, self._potential[sel])  # terminal potential is 0
+            rewards = cfg.shaping_gamma * after - before
+        else:
+            rewards = np.zeros((len(envs), cfg.n_agents))
+        if np.count_nonzero(terminated):
             # the slot is a pose: miss it in position (in turning radii) or in heading (radians)
             pos, head = f.errors()
             ended = envs[terminated]
             rewards[terminated] -= pos[ended] / f.radii[ended] + cfg.heading_weight * head[ended]
-        self.done[envs] = terminated | truncated
+        self.done[sel] = terminated | truncated
         return rewards, terminated, truncated
 
     # -- observations and info --------------------------------------------------------------
@@ -259,11 +262,11 @@ class FormationTask:
         cfg, f = self.config, self.fleet
         out = self._obs  # speed and radius columns were filled once; the rest is written here
         k = cfg.k
-        slots, neigh = f.frame_features(k)
-        out[..., 0:4] = slots
+        frames = f.frame_features(k)
+        out[..., 0:4] = frames[..., :4]
         out[..., 4] = (f.arrival_time - f.time)[:, None]
         if k:
-            out[..., 7:7 + 4 * k] = neigh.reshape(self.num_envs, cfg.n_agents, 4 * k)
+            out[..., 7:7 + 4 * k] = frames[..., 4:]
         if cfg.feasibility_features:
             budget = f.speeds * (f.arrival_time - f.time)[:, None]
             rel = (self._feasible - budget[..., None]) / f.radii[..., None]

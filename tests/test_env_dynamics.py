@@ -129,6 +129,12 @@ def test_actions_are_clipped_and_bad_actions_raise():
             env.step({a: bad for a in env.agents})
     with pytest.raises(ValueError, match="one entry per live agent"):
         env.step({"vehicle_0": np.zeros(1)})
+    with pytest.raises(ValueError, match=r"unknown \['vehicle_9'\]"):
+        env.step({"vehicle_0": np.zeros(1), "vehicle_1": np.zeros(1), "vehicle_9": np.zeros(1)})
+    with pytest.raises(ValueError, match="dict from agent name"):
+        env.step([np.zeros(1), np.zeros(1)])
+    with pytest.raises(ValueError, match="one number"):
+        env.step({a: np.zeros(2) for a in env.agents})
     disc = formation_v0.parallel_env(n_agents=2, formation="line", action_type="discrete")
     disc.reset(seed=0)
     with pytest.raises(ValueError, match="0, 1 or 2"):
