@@ -62,7 +62,10 @@ class Fleet:
         """
         remaining = self.arrival_time - self.time
         last = remaining <= self.dt * (1.0 + 1e-9)
-        return np.where(last, np.maximum(remaining, 0.0), self.dt), last
+        durations = np.full(remaining.shape, self.dt)
+        if np.count_nonzero(last):
+            durations[last] = np.maximum(remaining[last], 0.0)
+        return durations, last
 
     def integrate(self, commands: np.ndarray, durations: np.ndarray, envs=slice(None)) -> None:
         """Fly every vehicle of ``envs`` for ``durations`` (E,) with ``commands`` (E, N) in [-1, 1]."""
@@ -87,9 +90,12 @@ class Fleet:
 
     def record_arrivals(self, envs=slice(None)) -> None:
         """Stamp the current time on vehicles that are within tolerance for the first time."""
-        pos, head = self.errors(envs)
+        d = self.poses[envs] - self.slots[envs]
+        near = np.hypot(d[..., 0], d[..., 1]) <= self.pos_tol
+        if not np.count_nonzero(near):  # the common case: nobody is at a slot
+            return
         first = self.first_arrival[envs]
-        new = (pos <= self.pos_tol) & (head <= self.heading_tol) & np.isnan(first)
+        new = near & (np.abs(wrap(d[..., 2])) <= self.heading_tol) & np.isnan(first)
         if np.count_nonzero(new):
             first[new] = np.broadcast_to(self.time[envs][:, None], new.shape)[new]
             self.first_arrival[envs] = first
@@ -133,7 +139,7 @@ class Fleet:
         """
         p = self.poses
         e, n = p.shape[:2]
-        z = p[..., 0] + 1j * p[..., 1]
+        z = p[..., :2].copy().view(complex)[..., 0]  # x + i y
         heads = np.exp(1j * p[..., 2])
         back = heads.conj()  # rotates into vehicle i's frame
         pairs = np.empty((e, n, n, 2), dtype=complex)
@@ -145,7 +151,7 @@ class Fleet:
         np.multiply(self._slot_ih, heads, out=on_diag[..., 1])
         if k == 0:
             return on_diag.view(np.float64).reshape(e, n, 4)
-        dist = rel.real * rel.real + rel.imag * rel.imag
+        dist = np.abs(rel)
         dist.reshape(e, n * n)[:, ::n + 1] = -1.0  # the slot first
         if 4 * k < n:  # partial selection, then order the chosen few
             part = np.argpartition(dist, k, axis=2)[:, :, :k + 1]
