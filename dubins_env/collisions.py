@@ -87,28 +87,38 @@ def _upper(n: int) -> np.ndarray:
     return np.triu(np.ones((n, n), dtype=bool), 1)
 
 
-def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> List[List[Contact]]:
-    """Candidate contacts per env for positions (E, N, 2): vehicle pairs closer than
-    ``2 radius`` (plus a margin of 1e-9) and vehicle/obstacle pairs whose bounding boxes
-    overlap. Exact for the narrow phase: no contact pymunk would report is left out."""
+def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> Tuple[List[List[Contact]], np.ndarray]:
+    """Candidate contacts per env for positions (E, N, 2), and each env's clearance.
+
+    Candidates are vehicle pairs closer than ``2 radius`` (plus a margin of 1e-9) and
+    vehicle/obstacle pairs whose bounding boxes overlap: exact for the narrow phase, no
+    contact pymunk would report is left out. The clearance (E,) is how much closer any
+    pair, or any vehicle and obstacle box (in the max-norm), must come before it becomes
+    a candidate: ``inf`` with nothing to collide with, <= 0 when there are candidates.
+    """
     e_count, n = positions.shape[:2]
     out: List[List[Contact]] = [[] for _ in range(e_count)]
+    clearance = np.full(e_count, np.inf)
     if radius <= 0.0:
-        return out
+        return out, clearance
     reach = 2.0 * radius * (1.0 + 1e-9) + 1e-12
     if n > 1:
         x, y = positions[..., 0], positions[..., 1]
         dx = x[:, :, None] - x[:, None, :]  # the full N x N square: broadcasting beats gathering pairs
         dy = y[:, :, None] - y[:, None, :]
-        close = dx * dx + dy * dy < reach * reach
+        d2 = dx * dx + dy * dy
+        d2.reshape(e_count, n * n)[:, ::n + 1] = np.inf  # a vehicle and itself
+        clearance = np.sqrt(d2.min(axis=(1, 2))) - reach
+        close = d2 < reach * reach
         close &= _upper(n)
-        if np.count_nonzero(close):  # most steps: nobody is close
+        if np.count_nonzero(close):
             for e, i, j in np.argwhere(close).tolist():
                 out[e].append((i, j))
     if len(boxes):
         x, y = positions[..., 0, None], positions[..., 1, None]
-        hit = ((x + radius >= boxes[:, 0]) & (x - radius <= boxes[:, 2])
-               & (y + radius >= boxes[:, 1]) & (y - radius <= boxes[:, 3]))
-        for e, i, k in np.argwhere(hit).tolist():
+        # max-norm distance to each box; the box is hit once it is <= radius
+        gap = np.maximum(np.maximum(boxes[:, 0] - x, x - boxes[:, 2]), np.maximum(boxes[:, 1] - y, y - boxes[:, 3]))
+        np.minimum(clearance, gap.min(axis=(1, 2)) - radius, out=clearance)
+        for e, i, k in np.argwhere(gap <= radius).tolist():
             out[e].append((i, -1 - k))
-    return out
+    return out, clearance

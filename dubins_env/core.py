@@ -24,23 +24,28 @@ def wrap(theta: np.ndarray) -> np.ndarray:
 class Fleet:
     """State of ``num_envs`` x ``n_agents`` vehicles; every array's first axis is the env.
 
-    Arrays: ``poses`` (E, N, 3), ``slots`` (E, N, 3), ``speeds`` and ``radii`` (E, N),
+    Arrays: ``poses`` (E, N, 3), ``slots`` (E, N, 3), ``speeds`` and ``radii`` (E, N;
+    fixed for the fleet's life, from the per-vehicle ``speeds`` and ``radii`` given),
     ``time`` and ``arrival_time`` (E,), ``first_arrival`` (E, N; NaN until the vehicle is
     first within ``pos_tol`` and ``heading_tol`` of its slot).
     """
 
-    def __init__(self, num_envs: int, n_agents: int, dt: float, pos_tol: float, heading_tol: float):
+    def __init__(self, num_envs: int, n_agents: int, dt: float, pos_tol: float, heading_tol: float,
+                 speeds=1.0, radii=1.0):
         self.num_envs, self.n_agents = int(num_envs), int(n_agents)
         shape = (self.num_envs, self.n_agents)
         self.dt = float(dt)
         self.pos_tol, self.heading_tol = float(pos_tol), float(heading_tol)
         self.poses = np.zeros(shape + (3,))
         self.slots = np.zeros(shape + (3,))
-        self.speeds = np.ones(shape)
-        self.radii = np.ones(shape)
+        self.speeds = np.array(np.broadcast_to(np.asarray(speeds, dtype=float), shape))
+        self.radii = np.array(np.broadcast_to(np.asarray(radii, dtype=float), shape))
         self.time = np.zeros(self.num_envs)
         self.arrival_time = np.ones(self.num_envs)
         self.first_arrival = np.full(shape, np.nan)
+        self._last_step = self.dt * (1.0 + 1e-9)
+        self._full_steps = np.full(self.num_envs, self.dt)
+        self._half_curvature = 0.5 / self.radii
         self._row_offsets = (np.arange(self.num_envs * self.n_agents) * self.n_agents).reshape(shape + (1,))
         # the slots as complex numbers, for frame_features (kept in step by place_slots)
         self._slot_z = np.zeros(shape, dtype=complex)
@@ -61,8 +66,8 @@ class Fleet:
         of its own.
         """
         remaining = self.arrival_time - self.time
-        last = remaining <= self.dt * (1.0 + 1e-9)
-        durations = np.full(remaining.shape, self.dt)
+        last = remaining <= self._last_step
+        durations = self._full_steps.copy()
         if np.count_nonzero(last):
             durations[last] = np.maximum(remaining[last], 0.0)
         return durations, last
@@ -71,13 +76,13 @@ class Fleet:
         """Fly every vehicle of ``envs`` for ``durations`` (E,) with ``commands`` (E, N) in [-1, 1]."""
         poses = self.poses[envs]  # a view when envs is a slice
         ds = self.speeds[envs] * durations[:, None]
-        half = 0.5 * ds * commands / self.radii[envs]  # half the turn angle
-        # chord of the arc: ds sin(half) / half, and ds on a straight (half = 0)
-        chord = ds * np.divide(np.sin(half), half, out=np.ones_like(half), where=half != 0.0)
-        mid = poses[..., 2] + half
-        poses[..., 0] += chord * np.cos(mid)
-        poses[..., 1] += chord * np.sin(mid)
-        poses[..., 2] = wrap(mid + half)
+        half = self._half_curvature[envs] * ds * commands  # half the turn angle
+        # the chord of the arc is ds sin(half) / half; 1e-300 stands in for an exact 0 (a
+        # straight), where sin(x) / x is then exactly 1, and changes no other value
+        safe = half + (half == 0.0) * 1e-300
+        step = (ds * np.sin(safe) / safe) * np.exp(1j * (poses[..., 2] + half))  # chord along the mean heading
+        poses[..., :2] += step.view(np.float64).reshape(step.shape + (2,))
+        poses[..., 2] = wrap(poses[..., 2] + 2.0 * half)
         if not isinstance(envs, slice):
             self.poses[envs] = poses
         self.time[envs] += durations

@@ -127,12 +127,14 @@ class FormationTask:
         self.config = config
         self.num_envs = int(num_envs)
         n = config.n_agents
-        self.fleet = Fleet(self.num_envs, n, config.dt, config.pos_tol, config.heading_tol)
-        self.fleet.speeds[:] = config.speeds
-        self.fleet.radii[:] = config.radii
+        self.fleet = Fleet(self.num_envs, n, config.dt, config.pos_tol, config.heading_tol, config.speeds, config.radii)
         self.colliders = [Collider(n, config.collision_radius, config.obstacles) for _ in range(self.num_envs)]
         self._boxes = obstacle_boxes(config.obstacles)
         self.collisions = np.zeros(self.num_envs, dtype=np.int64)
+        self._k = config.k
+        self._clearance = np.full(self.num_envs, -np.inf)  # see _collide
+        self._closing_speed = 2.0 * self.fleet.speeds.max(axis=1)
+        self._touching = np.zeros(self.num_envs, dtype=bool)
         self.cycles = np.zeros(self.num_envs, dtype=np.int64)
         self.min_common_time = np.zeros(self.num_envs)
         self.done = np.zeros(self.num_envs, dtype=bool)
@@ -168,21 +170,42 @@ class FormationTask:
         self.cycles[env] = 0
         self.done[env] = False
         self.colliders[env].reset()
+        self._touching[env] = False
         self._collide(np.array([env]))  # contacts at the start do not count
         f.record_arrivals(np.array([env]))
         self._refresh(np.array([env]))
 
-    def _collide(self, envs: np.ndarray) -> np.ndarray:
-        """Contacts that began in each of ``envs``: numpy broad phase, pymunk narrow phase."""
+    def _collide(self, envs: np.ndarray, durations: Optional[np.ndarray] = None) -> np.ndarray:
+        """Contacts that began in each of ``envs``: numpy broad phase, pymunk narrow phase.
+
+        Conservative advancement: no pair can close faster than twice the env's top speed,
+        so an env whose clearance at its last check is not yet used up by the flight since
+        (``durations``, this step's; None forces a check) has no candidate and is skipped.
+        Envs with a contact in progress are checked every step, to see it end.
+        """
         began = np.zeros(len(envs), dtype=np.int64)
         if self.config.collision_radius <= 0.0:
             return began
-        positions = self.fleet.poses[envs if len(envs) < self.num_envs else slice(None), :, :2]
-        candidates = broad_phase(positions, self.config.collision_radius, self._boxes)
-        for j, e in enumerate(envs.tolist()):
+        whole = len(envs) == self.num_envs
+        sel = slice(None) if whole else envs
+        if durations is None:
+            self._clearance[sel] = -np.inf
+        else:
+            self._clearance[sel] -= self._closing_speed[sel] * durations
+        due = (self._clearance[sel] <= 0.0) | self._touching[sel]
+        if not np.count_nonzero(due):
+            return began
+        rows = np.flatnonzero(due)
+        checked = envs[rows]
+        positions = self.fleet.poses[checked, :, :2]
+        candidates, clearance = broad_phase(positions, self.config.collision_radius, self._boxes)
+        # a relative margin for the rounding of distances and of the running subtraction
+        self._clearance[checked] = clearance * (1.0 - 1e-9) - 1e-9
+        for j, (row, e) in enumerate(zip(rows.tolist(), checked.tolist())):
             collider = self.colliders[e]
             if candidates[j] or collider.touching:  # nothing near and nothing touching: no change
-                began[j] = collider.update(positions[j], candidates[j])
+                began[row] = collider.update(positions[j], candidates[j])
+                self._touching[e] = bool(collider.touching)
         return began
 
     def _refresh(self, envs: np.ndarray) -> None:
@@ -234,7 +257,7 @@ class FormationTask:
             f.time[envs[last]] = f.arrival_time[envs[last]]  # land exactly on T, no rounding residue
         self.cycles[sel] += 1
         f.record_arrivals(sel)
-        began = self._collide(envs)
+        began = self._collide(envs, durations)
         self.collisions[sel] += began
         terminated = last | (began > 0) if cfg.on_collision == "terminate" else last
         if cfg.max_cycles is None:
@@ -261,7 +284,7 @@ class FormationTask:
         """Observations (E, N, obs_dim) float32, a new array; the layout is documented in the env modules."""
         cfg, f = self.config, self.fleet
         out = self._obs  # speed and radius columns were filled once; the rest is written here
-        k = cfg.k
+        k = self._k
         frames = f.frame_features(k)
         out[..., 0:4] = frames[..., :4]
         out[..., 4] = (f.arrival_time - f.time)[:, None]
