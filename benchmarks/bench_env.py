@@ -2,11 +2,13 @@
 
     python benchmarks/bench_env.py [--seconds 3] [--plot FILE]
 
-Rows, all in this one process with random actions (collisions on, via pymunk with a numpy
-broad phase): MPE2 ``simple_spread_v3.parallel_env(N=6)`` when ``mpe2`` is installed
+Rows, all in this one process with random actions (collisions on: pymunk narrow phase
+behind a numpy broad phase with conservative advancement): MPE2 ``simple_spread_v3.parallel_env(N=6)`` when ``mpe2`` is installed
 (``pip install '.[bench]'``), ``formation_v0.parallel_env(n_agents=6)``, and
 ``FormationVectorEnv(num_envs, 6)`` for several ``num_envs``; then the time per step of one
-env against the number of vehicles (6 to 1000), and the state memory per vehicle.
+env against the number of vehicles (6 to 1000), and the state memory per vehicle. MPE2 and
+``formation_v0`` are timed in alternating rounds, so that both see the same machine noise,
+and their medians are compared.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ def timed(step, seconds: float) -> float:
     return n / (time.perf_counter() - t0)
 
 
-def mpe2_rate(seconds: float):
+def mpe2_stepper():
     try:
         from mpe2 import simple_spread_v3
     except ImportError:
@@ -39,10 +41,10 @@ def mpe2_rate(seconds: float):
     env = simple_spread_v3.parallel_env(N=6, max_cycles=10**9, continuous_actions=True)
     env.reset(seed=0)
     actions = {a: env.action_space(a).sample() for a in env.agents}
-    return timed(lambda: env.step(actions), seconds)
+    return lambda: env.step(actions)
 
 
-def parallel_rate(seconds: float, n_agents: int = 6, formation: str = "triangle") -> float:
+def parallel_stepper(n_agents: int = 6, formation: str = "triangle"):
     env = formation_v0.parallel_env(n_agents=n_agents, formation=formation,
                                     start_region=(-3 * n_agents**0.5 - 5, 3 * n_agents**0.5 + 5) * 2)
     env.reset(seed=0)
@@ -54,7 +56,23 @@ def parallel_rate(seconds: float, n_agents: int = 6, formation: str = "triangle"
             env.reset()
         env.step({a: actions[a] for a in env.agents})
 
-    return timed(step, seconds)
+    return step
+
+
+def parallel_rate(seconds: float, n_agents: int = 6, formation: str = "triangle") -> float:
+    return timed(parallel_stepper(n_agents, formation), seconds)
+
+
+def side_by_side(seconds: float, rounds: int = 5):
+    """MPE2 and formation_v0 timed in alternating rounds (so that both see the same machine
+    noise); returns the median rates ``(mpe2 or None, ours)``."""
+    peer, ours = mpe2_stepper(), parallel_stepper()
+    peer_rates, our_rates = [], []
+    for _ in range(rounds):
+        if peer:
+            peer_rates.append(timed(peer, seconds / rounds))
+        our_rates.append(timed(ours, seconds / rounds))
+    return (float(np.median(peer_rates)) if peer else None), float(np.median(our_rates))
 
 
 def vector_rate(num_envs: int, seconds: float) -> float:
@@ -78,8 +96,7 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=3.0)
     parser.add_argument("--plot", help="save the scaling curves (needs matplotlib)")
     args = parser.parse_args()
-    peer = mpe2_rate(args.seconds)
-    ours = parallel_rate(args.seconds)
+    peer, ours = side_by_side(2 * args.seconds)
     print(f"{'environment':<46}{'env steps/s':>14}{'agent steps/s':>16}{'vs MPE2':>10}")
     if peer:
         print(f"{'mpe2 simple_spread_v3 (6 agents)':<46}{peer:>14,.0f}{6 * peer:>16,.0f}{1.0:>9.1f}x")

@@ -45,7 +45,7 @@ class Fleet:
         self.first_arrival = np.full(shape, np.nan)
         self._last_step = self.dt * (1.0 + 1e-9)
         self._full_steps = np.full(self.num_envs, self.dt)
-        self._half_curvature = 0.5 / self.radii
+        self._half_rate = 0.5 * self.speeds / self.radii  # half the top turn rate
         self._row_offsets = (np.arange(self.num_envs * self.n_agents) * self.n_agents).reshape(shape + (1,))
         # the slots as complex numbers, for frame_features (kept in step by place_slots)
         self._slot_z = np.zeros(shape, dtype=complex)
@@ -75,14 +75,17 @@ class Fleet:
     def integrate(self, commands: np.ndarray, durations: np.ndarray, envs=slice(None)) -> None:
         """Fly every vehicle of ``envs`` for ``durations`` (E,) with ``commands`` (E, N) in [-1, 1]."""
         poses = self.poses[envs]  # a view when envs is a slice
-        ds = self.speeds[envs] * durations[:, None]
-        half = self._half_curvature[envs] * ds * commands  # half the turn angle
+        dur = durations[:, None]
+        ds = self.speeds[envs] * dur
+        half = (self._half_rate[envs] * dur) * commands  # half the turn angle
         # the chord of the arc is ds sin(half) / half; 1e-300 stands in for an exact 0 (a
-        # straight), where sin(x) / x is then exactly 1, and changes no other value
-        safe = half + (half == 0.0) * 1e-300
-        step = (ds * np.sin(safe) / safe) * np.exp(1j * (poses[..., 2] + half))  # chord along the mean heading
-        poses[..., :2] += step.view(np.float64).reshape(step.shape + (2,))
-        poses[..., 2] = wrap(poses[..., 2] + 2.0 * half)
+        # straight), where sin(x) / x is then exactly 1
+        safe = np.where(half == 0.0, 1e-300, half)
+        chord = ds * np.sin(safe) / safe
+        mid = poses[..., 2] + half  # the chord runs along the mean heading
+        poses[..., 0] += chord * np.cos(mid)
+        poses[..., 1] += chord * np.sin(mid)
+        poses[..., 2] = wrap(mid + half)
         if not isinstance(envs, slice):
             self.poses[envs] = poses
         self.time[envs] += durations
