@@ -47,6 +47,8 @@ class Collider:
                 shape = pymunk.Poly(self.space.static_body, [tuple(v) for v in poly])
                 self.space.add(shape)
                 self.obstacles.append(shape)
+        self._ids = {shape: k for k, shape in enumerate(self.shapes)}
+        self._ids.update({shape: -1 - k for k, shape in enumerate(self.obstacles)})
         self.touching: Set[Contact] = set()
 
     def reset(self) -> None:
@@ -54,17 +56,20 @@ class Collider:
 
     def narrow_phase(self, positions: np.ndarray, candidates: Sequence[Contact]) -> Set[Contact]:
         """The candidate pairs that pymunk finds in contact, vehicles at ``positions`` (N, 2)."""
-        moved = set()
-        found: Set[Contact] = set()
+        partners: dict = {}
         for i, j in candidates:
-            for k in (i, j) if j >= 0 else (i,):
-                if k not in moved:
-                    self.bodies[k].position = (float(positions[k, 0]), float(positions[k, 1]))
-                    self.space.reindex_shapes_for_body(self.bodies[k])
-                    moved.add(k)
-            other = self.shapes[j] if j >= 0 else self.obstacles[-1 - j]
-            if self.shapes[i].shapes_collide(other).points:
-                found.add((i, j))
+            partners.setdefault(i, set()).add(j)
+        for k in set(partners).union(j for i, j in candidates if j >= 0):
+            self.bodies[k].position = (float(positions[k, 0]), float(positions[k, 1]))
+            self.space.reindex_shapes_for_body(self.bodies[k])
+        found: Set[Contact] = set()
+        for i, wanted in partners.items():
+            # Space.shape_query reports only shapes that really touch (Shape.shapes_collide
+            # fails on a near miss); bodies not moved this step are filtered out by ``wanted``
+            for hit in self.space.shape_query(self.shapes[i]):
+                j = self._ids.get(hit.shape)
+                if j in wanted:
+                    found.add((i, j))
         return found
 
     def update(self, positions: np.ndarray, candidates: Sequence[Contact]) -> int:

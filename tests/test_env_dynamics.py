@@ -271,6 +271,50 @@ def test_obstacles_are_collisions_too():
     assert infos["vehicle_0"]["collisions"] == 1
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_skipped_collision_checks_never_miss_a_contact(seed):
+    # conservative advancement skips the broad phase while no pair can have closed its gap;
+    # the reference asks pymunk about every pair and every obstacle after every step
+    from dubins_env.collisions import Collider
+
+    box = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]) * 0.7 + 2.0
+    n, radius = 12, 0.3
+    speeds = np.linspace(0.5, 2.0, n)
+    env = formation_v0.parallel_env(n_agents=n, formation="circle", speed=speeds, radius=0.5, dt=0.1,
+                                    collision_radius=radius, obstacles=[box], start_region=(-3, 3, -3, 3),
+                                    min_separation=0.65, arrival_time=40.0)
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    everything = [(i, j) for i in range(n) for j in range(i + 1, n)] + [(i, -1) for i in range(n)]
+    reference = Collider(n, radius, [box])
+    reference.update(env.poses[:, :2], everything)  # contacts at the start do not count
+    counted = began = 0
+    skipped = 0
+    while env.agents:
+        before = env.task._clearance[0] - env.task._closing_speed[0] * 0.1
+        _, _, _, _, infos = env.step({a: rng.uniform(-1, 1, 1) for a in env.agents})
+        skipped += before > 0 and not env.task._touching[0]
+        began += reference.update(env.poses[:, :2], everything)
+        counted = infos["vehicle_0"]["collisions"]
+        assert counted == began
+    assert began >= 3 and skipped > 50  # contacts happened, and many steps were skipped
+
+
+def test_near_misses_among_the_candidates_are_not_contacts():
+    # candidates the broad phase lets through that do not touch: a disc by a box corner
+    # (bounding boxes overlap) and a pair a hair further apart than two radii
+    from dubins_env.collisions import Collider, broad_phase, obstacle_boxes
+
+    box = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    collider = Collider(3, 0.25, [box])
+    positions = np.array([[-0.2, -0.2], [5.0, 5.0], [5.5 + 1e-12, 5.0]])
+    candidates, clearance = broad_phase(positions[None], 0.25, obstacle_boxes([box]))
+    assert set(candidates[0]) == {(0, -1), (1, 2)} and clearance[0] <= 0
+    assert collider.update(positions, candidates[0]) == 0 and collider.touching == set()
+    positions[0] = (-0.1, 0.5)  # now it touches the box's left side
+    assert collider.update(positions, broad_phase(positions[None], 0.25, obstacle_boxes([box]))[0][0]) == 1
+
+
 def test_arrival_times_are_recorded_when_vehicles_reach_their_slots():
     env = formation_v0.parallel_env(n_agents=1, formation=np.array([[2.0, 0.0, 0.0]]), arrival_time=3.0)
     env.reset(seed=0, options={"starts": np.array([[0.0, 0.0, 0.0]])})
