@@ -7,11 +7,14 @@
 
 Protocol (the constants below are the protocol; change them and it is another benchmark):
 
-- Training: PPO (Stable-Baselines3, one policy shared by every vehicle) on the batched
-  ``FormationVectorEnv`` with 16 random 6-vehicle triangle formations at a time, for
-  ``--timesteps`` vehicle-steps (default 1,000,000), discount ``GAMMA`` (also the shaping
-  discount), seeds ``--seeds``. Four variants: reward ``sparse`` or ``shaped``, with or
-  without ``feasibility_features`` (``+feat``).
+- Training: PPO (Stable-Baselines3 defaults but ``n_steps=256``, ``batch_size=1024``; one
+  policy shared by every vehicle) on the batched ``FormationVectorEnv`` with 16 random
+  6-vehicle triangle formations at a time, observations normalised by ``VecNormalize``
+  (rewards not), for ``--timesteps`` vehicle-steps (default 1,000,000), discount ``GAMMA``
+  (also the shaping discount), seeds ``--seeds``. Four variants: reward ``sparse`` or
+  ``shaped``, with or without ``feasibility_features`` (``+feat``). Every ``EVAL_EVERY``
+  steps the policy is scored on ``CURVE_EPISODES`` random-6 episodes: the learning curves
+  compare variants on formation error, which returns (shaped or not) cannot.
 - Evaluation: ``EPISODES`` episodes per suite with reset seeds ``EVAL_SEED + k`` (disjoint
   from training), the same code as ``dubins-env evaluate`` (:func:`dubins_env.evaluation.evaluate`),
   deterministic actions. Suites: the paper's cases A, B, C, and random 3-, 6- and
@@ -23,7 +26,7 @@ Protocol (the constants below are the protocol; change them and it is another be
   seeds and, in brackets, the min-max across seeds.
 
 Writes ``results.json``, ``table.md`` and ``learning_curves.png`` to ``--out-dir``
-(models and per-run curves under ``runs/``).
+(models, ``VecNormalize`` statistics and per-run curves under ``runs/``).
 """
 
 from __future__ import annotations
@@ -41,6 +44,8 @@ from dubins_env.evaluation import evaluate, json_ready
 GAMMA = 0.995
 NUM_ENVS = 16
 EPISODES = 20
+EVAL_EVERY = 100_000
+CURVE_EPISODES = 10
 EVAL_SEED = 10_000
 COMMON = dict(dt=0.1, n_neighbours=2)
 TRAIN = dict(n_agents=6, formation="triangle", scenario="random")
@@ -72,25 +77,50 @@ def score(policy, features: bool = False) -> dict:
 
 
 def train(variant: str, seed: int, timesteps: int, run_dir: str):
-    """Train one PPO run; saves the model and its learning curve in ``run_dir``."""
+    """Train one PPO run; saves the model, the normaliser and the learning curves in ``run_dir``.
+
+    Returns ``(policy, curve)``: an :class:`~dubins_env.sb3.SB3Policy` and the rows
+    ``(vehicle-steps, formation_error, heading_rmse)`` of the periodic evaluations.
+    """
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import VecMonitor
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from dubins_env.sb3 import learning_curve_callback, save_curve, vehicle_vec_env
+    from dubins_env.sb3 import SB3Policy, learning_curve_callback, save_curve, vehicle_vec_env
     from dubins_env.vector import FormationVectorEnv
 
     torch.set_num_threads(1)
     os.makedirs(run_dir, exist_ok=True)
+    features = VARIANTS[variant]["feasibility_features"]
     envs = FormationVectorEnv(num_envs=NUM_ENVS, shaping_gamma=GAMMA, **TRAIN, **COMMON, **VARIANTS[variant])
-    venv = VecMonitor(vehicle_vec_env(envs))
+    venv = VecNormalize(VecMonitor(vehicle_vec_env(envs)), norm_obs=True, norm_reward=False, gamma=GAMMA)
     model = PPO("MlpPolicy", venv, seed=seed, gamma=GAMMA, n_steps=256, batch_size=1024, verbose=0)
-    curve = learning_curve_callback()
-    model.learn(total_timesteps=timesteps, callback=curve)
+    policy = SB3Policy(model, name=f"ppo-{variant}", normalizer=venv)
+    curve = []
+
+    def checkpoint(steps: int) -> None:
+        r = evaluate(policy, episodes=CURVE_EPISODES, seed=EVAL_SEED, feasibility_features=features, **COMMON,
+                     **SUITES["random-6"])
+        curve.append((steps, r["formation_error"], r["heading_rmse"]))
+
+    class Checkpoints(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= (len(curve)) * EVAL_EVERY:
+                checkpoint(self.num_timesteps)
+            return True
+
+    returns = learning_curve_callback()
+    model.learn(total_timesteps=timesteps, callback=CallbackList([returns, Checkpoints()]))
+    checkpoint(model.num_timesteps)
     model.save(os.path.join(run_dir, "model"))
-    save_curve(curve.rows, os.path.join(run_dir, "learning_curve.csv"), os.path.join(run_dir, "learning_curve.png"),
+    venv.save(os.path.join(run_dir, "vecnormalize.pkl"))
+    save_curve(returns.rows, os.path.join(run_dir, "learning_curve.csv"), os.path.join(run_dir, "learning_curve.png"),
                f"PPO {variant}, seed {seed}")
-    return model, curve.rows
+    with open(os.path.join(run_dir, "eval_curve.csv"), "w") as fh:
+        fh.write("timesteps,formation_error,heading_rmse\n")
+        fh.writelines(f"{t},{e},{h}\n" for t, e, h in curve)
+    return policy, curve
 
 
 def _cell(values, digits: int = 3) -> str:
@@ -117,28 +147,27 @@ def table(results: dict) -> str:
 
 
 def plot_curves(curves: dict, path: str) -> None:
+    """Formation error and heading RMSE on random-6 against training steps: mean and range over seeds."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 4.2))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for variant, runs in curves.items():
-        grid = np.linspace(0, max(r[-1][0] for r in runs if r), 60)
-        smoothed = []
-        for rows in runs:
-            t, ret = np.array(rows).T
-            w = max(1, len(ret) // 30)
-            mean = np.convolve(ret, np.ones(w) / w, mode="valid")
-            smoothed.append(np.interp(grid, t[w - 1:], mean))
-        smoothed = np.array(smoothed)
-        line, = ax.plot(grid, smoothed.mean(0), label=f"{variant} ({len(runs)} seeds)")
-        ax.fill_between(grid, smoothed.min(0), smoothed.max(0), color=line.get_color(), alpha=0.15)
-    ax.set_xlabel("vehicle-steps")
-    ax.set_ylabel("episode return per vehicle")
-    ax.set_title("PPO on random 6-vehicle formations")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+        length = min(len(run) for run in runs)
+        data = np.array([run[:length] for run in runs])  # (seeds, checkpoints, 3)
+        steps = data[0, :, 0]
+        for ax, col in zip(axes, (1, 2)):
+            line, = ax.plot(steps, data[:, :, col].mean(0), "o-", ms=3, label=f"{variant} ({len(runs)} seeds)")
+            ax.fill_between(steps, data[:, :, col].min(0), data[:, :, col].max(0), color=line.get_color(), alpha=0.15)
+    for ax, label in zip(axes, ("formation error (turning radii)", "heading RMSE (rad)")):
+        ax.set_xlabel("vehicle-steps")
+        ax.set_ylabel(label)
+        ax.set_yscale("log")
+        ax.grid(alpha=0.3, which="both")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"PPO on random 6-vehicle formations, scored every {EVAL_EVERY:,} steps on {CURVE_EPISODES} episodes")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -161,22 +190,20 @@ def main() -> None:
         results[name] = [score(name)]
         print(f"{name}: done", file=sys.stderr)
     if not args.baselines_only:
-        from dubins_env.sb3 import SB3Policy
-
         for variant in args.variants:
             row = f"PPO {variant} ({args.timesteps // 1000}k)"
             results[row], curves[variant] = [], []
             for seed in args.seeds:
                 start = time.perf_counter()
-                model, rows = train(variant, seed, args.timesteps, os.path.join(args.out_dir, "runs", f"{variant}-{seed}"))
+                policy, curve = train(variant, seed, args.timesteps, os.path.join(args.out_dir, "runs", f"{variant}-{seed}"))
                 timing[f"{variant}-{seed}"] = time.perf_counter() - start
-                results[row].append(score(SB3Policy(model, name=f"ppo-{variant}"), VARIANTS[variant]["feasibility_features"]))
-                curves[variant].append(rows)
+                results[row].append(score(policy, VARIANTS[variant]["feasibility_features"]))
+                curves[variant].append(curve)
                 print(f"{row} seed {seed}: trained in {timing[f'{variant}-{seed}']:.0f} s", file=sys.stderr)
         plot_curves(curves, os.path.join(args.out_dir, "learning_curves.png"))
     with open(os.path.join(args.out_dir, "results.json"), "w") as fh:
-        json.dump({"timesteps": args.timesteps, "seeds": args.seeds, "train_seconds": timing, "results": results}, fh,
-                  indent=1)
+        json.dump(json_ready({"timesteps": args.timesteps, "seeds": args.seeds, "train_seconds": timing,
+                              "curves": curves, "results": results}), fh, indent=1)
     text = table(results)
     with open(os.path.join(args.out_dir, "table.md"), "w") as fh:
         fh.write(text)

@@ -17,16 +17,24 @@ from .policies import Policy
 
 
 class SB3Policy(Policy):
-    """Act with an SB3 model (shared by every vehicle), deterministically by default."""
+    """Act with an SB3 model (shared by every vehicle), deterministically by default.
+
+    ``normalizer``: the ``VecNormalize`` the model was trained behind, if any; observations
+    are normalised with its running statistics (which acting does not update).
+    """
 
     name = "sb3"
 
-    def __init__(self, model: Any, deterministic: bool = True, name: str = "sb3"):
+    def __init__(self, model: Any, deterministic: bool = True, name: str = "sb3", normalizer: Any = None):
         self.model, self.deterministic, self.name = model, deterministic, name
+        self.normalizer = normalizer
 
     def act(self, env, observations: Dict[str, np.ndarray]) -> Dict[str, Any]:
         agents = list(observations)
-        actions, _ = self.model.predict(np.stack([observations[a] for a in agents]), deterministic=self.deterministic)
+        obs = np.stack([observations[a] for a in agents])
+        if self.normalizer is not None:
+            obs = self.normalizer.normalize_obs(obs)
+        actions, _ = self.model.predict(obs, deterministic=self.deterministic)
         return {a: actions[k] for k, a in enumerate(agents)}
 
 
