@@ -7,7 +7,8 @@ Scalar rows use ``--queries`` random pairs, batched rows ``--batch`` (one call e
 
 OMPL's ``DubinsStateSpace.distance`` is called from Python the way a user would: set the
 two states, then ask for the distance. Every row runs in this one process on the same
-random queries, so the ratios are comparable even on a noisy machine.
+random queries; OMPL and the batched rows are timed in five alternating rounds and the
+best of each is reported, so that the ratios hold on a noisy machine.
 """
 
 from __future__ import annotations
@@ -84,8 +85,16 @@ def main() -> None:
     brng = np.random.default_rng(args.seed)
     bs = np.column_stack([brng.uniform(-5, 5, nb), brng.uniform(-5, 5, nb), brng.uniform(-np.pi, np.pi, nb)])
     bg = np.column_stack([brng.uniform(-5, 5, nb), brng.uniform(-5, 5, nb), brng.uniform(-np.pi, np.pi, nb)])
-    for name, func in (("batch.shortest_lengths", batch.shortest_lengths), ("batch.feasible_lengths", batch.feasible_lengths)):
-        rows.append((name, rate(lambda a, b: func(a, b), [(bs, bg)]) * nb))
+    # the batched rows and the peer in alternating rounds, best of each: both see the same machine
+    batched = {"batch.shortest_lengths": batch.shortest_lengths, "batch.feasible_lengths": batch.feasible_lengths}
+    best = dict.fromkeys(batched, 0.0)
+    peer = 0.0 if ompl is not None else None
+    for _ in range(5):
+        if ompl is not None:
+            peer = max(peer, rate(ompl, pairs, repeat=1))
+        for name, func in batched.items():
+            best[name] = max(best[name], rate(lambda a, b: func(a, b), [(bs, bg)], repeat=1) * nb)
+    rows += list(best.items())
     # elongate, many pairs at once: closed-form lengths (>= lm + 2 pi r), and a mix of all kinds
     ne = max(1, min(2000, nb // 40))
     fb = batch.feasible_lengths(bs[:ne], bg[:ne])
@@ -101,7 +110,6 @@ def main() -> None:
             elongate(bs[i], bg[i], lens[i])
         slow = ne / (time.perf_counter() - t0)
         print(f"batch.elongate, {ne} pairs, {name}: {fast:,.0f} paths/s (scalar loop {slow:,.0f} paths/s)")
-    peer = rate(ompl, pairs) if ompl is not None else None
     print(f"{len(pairs)} random scalar queries (elongate: {len(with_length)}), {nb} batched, poses in [-5, 5]^2, radius 1")
     print(f"{'function':<34}{'queries/s':>12}{'vs OMPL':>10}")
     for name, value in rows:

@@ -47,6 +47,7 @@ class Fleet:
         self._full_steps = np.full(self.num_envs, self.dt)
         self._half_rate = 0.5 * self.speeds / self.radii  # half the top turn rate
         self._row_offsets = (np.arange(self.num_envs * self.n_agents) * self.n_agents).reshape(shape + (1,))
+        self._env_offsets = (np.arange(self.num_envs) * self.n_agents).reshape(-1, 1, 1)
         # the slots as complex numbers, for frame_features (kept in step by place_slots)
         self._slot_z = np.zeros(shape, dtype=complex)
         self._slot_ih = np.full(shape, 1j)
@@ -142,30 +143,27 @@ class Fleet:
         the vehicle's. Positions and headings are complex numbers here: ``(z_j - z_i) conj(h_i)``
         is j seen from i and ``h_j conj(h_i)`` the relative heading, ``h = exp(i theta)``; a
         pair of complex numbers ``(z, i conj(h))`` is the four floats ``x, y, sin, cos`` in
-        memory. The slot sits on the diagonal (a vehicle is its own nearest "neighbour"), so
-        one sort and one gather serve both.
+        memory. Only the distances are computed for every pair; the rest for the chosen.
         """
         p = self.poses
         e, n = p.shape[:2]
         z = p[..., :2].copy().view(complex)[..., 0]  # x + i y
         heads = np.exp(1j * p[..., 2])
         back = heads.conj()  # rotates into vehicle i's frame
-        pairs = np.empty((e, n, n, 2), dtype=complex)
-        rel = pairs[..., 0]
-        np.multiply(z[:, None, :] - z[:, :, None], back[:, :, None], out=rel)  # [e, i, j]: j seen from i
-        np.multiply(1j * back[:, None, :], heads[:, :, None], out=pairs[..., 1])  # i conj(h_j conj(h_i))
-        on_diag = pairs.reshape(e, n * n, 2)[:, ::n + 1]  # a view of the [e, i, i] entries
-        np.multiply(self._slot_z - z, back, out=on_diag[..., 0])
-        np.multiply(self._slot_ih, heads, out=on_diag[..., 1])
-        if k == 0:
-            return on_diag.view(np.float64).reshape(e, n, 4)
-        dist = np.abs(rel)
-        dist.reshape(e, n * n)[:, ::n + 1] = -1.0  # the slot first
-        if 4 * k < n:  # partial selection, then order the chosen few
-            part = np.argpartition(dist, k, axis=2)[:, :, :k + 1]
-            order = np.take_along_axis(part, np.take_along_axis(dist, part, axis=2).argsort(axis=2, kind="stable"),
-                                       axis=2)
-        else:
-            order = dist.argsort(axis=2, kind="stable")[:, :, :k + 1]
-        order += self._row_offsets  # [e, i, :] indexes row e * n + i of the flattened pairs
-        return pairs.reshape(-1, 2)[order].view(np.float64).reshape(e, n, 4 * (k + 1))
+        out = np.empty((e, n, k + 1, 2), dtype=complex)
+        np.multiply(self._slot_z - z, back, out=out[:, :, 0, 0])
+        np.multiply(self._slot_ih, heads, out=out[:, :, 0, 1])
+        if k:
+            offsets = z[:, None, :] - z[:, :, None]  # [e, i, j]: z_j - z_i
+            dist = np.abs(offsets)
+            dist.reshape(e, n * n)[:, ::n + 1] = np.inf  # not oneself
+            if 4 * k < n:  # partial selection, then order the chosen few
+                part = np.argpartition(dist, k - 1, axis=2)[:, :, :k]
+                order = np.take_along_axis(part, np.take_along_axis(dist, part, axis=2).argsort(axis=2, kind="stable"),
+                                           axis=2)
+            else:
+                order = dist.argsort(axis=2, kind="stable")[:, :, :k]
+            np.multiply(offsets.reshape(-1)[order + self._row_offsets], back[..., None], out=out[:, :, 1:, 0])
+            order += self._env_offsets  # [e, i, :] indexes vehicle e * n + j of the flattened fleet
+            np.multiply(1j * back.reshape(-1)[order], heads[..., None], out=out[:, :, 1:, 1])  # i conj(h_j conj(h_i))
+        return out.view(np.float64).reshape(e, n, 4 * (k + 1))

@@ -234,6 +234,30 @@ def test_observation_layout():
     assert o[12] == pytest.approx(min(100.0, fs.l1 - b), abs=1e-5)
 
 
+@pytest.mark.parametrize("n, k", [(1, 3), (2, 1), (6, 0), (6, 3), (6, 5), (12, 3), (40, 2)])
+def test_frame_features_match_a_plain_loop(n, k):
+    rng = np.random.default_rng(n * 10 + k)
+    fleet = Fleet(3, n, 0.1, 0.1, 0.1)
+    fleet.poses[:] = np.concatenate([rng.uniform(-5, 5, (3, n, 2)), rng.uniform(-math.pi, math.pi, (3, n, 1))], -1)
+    for e in range(3):
+        fleet.place_slots(e, np.concatenate([rng.uniform(-5, 5, (n, 2)), rng.uniform(-3, 3, (n, 1))], -1))
+    k = min(k, n - 1)
+    got = fleet.frame_features(k)
+    assert got.shape == (3, n, 4 * (k + 1))
+
+    def seen(me, other):  # position and heading of `other` in the frame of `me`
+        dx, dy = other[0] - me[0], other[1] - me[1]
+        c, s = math.cos(me[2]), math.sin(me[2])
+        return [c * dx + s * dy, -s * dx + c * dy, math.sin(other[2] - me[2]), math.cos(other[2] - me[2])]
+
+    for e in range(3):
+        p = fleet.poses[e]
+        for i in range(n):
+            others = sorted((math.dist(p[i, :2], p[j, :2]), j) for j in range(n) if j != i)[:k]
+            want = seen(p[i], fleet.slots[e, i]) + [v for _, j in others for v in seen(p[i], p[j])]
+            assert got[e, i] == pytest.approx(want, abs=1e-12)
+
+
 def test_read_only_state():
     env = formation_v0.parallel_env()
     env.reset(seed=0)
