@@ -66,11 +66,11 @@ VARIANTS = {
 METRICS = ("formation_error", "heading_rmse", "success_rate", "arrival_spread", "collisions")
 
 
-def score(policy, features: bool = False) -> dict:
+def score(policy, features: bool = False, episodes: int = EPISODES) -> dict:
     """Evaluate ``policy`` on every suite; returns ``{suite: summary}``."""
     out = {}
     for suite, kw in SUITES.items():
-        result = evaluate(policy, episodes=EPISODES, seed=EVAL_SEED, feasibility_features=features, **COMMON, **kw)
+        result = evaluate(policy, episodes=episodes, seed=EVAL_SEED, feasibility_features=features, **COMMON, **kw)
         result.pop("per_episode")
         out[suite] = json_ready(result)
     return out
@@ -179,15 +179,17 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--variants", nargs="+", choices=tuple(VARIANTS), default=list(VARIANTS))
     parser.add_argument("--baselines-only", action="store_true")
+    parser.add_argument("--episodes", type=int, default=EPISODES,
+                        help=f"episodes per suite (the protocol: {EPISODES}; fewer only for a smoke test)")
     parser.add_argument("--out-dir", default="out/rl_benchmark")
     args = parser.parse_args()
-    if args.timesteps < 1:
-        parser.error(f"--timesteps must be positive; got {args.timesteps}")
+    if args.timesteps < 1 or args.episodes < 1:
+        parser.error("--timesteps and --episodes must be positive")
     os.makedirs(args.out_dir, exist_ok=True)
 
     results, curves, timing = {}, {}, {}
     for name in ("random", "shortest", "oracle"):
-        results[name] = [score(name)]
+        results[name] = [score(name, episodes=args.episodes)]
         print(f"{name}: done", file=sys.stderr)
     if not args.baselines_only:
         for variant in args.variants:
@@ -197,12 +199,12 @@ def main() -> None:
                 start = time.perf_counter()
                 policy, curve = train(variant, seed, args.timesteps, os.path.join(args.out_dir, "runs", f"{variant}-{seed}"))
                 timing[f"{variant}-{seed}"] = time.perf_counter() - start
-                results[row].append(score(policy, VARIANTS[variant]["feasibility_features"]))
+                results[row].append(score(policy, VARIANTS[variant]["feasibility_features"], args.episodes))
                 curves[variant].append(curve)
                 print(f"{row} seed {seed}: trained in {timing[f'{variant}-{seed}']:.0f} s", file=sys.stderr)
         plot_curves(curves, os.path.join(args.out_dir, "learning_curves.png"))
     with open(os.path.join(args.out_dir, "results.json"), "w") as fh:
-        json.dump(json_ready({"timesteps": args.timesteps, "seeds": args.seeds, "train_seconds": timing,
+        json.dump(json_ready({"timesteps": args.timesteps, "seeds": args.seeds, "episodes": args.episodes, "train_seconds": timing,
                               "curves": curves, "results": results}), fh, indent=1)
     text = table(results)
     with open(os.path.join(args.out_dir, "table.md"), "w") as fh:

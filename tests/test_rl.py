@@ -42,6 +42,21 @@ def test_parameter_shared_ppo_on_formation_end_to_end(tmp_path, backend):
     assert (tmp_path / f"model_{backend}.zip").exists()
 
 
+def test_rl_benchmark_protocol_end_to_end(tmp_path):
+    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "rl_benchmark.py"), "--timesteps", "2000",
+                           "--seeds", "0", "--variants", "shaped+feat", "--episodes", "1", "--out-dir", str(tmp_path)],
+                          capture_output=True, text=True, cwd=ROOT, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    results = json.loads((tmp_path / "results.json").read_text())
+    rows = results["results"]
+    assert list(rows) == ["random", "shortest", "oracle", "PPO shaped+feat (2k)"]
+    assert set(rows["oracle"][0]) == {"paper-A", "paper-B", "paper-C", "random-3", "random-6", "random-12"}
+    assert max(s["formation_error"] for s in rows["oracle"][0].values()) < 1e-2  # the oracle really flies the plan
+    assert results["curves"]["shaped+feat"][0][0][0] > 0  # (steps, formation_error, heading_rmse) rows
+    assert "| PPO shaped+feat (2k) |" in (tmp_path / "table.md").read_text()
+    assert (tmp_path / "learning_curves.png").exists() and (tmp_path / "runs" / "shaped+feat-0" / "model.zip").exists()
+
+
 def test_vehicle_vec_env_resets_in_the_same_step():
     envs = FormationVectorEnv(num_envs=2, n_agents=3, formation="line", dt=2.0, arrival_time=3.0)
     venv = vehicle_vec_env(envs)
