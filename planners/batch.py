@@ -23,19 +23,27 @@ REGIONS = ("CCC", "O1", "O2", "O3", "O4", "O5", "nablaO")
 _CCC = {"LRL": (4, 5), "RLR": (6, 7)}  # indices of the two solutions in LABELS
 
 
-_CHUNK = 16384  # queries per block: keeps the temporaries in cache
+_CHUNK = 16384  # the smallest block worth a thread
+_MAX_CHUNK = 131072  # the largest: beyond it the temporaries fall out of cache
+_WORKERS = max(1, min(4, os.cpu_count() or 1))
 _pool = None
 
 
 def _map_chunks(func, s, g, r) -> list:
-    """``func`` over blocks of the queries, on a thread pool (numpy releases the GIL)."""
+    """``func`` over blocks of the queries, on a thread pool (numpy releases the GIL).
+
+    Blocks are large (one per worker, within ``_CHUNK .. _MAX_CHUNK``): each array call
+    releases and retakes the GIL, and with small blocks the threads queue for it instead of
+    computing side by side.
+    """
     global _pool
     m = s.shape[0]
     if m <= 2 * _CHUNK:
         return [func(s, g, r)]
     if _pool is None:
-        _pool = ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1)))
-    return list(_pool.map(lambda k: func(s[k:k + _CHUNK], g[k:k + _CHUNK], r[k:k + _CHUNK]), range(0, m, _CHUNK)))
+        _pool = ThreadPoolExecutor(max_workers=_WORKERS)
+    size = min(max(_CHUNK, -(-m // _WORKERS)), _MAX_CHUNK)
+    return list(_pool.map(lambda k: func(s[k:k + size], g[k:k + size], r[k:k + size]), range(0, m, size)))
 
 
 def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -78,12 +86,13 @@ def relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray):
     canonical within SNAP as in :func:`planners.words.relative`."""
     dx = (goals[:, 0] - starts[:, 0]) / r
     dy = (goals[:, 1] - starts[:, 1]) / r
-    c, s = np.cos(starts[:, 2]), np.sin(starts[:, 2])
+    theta = np.ascontiguousarray(starts[:, 2])  # trig on a strided column is several times slower
+    c, s = np.cos(theta), np.sin(theta)
     X, Y = c * dx + s * dy, -s * dx + c * dy
     diff = goals[:, 2] - starts[:, 2]
     b = diff - TWO_PI * np.round(diff * _INV_2PI)  # in [-pi, pi], small ones keep their precision
     b[np.abs(b) < SNAP] = 0.0
-    b[b < 0.0] += TWO_PI
+    b += TWO_PI * (b < 0.0)
     at = X * X + Y * Y < SNAP * SNAP
     X[at] = 0.0
     Y[at] = 0.0
@@ -120,11 +129,12 @@ def _csc_cross(vx, vy, b, left_first):
     return t, p, q
 
 
-def _ccc(c1y: float, c2x, c2y, b, left_outer):
+def _ccc(c1y: float, c2x, c2y, b, left_outer, compact: bool = False):
     """Both solutions. The middle circle's centre is at 2r from both outer centres, at angle
     ``theta_v +- alpha`` from the first (``alpha = acos(D / 4)``) and ``theta_v + pi -+ alpha``
     from the second, so one atan2 and one acos give every arc. Only queries whose centres
-    are within 4r are computed; the others are NaN."""
+    are within 4r are computed; the others are NaN, or with ``compact`` left out: then the
+    result is ``(idx, solutions)``, the solutions of the queries ``idx`` only."""
     vx, vy = c2x, c2y - c1y
     d = _norm(vx, vy)
     idx = np.flatnonzero(d <= 4.0 + SNAP)
@@ -148,7 +158,7 @@ def _ccc(c1y: float, c2x, c2y, b, left_outer):
             t[same] = _mod(-b[same])
         p[same] = 0.0 if sign > 0 else TWO_PI
         q[same] = 0.0
-        if len(idx) < m:
+        if len(idx) < m and not compact:
             full = []
             for arr in (t, p, q):
                 spread = np.full(m, np.nan)
@@ -156,11 +166,14 @@ def _ccc(c1y: float, c2x, c2y, b, left_outer):
                 full.append(spread)
             t, p, q = full
         out.append((t, p, q))
-    return out
+    return (idx, out) if compact else out
 
 
-def _words(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> list:
-    """The eight candidates as a list of ``(t, p, q)`` arrays, NaN where a word does not exist."""
+def _words(X: np.ndarray, Y: np.ndarray, b: np.ndarray, compact: bool = False) -> list:
+    """The eight candidates as a list of ``(t, p, q)`` arrays, NaN where a word does not exist.
+
+    With ``compact`` the CCC words come as ``(idx, (t, p, q))``: computed for the queries
+    ``idx`` only, whose outer centres are close enough for one."""
     ahead = (X > 0.0) & (np.abs(Y) <= STRAIGHT_SNAP * np.maximum(1.0, X)) & ((b < SNAP) | (b > TWO_PI - SNAP))
     if ahead.any():
         Y, b = Y.copy(), b.copy()
@@ -169,15 +182,17 @@ def _words(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> list:
     sb, cb = np.sin(b), np.cos(b)
     glx, gly = X - sb, Y + cb
     grx, gry = X + sb, Y - cb
-    lrl = _ccc(1.0, glx, gly, b, True)
-    rlr = _ccc(-1.0, grx, gry, b, False)
-    return [
+    lrl = _ccc(1.0, glx, gly, b, True, compact)
+    rlr = _ccc(-1.0, grx, gry, b, False, compact)
+    csc = [
         _csc_same(glx, gly - 1.0, b, True),
         _csc_same(grx, gry + 1.0, b, False),
         _csc_cross(grx, gry - 1.0, b, True),
         _csc_cross(glx, gly + 1.0, b, False),
-        lrl[0], lrl[1], rlr[0], rlr[1],
     ]
+    if compact:
+        return csc + [(lrl[0], w) for w in lrl[1]] + [(rlr[0], w) for w in rlr[1]]
+    return csc + [lrl[0], lrl[1], rlr[0], rlr[1]]
 
 
 def word_params(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -224,18 +239,22 @@ def shortest_lengths(starts, goals, radius=1.0, words: bool = False):
 
 
 def _shortest_chunk(s, g, r, words):
-    cands = _words(*relative(s, g, r))
-    if not words:
-        best = None
-        for k, (t, p, q) in enumerate(cands):
-            total = t + p
-            total += q
-            if k >= 4:
-                total[~(p > np.pi)] = np.nan
-            best = total if best is None else np.fmin(best, total, out=best)
-        return r * best
-    idx, lmin = _best(cands, _lengths(cands))
-    return r * lmin, np.asarray(LABELS)[idx]
+    if words:
+        cands = _words(*relative(s, g, r))
+        idx, lmin = _best(cands, _lengths(cands))
+        return r * lmin, np.asarray(LABELS)[idx]
+    cands = _words(*relative(s, g, r), compact=True)
+    best = None
+    for t, p, q in cands[:4]:
+        total = t + p
+        total += q
+        best = total if best is None else np.fmin(best, total, out=best)
+    for idx, (t, p, q) in cands[4:]:  # CCC, only where it exists; a minor middle arc never wins
+        total = t + p
+        total += q
+        total[~(p > np.pi)] = np.nan
+        best[idx] = np.fmin(best[idx], total)
+    return r * best
 
 
 def _nan_inf(a: np.ndarray) -> np.ndarray:
