@@ -2,15 +2,15 @@
 
     pip install torch==2.13.0 && pip install ".[rl]"     # torch first: the CPU build
     python benchmarks/rl_benchmark.py --baselines-only                       # random / shortest / oracle rows
-    python benchmarks/rl_benchmark.py --variants shaped --seeds 0 1 2        # one PPO row (3 seeds)
-    python benchmarks/rl_benchmark.py                                        # the whole table (about an hour)
+    python benchmarks/rl_benchmark.py --variants shaped                      # one PPO row (seeds 0 1 2)
+    python benchmarks/rl_benchmark.py                                        # the whole table (about 30 minutes)
 
 Protocol (the constants below are the protocol; change them and it is another benchmark):
 
 - Training: PPO (Stable-Baselines3 defaults but ``n_steps=256``, ``batch_size=1024``; one
   policy shared by every vehicle) on the batched ``FormationVectorEnv`` with 16 random
   6-vehicle triangle formations at a time, observations normalised by ``VecNormalize``
-  (rewards not), for ``--timesteps`` vehicle-steps (default 1,000,000), discount ``GAMMA``
+  (rewards not), for ``--timesteps`` vehicle-steps (default 2,000,000), discount ``GAMMA``
   (also the shaping discount), seeds ``--seeds``. Four variants: reward ``sparse`` or
   ``shaped``, with or without ``feasibility_features`` (``+feat``). Every ``EVAL_EVERY``
   steps the policy is scored on ``CURVE_EPISODES`` random-6 episodes: the learning curves
@@ -175,7 +175,7 @@ def plot_curves(curves: dict, path: str) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--timesteps", type=int, default=1_000_000, help="vehicle-steps per PPO run")
+    parser.add_argument("--timesteps", type=int, default=2_000_000, help="vehicle-steps per PPO run")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--variants", nargs="+", choices=tuple(VARIANTS), default=list(VARIANTS))
     parser.add_argument("--baselines-only", action="store_true")
