@@ -3,7 +3,8 @@
     pip install torch==2.13.0 && pip install ".[rl]"     # torch first: the CPU build
     python examples/train_sb3_arrival.py --timesteps 200000 --seed 0 [--reward shaped] [--feasibility-features]
 
-Saves the model, the learning curve (CSV and PNG) in ``--out-dir``, then scores the trained
+Observations are normalised by SB3's ``VecNormalize``. Saves the model, the normaliser's
+statistics and the learning curve (CSV and PNG) in ``--out-dir``, then scores the trained
 policy with the evaluation code of ``dubins-env evaluate`` on a one-vehicle formation task
 (random start in ``(-5, 5)^2``, slot at the origin, arrival time ``(1 + slack)`` times the
 shortest).
@@ -36,20 +37,23 @@ def main() -> None:
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     torch.set_num_threads(1)
     os.makedirs(args.out_dir, exist_ok=True)
     kw = dict(dt=args.dt, reward=args.reward, feasibility_features=args.feasibility_features)
-    env = Monitor(gym.make("dubins_env/Arrival-v0", **kw))
+    env = VecNormalize(DummyVecEnv([lambda: Monitor(gym.make("dubins_env/Arrival-v0", **kw))]), norm_obs=True,
+                       norm_reward=False)  # observations normalised, as in benchmarks/rl_benchmark.py
     model = PPO("MlpPolicy", env, seed=args.seed, verbose=0, n_steps=min(1024, max(64, args.timesteps)),
                 batch_size=64)
     curve = learning_curve_callback()
     model.learn(total_timesteps=args.timesteps, callback=curve)
     model.save(os.path.join(args.out_dir, "model"))
+    env.save(os.path.join(args.out_dir, "vecnormalize.pkl"))
     save_curve(curve.rows, os.path.join(args.out_dir, "learning_curve.csv"),
                os.path.join(args.out_dir, "learning_curve.png"), f"PPO on Arrival-v0 ({args.reward} reward)")
 
-    result = evaluate(SB3Policy(model, name="ppo"), episodes=args.episodes, seed=1000 + args.seed, n_agents=1,
+    result = evaluate(SB3Policy(model, name="ppo", normalizer=env), episodes=args.episodes, seed=1000 + args.seed, n_agents=1,
                       formation=np.zeros((1, 3)), scenario="random", dt=args.dt, arrival_slack=args.slack,
                       feasibility_features=args.feasibility_features, reward=args.reward)
     result.pop("per_episode")

@@ -7,9 +7,10 @@
 ``--backend supersuit``: ``formation_v0.parallel_env`` through SuperSuit's
 ``pettingzoo_env_to_vec_env_v1`` and ``concat_vec_envs_v1`` (every vehicle is one SB3 env
 sharing the policy). ``--backend vector``: the batched ``FormationVectorEnv`` seen vehicle
-by vehicle (:func:`dubins_env.sb3.vehicle_vec_env`). Saves the model and the learning curve
-(CSV and PNG) in ``--out-dir``, then scores the policy with the evaluation code of
-``dubins-env evaluate``.
+by vehicle (:func:`dubins_env.sb3.vehicle_vec_env`). Observations are normalised by SB3's
+``VecNormalize``, as in ``benchmarks/rl_benchmark.py``. Saves the model, the normaliser's
+statistics and the learning curve (CSV and PNG) in ``--out-dir``, then scores the policy
+with the evaluation code of ``dubins-env evaluate``.
 """
 
 import argparse
@@ -38,7 +39,7 @@ def main() -> None:
 
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import VecMonitor
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     torch.set_num_threads(1)
     os.makedirs(args.out_dir, exist_ok=True)
@@ -55,16 +56,17 @@ def main() -> None:
             concat.seed = lambda seed=None: concat.reset(seed=seed)
     else:
         venv = vehicle_vec_env(FormationVectorEnv(num_envs=args.num_envs, **kw))
-    venv = VecMonitor(venv)
+    venv = VecNormalize(VecMonitor(venv), norm_obs=True, norm_reward=False)  # the RL benchmark's setting
     n_steps = max(16, min(256, args.timesteps // max(1, venv.num_envs)))
     model = PPO("MlpPolicy", venv, seed=args.seed, verbose=0, n_steps=n_steps, batch_size=256)
     curve = learning_curve_callback()
     model.learn(total_timesteps=args.timesteps, callback=curve)
     model.save(os.path.join(args.out_dir, f"model_{args.backend}"))
+    venv.save(os.path.join(args.out_dir, f"vecnormalize_{args.backend}.pkl"))
     save_curve(curve.rows, os.path.join(args.out_dir, f"learning_curve_{args.backend}.csv"),
                os.path.join(args.out_dir, f"learning_curve_{args.backend}.png"),
                f"parameter-shared PPO, {args.backend}, {args.reward} reward")
-    result = evaluate(SB3Policy(model, name=f"ppo-{args.backend}"), episodes=args.episodes, seed=1000 + args.seed,
+    result = evaluate(SB3Policy(model, name=f"ppo-{args.backend}", normalizer=venv), episodes=args.episodes, seed=1000 + args.seed,
                       scenario="random", **kw)
     result.pop("per_episode")
     print(json.dumps(json_ready(result)))

@@ -31,6 +31,7 @@ def test_ppo_on_arrival_end_to_end(tmp_path):
     result = _run("train_sb3_arrival.py", "--timesteps", "1024", "--episodes", "2", tmp=tmp_path)
     assert KEYS <= set(result) and result["episodes"] == 2 and result["n_agents"] == 1
     assert (tmp_path / "model.zip").exists() and (tmp_path / "learning_curve.png").exists()
+    assert (tmp_path / "vecnormalize.pkl").exists()
     assert (tmp_path / "learning_curve.csv").read_text().startswith("timesteps,episode_return")
 
 
@@ -39,7 +40,7 @@ def test_parameter_shared_ppo_on_formation_end_to_end(tmp_path, backend):
     result = _run("train_sb3_formation.py", "--backend", backend, "--timesteps", "2000", "--num-envs", "2",
                   "--episodes", "1", tmp=tmp_path)
     assert KEYS <= set(result) and result["policy"] == f"ppo-{backend}"
-    assert (tmp_path / f"model_{backend}.zip").exists()
+    assert (tmp_path / f"model_{backend}.zip").exists() and (tmp_path / f"vecnormalize_{backend}.pkl").exists()
 
 
 def test_rl_benchmark_protocol_end_to_end(tmp_path):

@@ -51,3 +51,13 @@ def test_numpy_and_list_poses_are_accepted_and_not_changed():
     path = shortest_path(start, goal)
     assert path.start.theta == 7.0  # the heading the caller gave is kept, not wrapped
     assert list(start) == [0.0, 0.0, 7.0] and goal == [3, 4, -1]
+
+
+def test_the_core_never_imports_the_rl_libraries():
+    import subprocess
+    import sys
+
+    code = ("import sys, planners, dubins_env, dubins_env.vector, dubins_env.evaluation, dubins_env.cli; "
+            "print(sorted(m for m in ('torch', 'stable_baselines3', 'supersuit', 'ray') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
