@@ -87,9 +87,58 @@ def obstacle_boxes(obstacles: Sequence[np.ndarray]) -> np.ndarray:
     return np.array([[p[:, 0].min(), p[:, 1].min(), p[:, 0].max(), p[:, 1].max()] for p in obstacles])
 
 
+SWEEP_FROM = 100  # fleets larger than this use the sweep instead of the full square
+
+
 @functools.lru_cache(maxsize=64)
 def _upper(n: int) -> np.ndarray:
     return np.triu(np.ones((n, n), dtype=bool), 1)
+
+
+def _square(positions: np.ndarray, reach: float):
+    """Every pair: ``(clearance (E,), close pairs [(e, i, j), ...] with i < j)``."""
+    e_count, n = positions.shape[:2]
+    x, y = positions[..., 0], positions[..., 1]
+    dx = x[:, :, None] - x[:, None, :]  # the full N x N square: broadcasting beats gathering pairs
+    dy = y[:, :, None] - y[:, None, :]
+    d2 = dx * dx + dy * dy
+    d2.reshape(e_count, n * n)[:, ::n + 1] = np.inf  # a vehicle and itself
+    clearance = np.sqrt(d2.min(axis=(1, 2))) - reach
+    close = d2 < reach * reach
+    close &= _upper(n)
+    return clearance, (np.argwhere(close).tolist() if np.count_nonzero(close) else [])
+
+
+def _sweep(positions: np.ndarray, reach: float):
+    """Sort and sweep, the same answer as :func:`_square` for large fleets, but a clearance
+    capped at ``reach`` (a lower bound is all conservative advancement needs).
+
+    Vehicles are sorted along each env's wider axis; the pairs ``o`` places apart in that
+    order are compared for ``o = 1, 2, ...`` while any of them is closer than ``2 reach``
+    along the axis. A pair never compared is at least ``2 reach`` apart.
+    """
+    e_count, n = positions.shape[:2]
+    extent = positions.max(axis=1) - positions.min(axis=1)  # (E, 2)
+    along = (extent[:, 1] > extent[:, 0]).astype(int)[:, None]  # 0: x, 1: y
+    a = np.where(along == 0, positions[..., 0], positions[..., 1])
+    b = np.where(along == 0, positions[..., 1], positions[..., 0])
+    order = np.argsort(a, axis=1, kind="stable")
+    a, b = np.take_along_axis(a, order, 1), np.take_along_axis(b, order, 1)
+    cut = 2.0 * reach
+    nearest = np.full(e_count, cut * cut)
+    found = []
+    for o in range(1, n):
+        da = a[:, o:] - a[:, :-o]
+        near = da < cut
+        if not np.count_nonzero(near):
+            break
+        db = b[:, o:] - b[:, :-o]
+        d2 = np.where(near, da * da + db * db, np.inf)
+        np.minimum(nearest, d2.min(axis=1), out=nearest)
+        for e, k in np.argwhere(d2 < reach * reach).tolist():
+            i, j = int(order[e, k]), int(order[e, k + o])
+            found.append((e, min(i, j), max(i, j)))
+    return np.sqrt(nearest) - reach, sorted(found)
 
 
 def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> Tuple[List[List[Contact]], np.ndarray]:
@@ -108,17 +157,9 @@ def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> Tupl
         return out, clearance
     reach = 2.0 * radius * (1.0 + 1e-9) + 1e-12
     if n > 1:
-        x, y = positions[..., 0], positions[..., 1]
-        dx = x[:, :, None] - x[:, None, :]  # the full N x N square: broadcasting beats gathering pairs
-        dy = y[:, :, None] - y[:, None, :]
-        d2 = dx * dx + dy * dy
-        d2.reshape(e_count, n * n)[:, ::n + 1] = np.inf  # a vehicle and itself
-        clearance = np.sqrt(d2.min(axis=(1, 2))) - reach
-        close = d2 < reach * reach
-        close &= _upper(n)
-        if np.count_nonzero(close):
-            for e, i, j in np.argwhere(close).tolist():
-                out[e].append((i, j))
+        clearance, close = (_square if n <= SWEEP_FROM else _sweep)(positions, reach)
+        for e, i, j in close:
+            out[e].append((i, j))
     if len(boxes):
         x, y = positions[..., 0, None], positions[..., 1, None]
         # max-norm distance to each box; the box is hit once it is <= radius

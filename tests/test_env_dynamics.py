@@ -324,6 +324,23 @@ def test_skipped_collision_checks_never_miss_a_contact(seed):
     assert began >= 3 and skipped > 50  # contacts happened, and many steps were skipped
 
 
+def test_sort_and_sweep_finds_the_pairs_of_the_full_square():
+    from dubins_env.collisions import _square, _sweep
+
+    rng = np.random.default_rng(0)
+    for trial in range(200):
+        e, n, half = int(rng.integers(1, 4)), int(rng.integers(2, 150)), rng.uniform(0.5, 30.0)
+        pos = rng.uniform(-half, half, (e, n, 2))
+        if trial % 3 == 0:
+            pos[..., 0] *= 0.01  # a column: the sweep must pick the other axis
+        if trial % 5 == 0:
+            pos[:, : n // 2] = pos[:, :1]  # coincident vehicles
+        full, pairs = _square(pos, 0.5)
+        capped, swept = _sweep(pos, 0.5)
+        assert [tuple(p) for p in pairs] == [tuple(p) for p in swept]
+        assert capped == pytest.approx(np.minimum(full, 0.5), abs=1e-12)  # a lower bound, exact below reach
+
+
 def test_near_misses_among_the_candidates_are_not_contacts():
     # candidates the broad phase lets through that do not touch: a disc by a box corner
     # (bounding boxes overlap) and a pair a hair further apart than two radii
