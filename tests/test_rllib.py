@@ -41,3 +41,24 @@ def test_multi_agent_ppo_end_to_end(tmp_path):
     assert result["policy"] == "ppo-rllib" and result["n_agents"] == 3 and result["episodes"] == 1
     assert (tmp_path / "checkpoint" / "rllib_checkpoint.json").exists()
     assert (tmp_path / "learning_curve.csv").read_text().startswith("timesteps,episode_return")
+
+
+def test_the_same_script_runs_on_a_multi_node_cluster(tmp_path):
+    # three Ray nodes (raylets) on this machine, one CPU each: the two env runners cannot
+    # share the driver's node, so sampling really happens on other nodes
+    from ray.cluster_utils import Cluster
+
+    cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1})
+    try:
+        for _ in range(2):
+            cluster.add_node(num_cpus=1)
+        cluster.wait_for_nodes()
+        proc = subprocess.run([sys.executable, str(ROOT / "examples" / "train_rllib_formation.py"), "--address",
+                               cluster.address, "--num-env-runners", "2", "--timesteps", "1000", "--batch-size", "500",
+                               "--n-agents", "3", "--episodes", "1", "--out-dir", str(tmp_path)],
+                              capture_output=True, text=True, cwd=ROOT, timeout=900)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        assert "Connecting to existing Ray cluster" in proc.stderr  # it joined, rather than starting its own
+        assert json.loads(proc.stdout.strip().splitlines()[-1])["policy"] == "ppo-rllib"
+    finally:
+        cluster.shutdown()
