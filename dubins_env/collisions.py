@@ -146,9 +146,11 @@ def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> Tupl
 
     Candidates are vehicle pairs closer than ``2 radius`` (plus a margin of 1e-9) and
     vehicle/obstacle pairs whose bounding boxes overlap: exact for the narrow phase, no
-    contact pymunk would report is left out. The clearance (E,) is how much closer any
-    pair, or any vehicle and obstacle box (in the max-norm), must come before it becomes
-    a candidate: ``inf`` with nothing to collide with, <= 0 when there are candidates.
+    contact pymunk would report is left out. The clearance (E,) is a lower bound on how
+    much closer any pair, or any vehicle and obstacle box (in the max-norm), must come
+    before it becomes a candidate: exact with up to ``SWEEP_FROM`` vehicles, capped at the
+    pair reach above that (see :func:`_sweep`); ``inf`` with nothing to collide with,
+    <= 0 when there are candidates.
     """
     e_count, n = positions.shape[:2]
     out: List[List[Contact]] = [[] for _ in range(e_count)]
