@@ -1,14 +1,17 @@
 """Gymnasium and PettingZoo environments for fleets of Dubins vehicles.
 
 Importing the package registers ``dubins_env/Arrival-v0`` and ``dubins_env/Formation-v0``
-with Gymnasium; the PettingZoo environment is :mod:`dubins_env.formation_v0`.
+with Gymnasium (Formation-v0 with :class:`dubins_env.vector.FormationVectorEnv` as its
+``vector_entry_point``, for ``gymnasium.make_vec``); the PettingZoo environment is
+:mod:`dubins_env.formation_v0`.
 """
 
 import gymnasium
 
 __version__ = "0.1.0"
 
-for _id, _entry in (("dubins_env/Arrival-v0", "dubins_env.arrival:ArrivalEnv"),
-                    ("dubins_env/Formation-v0", "dubins_env.centralized:FormationEnv")):
+for _id, _entry, _vector in (
+        ("dubins_env/Arrival-v0", "dubins_env.arrival:ArrivalEnv", None),
+        ("dubins_env/Formation-v0", "dubins_env.centralized:FormationEnv", "dubins_env.vector:make_vector_env")):
     if _id not in gymnasium.registry:
-        gymnasium.register(id=_id, entry_point=_entry)
+        gymnasium.register(id=_id, entry_point=_entry, vector_entry_point=_vector)

@@ -118,7 +118,13 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
         self._begin(self.np_random, options, known=(), starts=start[None], slots=goal[None],
                     arrival_time=length / float(self.config.speeds[0]))
         self._finished = False
-        return self.task.observe()[0, 0], self.task.step_info(0)
+        return self.task.observe()[0, 0], self._info()
+
+    def _info(self) -> Dict[str, Any]:
+        info = self.task.info(0)
+        info["position_error"] = float(info["position_errors"][0])
+        info["length_drawn"] = self.length_drawn
+        return info
 
     def step(self, action):
         if self._finished:
@@ -132,11 +138,6 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
         rewards, terminated, truncated = self.task.step(raw.reshape(1, 1), envs=np.array([0]))
         term, trunc = bool(terminated[0]), bool(truncated[0])
         self._finished = term or trunc
-        if self._finished:
-            info = self.task.final_info(0)
-            info["position_error"] = float(info["position_errors"][0])
-            info["length_drawn"] = self.length_drawn
-        else:
-            info = self.task.step_info(0)
+        info = self._info()
         self._after_step()
         return self.task.observe()[0, 0], float(rewards[0, 0]), term, trunc, info

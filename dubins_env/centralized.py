@@ -47,7 +47,12 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
         super().reset(seed=seed)
         self._begin(self.np_random, options)
         self._finished = False
-        return self.task.observe()[0].reshape(-1), self.task.step_info(0)
+        return self.task.observe()[0].reshape(-1), self._info(np.zeros(self.config.n_agents))
+
+    def _info(self, agent_rewards: np.ndarray) -> Dict[str, Any]:
+        info = self.task.info(0)
+        info["agent_rewards"] = agent_rewards
+        return info
 
     def step(self, action):
         if self._finished:
@@ -61,6 +66,6 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
         rewards, terminated, truncated = self.task.step(raw, envs=np.array([0]))
         term, trunc = bool(terminated[0]), bool(truncated[0])
         self._finished = term or trunc
-        info = self.task.final_info(0) if self._finished else self.task.step_info(0)
+        info = self._info(rewards[0].copy())
         self._after_step()
         return self.task.observe()[0].reshape(-1), float(rewards[0].sum()), term, trunc, info

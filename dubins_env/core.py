@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 TWO_PI = 2.0 * math.pi
+NOT_YET = -1.0  # arrival times and spreads that are not defined (yet): a time no episode has
 
 
 def wrap(theta: np.ndarray) -> np.ndarray:
@@ -26,8 +27,9 @@ class Fleet:
 
     Arrays: ``poses`` (E, N, 3), ``slots`` (E, N, 3), ``speeds`` and ``radii`` (E, N;
     fixed for the fleet's life, from the per-vehicle ``speeds`` and ``radii`` given),
-    ``time`` and ``arrival_time`` (E,), ``first_arrival`` (E, N; NaN until the vehicle is
-    first within ``pos_tol`` and ``heading_tol`` of its slot).
+    ``time`` and ``arrival_time`` (E,), ``arrived`` (E, N; whether the vehicle has been
+    within ``pos_tol`` and ``heading_tol`` of its slot at a step end) and ``first_arrival``
+    (E, N; the first such time, ``NOT_YET`` = -1.0 while ``arrived`` is False).
     """
 
     def __init__(self, num_envs: int, n_agents: int, dt: float, pos_tol: float, heading_tol: float,
@@ -42,7 +44,8 @@ class Fleet:
         self.radii = np.array(np.broadcast_to(np.asarray(radii, dtype=float), shape))
         self.time = np.zeros(self.num_envs)
         self.arrival_time = np.ones(self.num_envs)
-        self.first_arrival = np.full(shape, np.nan)
+        self.arrived = np.zeros(shape, dtype=bool)
+        self.first_arrival = np.full(shape, NOT_YET)
         self._last_step = self.dt * (1.0 + 1e-9)
         self._full_steps = np.full(self.num_envs, self.dt)
         self._half_rate = 0.5 * self.speeds / self.radii  # half the top turn rate
@@ -103,36 +106,48 @@ class Fleet:
         near = np.hypot(d[..., 0], d[..., 1]) <= self.pos_tol
         if not np.count_nonzero(near):  # the common case: nobody is at a slot
             return
-        first = self.first_arrival[envs]
-        new = near & (np.abs(wrap(d[..., 2])) <= self.heading_tol) & np.isnan(first)
+        new = near & (np.abs(wrap(d[..., 2])) <= self.heading_tol) & ~self.arrived[envs]
         if np.count_nonzero(new):
+            first = self.first_arrival[envs]
             first[new] = np.broadcast_to(self.time[envs][:, None], new.shape)[new]
             self.first_arrival[envs] = first
+            self.arrived[envs] = self.arrived[envs] | new
 
-    def scores(self) -> dict:
-        """Formation scores per env at the current time (meant for t = T).
+    def reset_arrivals(self, env: int) -> None:
+        self.arrived[env] = False
+        self.first_arrival[env] = NOT_YET
 
-        ``formation_error``: RMS over vehicles of the position error; ``heading_rmse``: RMS of
-        the heading error; ``shape_error``: RMS position error after removing the mean
-        translation; ``arrival_spread``: max - min of the first arrival times (NaN unless
-        every vehicle arrived); ``success``: every vehicle within tolerance now.
+    def scores(self, envs=slice(None)) -> dict:
+        """Formation scores of ``envs`` at the current time (at t = T: the episode's scores).
+
+        Per env (E,): ``formation_error``, the RMS over vehicles of the distance to the slot;
+        ``heading_rmse``, the RMS of the wrapped heading error; ``shape_error``, the RMS
+        position error after removing the mean translation; ``success``, every vehicle within
+        ``pos_tol`` and ``heading_tol`` now; ``all_arrived``; ``arrival_spread``, max - min of
+        the first arrival times once every vehicle has arrived, else ``NOT_YET`` (-1.0).
+        Per vehicle (E, N): ``position_errors``, ``heading_errors``, ``arrived`` and
+        ``arrival_times`` (``NOT_YET`` where not arrived). Every array is new.
         """
-        pos, head = self.errors()
-        d = self.poses[..., :2] - self.slots[..., :2]
-        centred = d - d.mean(axis=1, keepdims=True)
-        arrived = ~np.isnan(self.first_arrival)
-        spread = np.where(
-            arrived.all(axis=1),
-            np.nanmax(np.where(arrived, self.first_arrival, -np.inf), axis=1)
-            - np.nanmin(np.where(arrived, self.first_arrival, np.inf), axis=1),
-            np.nan,
-        )
+        d = self.poses[envs] - self.slots[envs]
+        pos = np.hypot(d[..., 0], d[..., 1])
+        head = np.abs(wrap(d[..., 2]))
+        sq = pos * pos
+        centred = d[..., :2] - d[..., :2].mean(axis=1, keepdims=True)
+        arrived = self.arrived[envs].copy()
+        first = self.first_arrival[envs].copy()
+        everyone = arrived.all(axis=1)
+        spread = np.where(everyone, first.max(axis=1) - first.min(axis=1), NOT_YET)
         return {
-            "formation_error": np.sqrt(np.mean(pos**2, axis=1)),
-            "heading_rmse": np.sqrt(np.mean(head**2, axis=1)),
-            "shape_error": np.sqrt(np.mean(np.sum(centred**2, axis=-1), axis=1)),
+            "formation_error": np.sqrt(sq.mean(axis=1)),
+            "heading_rmse": np.sqrt((head * head).mean(axis=1)),
+            "shape_error": np.sqrt((centred * centred).sum(axis=-1).mean(axis=1)),
+            "success": ((pos <= self.pos_tol) & (head <= self.heading_tol)).all(axis=1),
+            "position_errors": pos,
+            "heading_errors": head,
+            "arrived": arrived,
+            "arrival_times": first,
+            "all_arrived": everyone,
             "arrival_spread": spread,
-            "success": np.all((pos <= self.pos_tol) & (head <= self.heading_tol), axis=1),
         }
 
     def frame_features(self, k: int) -> np.ndarray:

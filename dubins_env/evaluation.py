@@ -87,6 +87,8 @@ def evaluate(
             "arrival_time": info["arrival_time"],
             "min_common_time": info["min_common_time"],
             **{key: info[key] for key in SCORES},
+            # the env says -1.0 (with all_arrived False) where the spread is not defined
+            "arrival_spread": info["arrival_spread"] if info["all_arrived"] else math.nan,
             "success": bool(info["success"]),
             "collisions": int(info["collisions"]),
         })

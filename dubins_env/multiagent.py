@@ -120,12 +120,31 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         self._agent_set = frozenset(self.possible_agents)
         self._env0 = np.array([0])
-        self._np_random, self._seed = seeding.np_random(None)
+        self._np_random, self._np_random_seed = seeding.np_random(None)
         # spaces are made once, one object per agent
         self._observation_spaces = {a: spaces.Box(-np.inf, np.inf, (self.config.obs_dim,), np.float32)
                                     for a in self.possible_agents}
         self._action_spaces = {a: spaces.Discrete(3) if self.config.action_type == "discrete"
                                else spaces.Box(-1.0, 1.0, (1,), np.float32) for a in self.possible_agents}
+        self.state_space = spaces.Box(-np.inf, np.inf, (self.config.state_dim,), np.float32)
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The generator that draws random starts (seeded by ``reset(seed=...)``)."""
+        return self._np_random
+
+    @np_random.setter
+    def np_random(self, value: np.random.Generator) -> None:
+        self._np_random, self._np_random_seed = value, -1
+
+    @property
+    def np_random_seed(self) -> int:
+        """The seed of the last ``reset(seed=...)`` (-1 if the generator was set directly)."""
+        return self._np_random_seed
+
+    def state(self) -> np.ndarray:
+        """The global state (``state_space``; layout in the module docstring), a new array."""
+        return self.task.state()[0]
 
     def observation_space(self, agent: str) -> spaces.Box:
         return self._observation_spaces[agent]
@@ -135,12 +154,16 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
 
     def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         if seed is not None:
-            self._np_random, self._seed = seeding.np_random(seed)
+            self._np_random, self._np_random_seed = seeding.np_random(seed)
         self._begin(self._np_random, options)
         self.agents = list(self.possible_agents)
         obs = self.task.observe()[0]
-        info = self.task.step_info(0)
-        return ({a: obs[i] for i, a in enumerate(self.agents)}, {a: dict(info) for a in self.agents})
+        return dict(zip(self.agents, obs)), self._infos(self.agents)
+
+    def _infos(self, agents) -> Dict[str, Dict[str, Any]]:
+        info = self.task.info(0)
+        errors = info["position_errors"].tolist()
+        return {a: {**info, "position_error": errors[i]} for i, a in enumerate(agents)}
 
     def _action_array(self, actions: Dict[str, Any]) -> np.ndarray:
         # one float per vehicle; FormationTask.commands checks ranges and integrality.
@@ -172,19 +195,12 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         term, trunc = bool(terminated[0]), bool(truncated[0])
         obs = self.task.observe()[0]
         agents = self.agents
-        if term or trunc:
-            info = self.task.final_info(0)
-            errors = info["position_errors"].tolist()
-            infos = {a: {**info, "position_error": errors[i]} for i, a in enumerate(agents)}
-        else:
-            info = self.task.step_info(0)
-            infos = {a: info.copy() for a in agents}
         result = (
             dict(zip(agents, obs)),
             dict(zip(agents, rewards[0].tolist())),
             dict.fromkeys(agents, term),
             dict.fromkeys(agents, trunc),
-            infos,
+            self._infos(agents),
         )
         if term or trunc:
             self.agents = []

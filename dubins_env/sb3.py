@@ -51,7 +51,7 @@ def vehicle_vec_env(vector_env):
         def __init__(self, envs):
             self.envs = envs
             self.n = envs.config.n_agents
-            obs_space = spaces.Box(-np.inf, np.inf, envs.single_observation_space.shape[1:], np.float32)
+            obs_space = spaces.Box(-np.inf, np.inf, (envs.config.obs_dim,), np.float32)
             act_space = (spaces.Discrete(3) if envs.config.action_type == "discrete"
                          else spaces.Box(-1.0, 1.0, (1,), np.float32))
             super().__init__(envs.num_envs * self.n, obs_space, act_space)

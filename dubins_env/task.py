@@ -26,6 +26,7 @@ ACTION_TYPES = ("continuous", "discrete")
 REWARDS = ("sparse", "shaped")
 ON_COLLISION = ("count", "terminate")
 ASSIGNMENTS = ("fixed", "optimal")
+STATE_PER_VEHICLE = 10  # x, y, sin, cos of the pose; x, y, sin, cos of the slot; speed; radius
 
 
 def _positive(value, name: str, allow_zero: bool = False) -> float:
@@ -119,6 +120,11 @@ class TaskConfig:
     def obs_dim(self) -> int:
         return 7 + 4 * self.k + (3 if self.feasibility_features else 0)
 
+    @property
+    def state_dim(self) -> int:
+        """Length of the global state: ``STATE_PER_VEHICLE`` numbers per vehicle, then the time to go."""
+        return STATE_PER_VEHICLE * self.n_agents + 1
+
 
 class FormationTask:
     """``num_envs`` formation episodes stepped as one array program."""
@@ -164,7 +170,7 @@ class FormationTask:
         t, t_min, _ = resolve_arrival_time(spec, cfg.arrival_slack, f.poses[env], f.slots[env], f.speeds[env], f.radii[env])
         f.arrival_time[env] = t
         f.time[env] = 0.0
-        f.first_arrival[env] = np.nan
+        f.reset_arrivals(env)
         self.min_common_time[env] = t_min
         self.collisions[env] = 0
         self.cycles[env] = 0
@@ -296,30 +302,57 @@ class FormationTask:
             out[..., 7 + 4 * k:] = np.clip(np.nan_to_num(rel, posinf=FEATURE_CAP), -FEATURE_CAP, FEATURE_CAP)
         return out[envs].copy()
 
-    def step_info(self, env: int) -> Dict[str, Any]:
-        """Per-step info shared by the env's agents (deterministic: no wall-clock values)."""
+    def state(self, envs=slice(None)) -> np.ndarray:
+        """The global state of ``envs``, (E, state_dim) float32, a new array: per vehicle (in
+        index order) its world-frame ``x, y, sin theta, cos theta``, its slot's ``x, y, sin,
+        cos``, its speed and radius; then the time to go ``T - t``."""
         f = self.fleet
+        p, s = f.poses[envs], f.slots[envs]
+        per = np.concatenate([p[..., :2], np.sin(p[..., 2:]), np.cos(p[..., 2:]),
+                              s[..., :2], np.sin(s[..., 2:]), np.cos(s[..., 2:]),
+                              f.speeds[envs][..., None], f.radii[envs][..., None]], axis=-1)
+        ttg = (f.arrival_time[envs] - f.time[envs])[:, None]
+        return np.concatenate([per.reshape(len(ttg), -1), ttg], axis=1).astype(np.float32)
+
+    def infos(self, envs=slice(None)) -> Dict[str, np.ndarray]:
+        """The info of ``envs`` as arrays over envs (and vehicles); the same keys at every step.
+
+        Per env: ``time``, ``time_to_go``, ``collisions``, ``final`` (the episode ended in
+        this step), ``arrival_time``, ``min_common_time`` and the scores of
+        :meth:`Fleet.scores` at the current time (at the final step: at ``T``).
+        """
+        f = self.fleet
+        info = {
+            "time": f.time[envs].copy(),
+            "time_to_go": f.arrival_time[envs] - f.time[envs],
+            "collisions": self.collisions[envs].copy(),
+            "final": self.done[envs].copy(),
+            "arrival_time": f.arrival_time[envs].copy(),
+            "min_common_time": self.min_common_time[envs].copy(),
+        }
+        info.update(f.scores(envs))
+        return info
+
+    def info(self, env: int) -> Dict[str, Any]:
+        """The info of one env (shared by its agents): Python scalars per env, arrays (N,)
+        per vehicle; every value is finite and new, the keys and types the same at every step."""
+        f = self.fleet
+        sc = f.scores(slice(env, env + 1))
         return {
             "time": float(f.time[env]),
             "time_to_go": float(f.arrival_time[env] - f.time[env]),
             "collisions": int(self.collisions[env]),
-        }
-
-    def final_info(self, env: int) -> Dict[str, Any]:
-        """Scores of a finished episode, shared by every agent."""
-        f = self.fleet
-        scores = {k: v[env] for k, v in f.scores().items()}
-        pos, head = f.errors()
-        return {
-            **self.step_info(env),
-            "formation_error": float(scores["formation_error"]),
-            "heading_rmse": float(scores["heading_rmse"]),
-            "shape_error": float(scores["shape_error"]),
-            "arrival_times": f.first_arrival[env].copy(),
-            "arrival_spread": float(scores["arrival_spread"]),
-            "success": bool(scores["success"]),
+            "final": bool(self.done[env]),
             "arrival_time": float(f.arrival_time[env]),
             "min_common_time": float(self.min_common_time[env]),
-            "position_errors": pos[env].copy(),
-            "heading_errors": head[env].copy(),
+            "formation_error": float(sc["formation_error"][0]),
+            "heading_rmse": float(sc["heading_rmse"][0]),
+            "shape_error": float(sc["shape_error"][0]),
+            "success": bool(sc["success"][0]),
+            "position_errors": sc["position_errors"][0],
+            "heading_errors": sc["heading_errors"][0],
+            "arrived": sc["arrived"][0],
+            "arrival_times": sc["arrival_times"][0],
+            "all_arrived": bool(sc["all_arrived"][0]),
+            "arrival_spread": float(sc["arrival_spread"][0]),
         }

@@ -2,15 +2,30 @@
 
 A :class:`gymnasium.vector.VectorEnv` over ``num_envs`` copies of the formation task (the
 same :class:`~dubins_env.task.FormationTask` core as ``formation_v0`` and
-``Formation-v0``, not a loop over env objects):
+``Formation-v0``, not a loop over env objects). It is also the ``vector_entry_point`` of
+``dubins_env/Formation-v0``, so ``gymnasium.make_vec("dubins_env/Formation-v0",
+num_envs=8)`` builds it with Formation-v0's single spaces:
 
 | | |
 | --- | --- |
-| ``single_observation_space`` | ``Box(-inf, inf, (N, D), float32)``: the per-vehicle observations of ``formation_v0`` |
-| ``single_action_space`` | ``Box(-1, 1, (N,), float32)`` turn commands (``action_type="discrete"``: ``MultiDiscrete([3] * N)``) |
-| reward | (num_envs,) sum over the env's vehicles; per-vehicle rewards in ``info["agent_rewards"]`` (num_envs, N) |
+| ``single_observation_space`` | ``observation_layout="per_vehicle"`` (the class's default, for parameter-shared training): ``Box(-inf, inf, (N, D), float32)``, the per-vehicle observations of ``formation_v0``; ``"joint"`` (the default of ``make_vec``): ``Box(-inf, inf, (N * D,), float32)``, exactly Formation-v0's |
+| ``single_action_space`` | ``Box(-1, 1, (N,), float32)`` turn commands (``action_type="discrete"``: ``MultiDiscrete([3] * N)``), as Formation-v0 |
+| reward | (num_envs,) sum over the env's vehicles, as Formation-v0; per-vehicle rewards in ``info["agent_rewards"]`` (num_envs, N) |
 | autoreset | ``AutoresetMode.NEXT_STEP``: the step after an episode ends resets that env (its action is ignored, reward 0) |
-| info | batched: ``time``, ``time_to_go``, ``collisions``, ``agent_rewards`` every step; at the end of an episode ``formation_error``, ``heading_rmse``, ``shape_error``, ``arrival_spread``, ``success``, ``arrival_time``, each with its ``_key`` mask |
+| reset | ``seed``: None, an int (env ``i`` gets ``seed + i``) or a list of ``num_envs`` ints or Nones; ``options={"reset_mask": mask}`` (bool, (num_envs,)) resets only the masked envs and leaves the others running |
+| info | Formation-v0's info batched over envs, the same keys at every step, each with its ``_key`` mask (see below) |
+
+Every key is in every info, as an array over envs (``(num_envs,)``, or ``(num_envs, N)`` per
+vehicle), finite, with a boolean ``_key`` mask as Gymnasium's vector envs use them:
+
+- running quantities, ``_key`` all True: ``time``, ``time_to_go``, ``collisions``, ``final``
+  (the env's episode ended in this step), ``min_common_time``, ``agent_rewards``,
+  ``position_errors``, ``heading_errors``, ``arrived``, ``arrival_times`` (-1.0 where not
+  arrived);
+- episode results, ``_key`` True only where ``final``: ``formation_error``,
+  ``heading_rmse``, ``shape_error``, ``success``, ``all_arrived``, ``arrival_spread``
+  (-1.0 unless all arrived), ``arrival_time``. Where the mask is False they hold the current
+  values of the running episode.
 
     from dubins_env.vector import FormationVectorEnv
     envs = FormationVectorEnv(num_envs=1024, n_agents=6)
@@ -18,7 +33,6 @@ same :class:`~dubins_env.task.FormationTask` core as ``formation_v0`` and
     obs, rew, term, trunc, info = envs.step(envs.action_space.sample())
 
 Every keyword of ``formation_v0`` works here (``formation``, ``scenario``, ``dt``, ``reward``, ...).
-Env ``i`` is seeded with ``seed + i``.
 """
 
 from __future__ import annotations
@@ -33,7 +47,26 @@ from gymnasium.vector.utils import batch_space
 from .adapter import readonly
 from .task import FormationTask, TaskConfig
 
-_FINAL = ("formation_error", "heading_rmse", "shape_error", "arrival_spread", "success")
+OBSERVATION_LAYOUTS = ("per_vehicle", "joint")
+# episode results: their ``_key`` mask is True only where the episode ended in this step
+RESULTS = ("formation_error", "heading_rmse", "shape_error", "success", "all_arrived", "arrival_spread",
+           "arrival_time")
+
+
+def _seeds(seed, num_envs: int) -> list:
+    """One seed (int or None) per env from ``seed``: None, an int, or a list of num_envs."""
+    if seed is None:
+        return [None] * num_envs
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0:
+        return [int(seed) + i for i in range(num_envs)]
+    if isinstance(seed, (list, tuple, np.ndarray)):
+        seeds = list(seed)
+        ok = all(s is None or (isinstance(s, (int, np.integer)) and not isinstance(s, bool) and s >= 0)
+                 for s in seeds)
+        if len(seeds) == num_envs and ok:
+            return [None if s is None else int(s) for s in seeds]
+    raise ValueError(f"seed must be None, a non-negative int or a list of num_envs={num_envs} non-negative ints or Nones; "
+                     f"got {seed!r}")
 
 
 class FormationVectorEnv(VectorEnv):
@@ -41,14 +74,21 @@ class FormationVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
-    def __init__(self, num_envs: int, n_agents: int = 6, **kwargs: Any):
-        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+    def __init__(self, num_envs: int, n_agents: int = 6, observation_layout: str = "per_vehicle",
+                 render_mode: Optional[str] = None, **kwargs: Any):
+        if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, bool) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer; got {num_envs!r}")
+        if observation_layout not in OBSERVATION_LAYOUTS:
+            raise ValueError(f"observation_layout must be one of {OBSERVATION_LAYOUTS}; got {observation_layout!r}")
+        if render_mode is not None:
+            raise ValueError(f"FormationVectorEnv does not render (render_mode must be None); got {render_mode!r}")
         self.num_envs = int(num_envs)
+        self.observation_layout = observation_layout
         self.config = TaskConfig(n_agents=n_agents, **kwargs)
         self.task = FormationTask(self.config, num_envs=self.num_envs)
         n, d = self.config.n_agents, self.config.obs_dim
-        self.single_observation_space = spaces.Box(-np.inf, np.inf, (n, d), np.float32)
+        shape = (n, d) if observation_layout == "per_vehicle" else (n * d,)
+        self.single_observation_space = spaces.Box(-np.inf, np.inf, shape, np.float32)
         if self.config.action_type == "discrete":
             self.single_action_space = spaces.MultiDiscrete([3] * n)
         else:
@@ -57,16 +97,37 @@ class FormationVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._rngs = [np.random.default_rng() for _ in range(self.num_envs)]
         self._needs_reset = np.ones(self.num_envs, dtype=bool)
+        self._ones = np.ones(self.num_envs, dtype=bool)
         self.render_mode = None
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
-        if seed is not None:
-            self._rngs = [np.random.default_rng(seed + i) for i in range(self.num_envs)]
-            self.action_space.seed(seed)
-        for e in range(self.num_envs):
+    def reset(self, *, seed=None, options: Optional[Dict[str, Any]] = None):
+        """Reset every env, or with ``options={"reset_mask": mask}`` only the masked ones.
+
+        ``seed``: None (keep each env's generator), an int (env ``i`` is seeded with
+        ``seed + i``) or a list of ``num_envs`` ints or Nones (with a mask, the seeds of
+        envs outside it are not used). Returns the observations of every env (the unmasked
+        ones as they are) and the info.
+        """
+        seeds = _seeds(seed, self.num_envs)
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if options:
+            raise ValueError(f"FormationVectorEnv.reset takes only the option 'reset_mask'; got {sorted(options)}")
+        if mask is None:
+            mask = self._ones
+        elif not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (self.num_envs,)
+                  and mask.any()):
+            raise ValueError(f"options['reset_mask'] must be a numpy bool array of shape ({self.num_envs},) with "
+                             f"at least one True; got {mask!r}")
+        if isinstance(seed, (int, np.integer)):
+            self.action_space.seed(int(seed))
+        for e in np.flatnonzero(mask):
+            if seeds[e] is not None:
+                self._rngs[e] = np.random.default_rng(seeds[e])
             self.task.reset(e, self._rngs[e])
-        self._needs_reset[:] = False
-        return self.task.observe(), self._info(np.zeros((self.num_envs, self.config.n_agents)))
+        self._needs_reset[mask] = False
+        final = np.zeros(self.num_envs, dtype=bool)
+        return self._observe(), self._info(np.zeros((self.num_envs, self.config.n_agents)), final)
 
     def step(self, actions):
         actions = np.asarray(actions)
@@ -85,8 +146,8 @@ class FormationVectorEnv(VectorEnv):
             rewards[live], terminated[live], truncated[live] = r, te, tr
         self._needs_reset[:] = False
         self._needs_reset[live] = terminated[live] | truncated[live]
-        info = self._info(rewards, finished=np.flatnonzero(terminated | truncated))
-        return self.task.observe(), rewards.sum(axis=1), terminated, truncated, info
+        info = self._info(rewards, terminated | truncated)
+        return self._observe(), rewards.sum(axis=1), terminated, truncated, info
 
     def reset_finished(self) -> np.ndarray:
         """Reset now the envs whose episodes ended in the last step (rather than at the next
@@ -94,27 +155,23 @@ class FormationVectorEnv(VectorEnv):
         for e in np.flatnonzero(self._needs_reset):
             self.task.reset(e, self._rngs[e])
         self._needs_reset[:] = False
-        return self.task.observe()
+        return self._observe()
 
-    def _info(self, agent_rewards: np.ndarray, finished: Optional[np.ndarray] = None) -> Dict[str, Any]:
-        f = self.task.fleet
-        info: Dict[str, Any] = {
-            "time": f.time.copy(),
-            "time_to_go": f.arrival_time - f.time,
-            "collisions": self.task.collisions.copy(),
-            "agent_rewards": agent_rewards,
-        }
-        for key in ("time", "time_to_go", "collisions", "agent_rewards"):
-            info["_" + key] = np.ones(self.num_envs, dtype=bool)
-        if finished is not None and finished.size:
-            scores = f.scores()
-            mask = np.zeros(self.num_envs, dtype=bool)
-            mask[finished] = True
-            for key in _FINAL:
-                values = np.where(mask, scores[key], False if key == "success" else np.nan)
-                info[key], info["_" + key] = values, mask
-            info["arrival_time"], info["_arrival_time"] = np.where(mask, f.arrival_time, np.nan), mask
+    def _observe(self) -> np.ndarray:
+        obs = self.task.observe()
+        return obs if self.observation_layout == "per_vehicle" else obs.reshape(self.num_envs, -1)
+
+    def _info(self, agent_rewards: np.ndarray, final: np.ndarray) -> Dict[str, Any]:
+        info: Dict[str, Any] = self.task.infos()
+        info["final"] = final
+        info["agent_rewards"] = agent_rewards
+        for key in list(info):
+            info["_" + key] = final.copy() if key in RESULTS else self._ones.copy()
         return info
+
+    def state(self) -> np.ndarray:
+        """The global state of every env, (num_envs, state_dim) float32: ``formation_v0``'s ``state()``."""
+        return self.task.state()
 
     @property
     def poses(self) -> np.ndarray:
@@ -129,3 +186,15 @@ class FormationVectorEnv(VectorEnv):
     @property
     def arrival_time(self) -> np.ndarray:
         return self.task.fleet.arrival_time.copy()
+
+
+def make_vector_env(num_envs: int = 1, observation_layout: str = "joint", max_episode_steps: Optional[int] = None,
+                    **kwargs: Any) -> FormationVectorEnv:
+    """The ``vector_entry_point`` of ``dubins_env/Formation-v0``: Formation-v0's single spaces
+    by default (``observation_layout="per_vehicle"`` for parameter-shared training).
+    ``max_episode_steps`` (which ``gymnasium.make_vec`` may pass) is the env's ``max_cycles``."""
+    if max_episode_steps is not None:
+        if kwargs.get("max_cycles") is not None:
+            raise ValueError("give max_episode_steps or max_cycles, not both")
+        kwargs["max_cycles"] = max_episode_steps
+    return FormationVectorEnv(num_envs, observation_layout=observation_layout, **kwargs)

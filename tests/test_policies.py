@@ -38,7 +38,7 @@ def test_shortest_arrives_early_and_misses_the_formation_at_T():
     short = evaluate("shortest", episodes=1, scenario="paper-B")
     assert short["formation_error"] > 100 * oracle["formation_error"] and short["success_rate"] == 0.0
     info = run_episode(formation_v0.parallel_env(scenario="paper-B"), ShortestPolicy(), seed=0)
-    early = info["arrival_times"][~np.isnan(info["arrival_times"])]
+    early = info["arrival_times"][info["arrived"]]
     assert np.sum(early < info["arrival_time"] - 0.5) >= 3  # at their slots well before T
 
 
