@@ -118,37 +118,38 @@ class Fleet:
         self.first_arrival[env] = NOT_YET
 
     def scores(self, envs=slice(None)) -> dict:
-        """Formation scores of ``envs`` at the current time (at t = T: the episode's scores).
+        """Formation scores of ``envs`` at the current time (meant for t = T), arrays over envs.
 
-        Per env (E,): ``formation_error``, the RMS over vehicles of the distance to the slot;
+        (E,): ``formation_error``, the RMS over vehicles of the distance to the slot;
         ``heading_rmse``, the RMS of the wrapped heading error; ``shape_error``, the RMS
         position error after removing the mean translation; ``success``, every vehicle within
-        ``pos_tol`` and ``heading_tol`` now; ``all_arrived``; ``arrival_spread``, max - min of
-        the first arrival times once every vehicle has arrived, else ``NOT_YET`` (-1.0).
-        Per vehicle (E, N): ``position_errors``, ``heading_errors``, ``arrived`` and
-        ``arrival_times`` (``NOT_YET`` where not arrived). Every array is new.
+        ``pos_tol`` and ``heading_tol``. (E, N): ``position_errors``, ``heading_errors``.
         """
         d = self.poses[envs] - self.slots[envs]
         pos = np.hypot(d[..., 0], d[..., 1])
         head = np.abs(wrap(d[..., 2]))
-        sq = pos * pos
         centred = d[..., :2] - d[..., :2].mean(axis=1, keepdims=True)
+        return {
+            "formation_error": np.sqrt(np.mean(pos**2, axis=1)),
+            "heading_rmse": np.sqrt(np.mean(head**2, axis=1)),
+            "shape_error": np.sqrt(np.mean(np.sum(centred**2, axis=-1), axis=1)),
+            "success": np.all((pos <= self.pos_tol) & (head <= self.heading_tol), axis=1),
+            "position_errors": pos,
+            "heading_errors": head,
+        }
+
+    def arrivals(self, envs=slice(None)) -> dict:
+        """The arrival record so far, new arrays: ``arrived`` and ``arrival_times`` (E, N; the
+        first step-end time within tolerance, ``NOT_YET`` where not arrived), ``all_arrived``
+        (E,) and ``arrival_spread`` (E,; max - min of the arrival times once every vehicle has
+        arrived, else ``NOT_YET``)."""
         arrived = self.arrived[envs].copy()
         first = self.first_arrival[envs].copy()
         everyone = arrived.all(axis=1)
-        spread = np.where(everyone, first.max(axis=1) - first.min(axis=1), NOT_YET)
-        return {
-            "formation_error": np.sqrt(sq.mean(axis=1)),
-            "heading_rmse": np.sqrt((head * head).mean(axis=1)),
-            "shape_error": np.sqrt((centred * centred).sum(axis=-1).mean(axis=1)),
-            "success": ((pos <= self.pos_tol) & (head <= self.heading_tol)).all(axis=1),
-            "position_errors": pos,
-            "heading_errors": head,
-            "arrived": arrived,
-            "arrival_times": first,
-            "all_arrived": everyone,
-            "arrival_spread": spread,
-        }
+        spread = np.full(len(everyone), NOT_YET)
+        if everyone.any():
+            spread[everyone] = first[everyone].max(axis=1) - first[everyone].min(axis=1)
+        return {"arrived": arrived, "arrival_times": first, "all_arrived": everyone, "arrival_spread": spread}
 
     def frame_features(self, k: int) -> np.ndarray:
         """The slot and the ``k`` nearest other vehicles in each vehicle's frame, in one pass.

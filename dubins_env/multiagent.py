@@ -126,7 +126,7 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
                                     for a in self.possible_agents}
         self._action_spaces = {a: spaces.Discrete(3) if self.config.action_type == "discrete"
                                else spaces.Box(-1.0, 1.0, (1,), np.float32) for a in self.possible_agents}
-        self.state_space = spaces.Box(-np.inf, np.inf, (self.config.state_dim,), np.float32)
+        self.state_space = self.config.state_space()
 
     @property
     def np_random(self) -> np.random.Generator:

@@ -12,12 +12,13 @@ from dataclasses import dataclass, field
 from typing import Any, Dict, Optional, Sequence, Union
 
 import numpy as np
+from gymnasium import spaces
 
 from planners import assign_slots, batch
 from planners.pose import per_vehicle
 
 from .collisions import Collider, broad_phase, check_obstacles, obstacle_boxes
-from .core import Fleet
+from .core import NOT_YET, Fleet
 from .formations import formation_slots
 from .scenarios import SCENARIOS, paper_starts, random_starts, resolve_arrival_time
 
@@ -26,6 +27,11 @@ ACTION_TYPES = ("continuous", "discrete")
 REWARDS = ("sparse", "shaped")
 ON_COLLISION = ("count", "terminate")
 ASSIGNMENTS = ("fixed", "optimal")
+# episode results, defined at the end of an episode; before it (``final`` False) they hold these
+# placeholders, -1.0 being no error or time any episode can have
+RESULTS = {"formation_error": NOT_YET, "heading_rmse": NOT_YET, "shape_error": NOT_YET, "success": False,
+           "position_errors": NOT_YET, "heading_errors": NOT_YET}
+PER_VEHICLE = ("position_errors", "heading_errors")
 STATE_PER_VEHICLE = 10  # x, y, sin, cos of the pose; x, y, sin, cos of the slot; speed; radius
 
 
@@ -120,6 +126,15 @@ class TaskConfig:
     def obs_dim(self) -> int:
         return 7 + 4 * self.k + (3 if self.feasibility_features else 0)
 
+    def state_space(self) -> spaces.Box:
+        """``Box`` of the global state (see :meth:`FormationTask.state`): positions unbounded,
+        sines and cosines in [-1, 1], speeds, radii and the time to go >= 0."""
+        inf = np.inf
+        low = np.array([-inf, -inf, -1, -1, -inf, -inf, -1, -1, 0, 0])
+        high = np.array([inf, inf, 1, 1, inf, inf, 1, 1, inf, inf])
+        return spaces.Box(np.append(np.tile(low, self.n_agents), 0.0).astype(np.float32),
+                          np.append(np.tile(high, self.n_agents), inf).astype(np.float32), dtype=np.float32)
+
     @property
     def state_dim(self) -> int:
         """Length of the global state: ``STATE_PER_VEHICLE`` numbers per vehicle, then the time to go."""
@@ -149,6 +164,8 @@ class FormationTask:
         self._obs = np.zeros((self.num_envs, n, config.obs_dim), dtype=np.float32)
         self._obs[..., 5] = self.fleet.speeds
         self._obs[..., 6] = self.fleet.radii
+        self._placeholders = {k: v for k, v in RESULTS.items() if k not in PER_VEHICLE}
+        self._minus_ones = np.full(n, NOT_YET)
 
     # -- episodes ---------------------------------------------------------------------------
 
@@ -314,45 +331,58 @@ class FormationTask:
         ttg = (f.arrival_time[envs] - f.time[envs])[:, None]
         return np.concatenate([per.reshape(len(ttg), -1), ttg], axis=1).astype(np.float32)
 
-    def infos(self, envs=slice(None)) -> Dict[str, np.ndarray]:
-        """The info of ``envs`` as arrays over envs (and vehicles); the same keys at every step.
+    def infos(self, final: np.ndarray) -> Dict[str, np.ndarray]:
+        """The info of every env as arrays over envs (and vehicles), the same keys at every step.
 
-        Per env: ``time``, ``time_to_go``, ``collisions``, ``final`` (the episode ended in
-        this step), ``arrival_time``, ``min_common_time`` and the scores of
-        :meth:`Fleet.scores` at the current time (at the final step: at ``T``).
+        ``final`` (E,) marks the envs whose episode ended in this step: they get their
+        :meth:`Fleet.scores`; the others the placeholders of ``RESULTS``. The running keys
+        (``time``, ``time_to_go``, ``collisions``, ``arrival_time``, ``min_common_time`` and
+        :meth:`Fleet.arrivals`) hold the current values everywhere.
         """
         f = self.fleet
         info = {
-            "time": f.time[envs].copy(),
-            "time_to_go": f.arrival_time[envs] - f.time[envs],
-            "collisions": self.collisions[envs].copy(),
-            "final": self.done[envs].copy(),
-            "arrival_time": f.arrival_time[envs].copy(),
-            "min_common_time": self.min_common_time[envs].copy(),
+            "time": f.time.copy(),
+            "time_to_go": f.arrival_time - f.time,
+            "collisions": self.collisions.copy(),
+            "final": final.copy(),
+            "arrival_time": f.arrival_time.copy(),
+            "min_common_time": self.min_common_time.copy(),
         }
-        info.update(f.scores(envs))
+        shape = (self.num_envs, self.config.n_agents)
+        for key, value in RESULTS.items():
+            info[key] = np.full(shape if key in PER_VEHICLE else self.num_envs, value)
+        ended = np.flatnonzero(final)
+        if ended.size:
+            for key, value in f.scores(ended).items():
+                info[key][ended] = value
+        info.update(f.arrivals())
         return info
 
     def info(self, env: int) -> Dict[str, Any]:
-        """The info of one env (shared by its agents): Python scalars per env, arrays (N,)
-        per vehicle; every value is finite and new, the keys and types the same at every step."""
+        """The info of one env (shared by its agents): Python scalars per env, arrays (N,) per
+        vehicle, all finite and new; the same keys and types at every step (see :meth:`infos`)."""
         f = self.fleet
-        sc = f.scores(slice(env, env + 1))
-        return {
+        final = bool(self.done[env])
+        info: Dict[str, Any] = {
             "time": float(f.time[env]),
             "time_to_go": float(f.arrival_time[env] - f.time[env]),
             "collisions": int(self.collisions[env]),
-            "final": bool(self.done[env]),
+            "final": final,
             "arrival_time": float(f.arrival_time[env]),
             "min_common_time": float(self.min_common_time[env]),
-            "formation_error": float(sc["formation_error"][0]),
-            "heading_rmse": float(sc["heading_rmse"][0]),
-            "shape_error": float(sc["shape_error"][0]),
-            "success": bool(sc["success"][0]),
-            "position_errors": sc["position_errors"][0],
-            "heading_errors": sc["heading_errors"][0],
-            "arrived": sc["arrived"][0],
-            "arrival_times": sc["arrival_times"][0],
-            "all_arrived": bool(sc["all_arrived"][0]),
-            "arrival_spread": float(sc["arrival_spread"][0]),
         }
+        if final:
+            for key, value in f.scores(slice(env, env + 1)).items():
+                info[key] = value[0] if key in PER_VEHICLE else value[0].item()
+        else:
+            info.update(self._placeholders)
+            info["position_errors"] = self._minus_ones.copy()
+            info["heading_errors"] = self._minus_ones.copy()
+        arrived = f.arrived[env]
+        everyone = bool(arrived.all())
+        first = f.first_arrival[env]
+        info["arrived"] = arrived.copy()
+        info["arrival_times"] = first.copy()
+        info["all_arrived"] = everyone
+        info["arrival_spread"] = float(first.max() - first.min()) if everyone else NOT_YET
+        return info

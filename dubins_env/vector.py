@@ -20,12 +20,12 @@ vehicle), finite, with a boolean ``_key`` mask as Gymnasium's vector envs use th
 
 - running quantities, ``_key`` all True: ``time``, ``time_to_go``, ``collisions``, ``final``
   (the env's episode ended in this step), ``min_common_time``, ``agent_rewards``,
-  ``position_errors``, ``heading_errors``, ``arrived``, ``arrival_times`` (-1.0 where not
-  arrived);
+  ``arrived``, ``arrival_times`` (-1.0 where not arrived), ``all_arrived``;
 - episode results, ``_key`` True only where ``final``: ``formation_error``,
-  ``heading_rmse``, ``shape_error``, ``success``, ``all_arrived``, ``arrival_spread``
-  (-1.0 unless all arrived), ``arrival_time``. Where the mask is False they hold the current
-  values of the running episode.
+  ``heading_rmse``, ``shape_error``, ``success``, ``position_errors``, ``heading_errors``
+  (elsewhere -1.0, and False for ``success``), ``arrival_spread`` (-1.0 unless all
+  arrived), and ``arrival_time`` (the episode's ``T`` everywhere; its mask marks the end,
+  as before).
 
     from dubins_env.vector import FormationVectorEnv
     envs = FormationVectorEnv(num_envs=1024, n_agents=6)
@@ -48,9 +48,10 @@ from .adapter import readonly
 from .task import FormationTask, TaskConfig
 
 OBSERVATION_LAYOUTS = ("per_vehicle", "joint")
-# episode results: their ``_key`` mask is True only where the episode ended in this step
-RESULTS = ("formation_error", "heading_rmse", "shape_error", "success", "all_arrived", "arrival_spread",
-           "arrival_time")
+# episode results (and, as before, the arrival time): their ``_key`` mask is True only where
+# the episode ended in this step
+MASKED_BY_FINAL = ("formation_error", "heading_rmse", "shape_error", "success", "position_errors", "heading_errors",
+           "arrival_spread", "arrival_time")
 
 
 def _seeds(seed, num_envs: int) -> list:
@@ -162,11 +163,10 @@ class FormationVectorEnv(VectorEnv):
         return obs if self.observation_layout == "per_vehicle" else obs.reshape(self.num_envs, -1)
 
     def _info(self, agent_rewards: np.ndarray, final: np.ndarray) -> Dict[str, Any]:
-        info: Dict[str, Any] = self.task.infos()
-        info["final"] = final
+        info: Dict[str, Any] = self.task.infos(final)
         info["agent_rewards"] = agent_rewards
         for key in list(info):
-            info["_" + key] = final.copy() if key in RESULTS else self._ones.copy()
+            info["_" + key] = final.copy() if key in MASKED_BY_FINAL else self._ones.copy()
         return info
 
     def state(self) -> np.ndarray:

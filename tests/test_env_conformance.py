@@ -7,7 +7,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
-from pettingzoo.test import api_test, max_cycles_test, parallel_api_test, parallel_seed_test, render_test
+from gymnasium.utils.env_match import check_environments_match
+from pettingzoo.test import (api_test, max_cycles_test, parallel_api_test, parallel_seed_test, render_test, seed_test,
+                             state_test)
 
 import dubins_env  # noqa: F401  (registers the ids)
 from dubins_env import formation_v0
@@ -35,10 +37,26 @@ def test_pettingzoo_aec_api():
     api_test(formation_v0.env(action_type="discrete", n_agents=3, formation="wedge"), num_cycles=200)
 
 
+@pytest.mark.parametrize("env_id", ["dubins_env/Arrival-v0", "dubins_env/Formation-v0"])
+@pytest.mark.parametrize("kw", [{}, {"reward": "shaped", "feasibility_features": True, "dt": 0.3}])
+def test_gymnasium_environments_match_over_whole_episodes(env_id, kw):
+    # default info comparison ("equivalence"): NaN in an info would fail it
+    check_environments_match(gym.make(env_id, **kw), gym.make(env_id, **kw), num_steps=600, seed=3)
+
+
 def test_pettingzoo_seed_and_max_cycles_and_render():
+    # the seed tests run whole episodes (500 cycles) and compare every info
     parallel_seed_test(lambda: formation_v0.parallel_env(reward="shaped"))
+    parallel_seed_test(lambda: formation_v0.parallel_env(dt=0.3, scenario="paper-B", feasibility_features=True))
+    seed_test(formation_v0.env)
+    seed_test(lambda: formation_v0.env(dt=0.3, n_agents=3, formation="wedge", action_type="discrete"))
     max_cycles_test(formation_v0)
     render_test(formation_v0.env)
+
+
+def test_pettingzoo_state():
+    state_test(formation_v0.env(dt=0.3), formation_v0.parallel_env(dt=0.3), num_cycles=200)
+    state_test(formation_v0.env(n_agents=2, formation="line"), formation_v0.parallel_env(n_agents=2, formation="line"))
 
 
 def test_spaces_are_cached_per_agent_and_terminations_are_bool():
