@@ -27,7 +27,7 @@ ACTION_TYPES = ("continuous", "discrete")
 REWARDS = ("sparse", "shaped")
 ON_COLLISION = ("count", "terminate")
 ASSIGNMENTS = ("fixed", "optimal")
-# episode results, defined at the end of an episode; before it (``final`` False) they hold these
+# episode results, defined at the end of an episode; before it (``episode_end`` False) they hold these
 # placeholders, -1.0 being no error or time any episode can have
 RESULTS = {"formation_error": NOT_YET, "heading_rmse": NOT_YET, "shape_error": NOT_YET, "success": False,
            "position_errors": NOT_YET, "heading_errors": NOT_YET}
@@ -344,7 +344,7 @@ class FormationTask:
             "time": f.time.copy(),
             "time_to_go": f.arrival_time - f.time,
             "collisions": self.collisions.copy(),
-            "final": final.copy(),
+            "episode_end": final.copy(),
             "arrival_time": f.arrival_time.copy(),
             "min_common_time": self.min_common_time.copy(),
         }
@@ -367,7 +367,7 @@ class FormationTask:
             "time": float(f.time[env]),
             "time_to_go": float(f.arrival_time[env] - f.time[env]),
             "collisions": int(self.collisions[env]),
-            "final": final,
+            "episode_end": final,
             "arrival_time": float(f.arrival_time[env]),
             "min_common_time": float(self.min_common_time[env]),
         }

@@ -18,10 +18,10 @@ num_envs=8)`` builds it with Formation-v0's single spaces:
 Every key is in every info, as an array over envs (``(num_envs,)``, or ``(num_envs, N)`` per
 vehicle), finite, with a boolean ``_key`` mask as Gymnasium's vector envs use them:
 
-- running quantities, ``_key`` all True: ``time``, ``time_to_go``, ``collisions``, ``final``
+- running quantities, ``_key`` all True: ``time``, ``time_to_go``, ``collisions``, ``episode_end``
   (the env's episode ended in this step), ``min_common_time``, ``agent_rewards``,
   ``arrived``, ``arrival_times`` (-1.0 where not arrived), ``all_arrived``;
-- episode results, ``_key`` True only where ``final``: ``formation_error``,
+- episode results, ``_key`` True only where ``episode_end``: ``formation_error``,
   ``heading_rmse``, ``shape_error``, ``success``, ``position_errors``, ``heading_errors``
   (elsewhere -1.0, and False for ``success``), ``arrival_spread`` (-1.0 unless all
   arrived), and ``arrival_time`` (the episode's ``T`` everywhere; its mask marks the end,
@@ -76,13 +76,19 @@ class FormationVectorEnv(VectorEnv):
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int, n_agents: int = 6, observation_layout: str = "per_vehicle",
-                 render_mode: Optional[str] = None, **kwargs: Any):
+                 autoreset_mode: Any = AutoresetMode.NEXT_STEP, render_mode: Optional[str] = None, **kwargs: Any):
         if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, bool) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer; got {num_envs!r}")
         if observation_layout not in OBSERVATION_LAYOUTS:
             raise ValueError(f"observation_layout must be one of {OBSERVATION_LAYOUTS}; got {observation_layout!r}")
         if render_mode is not None:
             raise ValueError(f"FormationVectorEnv does not render (render_mode must be None); got {render_mode!r}")
+        try:
+            self.autoreset_mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            raise ValueError(f"autoreset_mode must be one of {[m.value for m in AutoresetMode]}; "
+                             f"got {autoreset_mode!r}") from None
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
         self.num_envs = int(num_envs)
         self.observation_layout = observation_layout
         self.config = TaskConfig(n_agents=n_agents, **kwargs)
@@ -107,7 +113,8 @@ class FormationVectorEnv(VectorEnv):
         ``seed``: None (keep each env's generator), an int (env ``i`` is seeded with
         ``seed + i``) or a list of ``num_envs`` ints or Nones (with a mask, the seeds of
         envs outside it are not used). Returns the observations of every env (the unmasked
-        ones as they are) and the info.
+        ones as they are) and the info of the reset envs (with a mask, the others' entries
+        are 0 and their ``_key`` masks False, as in Gymnasium's vector envs).
         """
         seeds = _seeds(seed, self.num_envs)
         options = dict(options or {})
@@ -128,27 +135,45 @@ class FormationVectorEnv(VectorEnv):
             self.task.reset(e, self._rngs[e])
         self._needs_reset[mask] = False
         final = np.zeros(self.num_envs, dtype=bool)
-        return self._observe(), self._info(np.zeros((self.num_envs, self.config.n_agents)), final)
+        only = None if mask is self._ones else mask  # as Gymnasium: a masked reset informs of the reset envs
+        return self._observe(), self._info(np.zeros((self.num_envs, self.config.n_agents)), final, only=only)
 
     def step(self, actions):
         actions = np.asarray(actions)
         expected = (self.num_envs, self.config.n_agents)
         if actions.shape != expected:
             raise ValueError(f"actions must have shape {expected} (num_envs, n_agents); got {actions.shape}")
+        mode = self.autoreset_mode
+        if mode == AutoresetMode.DISABLED and self._needs_reset.any():
+            raise ValueError(f"the episodes of envs {np.flatnonzero(self._needs_reset).tolist()} have ended and "
+                             "autoreset_mode is DISABLED: reset them first (reset(options={'reset_mask': mask}))")
         rewards = np.zeros(expected)
         terminated = np.zeros(self.num_envs, dtype=bool)
         truncated = np.zeros(self.num_envs, dtype=bool)
-        restart = np.flatnonzero(self._needs_reset)
-        for e in restart:
-            self.task.reset(e, self._rngs[e])
-        live = np.flatnonzero(~self._needs_reset)
+        live = np.flatnonzero(~self._needs_reset)  # NEXT_STEP: the others reset now, their actions ignored
+        if mode == AutoresetMode.NEXT_STEP:
+            for e in np.flatnonzero(self._needs_reset):
+                self.task.reset(e, self._rngs[e])
         if live.size:
             r, te, tr = self.task.step(actions[live], envs=live)
             rewards[live], terminated[live], truncated[live] = r, te, tr
-        self._needs_reset[:] = False
-        self._needs_reset[live] = terminated[live] | truncated[live]
-        info = self._info(rewards, terminated | truncated)
-        return self._observe(), rewards.sum(axis=1), terminated, truncated, info
+        ended = terminated | truncated
+        self._needs_reset = ended.copy()
+        if mode != AutoresetMode.SAME_STEP or not ended.any():
+            return self._observe(), rewards.sum(axis=1), terminated, truncated, self._info(rewards, ended)
+        # SAME_STEP, as Gymnasium's SyncVectorEnv: the ended envs' last observation and info go
+        # into final_obs and final_info; the returned ones start their next episode
+        final_obs = np.full(self.num_envs, None, dtype=object)
+        last = self._observe()
+        for e in np.flatnonzero(ended):
+            final_obs[e] = last[e]
+        final_info = self._info(rewards, ended, only=ended)
+        total = rewards.sum(axis=1)
+        self.reset_finished()
+        rewards[ended] = 0.0  # the info of a reset env is its reset info
+        info = self._info(rewards, np.zeros(self.num_envs, dtype=bool))
+        info.update(final_obs=final_obs, _final_obs=ended.copy(), final_info=final_info, _final_info=ended.copy())
+        return self._observe(), total, terminated, truncated, info
 
     def reset_finished(self) -> np.ndarray:
         """Reset now the envs whose episodes ended in the last step (rather than at the next
@@ -162,11 +187,16 @@ class FormationVectorEnv(VectorEnv):
         obs = self.task.observe()
         return obs if self.observation_layout == "per_vehicle" else obs.reshape(self.num_envs, -1)
 
-    def _info(self, agent_rewards: np.ndarray, final: np.ndarray) -> Dict[str, Any]:
+    def _info(self, agent_rewards: np.ndarray, final: np.ndarray, only: Optional[np.ndarray] = None) -> Dict[str, Any]:
         info: Dict[str, Any] = self.task.infos(final)
-        info["agent_rewards"] = agent_rewards
+        info["agent_rewards"] = agent_rewards.copy()
         for key in list(info):
             info["_" + key] = final.copy() if key in MASKED_BY_FINAL else self._ones.copy()
+        if only is not None:  # the envs in ``only`` have this info, the others zeros
+            for key in list(info):
+                if not key.startswith("_"):
+                    info[key][~only] = 0
+                    info["_" + key] &= only
         return info
 
     def state(self) -> np.ndarray:

@@ -4,6 +4,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.vector import AutoresetMode
 
 import dubins_env  # noqa: F401  (registers the ids)
 from dubins_env import formation_v0
@@ -11,7 +12,7 @@ from dubins_env.evaluation import run_episode
 from dubins_env.policies import OraclePolicy, ShortestPolicy
 from dubins_env.vector import MASKED_BY_FINAL, FormationVectorEnv
 
-RUNNING = ("time", "time_to_go", "collisions", "final", "arrival_time", "min_common_time", "formation_error",
+RUNNING = ("time", "time_to_go", "collisions", "episode_end", "arrival_time", "min_common_time", "formation_error",
            "heading_rmse", "shape_error", "success", "position_errors", "heading_errors", "arrived",
            "arrival_times", "all_arrived", "arrival_spread")
 
@@ -57,9 +58,9 @@ def test_gymnasium_infos_are_finite_and_constant_over_whole_episodes(env_id, kw)
             steps += 1
             assert signature(info) == shape, f"step {steps} of episode {episode}"
             assert_finite(info, f"info at step {steps}")
-            assert info["final"] is done
+            assert info["episode_end"] is done
         _, info = env.reset()
-        assert signature(info) == shape and info["final"] is False
+        assert signature(info) == shape and info["episode_end"] is False
         assert_finite(info, "reset info")
 
 
@@ -78,7 +79,7 @@ def test_pettingzoo_infos_are_finite_and_constant_over_whole_episodes(kw):
             for agent, info in infos.items():
                 assert signature(info) == shape
                 assert_finite(info, agent)
-                assert info["final"] is (terms[agent] or truncs[agent])
+                assert info["episode_end"] is (terms[agent] or truncs[agent])
         _, infos = env.reset()
         assert all(signature(i) == shape for i in infos.values())
     aec = formation_v0.env(dt=0.5)
@@ -111,9 +112,9 @@ def test_results_are_placeholders_until_the_final_step_which_holds_the_scores_at
     finals = []
     while True:
         info = infos["vehicle_0"]
-        finals.append(info["final"])
+        finals.append(info["episode_end"])
         assert info["time_to_go"] == env.arrival_time - env.time and info["time"] == env.time
-        if info["final"]:
+        if info["episode_end"]:
             break
         assert info["formation_error"] == info["heading_rmse"] == info["shape_error"] == -1.0
         assert info["success"] is False and info["position_error"] == -1.0
@@ -137,11 +138,30 @@ def test_evaluation_reports_the_spread_only_where_everyone_arrived():
 
 # -- the vector env ----------------------------------------------------------------------------
 
-def test_vector_env_is_gymnasiums_sync_vector_env_of_formation_v0_step_for_step():
+def assert_same_infos(ours, peer, where):
+    """``ours`` holds every key of Gymnasium's ``peer`` with the same values, dtypes and masks
+    (the masks of the episode results mark the final step, where the peer's are all True)."""
+    assert {k for k in ours if not k.startswith("_")} == {k for k in peer if not k.startswith("_")}, where
+    for key, value in peer.items():
+        if key == "final_info":
+            assert_same_infos(ours[key], value, where + " final_info")
+        elif key == "final_obs":
+            assert all((a is None and b is None) or np.array_equal(a, b) for a, b in zip(ours[key], value)), where
+        elif key.startswith("_") and "episode_end" in ours and key[1:] in MASKED_BY_FINAL:
+            assert np.array_equal(ours[key], value & ours["episode_end"]), (where, key)
+        else:
+            assert ours[key].dtype == value.dtype and ours[key].shape == value.shape, (where, key)
+            assert np.array_equal(ours[key], value), (where, key)
+
+
+@pytest.mark.parametrize("mode", ["NextStep", "SameStep", "Disabled"])
+def test_vector_env_is_gymnasiums_sync_vector_env_of_formation_v0_step_for_step(mode):
     kw = {"dt": 0.4, "reward": "shaped"}
-    ours = gym.make_vec("dubins_env/Formation-v0", num_envs=3, **kw)
-    peer = gym.make_vec("dubins_env/Formation-v0", num_envs=3, vectorization_mode="sync", **kw)
+    ours = gym.make_vec("dubins_env/Formation-v0", num_envs=3, autoreset_mode=mode, **kw)
+    peer = gym.make_vec("dubins_env/Formation-v0", num_envs=3, vectorization_mode="sync",
+                        vector_kwargs={"autoreset_mode": AutoresetMode(mode)}, **kw)
     assert isinstance(ours.unwrapped, FormationVectorEnv)
+    assert ours.metadata["autoreset_mode"] == peer.metadata["autoreset_mode"] == AutoresetMode(mode)
     assert ours.single_observation_space == peer.single_observation_space
     assert ours.single_action_space == peer.single_action_space
     assert ours.observation_space == peer.observation_space and ours.action_space == peer.action_space
@@ -151,20 +171,19 @@ def test_vector_env_is_gymnasiums_sync_vector_env_of_formation_v0_step_for_step(
     ends = 0
     for step in range(120):  # several episodes of each env, ending at different steps
         assert np.array_equal(obs_a, obs_b)
-        assert {k for k in info_a if not k.startswith("_")} == {k for k in info_b if not k.startswith("_")}
-        for key, value in info_b.items():
-            if key.startswith("_"):
-                expected = info_a["final"] if key[1:] in MASKED_BY_FINAL else True
-                assert np.array_equal(info_a[key], np.broadcast_to(expected, value.shape)), key
-            else:
-                assert info_a[key].dtype == value.dtype and info_a[key].shape == value.shape, key
-                assert np.array_equal(info_a[key], value), (step, key)
+        assert_same_infos(info_a, info_b, f"step {step}")
         actions = rng.uniform(-1, 1, (3, 6)).astype(np.float32)
         obs_a, rew_a, term_a, trunc_a, info_a = ours.step(actions)
         obs_b, rew_b, term_b, trunc_b, info_b = peer.step(actions)
-        assert np.allclose(rew_a, rew_b, rtol=1e-12, atol=1e-12)
+        assert np.array_equal(rew_a, rew_b)
         assert np.array_equal(term_a, term_b) and np.array_equal(trunc_a, trunc_b)
         ends += int(term_a.sum())
+        if mode == "Disabled" and term_a.any():
+            assert_same_infos(info_a, info_b, f"step {step}")
+            with pytest.raises(ValueError, match="reset"):
+                ours.step(actions)
+            obs_a, info_a = ours.reset(options={"reset_mask": term_a | trunc_a})
+            obs_b, info_b = peer.reset(options={"reset_mask": term_b | trunc_b})
     assert ends >= 6
 
 
@@ -176,7 +195,7 @@ def test_vector_infos_keep_their_keys_and_dtypes_at_every_step():
         _, _, term, trunc, info = envs.step(envs.action_space.sample())
         assert signature(info) == shape
         assert_finite(info, "vector info")
-        assert np.array_equal(info["final"], term | trunc) and np.array_equal(info["_formation_error"], info["final"])
+        assert np.array_equal(info["episode_end"], term | trunc) and np.array_equal(info["_formation_error"], info["episode_end"])
 
 
 def test_vector_reset_takes_seed_lists_and_reset_masks():
@@ -192,9 +211,11 @@ def test_vector_reset_takes_seed_lists_and_reset_masks():
     before = envs.poses.copy()
     mask = np.array([False, True, False])
     obs, info = envs.reset(seed=[None, 9, None], options={"reset_mask": mask})
-    assert np.array_equal(envs.poses[[0, 2]], before[[0, 2]]) and info["time"][0] > 0 and info["time"][1] == 0.0
+    assert np.array_equal(envs.poses[[0, 2]], before[[0, 2]])  # the others run on
     assert np.array_equal(obs[1], np.stack([o[a] for a in single.possible_agents]))  # env 1 now runs seed 9
-    assert info["time"][2] == pytest.approx(5 * 0.05)
+    assert np.array_equal(info["_time"], mask) and info["time"][1] == 0.0 and info["time_to_go"][1] > 0
+    _, _, _, _, info = envs.step(np.zeros((3, 6), np.float32))
+    assert info["time"] == pytest.approx([6 * 0.05, 0.05, 6 * 0.05])
 
 
 @pytest.mark.parametrize("seed, options, match", [

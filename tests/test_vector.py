@@ -55,7 +55,7 @@ def test_next_step_autoreset_and_final_scores():
     # the next step resets every env: time back to 0, rewards 0, not terminated
     obs, rew, term, trunc, info = envs.step(zeros)
     assert np.all(info["time"] == 0.0) and np.all(rew == 0.0) and not term.any()
-    assert not info["_formation_error"].any() and not info["final"].any()  # no episode ended in this step
+    assert not info["_formation_error"].any() and not info["episode_end"].any()  # no episode ended in this step
 
 
 def test_oracle_commands_fly_every_env_to_its_formation():
