@@ -8,7 +8,7 @@ with Gymnasium (Formation-v0 with :class:`dubins_env.vector.FormationVectorEnv` 
 
 import gymnasium
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 for _id, _entry, _vector in (
         ("dubins_env/Arrival-v0", "dubins_env.arrival:ArrivalEnv", None),

@@ -11,7 +11,7 @@ curvature-bounded vehicle cannot fly every length, so ``T`` is drawn from what i
 | Reward | ``"sparse"``: ``-(e / r + w h)`` at the end (``e`` the distance to the goal, ``h`` the heading error in radians, ``w`` = ``heading_weight``, default 1); ``"shaped"``: plus ``gamma Phi(s') - Phi(s)``, ``Phi = -dist(v (T - t), F) / r`` |
 | Starting state | start and goal poses uniform in ``start_region`` (default ``(-5, 5, -5, 5)``), headings uniform in ``[0, 2 pi)`` |
 | Episode end | terminated exactly at ``T`` (the last step is shortened); truncated after ``max_cycles`` steps if given |
-| Info | per step ``time``, ``time_to_go``; at the end ``position_error`` and the scores of ``formation_v0`` (``success``, ``arrival_times``, ...) and ``length_drawn`` |
+| Info | the keys of ``formation_v0``'s info at every step (same keys, types and shapes from ``reset`` on, all finite; the scores when ``episode_end`` is True, -1.0 before), ``position_error`` and ``length_drawn`` |
 
 ``arrival_time`` (also a reset option, for curricula):
 

@@ -10,10 +10,11 @@ full rules and arguments), seen by a single-agent algorithm that controls every 
 | Reward | the sum over vehicles of the ``formation_v0`` rewards (``"sparse"`` or ``"shaped"``) |
 | Starting state | as ``formation_v0`` (``scenario`` ``"random"`` or ``"paper-A/B/C"``) |
 | Episode end | terminated exactly at the arrival time ``T`` (or at a collision with ``on_collision="terminate"``); truncated after ``max_cycles`` steps |
-| Info | per step ``time``, ``time_to_go``, ``collisions``; at the end the formation scores (``formation_error``, ``heading_rmse``, ``shape_error``, ``arrival_times``, ``arrival_spread``, ``success``, ...) |
+| Info | the keys of ``formation_v0``'s info at every step (same keys, types and shapes from ``reset`` on, all finite; the scores ``formation_error``, ``heading_rmse``, ``success``, ... when ``episode_end`` is True, -1.0 before) and ``agent_rewards`` (N,), each vehicle's reward |
 
     import gymnasium as gym, dubins_env
     env = gym.make("dubins_env/Formation-v0", n_agents=6, scenario="paper-B")
+    envs = gym.make_vec("dubins_env/Formation-v0", num_envs=64)   # FormationVectorEnv, same spaces
 """
 
 from __future__ import annotations

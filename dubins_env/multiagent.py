@@ -56,13 +56,43 @@ at least ``min_separation`` apart, headings uniform in ``[0, 2 pi)``; ``"paper-A
 All agents terminate in the step that reaches ``T`` (that step is shortened so the poses
 are evaluated at ``T`` exactly), or, with ``on_collision="terminate"``, in the step in which
 a collision begins. With ``max_cycles``, all agents are truncated after that many steps.
-Finished agents are removed from ``agents`` in the step where they finish. The final info
-of every agent holds ``formation_error`` (RMS position error at the end), ``heading_rmse``,
-``shape_error`` (RMS error after removing the mean translation), ``arrival_times`` (first
-step-end time each vehicle was within ``pos_tol`` and ``heading_tol`` of its slot, NaN if
-never), ``arrival_spread`` (max - min of those, NaN unless all arrived), ``success``
-(all within tolerance at the end), ``collisions`` (contacts that began), ``arrival_time``,
-``min_common_time``, ``position_errors`` and ``heading_errors`` (all vehicles) and the agent's own ``position_error``.
+Finished agents are removed from ``agents`` in the step where they finish.
+
+## Info
+
+Every agent's info has the same keys, types and shapes at every step, from ``reset`` on,
+and every value is finite (PettingZoo's seed tests, TorchRL and Tianshou rely on it).
+Python scalars per episode, float64/bool arrays of shape ``(N,)`` per vehicle:
+
+| key | type | meaning |
+| --- | --- | --- |
+| ``time``, ``time_to_go`` | float | ``t`` and ``T - t`` |
+| ``collisions`` | int | contacts that began so far |
+| ``episode_end`` | bool | True in the step that ends the episode (terminated or truncated): the results below are then the scores |
+| ``arrival_time``, ``min_common_time`` | float | this episode's ``T`` and the minimum common feasible time |
+| ``formation_error`` | float | RMS over vehicles of the distance to the slot at the end; -1.0 before |
+| ``heading_rmse`` | float | RMS of the heading errors (radians) at the end; -1.0 before |
+| ``shape_error`` | float | RMS position error after removing the mean translation, at the end; -1.0 before |
+| ``success`` | bool | every vehicle within ``pos_tol`` and ``heading_tol`` at the end; False before |
+| ``position_errors``, ``heading_errors`` | (N,) float | each vehicle's errors at the end; -1.0 before |
+| ``position_error`` | float | this agent's entry of ``position_errors`` |
+| ``arrived`` | (N,) bool | whether each vehicle has been within tolerance of its slot at a step end so far |
+| ``arrival_times`` | (N,) float | the first such time; -1.0 where ``arrived`` is False |
+| ``all_arrived`` | bool | every vehicle has arrived |
+| ``arrival_spread`` | float | max - min of ``arrival_times`` once ``all_arrived``; -1.0 before |
+
+-1.0 is an error or a time no episode can have: it stands for "not defined (yet)" and is
+always paired with a flag (``episode_end``, ``arrived``, ``all_arrived``). Before version
+0.2.0 the results were only in the final info and the undefined times and spreads were NaN;
+the final-step values are unchanged.
+
+## State
+
+``state()`` (``state_space``: ``Box((10 N + 1,), float32)``) is the global view for
+centralised critics (MAPPO, QMIX): for each vehicle in index order its world-frame ``x,
+y``, ``sin, cos`` of its heading, its slot's ``x, y, sin, cos``, its speed and its radius;
+then the time to go ``T - t``. Sines and cosines lie in ``[-1, 1]``, speeds, radii and the
+time to go are ``>= 0``. ``env(...)`` (AEC) has the same ``state()`` and ``state_space``.
 
 ## Arguments
 
@@ -91,7 +121,9 @@ never), ``arrival_spread`` (max - min of those, NaN unless all arrived), ``succe
 | ``render_mode`` | None | ``"human"`` or ``"rgb_array"`` |
 
 The unwrapped env exposes read-only arrays for baselines and tests: ``poses`` (N, 3),
-``slots`` (N, 3), ``speeds``, ``radii``, and ``dt``, ``time``, ``arrival_time``.
+``slots`` (N, 3), ``speeds``, ``radii``, and ``dt``, ``time``, ``arrival_time``; and
+``np_random``, the generator of the random starts (seeded by ``reset(seed=...)``; SuperSuit's
+``frame_skip_v0`` draws from it).
 """
 
 from __future__ import annotations

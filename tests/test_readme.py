@@ -43,10 +43,14 @@ def test_every_other_readme_example_runs_and_says_what_it_does():
             seen.add("env")
             assert round(env["env"].arrival_time, 4) == 9.7219
             assert env["infos"]["vehicle_0"]["formation_error"] > 0
+        if "make_vec" in block:
+            seen.add("vector")
+            assert env["obs"].shape == (8, 114) and env["info"]["_time"].tolist() == [True] * 2 + [False] * 6
+            assert env["envs"].unwrapped.__class__.__name__ == "FormationVectorEnv"
         if "class TurnLeft" in block:
             seen.add("policy")
             assert env["result"]["policy"] == "turn-left" and env["result"]["episodes"] == 5
-    assert seen == {"schedule", "env", "policy"}
+    assert seen == {"schedule", "env", "policy", "vector"}
 
 
 def test_readme_assign_slots_claim():

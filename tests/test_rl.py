@@ -72,3 +72,55 @@ def test_vehicle_vec_env_resets_in_the_same_step():
     assert dones.all() and all("terminal_observation" in info for info in infos)
     assert np.all(envs.task.fleet.time == 0.0)  # already reset: SB3's same-step convention
     assert np.allclose(obs[:, 4], envs.arrival_time.repeat(3))  # fresh episodes: full time to go
+
+
+@pytest.mark.parametrize("env_id", ["dubins_env/Arrival-v0", "dubins_env/Formation-v0"])
+def test_sb3_check_env_and_a_monitored_rollout(env_id):
+    import gymnasium as gym
+    from stable_baselines3.common.env_checker import check_env
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    import dubins_env  # noqa: F401
+
+    check_env(gym.make(env_id).unwrapped, warn=True)
+    venv = DummyVecEnv([lambda: Monitor(gym.make(env_id, dt=0.5))] * 2)
+    venv.seed(0)
+    venv.reset()
+    episodes = 0
+    for _ in range(120):
+        _, rewards, dones, infos = venv.step(np.stack([venv.action_space.sample() for _ in range(2)]))
+        for done, info in zip(dones, infos):
+            if done:
+                episodes += 1
+                assert info["episode_end"] and np.isfinite(info["episode"]["r"]) and info["formation_error"] >= 0
+    assert episodes >= 4
+
+
+@pytest.mark.parametrize("frames", [3, (1, 4)])  # (1, 4): a random skip, drawn from the env's np_random
+def test_supersuit_frame_skip_over_whole_episodes(frames):
+    import supersuit
+
+    from dubins_env import formation_v0
+
+    env = supersuit.frame_skip_v0(formation_v0.parallel_env(dt=0.2, scenario="paper-B"), frames)
+    rng = np.random.default_rng(0)
+    for seed in (0, 1):
+        env.reset(seed=seed)
+        steps, infos = 0, {}
+        while env.agents:
+            _, rewards, terms, truncs, infos = env.step({a: rng.uniform(-1, 1, 1).astype(np.float32) for a in env.agents})
+            steps += 1
+        assert all(terms.values()) and infos["vehicle_0"]["episode_end"] and infos["vehicle_0"]["time_to_go"] == 0.0
+        assert steps < 8.73 / 0.2  # several frames a step
+    if not isinstance(frames, int):
+        return  # SuperSuit's AEC frame skip takes a fixed number of frames only
+    aec = supersuit.frame_skip_v0(formation_v0.env(dt=0.5, n_agents=3, formation="line"), frames)
+    aec.reset(seed=0)
+    ended = 0
+    for agent in aec.agent_iter():
+        _, _, term, trunc, info = aec.last()
+        ended += bool(term or trunc)
+        aec.step(None if term or trunc else aec.action_space(agent).sample())
+    # (SuperSuit's AEC frame skip hands on the info of the frame before the last one)
+    assert ended == 3 and aec.unwrapped.time == aec.unwrapped.arrival_time
