@@ -16,6 +16,22 @@ from planners.paper import SLOTS as PAPER_SLOTS
 NAMES = ("triangle", "line", "wedge", "circle", "grid")
 
 
+def triangle_rows(n: int, spacing: float = 2.0) -> np.ndarray:
+    """``n`` positions on a triangular lattice, in rows of 1, 2, 3, ...: row ``k`` at ``x = (1 -
+    k) spacing sqrt(3) / 2`` has its ``k + 1`` slots at ``y = (k / 2 - j) spacing``, from +y to
+    -y; a last row that is not full takes its most central lattice points, so that no two
+    slots are closer than ``spacing``."""
+    pitch = spacing * math.sqrt(3.0) / 2.0
+    out = []
+    row = 0
+    while len(out) < n:
+        count = min(row + 1, n - len(out))
+        first = (row + 1 - count) // 2
+        out.extend(((1 - row) * pitch, (row / 2.0 - j) * spacing) for j in range(first, first + count))
+        row += 1
+    return np.array(out, dtype=float)
+
+
 def formation_slots(
     formation: Union[str, np.ndarray, list, tuple], n_agents: int, spacing: float = 2.0, heading: float = 0.0
 ) -> np.ndarray:
@@ -23,8 +39,11 @@ def formation_slots(
 
     ``formation`` is one of:
 
-    - ``"triangle"``: the paper's six slots (``n_agents`` must be 6; ``spacing`` 2 is the
-      paper's: neighbouring slots are 2 apart);
+    - ``"triangle"``: rows of 1, 2, 3, ... slots behind a leader on a triangular lattice (a
+      last row that is not full takes its central points); every slot ``spacing`` from its
+      neighbours (rows ``spacing * sqrt(3) / 2``
+      apart). With 6 vehicles these are exactly the paper's slots, in its order (``spacing``
+      2 is the paper's);
     - ``"line"``: abreast, perpendicular to the heading, ``spacing`` apart;
     - ``"wedge"``: a V opening backwards, leader in front, ``spacing`` between ranks;
     - ``"circle"``: evenly on a circle whose neighbouring slots are ``spacing`` apart;
@@ -38,9 +57,8 @@ def formation_slots(
     n = int(n_agents)
     if isinstance(formation, str):
         if formation == "triangle":
-            if n != 6:
-                raise ValueError(f"the 'triangle' formation has 6 slots; n_agents is {n}")
-            xy = np.asarray(PAPER_SLOTS, dtype=float) * (spacing / 2.0)
+            # the paper's six slots keep the paper's order (its UAV 1..6); triangle_rows gives that set
+            xy = np.asarray(PAPER_SLOTS, dtype=float) * (spacing / 2.0) if n == 6 else triangle_rows(n, spacing)
         elif formation == "line":
             xy = np.column_stack([np.zeros(n), (np.arange(n) - (n - 1) / 2.0) * spacing])
         elif formation == "wedge":

@@ -98,8 +98,8 @@ time to go are ``>= 0``. ``env(...)`` (AEC) has the same ``state()`` and ``state
 
 | argument | default | meaning |
 | --- | --- | --- |
-| ``n_agents`` | 6 | number of vehicles; must match a fixed formation's slot count |
-| ``formation`` | ``"triangle"`` | ``"triangle"`` (paper, 6 slots), ``"line"``, ``"wedge"``, ``"circle"``, ``"grid"``, or an ``(N, 2)``/``(N, 3)`` array of slots |
+| ``n_agents`` | 6 | number of vehicles; a custom formation array must have this many slots; the paper scenarios have 6 |
+| ``formation`` | ``"triangle"`` | ``"triangle"`` (rows of 1, 2, 3, ...; the paper's slots for 6 vehicles), ``"line"``, ``"wedge"``, ``"circle"``, ``"grid"``, or an ``(N, 2)``/``(N, 3)`` array of slots |
 | ``scenario`` | ``"random"`` | ``"random"``, ``"paper-A"``, ``"paper-B"``, ``"paper-C"`` |
 | ``dt`` | 0.05 | step duration |
 | ``speed``, ``radius`` | 1.0, 1.0 | per-vehicle speed and minimum turning radius (number or sequence of N) |
