@@ -80,6 +80,8 @@ class SingleEnvAdapter:
 
     def _begin(self, rng: np.random.Generator, options: Optional[Dict[str, Any]], known=RESET_OPTIONS, **overrides) -> None:
         """Reset the task from ``options`` (keys in ``known``) or ``overrides``; set up the view."""
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"reset options must be a dict (keys {', '.join(known) or 'none'}); got {options!r}")
         options = dict(options or {})
         given = {k: options.pop(k) for k in known if k in options}
         if options:  # other keys are not ours (API checkers pass some): say so, do not fail

@@ -108,6 +108,8 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
         raise ValueError("no start/goal pair with a gap was found in start_region")  # pragma: no cover
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"reset options must be a dict (key arrival_time); got {options!r}")
         super().reset(seed=seed)
         options = dict(options or {})
         mode = self._check_arrival(options.pop("arrival_time", self.arrival_mode))

@@ -53,6 +53,20 @@ def random_starts(
     )
 
 
+def check_arrival_time(spec) -> Union[str, float]:
+    """``spec`` checked: ``"min"``, or a positive finite number (returned as a float)."""
+    if isinstance(spec, str):
+        if spec != "min":
+            raise ValueError(f"arrival_time must be 'min' or a positive finite number; got {spec!r}")
+        return spec
+    if isinstance(spec, bool) or not isinstance(spec, (int, float, np.integer, np.floating)):
+        raise ValueError(f"arrival_time must be 'min' or a positive finite number; got {spec!r}")
+    t = float(spec)
+    if not (math.isfinite(t) and t > 0):
+        raise ValueError(f"arrival_time must be 'min' or a positive finite number; got {spec!r}")
+    return t
+
+
 def resolve_arrival_time(
     spec: Union[str, float],
     slack: float,
@@ -66,16 +80,13 @@ def resolve_arrival_time(
     ``spec="min"`` gives the earliest common feasible time at or after ``(1 + slack) * T_min``
     (``slack = 0``: ``T = T_min``); a number gives exactly that time, solvable or not.
     """
+    spec = check_arrival_time(spec)
     _, sets = feasible_times(starts, slots, speeds, radii)
     t_min = earliest_common(sets)
     if isinstance(spec, str):
-        if spec != "min":
-            raise ValueError(f"arrival_time must be 'min' or a positive number; got {spec!r}")
         t = earliest_common(sets, lower=(1.0 + slack) * t_min) if slack else t_min
     else:
-        t = float(spec)
-        if not (math.isfinite(t) and t > 0):
-            raise ValueError(f"arrival_time must be 'min' or a positive finite number; got {spec!r}")
+        t = spec
     if not t > 0:
         raise ValueError("every vehicle already sits on its slot: the arrival time would be 0")
     return t, t_min, sets

@@ -15,12 +15,12 @@ import numpy as np
 from gymnasium import spaces
 
 from planners import assign_slots, batch
-from planners.pose import per_vehicle
+from planners.pose import per_vehicle, pose_array
 
 from .collisions import Collider, broad_phase, check_obstacles, obstacle_boxes
 from .core import NOT_YET, Fleet
 from .formations import formation_slots
-from .scenarios import SCENARIOS, paper_starts, random_starts, resolve_arrival_time
+from .scenarios import SCENARIOS, check_arrival_time, paper_starts, random_starts, resolve_arrival_time
 
 FEATURE_CAP = 100.0  # feasibility features are clipped to +-100 turning radii (+100 stands for +inf)
 ACTION_TYPES = ("continuous", "discrete")
@@ -95,10 +95,7 @@ class TaskConfig:
         if self.scenario != "random" and self.n_agents != 6:
             raise ValueError(f"scenario {self.scenario!r} has the paper's 6 vehicles; n_agents is {self.n_agents}")
         self.slots = formation_slots(self.formation, self.n_agents, float(self.formation_spacing), float(self.formation_heading))
-        if not (isinstance(self.arrival_time, str) and self.arrival_time == "min"):
-            if isinstance(self.arrival_time, str):
-                raise ValueError(f"arrival_time must be 'min' or a positive number; got {self.arrival_time!r}")
-            self.arrival_time = _positive(self.arrival_time, "arrival_time")
+        self.arrival_time = check_arrival_time(self.arrival_time)
         self.arrival_slack = _positive(self.arrival_slack, "arrival_slack", allow_zero=True)
         if self.max_cycles is not None and (not isinstance(self.max_cycles, (int, np.integer)) or self.max_cycles < 1):
             raise ValueError(f"max_cycles must be None or a positive integer; got {self.max_cycles!r}")
@@ -170,21 +167,28 @@ class FormationTask:
     # -- episodes ---------------------------------------------------------------------------
 
     def reset(self, env: int, rng: np.random.Generator, starts=None, slots=None, arrival_time=None) -> None:
-        """Start a new episode in ``env``; ``starts``, ``slots``, ``arrival_time`` override the config."""
+        """Start a new episode in ``env``; ``starts``, ``slots`` (N, 3), ``arrival_time``
+        override the config. Everything is checked before anything changes: a call that
+        raises leaves the env, and ``rng``, as they were."""
         cfg, f = self.config, self.fleet
-        if starts is None:
-            if cfg.scenario == "random":
-                starts = random_starts(rng, cfg.n_agents, cfg.start_region, cfg.min_separation)
-            else:
-                starts = paper_starts(cfg.scenario)
+        n = cfg.n_agents
+        starts = None if starts is None else pose_array(starts, n, "starts")
+        slots = cfg.slots if slots is None else pose_array(slots, n, "slots")
+        spec = cfg.arrival_time if arrival_time is None else check_arrival_time(arrival_time)
+        saved = rng.bit_generator.state
+        try:
+            if starts is None:
+                starts = (random_starts(rng, n, cfg.start_region, cfg.min_separation) if cfg.scenario == "random"
+                          else paper_starts(cfg.scenario))
+            speeds, radii = f.speeds[env], f.radii[env]
+            if cfg.assignment == "optimal":  # vehicle i takes the slot that minimises the common time
+                slots = slots[list(assign_slots(starts, slots, speeds, radii).slot_of)]
+            t, t_min, _ = resolve_arrival_time(spec, cfg.arrival_slack, starts, slots, speeds, radii)
+        except BaseException:
+            rng.bit_generator.state = saved
+            raise
         f.poses[env] = starts
-        slots = cfg.slots if slots is None else slots
-        if cfg.assignment == "optimal":  # vehicle i takes the slot that minimises the common time
-            slot_of = assign_slots(f.poses[env], slots, f.speeds[env], f.radii[env]).slot_of
-            slots = np.asarray(slots)[list(slot_of)]
         f.place_slots(env, slots)
-        spec = cfg.arrival_time if arrival_time is None else arrival_time
-        t, t_min, _ = resolve_arrival_time(spec, cfg.arrival_slack, f.poses[env], f.slots[env], f.speeds[env], f.radii[env])
         f.arrival_time[env] = t
         f.time[env] = 0.0
         f.reset_arrivals(env)

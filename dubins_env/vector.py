@@ -143,6 +143,7 @@ class FormationVectorEnv(VectorEnv):
         expected = (self.num_envs, self.config.n_agents)
         if actions.shape != expected:
             raise ValueError(f"actions must have shape {expected} (num_envs, n_agents); got {actions.shape}")
+        self.task.commands(actions)  # refuse bad actions before any env is reset or stepped
         mode = self.autoreset_mode
         if mode == AutoresetMode.DISABLED and self._needs_reset.any():
             raise ValueError(f"the episodes of envs {np.flatnonzero(self._needs_reset).tolist()} have ended and "

@@ -100,6 +100,28 @@ def per_vehicle(value, n: int, name: str):
     return arr
 
 
+def pose_array(value, n: int, name: str):
+    """``value`` as a new (n, 3) float array of finite poses: an array or nested sequence of
+    real numbers (no bools, complex numbers, strings or other objects) of exactly that
+    shape; one pose is not repeated. Raises ``ValueError`` naming ``name``."""
+    import numpy as np
+
+    if isinstance(value, (str, bytes, dict, set, frozenset)):
+        raise ValueError(f"{name} must be an array of shape ({n}, 3) of poses (x, y, theta); got {value!r}")
+    try:
+        arr = np.array(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of shape ({n}, 3) of poses (x, y, theta); got {value!r}") from None
+    if arr.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must hold real numbers (x, y, theta); got dtype {arr.dtype} from {value!r}")
+    if arr.shape != (n, 3):
+        raise ValueError(f"{name} must have shape ({n}, 3), one pose (x, y, theta) per vehicle; got shape {arr.shape}")
+    arr = arr.astype(float)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite; got {value!r}")
+    return arr
+
+
 def problem_scale(start: Sequence[float], goal: Sequence[float], radius: float) -> float:
     """The distance scale that relative tolerances refer to: the radius or the largest coordinate."""
     return max(radius, abs(start[0]), abs(start[1]), abs(goal[0]), abs(goal[1]))

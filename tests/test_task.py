@@ -1,0 +1,106 @@
+"""FormationTask.reset: everything is checked before anything changes."""
+import numpy as np
+import pytest
+
+from dubins_env import formation_v0
+from dubins_env.vector import FormationVectorEnv
+
+BAD_OPTIONS = [
+    ({"starts": np.full((3, 3), np.nan)}, "starts"),
+    ({"starts": np.zeros((2, 3))}, "starts"),
+    ({"starts": np.zeros(3)}, "starts"),  # one pose is not repeated for every vehicle
+    ({"starts": "abc"}, "starts"),
+    ({"starts": [[0, 0, 0]] * 2 + [[0, 0, 1j]]}, "starts"),
+    ({"starts": np.zeros((3, 3), dtype=bool)}, "starts"),
+    ({"starts": {"x": 0}}, "starts"),
+    ({"slots": np.zeros((3, 2))}, "slots"),
+    ({"slots": np.full((3, 3), np.inf)}, "slots"),
+    ({"arrival_time": -1}, "arrival_time"),
+    ({"arrival_time": "soon"}, "arrival_time"),
+    ({"arrival_time": True}, "arrival_time"),
+    ({"arrival_time": float("nan")}, "arrival_time"),
+    ({"starts": [[0, 0, 0], [3, 0, 0], [6, 0, 0]], "arrival_time": 0.0}, "arrival_time"),
+    (5, "dict"),
+]
+
+
+def snapshot(env):
+    return (env.poses.copy(), env.slots.copy(), env.time, env.arrival_time, env.min_common_time,
+            env.np_random.bit_generator.state, env.state().copy())
+
+
+@pytest.mark.parametrize("options, match", BAD_OPTIONS)
+def test_a_rejected_reset_changes_nothing(options, match):
+    env = formation_v0.parallel_env(n_agents=3, formation="line", reward="shaped", feasibility_features=True)
+    twin = formation_v0.parallel_env(n_agents=3, formation="line", reward="shaped", feasibility_features=True)
+    for e in (env, twin):
+        e.reset(seed=0)
+        for _ in range(3):
+            e.step({a: np.full(1, 0.3, np.float32) for a in e.agents})
+    before = snapshot(env)
+    with pytest.raises(ValueError, match=match):
+        env.reset(seed=None, options=options)
+    after = snapshot(env)
+    assert all(np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b for a, b in zip(before, after))
+    # the episode goes on exactly as its twin's, which never saw the bad call
+    for _ in range(3):
+        a = env.step({v: np.full(1, -0.2, np.float32) for v in env.agents})
+        b = twin.step({v: np.full(1, -0.2, np.float32) for v in twin.agents})
+        assert all(np.array_equal(a[0][v], b[0][v]) and np.isfinite(a[0][v]).all() for v in a[0])
+        assert a[1] == b[1]
+
+
+def test_a_rejected_reset_in_the_middle_of_a_random_draw_restores_the_generator():
+    # the draw happens before the arrival time is resolved: a failure there must not advance the rng
+    env = formation_v0.parallel_env(n_agents=3, formation="line", min_separation=100.0)
+    env.reset(seed=0, options={"starts": [[0, 0, 0], [3, 0, 0], [6, 0, 0]]})
+    state = env.np_random.bit_generator.state
+    with pytest.raises(ValueError, match="could not place"):
+        env.reset()
+    assert env.np_random.bit_generator.state == state
+
+
+def test_good_options_are_taken_as_given():
+    env = formation_v0.parallel_env(n_agents=2, formation="line")
+    starts = [[0, 0, 0], [0, 5, 1.5]]
+    slots = np.array([[4.0, 0.0, 0.0], [4.0, 5.0, 0.0]])
+    env.reset(options={"starts": starts, "slots": slots, "arrival_time": 20})
+    assert np.array_equal(env.poses, np.array(starts, float)) and np.array_equal(env.slots, slots)
+    assert env.arrival_time == 20.0 and isinstance(env.arrival_time, float)
+    env.reset(options={"starts": np.array(starts, dtype=np.int64) * 2})  # integer arrays are numbers
+    assert env.poses[1, 1] == 10.0
+
+
+def test_gymnasium_envs_refuse_options_that_are_not_dicts():
+    import gymnasium as gym
+
+    import dubins_env  # noqa: F401
+
+    for env_id in ("dubins_env/Arrival-v0", "dubins_env/Formation-v0"):
+        env = gym.make(env_id).unwrapped
+        env.reset(seed=0)
+        with pytest.raises(ValueError, match="dict"):
+            env.reset(options=5)
+
+
+def test_vector_env_keeps_running_episodes_after_a_rejected_action():
+    envs = FormationVectorEnv(2, n_agents=3, formation="line", dt=0.5)
+    envs.reset(seed=0)
+    poses = envs.poses.copy()
+    with pytest.raises(ValueError, match="finite"):
+        envs.step(np.full((2, 3), np.nan))
+    assert np.array_equal(envs.poses, poses)
+
+
+def test_vector_env_refuses_a_bad_action_at_an_autoreset_without_skipping_an_episode():
+    kw = {"num_envs": 2, "n_agents": 3, "formation": "line", "dt": 0.5}
+    envs, twin = FormationVectorEnv(**kw), FormationVectorEnv(**kw)
+    zeros = np.zeros((2, 3), np.float32)
+    for e in (envs, twin):
+        e.reset(seed=0)
+        while not e.step(zeros)[2].any():
+            pass
+    with pytest.raises(ValueError, match="finite"):
+        envs.step(np.full((2, 3), np.nan))  # the step that would reset the finished env
+    a, b = envs.step(zeros), twin.step(zeros)
+    assert np.array_equal(a[0], b[0]) and np.array_equal(envs.poses, twin.poses)
