@@ -15,7 +15,7 @@ import numpy as np
 from gymnasium import spaces
 
 from planners import assign_slots, batch
-from planners.pose import per_vehicle, pose_array
+from planners.pose import per_vehicle, pose_array, real
 
 from .collisions import Collider, broad_phase, check_obstacles, obstacle_boxes
 from .core import NOT_YET, Fleet
@@ -36,10 +36,7 @@ STATE_PER_VEHICLE = 10  # x, y, sin, cos of the pose; x, y, sin, cos of the slot
 
 
 def _positive(value, name: str, allow_zero: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number; got {value!r}") from None
+    v = real(value, name)
     if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
         raise ValueError(f"{name} must be {'>= 0' if allow_zero else '> 0'} and finite; got {value!r}")
     return v
@@ -105,6 +102,8 @@ class TaskConfig:
         self.heading_weight = _positive(self.heading_weight, "heading_weight", allow_zero=True)
         if not isinstance(self.n_neighbours, (int, np.integer)) or self.n_neighbours < 0:
             raise ValueError(f"n_neighbours must be an integer >= 0; got {self.n_neighbours!r}")
+        if not isinstance(self.feasibility_features, (bool, np.bool_)):
+            raise ValueError(f"feasibility_features must be True or False; got {self.feasibility_features!r}")
         self.feasibility_features = bool(self.feasibility_features)
         self.pos_tol = _positive(self.pos_tol, "pos_tol")
         self.heading_tol = _positive(self.heading_tol, "heading_tol")

@@ -16,6 +16,7 @@ from typing import NamedTuple, Tuple
 import numpy as np
 
 from .feasible import MEMBER_TOL
+from .pose import real_array
 from .words import LABELS, SNAP, STRAIGHT_SNAP
 
 TWO_PI = 2.0 * np.pi
@@ -47,13 +48,16 @@ def _map_chunks(func, s, g, r) -> list:
 
 
 def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-    s = np.asarray(starts, dtype=float)
-    g = np.asarray(goals, dtype=float)
+    s = real_array(starts, "starts")
+    g = real_array(goals, "goals")
     if s.ndim != 2 or s.shape[1] != 3 or g.shape != s.shape:
         raise ValueError(f"starts and goals must both have shape (M, 3); got {s.shape} and {g.shape}")
     if not (np.all(np.isfinite(s)) and np.all(np.isfinite(g))):
         raise ValueError("starts and goals must be finite")
-    r = np.ascontiguousarray(np.broadcast_to(np.asarray(radius, dtype=float), (s.shape[0],)))
+    r = real_array(radius, "radius")
+    if r.shape not in ((), (s.shape[0],)):
+        raise ValueError(f"radius must be a number or one per query ({s.shape[0]}); got shape {r.shape}")
+    r = np.ascontiguousarray(np.broadcast_to(r, (s.shape[0],)))
     if not (np.all(np.isfinite(r)) and np.all(r > 0)):
         raise ValueError("radius must be positive and finite (a number or one per query)")
     return s, g, r
@@ -278,7 +282,9 @@ class FeasibleBatch(NamedTuple):
     def contains(self, s: np.ndarray, tol: float = MEMBER_TOL) -> np.ndarray:
         """Whether each length ``s`` (M,) is feasible, with the scalar API's tolerance
         (``MEMBER_TOL`` relative to ``max(|s|, radius)``)."""
-        s = np.asarray(s, dtype=float)
+        s = real_array(s, "lengths")
+        if s.shape not in ((), self.lm.shape):
+            raise ValueError(f"lengths must be a number or one per query, shape {self.lm.shape}; got shape {s.shape}")
         slack = tol * np.maximum(np.abs(s), self.radius)
         first = (s >= self.lm - slack) & (s <= self.first_hi + slack)
         return first | (s >= self.second_lo - slack)
@@ -346,7 +352,7 @@ def elongate(starts, goals, lengths, radius=1.0) -> list:
     from .pose import Pose
 
     s, g, r = _queries(starts, goals, radius)
-    want = np.asarray(lengths, dtype=float).reshape(-1)
+    want = real_array(lengths, "lengths")
     if want.shape != (s.shape[0],) or not np.all(np.isfinite(want)) or np.any(want < 0):
         raise ValueError(f"lengths must be {s.shape[0]} finite numbers >= 0")
     fb = feasible_lengths(s, g, r)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from typing import NamedTuple, Sequence
 
 TWO_PI = 2.0 * math.pi
@@ -25,6 +26,27 @@ def wrap_angle(theta: float) -> float:
     return math.remainder(theta, TWO_PI)
 
 
+NOT_A_POSE = (str, bytes, bytearray, dict, set, frozenset)
+
+
+def is_real(value: object) -> bool:
+    """True for a real number: int, float, a numpy integer or float (or a 0-d array of one);
+    False for bools, strings, complex numbers and everything else."""
+    if isinstance(value, bool) or type(value).__name__ == "bool_":
+        return False
+    if isinstance(value, numbers.Real):
+        return True
+    dtype = getattr(value, "dtype", None)
+    return getattr(value, "ndim", None) == 0 and dtype is not None and dtype.kind in "iuf"
+
+
+def real(value: object, name: str) -> float:
+    """``value`` as a float if :func:`is_real`, else ``ValueError`` naming ``name``."""
+    if not is_real(value):
+        raise ValueError(f"{name} must be a real number; got {value!r}")
+    return float(value)  # type: ignore[arg-type]
+
+
 def as_pose(value: object, name: str = "pose") -> Pose:
     """Validate ``value`` as three finite numbers and return it as a :class:`Pose`.
 
@@ -38,6 +60,8 @@ def as_pose(value: object, name: str = "pose") -> Pose:
             if math.isfinite(x) and math.isfinite(y) and math.isfinite(theta):
                 return value if type(value) is Pose else Pose(x, y, theta)
             raise ValueError(f"{name} must have finite x, y and theta; got {tuple(value)!r}")
+    if isinstance(value, NOT_A_POSE):  # iterable, but not a sequence of coordinates
+        raise ValueError(f"{name} must be a sequence of three numbers (x, y, theta); got {value!r}")
     try:
         items = list(value)  # type: ignore[call-overload]
     except TypeError:
@@ -48,13 +72,9 @@ def as_pose(value: object, name: str = "pose") -> Pose:
         raise ValueError(
             f"{name} must have exactly three entries (x, y, theta); got {len(items)}: {value!r}"
         )
-    if any(getattr(v, "ndim", 0) != 0 or isinstance(v, (list, tuple, str, bytes)) for v in items):
-        # older numpy turns a one-element array into a float without a word
-        raise ValueError(f"{name} entries must be real numbers, not sequences; got {value!r}")
-    try:
-        x, y, theta = (float(v) for v in items)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} entries must be real numbers; got {value!r}") from None
+    if not all(is_real(v) for v in items):  # no bools, strings, complex numbers or nested sequences
+        raise ValueError(f"{name} entries must be real numbers; got {value!r}")
+    x, y, theta = (float(v) for v in items)
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
         raise ValueError(f"{name} must have finite x, y and theta; got {value!r}")
     return Pose(x, y, theta)
@@ -62,10 +82,9 @@ def as_pose(value: object, name: str = "pose") -> Pose:
 
 def check_radius(radius: object, name: str = "radius") -> float:
     """Return ``radius`` as a float, raising ``ValueError`` unless it is finite and > 0."""
-    try:
-        r = float(radius)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive finite number; got {radius!r}") from None
+    if not is_real(radius):
+        raise ValueError(f"{name} must be a positive finite number; got {radius!r}")
+    r = float(radius)  # type: ignore[arg-type]
     if not (math.isfinite(r) and r > 0.0):
         raise ValueError(f"{name} must be a positive finite number; got {radius!r}")
     return r
@@ -73,10 +92,9 @@ def check_radius(radius: object, name: str = "radius") -> float:
 
 def check_length(length: object, name: str = "length") -> float:
     """Return ``length`` as a float, raising ``ValueError`` unless it is finite and >= 0."""
-    try:
-        s = float(length)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number >= 0; got {length!r}") from None
+    if not is_real(length):
+        raise ValueError(f"{name} must be a finite number >= 0; got {length!r}")
+    s = float(length)  # type: ignore[arg-type]
     if not (math.isfinite(s) and s >= 0.0):
         raise ValueError(f"{name} must be a finite number >= 0; got {length!r}")
     return s
@@ -87,10 +105,15 @@ def per_vehicle(value, n: int, name: str):
     a sequence must have one entry per vehicle. Raises ``ValueError`` naming ``name``."""
     import numpy as np
 
+    if isinstance(value, NOT_A_POSE):
+        raise ValueError(f"{name} must be a number or one number per vehicle ({n}); got {value!r}")
     try:
-        arr = np.asarray(value, dtype=float)
+        arr = np.array(value)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be a number or one number per vehicle ({n}); got {value!r}") from None
+    if arr.dtype.kind not in "iuf":  # no bools, strings, complex numbers or objects
+        raise ValueError(f"{name} must be a real number or one per vehicle ({n}); got {value!r}")
+    arr = arr.astype(float)
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):
@@ -98,6 +121,22 @@ def per_vehicle(value, n: int, name: str):
     if not (np.all(np.isfinite(arr)) and np.all(arr > 0)):
         raise ValueError(f"{name} must be positive and finite; got {value!r}")
     return arr
+
+
+def real_array(value, name: str):
+    """``value`` as a new float array, refusing anything but real numbers (no bools, strings,
+    complex numbers or objects; numpy would cast or coerce them). Raises ``ValueError``."""
+    import numpy as np
+
+    if isinstance(value, NOT_A_POSE):
+        raise ValueError(f"{name} must be an array of real numbers; got {value!r}")
+    try:
+        arr = np.array(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of real numbers; got {value!r}") from None
+    if arr.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must hold real numbers; got dtype {arr.dtype}")
+    return arr.astype(float)
 
 
 def pose_array(value, n: int, name: str):

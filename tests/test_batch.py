@@ -103,3 +103,24 @@ def test_batch_elongate_builds_exact_paths_and_names_an_infeasible_query():
     bad[gap[0]] = 0.5 * (fb.first_hi[gap[0]] + fb.second_lo[gap[0]])
     with pytest.raises(InfeasibleLengthError, match=f"query {gap[0]}"):
         batch.elongate(starts, goals, bad)
+
+
+def test_batch_refuses_what_numpy_would_cast_or_broadcast():
+    import pytest
+
+    from planners import batch
+
+    starts = np.zeros((4, 3))
+    goals = np.ones((4, 3))
+    fb = batch.feasible_lengths(starts, goals)
+    with pytest.raises(ValueError, match="lengths"):
+        fb.contains(np.full((4, 1), 3.0))  # would broadcast to (4, 4)
+    assert fb.contains(3.0).shape == (4,) and fb.contains(np.full(4, 3.0)).shape == (4,)
+    with pytest.raises(ValueError, match="real"):
+        batch.shortest_lengths(starts.astype(complex), goals)
+    with pytest.raises(ValueError, match="real"):
+        batch.shortest_lengths(starts, goals, radius=True)
+    with pytest.raises(ValueError, match="radius"):
+        batch.shortest_lengths(starts, goals, radius=np.ones(3))
+    with pytest.raises(ValueError, match="lengths"):
+        batch.elongate(starts, goals, np.full((4, 1), 9.0))

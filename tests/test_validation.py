@@ -14,7 +14,14 @@ BAD_POSES = [
     ((0, 0), "three"),
     ((0, 0, 0, 0), "three"),
     (np.zeros((3, 1)), "real numbers"),
-    ("abc", "real numbers"),
+    ("abc", "sequence"),
+    (b"abc", "sequence"),
+    ({1.0, 2.0, 3.0}, "sequence"),
+    ({0: 0.0, 1: 0.0, 2: 0.0}, "sequence"),
+    ((True, 0.0, 0.0), "real numbers"),
+    (("1", "2", "3"), "real numbers"),
+    ((1j, 0.0, 0.0), "real numbers"),
+    (np.array([0, 0, 1j]), "real numbers"),
     (5.0, "sequence"),
     (None, "sequence"),
 ]
@@ -33,16 +40,46 @@ def test_bad_poses(func, bad, match):
 
 
 @pytest.mark.parametrize("func", FUNCS)
-@pytest.mark.parametrize("radius", [0.0, -1.0, math.nan, math.inf, "one", None])
+@pytest.mark.parametrize("radius", [0.0, -1.0, math.nan, math.inf, "one", None, True, "1.0", 1 + 0j, [1.0]])
 def test_bad_radius(func, radius):
     with pytest.raises(ValueError, match="radius"):
         func(GOOD, (1, 1, 1), radius)
 
 
-@pytest.mark.parametrize("length", [math.nan, -1.0, math.inf, -math.inf, "long", None])
+@pytest.mark.parametrize("length", [math.nan, -1.0, math.inf, -math.inf, "long", None, True, "9", 9 + 0j])
 def test_bad_length(length):
     with pytest.raises(ValueError, match="length"):
         elongate(GOOD, (5, 0, 0), length)
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"feasibility_features": "no"}, "feasibility_features"),
+    ({"feasibility_features": 1}, "feasibility_features"),
+    ({"radius": True}, "radius"),
+    ({"speed": "1.0"}, "speed"),
+    ({"speed": [1, 1, 1 + 1j]}, "speed"),
+    ({"dt": "0.05"}, "dt"),
+    ({"pos_tol": True}, "pos_tol"),
+    ({"arrival_time": True}, "arrival_time"),
+    ({"arrival_time": "3"}, "arrival_time"),
+])
+def test_env_arguments_of_the_wrong_kind_are_refused(kw, match):
+    from dubins_env import formation_v0
+
+    with pytest.raises(ValueError, match=match):
+        formation_v0.parallel_env(n_agents=3, formation="line", **kw)
+
+
+def test_numbers_of_every_real_kind_are_accepted():
+    from fractions import Fraction
+
+    from dubins_env import formation_v0
+
+    pose = (np.float32(1.0), np.int64(2), Fraction(1, 2))
+    assert shortest_length(pose, (np.array(4.0), 0, 0), radius=np.float16(1.0)) > 0
+    env = formation_v0.parallel_env(n_agents=2, formation="line", dt=np.float32(0.25), radius=np.array([1, 2]),
+                                    feasibility_features=np.bool_(True))
+    assert env.dt == 0.25 and env.config.feasibility_features is True
 
 
 def test_numpy_and_list_poses_are_accepted_and_not_changed():
