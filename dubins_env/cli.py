@@ -15,6 +15,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 from typing import List, Optional
 
@@ -29,7 +30,22 @@ class UsageError(Exception):
     """A bad command line: reported as one line, exit code 2."""
 
 
+class _Help(argparse.ArgumentDefaultsHelpFormatter):
+    """--help shows every default that is a value (not the None and False of unset options)."""
+
+    def _get_help_string(self, action):
+        if action.default is None or action.default is False:
+            return action.help
+        return super()._get_help_string(action)
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Help)
+        super().__init__(*args, **kwargs)
+        # argparse takes "-1e-3" for an option; a negative number in any float spelling is a value
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
     def error(self, message: str):  # one line, no usage dump, exit 2
         raise UsageError(message)
 
@@ -93,9 +109,7 @@ def _table(result: dict) -> str:
 def cmd_evaluate(args) -> int:
     from .evaluation import evaluate, json_ready
 
-    kwargs = dict(scenario=args.scenario, dt=args.dt, n_agents=args.n_agents, formation=args.formation)
-    if args.scenario.startswith("paper-"):
-        kwargs.update(n_agents=6, formation="triangle")
+    kwargs = dict(scenario=args.scenario, dt=args.dt, **_fleet(args))
     result = evaluate(args.policy, episodes=args.episodes, seed=args.seed, progress=True, **kwargs)
     if args.json:
         result.pop("per_episode")
@@ -103,6 +117,18 @@ def cmd_evaluate(args) -> int:
     else:
         print(_table(result))
     return 0
+
+
+def _fleet(args) -> dict:
+    """``n_agents`` and ``formation`` for the scenario: the paper's fixed six, or the options."""
+    if args.scenario.startswith("paper-"):
+        given = [f"--{k.replace('_', '-')}" for k in ("n_agents", "formation") if getattr(args, k) is not None]
+        if given:
+            raise UsageError(f"{' and '.join(given)} {'go' if len(given) > 1 else 'goes'} with --scenario random; "
+                             f"{args.scenario} has the paper's "
+                             "6 vehicles in the triangle formation")
+        return {}
+    return {"n_agents": args.n_agents or 6, "formation": args.formation or "triangle"}
 
 
 def _pose(values, name):
@@ -153,9 +179,7 @@ def cmd_render(args) -> int:
     ext = os.path.splitext(out)[1].lower()
     if ext not in (".gif", ".png"):
         raise UsageError(f"--out must end in .gif (an animation) or .png (numbered frames); got {out!r}")
-    kwargs = dict(scenario=args.scenario, dt=args.dt, render_mode="rgb_array")
-    if not args.scenario.startswith("paper-"):
-        kwargs.update(n_agents=args.n_agents, formation=args.formation)
+    kwargs = dict(scenario=args.scenario, dt=args.dt, render_mode="rgb_array", **_fleet(args))
     env = formation_v0.parallel_env(**kwargs)
     policy = make_policy(args.policy, seed=args.seed)
     obs, _ = env.reset(seed=args.seed)
@@ -205,39 +229,51 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0: {text!r}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="dubins-env", description="Exact planning and environments for Dubins fleets.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("paper", help="reproduce the elongation paper's Table 4, minimum times and figures")
-    p.add_argument("--out-dir", default="out", help="where the figures go (default: out)")
+    p.add_argument("--out-dir", default="out", help="where the figures go")
     p.add_argument("--no-figures", action="store_true", help="print the tables only")
     p.set_defaults(run=cmd_paper)
 
     def episode_args(q, policy_default="oracle"):
-        q.add_argument("--policy", choices=("oracle", "shortest", "random"), default=policy_default)
-        q.add_argument("--scenario", choices=SCENARIOS, default="paper-A")
-        q.add_argument("--dt", type=_positive_float, default=0.05)
-        q.add_argument("--seed", type=int, default=0)
-        q.add_argument("--n-agents", type=_positive_int, default=6, help="for --scenario random")
-        q.add_argument("--formation", choices=("triangle", "line", "wedge", "circle", "grid"), default="triangle",
-                       help="for --scenario random")
+        q.add_argument("--policy", choices=("oracle", "shortest", "random"), default=policy_default,
+                       help="the baseline that flies")
+        q.add_argument("--scenario", choices=SCENARIOS, default="paper-A", help="start configurations")
+        q.add_argument("--dt", type=_positive_float, default=0.05, help="step duration")
+        q.add_argument("--seed", type=_seed, default=0, help="episode k is reset with seed + k")
+        q.add_argument("--n-agents", type=_positive_int, default=None,
+                       help="vehicles, with --scenario random only (6 when not given)")
+        q.add_argument("--formation", choices=("triangle", "line", "wedge", "circle", "grid"), default=None,
+                       help="slots, with --scenario random only (triangle when not given)")
 
     p = sub.add_parser("evaluate", help="run episodes of formation_v0 with a baseline policy and score them")
     episode_args(p)
-    p.add_argument("--episodes", type=_positive_int, default=10)
+    p.add_argument("--episodes", type=_positive_int, default=10, help="episodes to score")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=cmd_evaluate)
 
     def pose_args(q):
-        q.add_argument("--start", type=float, nargs=3, metavar=("X", "Y", "THETA"))
-        q.add_argument("--goal", type=float, nargs=3, metavar=("X", "Y", "THETA"))
-        q.add_argument("--radius", type=_positive_float, default=1.0)
-        q.add_argument("--json", action="store_true")
+        q.add_argument("--start", type=float, nargs=3, metavar=("X", "Y", "THETA"), help="start pose (radians)")
+        q.add_argument("--goal", type=float, nargs=3, metavar=("X", "Y", "THETA"), help="goal pose (radians)")
+        q.add_argument("--radius", type=_positive_float, default=1.0, help="minimum turning radius")
+        q.add_argument("--json", action="store_true", help="print one JSON object")
 
     p = sub.add_parser("plan", help="a path of exactly --length between two poses")
     pose_args(p)
-    p.add_argument("--length", type=float, required=True)
+    p.add_argument("--length", type=float, required=True, help="the exact path length wanted")
     p.add_argument("--plot", metavar="FILE", help="save a picture of the path (needs matplotlib)")
     p.set_defaults(run=cmd_plan)
 
@@ -247,8 +283,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="render an episode to a GIF (or numbered PNG frames)")
     episode_args(p)
-    p.add_argument("--out", required=True, metavar="FILE.gif")
-    p.add_argument("--every", type=_positive_int, default=2, help="keep every n-th frame (default 2)")
+    p.add_argument("--out", required=True, metavar="FILE.gif", help="a .gif animation or .png frames")
+    p.add_argument("--every", type=_positive_int, default=2, help="keep every n-th frame")
     p.set_defaults(run=cmd_render)
     return parser
 
@@ -265,6 +301,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         return 2
     except ValueError as exc:  # bad input reaches the user as one line
         print(f"dubins-env: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # an output that cannot be written
+        print(f"dubins-env: error: cannot write {exc.filename or 'the output'}: {exc.strerror or exc}", file=sys.stderr)
         return 2
 
 

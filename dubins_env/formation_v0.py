@@ -5,11 +5,12 @@
     observations, infos = env.reset(seed=0)
 
 ``parallel_env(**kw)`` is the parallel API, ``env(**kw)`` the AEC API (through
-``parallel_to_aec``) and ``raw_env`` the unwrapped class. Spaces, rewards, arguments and
-episode rules: :mod:`dubins_env.multiagent`.
+``parallel_to_aec``) and ``raw_env(**kw)`` the unwrapped AEC env, as in PettingZoo's own
+envs. Spaces, rewards, arguments and episode rules: :mod:`dubins_env.multiagent` (also
+``help(formation_v0.raw_env)``).
 """
 
-from pettingzoo.utils.conversions import parallel_to_aec
+from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
 from . import multiagent
 from .multiagent import FormationParallelEnv, raw_env
@@ -24,7 +25,7 @@ def parallel_env(**kwargs) -> FormationParallelEnv:
 
 def env(**kwargs):
     """The AEC environment (the parallel one through ``parallel_to_aec``)."""
-    return parallel_to_aec(FormationParallelEnv(**kwargs))
+    return OrderEnforcingWrapper(raw_env(**kwargs))
 
 
 __all__ = ["env", "parallel_env", "raw_env"]

@@ -134,6 +134,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
+from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from .adapter import RENDER_MODES, SingleEnvAdapter
 from .task import TaskConfig
@@ -244,4 +245,16 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         super().set_planned_paths({self._index.get(a, a): p for a, p in paths.items()})
 
 
-raw_env = FormationParallelEnv
+FormationParallelEnv.__doc__ = __doc__  # help() on an env shows its tables
+
+
+class raw_env(parallel_to_aec_wrapper):
+    """The unwrapped AEC environment (PettingZoo's convention for ``raw_env``): the parallel
+    environment seen one agent at a time. ``formation_v0.env(**kw)`` is this class wrapped
+    in PettingZoo's ``OrderEnforcingWrapper``."""
+
+    def __init__(self, render_mode: Optional[str] = None, **kwargs: Any):
+        super().__init__(FormationParallelEnv(render_mode=render_mode, **kwargs))
+
+
+raw_env.__doc__ = (raw_env.__doc__ or "") + "\n" + (__doc__ or "")

@@ -64,6 +64,12 @@ def test_render_gif(tmp_path, capsys):
         ["evaluate", "--policy", "genius"],
         ["feasible", "--start", "0", "0", "0", "--goal", "1", "1", "1", "--radius", "0"],
         ["render", "--out", "x.mp4"],
+        ["evaluate", "--n-agents", "4", "--scenario", "paper-A"],
+        ["render", "--formation", "line", "--scenario", "paper-B", "--out", "x.gif"],
+        ["evaluate", "--seed", "-1"],
+        ["paper", "--out-dir", "/proc/no/such/dir"],
+        ["plan", "--start", "0", "0", "0", "--goal", "4", "3", "1.57", "--length", "9", "--plot", "/proc/x/p.png"],
+        ["render", "--scenario", "paper-B", "--dt", "0.5", "--out", "/proc/no/such/dir/e.gif"],
     ],
 )
 def test_bad_arguments_are_one_line_and_exit_2(argv):
@@ -71,3 +77,13 @@ def test_bad_arguments_are_one_line_and_exit_2(argv):
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1 and proc.stderr.startswith("dubins-env: ")
+
+
+def test_negative_numbers_in_exponent_form_parse(capsys):
+    assert main(["feasible", "--start", "-1e-3", "0", "-2.5E+0", "--goal", "-.5", "1", "0", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["lm"] > 0
+
+
+def test_help_screens_show_the_defaults():
+    proc = subprocess.run([sys.executable, "-m", "dubins_env.cli", "evaluate", "--help"], capture_output=True, text=True)
+    assert proc.returncode == 0 and "(default: 0.05)" in proc.stdout and "(default: paper-A)" in proc.stdout

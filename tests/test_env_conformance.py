@@ -75,3 +75,19 @@ def test_rgb_array_frames():
     frame = env.render()
     assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
     assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 5  # something was drawn
+
+
+def test_raw_env_is_the_unwrapped_aec_env_and_help_shows_the_tables():
+    import pydoc
+
+    from pettingzoo import AECEnv
+
+    raw = formation_v0.raw_env(n_agents=3, formation="line")
+    assert isinstance(raw, AECEnv) and not hasattr(raw, "_has_reset")  # not order-enforcing
+    wrapped = formation_v0.env(n_agents=3, formation="line")
+    assert type(wrapped.env) is formation_v0.raw_env
+    text = pydoc.render_doc(formation_v0.raw_env, renderer=pydoc.plaintext)
+    assert "| argument | default | meaning |" in text and "## Info" in text and "## State" in text
+    assert "| argument | default | meaning |" in pydoc.render_doc(formation_v0.parallel_env(), renderer=pydoc.plaintext)
+    raw.reset(seed=0)
+    assert raw.state().shape == (31,) and raw.agent_selection == "vehicle_0"
