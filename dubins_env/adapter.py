@@ -74,6 +74,10 @@ class SingleEnvAdapter:
     def arrival_time(self) -> float:
         return float(self.task.fleet.arrival_time[0])
 
+    def remaining_durations(self) -> np.ndarray:
+        """The durations of the steps left in the episode, as the env will fly them."""
+        return self.task.fleet.remaining_durations(0)
+
     @property
     def min_common_time(self) -> float:
         return float(self.task.min_common_time[0])

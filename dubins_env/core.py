@@ -15,6 +15,21 @@ import numpy as np
 
 TWO_PI = 2.0 * math.pi
 NOT_YET = -1.0  # arrival times and spreads that are not defined (yet): a time no episode has
+MAX_STEPS = 10**9  # steps an episode may take; step times are k * dt, exact far beyond this
+FOLD = 1e-9  # a last step shorter than FOLD * dt is folded into the one before
+
+
+def step_count(arrival_time: float, dt: float) -> int:
+    """Steps of an episode that ends at ``arrival_time``: ``ceil(T / dt - FOLD)``, at least 1.
+
+    Step ``k < K`` ends at ``k * dt``, the last at ``T`` exactly (it is shortened, or, when
+    what is left after ``K - 1`` steps would exceed ``dt`` by at most ``FOLD * dt``, slightly
+    lengthened). Raises ``ValueError`` beyond ``MAX_STEPS`` steps."""
+    ratio = arrival_time / dt
+    if not ratio <= MAX_STEPS:
+        raise ValueError(f"an episode of T = {arrival_time!r} at dt = {dt!r} would take {ratio:.3g} steps; "
+                         f"at most {MAX_STEPS:.0e} are supported: raise dt or lower T")
+    return max(1, math.ceil(ratio - FOLD))
 
 
 def wrap(theta: np.ndarray) -> np.ndarray:
@@ -44,9 +59,10 @@ class Fleet:
         self.radii = np.array(np.broadcast_to(np.asarray(radii, dtype=float), shape))
         self.time = np.zeros(self.num_envs)
         self.arrival_time = np.ones(self.num_envs)
+        self.steps = np.zeros(self.num_envs, dtype=np.int64)  # steps taken in the episode
+        self.total_steps = np.ones(self.num_envs, dtype=np.int64)  # step_count(T, dt)
         self.arrived = np.zeros(shape, dtype=bool)
         self.first_arrival = np.full(shape, NOT_YET)
-        self._last_step = self.dt * (1.0 + 1e-9)
         self._full_steps = np.full(self.num_envs, self.dt)
         self._half_rate = 0.5 * self.speeds / self.radii  # half the top turn rate
         self._row_offsets = (np.arange(self.num_envs * self.n_agents) * self.n_agents).reshape(shape + (1,))
@@ -62,19 +78,32 @@ class Fleet:
         self._slot_z[env] = s[:, 0] + 1j * s[:, 1]
         self._slot_ih[env] = 1j * np.exp(-1j * s[:, 2])
 
+    def start_episode(self, env: int, arrival_time: float, total_steps: int) -> None:
+        """Time 0 of an episode of ``total_steps`` (``step_count(arrival_time, dt)``) steps."""
+        self.arrival_time[env] = arrival_time
+        self.total_steps[env] = total_steps
+        self.steps[env] = 0
+        self.time[env] = 0.0
+
     def step_durations(self) -> tuple:
         """``(dt_eff, last)``: this step's duration per env and whether it ends at T.
 
-        The last step is shortened so that it ends exactly at the arrival time; a remainder
-        shorter than ``1e-9 * dt`` is folded into the previous step instead of making a step
-        of its own.
+        Every step but the last lasts ``dt``; the last one what is left to ``T`` (see
+        :func:`step_count`).
         """
-        remaining = self.arrival_time - self.time
-        last = remaining <= self._last_step
+        last = self.steps + 1 >= self.total_steps
         durations = self._full_steps.copy()
         if np.count_nonzero(last):
-            durations[last] = np.maximum(remaining[last], 0.0)
+            durations[last] = np.maximum(self.arrival_time[last] - (self.total_steps[last] - 1) * self.dt, 0.0)
         return durations, last
+
+    def remaining_durations(self, env: int) -> np.ndarray:
+        """The durations of every step left in env ``env``'s episode (what the env will fly)."""
+        k = int(self.total_steps[env] - self.steps[env])
+        d = np.full(k, self.dt)
+        if k:
+            d[-1] = max(float(self.arrival_time[env]) - (int(self.total_steps[env]) - 1) * self.dt, 0.0)
+        return d
 
     def integrate(self, commands: np.ndarray, durations: np.ndarray, envs=slice(None)) -> None:
         """Fly every vehicle of ``envs`` for ``durations`` (E,) with ``commands`` (E, N) in [-1, 1]."""
@@ -92,7 +121,8 @@ class Fleet:
         poses[..., 2] = wrap(mid + half)
         if not isinstance(envs, slice):
             self.poses[envs] = poses
-        self.time[envs] += durations
+        self.steps[envs] += 1
+        self.time[envs] = self.steps[envs] * self.dt  # counted, not summed: no drift, no sliver steps
 
     def errors(self, envs=slice(None)) -> tuple:
         """``(position_error, heading_error)``, each (E, N): distance to the slot and the

@@ -153,11 +153,7 @@ class OraclePolicy(Policy):
 
     @staticmethod
     def _durations(env) -> np.ndarray:
-        remaining = env.arrival_time - env.time
-        k = max(1, int(np.ceil(remaining / env.dt * (1 - 1e-9))))
-        d = np.full(k, env.dt)
-        d[-1] = remaining - env.dt * (k - 1)
-        return d
+        return env.remaining_durations()  # the env's own step schedule
 
     def _commands(self, env, i: int, durations: np.ndarray, path: Path) -> tuple:
         v, r = float(env.speeds[i]), float(env.radii[i])

@@ -18,7 +18,7 @@ from planners import assign_slots, batch
 from planners.pose import per_vehicle, pose_array, real
 
 from .collisions import Collider, broad_phase, check_obstacles, obstacle_boxes
-from .core import NOT_YET, Fleet
+from .core import NOT_YET, Fleet, step_count
 from .formations import formation_slots
 from .scenarios import SCENARIOS, check_arrival_time, paper_starts, random_starts, resolve_arrival_time
 
@@ -183,13 +183,13 @@ class FormationTask:
             if cfg.assignment == "optimal":  # vehicle i takes the slot that minimises the common time
                 slots = slots[list(assign_slots(starts, slots, speeds, radii).slot_of)]
             t, t_min, _ = resolve_arrival_time(spec, cfg.arrival_slack, starts, slots, speeds, radii)
+            total = step_count(t, cfg.dt)
         except BaseException:
             rng.bit_generator.state = saved
             raise
         f.poses[env] = starts
         f.place_slots(env, slots)
-        f.arrival_time[env] = t
-        f.time[env] = 0.0
+        f.start_episode(env, t, total)
         f.reset_arrivals(env)
         self.min_common_time[env] = t_min
         self.collisions[env] = 0

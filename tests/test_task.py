@@ -104,3 +104,42 @@ def test_vector_env_refuses_a_bad_action_at_an_autoreset_without_skipping_an_epi
         envs.step(np.full((2, 3), np.nan))  # the step that would reset the finished env
     a, b = envs.step(zeros), twin.step(zeros)
     assert np.array_equal(a[0], b[0]) and np.array_equal(envs.poses, twin.poses)
+
+
+def test_steps_are_counted_so_long_episodes_end_exactly_at_T():
+    from dubins_env.core import step_count
+
+    # 20,000 steps of 0.05: summing dt would leave a sliver step at the end
+    env = formation_v0.parallel_env(n_agents=1, formation=np.array([[0.0, 0.0, 0.0]]), arrival_time=1000.0,
+                                    collision_radius=0.0)
+    env.reset(options={"starts": [[5.0, 0.0, 0.0]]})
+    assert step_count(1000.0, 0.05) == 20000 == len(env.remaining_durations())
+    steps = 0
+    while env.agents:
+        _, _, _, _, infos = env.step({"vehicle_0": np.zeros(1)})
+        steps += 1
+        if steps in (1, 7777, 19999):
+            assert infos["vehicle_0"]["time"] == steps * 0.05
+    assert steps == 20000 and infos["vehicle_0"]["time"] == 1000.0
+    # a remainder of a hair more than dt is folded into the last step, a real one gets a step of its own
+    assert step_count(10 * 0.1 + 1e-12, 0.1) == 10 and step_count(1.05, 0.1) == 11 and step_count(1e-6, 0.1) == 1
+
+
+def test_episodes_longer_than_the_step_counter_are_refused():
+    with pytest.raises(ValueError, match="steps"):
+        formation_v0.parallel_env(n_agents=2, formation="line", arrival_time=1e12, dt=0.01).reset(seed=0)
+    env = formation_v0.parallel_env(n_agents=2, formation="line")
+    env.reset(seed=0)
+    before = snapshot(env)
+    with pytest.raises(ValueError, match="steps"):
+        env.reset(options={"arrival_time": 1e300})
+    assert all(np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b for a, b in zip(before, snapshot(env)))
+
+
+def test_the_oracle_flies_the_envs_own_step_schedule():
+    env = formation_v0.parallel_env(scenario="paper-B", dt=0.3)
+    env.reset(seed=0)
+    d = env.remaining_durations()
+    assert len(d) == int(np.ceil(env.arrival_time / 0.3 - 1e-9)) and np.sum(d) == pytest.approx(env.arrival_time)
+    env.step({a: np.zeros(1) for a in env.agents})
+    assert len(env.remaining_durations()) == len(d) - 1
