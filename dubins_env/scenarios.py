@@ -25,32 +25,53 @@ def paper_starts(scenario: str) -> np.ndarray:
     return np.array(CASES[PAPER_SCENARIOS[scenario]], dtype=float)
 
 
+JAMMING = 0.547  # the densest cover random sequential placement of discs reaches (Feder 1980)
+
+
+def start_capacity(region: Sequence[float], min_separation: float) -> float:
+    """About how many positions at least ``min_separation`` apart random placement fits in
+    ``region``: the jamming density of random sequential adsorption over the region grown by
+    half a separation on every side (positions may lie on its edge)."""
+    xmin, xmax, ymin, ymax = (float(v) for v in region)
+    if min_separation <= 0:
+        return math.inf
+    return JAMMING * (xmax - xmin + min_separation) * (ymax - ymin + min_separation) / (math.pi * min_separation**2 / 4)
+
+
 def random_starts(
     rng: np.random.Generator,
     n: int,
     region: Sequence[float],
     min_separation: float,
-    max_tries: int = 10000,
+    max_tries: int = 200,
 ) -> np.ndarray:
     """``n`` poses uniform in ``region = (xmin, xmax, ymin, ymax)``, headings uniform in
-    ``[0, 2*pi)``, every two positions at least ``min_separation`` apart (rejection sampling)."""
+    ``[0, 2*pi)``, every two positions at least ``min_separation`` apart (rejection sampling,
+    at most ``max_tries * n + 1000`` draws). Raises ``ValueError`` at once when ``n`` is
+    beyond :func:`start_capacity`, and after the draws when placement jams."""
     xmin, xmax, ymin, ymax = (float(v) for v in region)
     if not (xmin < xmax and ymin < ymax):
         raise ValueError(f"start_region must be (xmin, xmax, ymin, ymax) with min < max; got {tuple(region)}")
+    capacity = start_capacity(region, min_separation)
+    advice = "enlarge start_region or lower min_separation"
+    if n > capacity:
+        raise ValueError(f"start_region {tuple(region)} holds about {int(capacity)} vehicles {min_separation} apart "
+                         f"when they are placed at random; {n} were asked for: {advice}")
     out = np.empty((n, 3))
     placed = 0
-    for _ in range(max_tries * n):
+    sep2 = min_separation * min_separation
+    for _ in range(max_tries * n + 1000):
         x, y = rng.uniform(xmin, xmax), rng.uniform(ymin, ymax)
-        if placed and np.min(np.hypot(out[:placed, 0] - x, out[:placed, 1] - y)) < min_separation:
-            continue
+        if placed:
+            dx, dy = out[:placed, 0] - x, out[:placed, 1] - y
+            if np.min(dx * dx + dy * dy) < sep2:
+                continue
         out[placed] = (x, y, rng.uniform(0.0, 2 * math.pi))
         placed += 1
         if placed == n:
             return out
-    raise ValueError(
-        f"could not place {n} vehicles {min_separation} apart in start_region {tuple(region)}; "
-        "enlarge the region or lower min_separation"
-    )
+    raise ValueError(f"could not place {n} vehicles {min_separation} apart in start_region {tuple(region)} "
+                     f"(placed {placed}); {advice}")
 
 
 def check_arrival_time(spec) -> Union[str, float]:

@@ -52,8 +52,9 @@ def test_a_rejected_reset_changes_nothing(options, match):
 
 def test_a_rejected_reset_in_the_middle_of_a_random_draw_restores_the_generator():
     # the draw happens before the arrival time is resolved: a failure there must not advance the rng
-    env = formation_v0.parallel_env(n_agents=3, formation="line", min_separation=100.0)
-    env.reset(seed=0, options={"starts": [[0, 0, 0], [3, 0, 0], [6, 0, 0]]})
+    # two vehicles 1.4 apart fit in the unit square only at opposite corners: the draws jam
+    env = formation_v0.parallel_env(n_agents=2, formation="line", start_region=(0, 1, 0, 1), min_separation=1.4)
+    env.reset(seed=0, options={"starts": [[0, 0, 0], [3, 0, 0]]})
     state = env.np_random.bit_generator.state
     with pytest.raises(ValueError, match="could not place"):
         env.reset()
@@ -143,3 +144,11 @@ def test_the_oracle_flies_the_envs_own_step_schedule():
     assert len(d) == int(np.ceil(env.arrival_time / 0.3 - 1e-9)) and np.sum(d) == pytest.approx(env.arrival_time)
     env.step({a: np.zeros(1) for a in env.agents})
     assert len(env.remaining_durations()) == len(d) - 1
+
+
+def test_a_start_region_too_small_for_the_fleet_fails_at_once():
+    # refused before a single draw (the message names the capacity), not after a long search
+    with pytest.raises(ValueError, match="holds about 84 vehicles"):
+        formation_v0.parallel_env(n_agents=90, formation="line").reset(seed=0)
+    with pytest.raises(ValueError, match="could not place 82"):  # within the estimate, but the draws jam
+        formation_v0.parallel_env(n_agents=82, formation="line").reset(seed=0)
