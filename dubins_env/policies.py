@@ -59,6 +59,9 @@ def _step_length(env, i: int) -> float:
     return float(env.speeds[i]) * min(env.dt, env.arrival_time - env.time)
 
 
+MIN_STEPS = 3  # the oracle steers three residuals (x, y, heading) with one command a step
+
+
 def _rollout(pose, v: float, r: float, u: np.ndarray, durations: np.ndarray):
     """Poses before every step and the final pose, as the env integrates them (exact arcs)."""
     ds = v * durations
@@ -103,7 +106,10 @@ def shoot(pose, target, v: float, r: float, durations: np.ndarray, guess: np.nda
         jf = jac[:, free]
         if jf.shape[1] == 0:
             break
-        step = -jf.T @ np.linalg.solve(jf @ jf.T + 1e-14 * np.eye(3), res)
+        try:
+            step = -jf.T @ np.linalg.solve(jf @ jf.T + 1e-14 * np.eye(3), res)
+        except np.linalg.LinAlgError:  # fewer than three free commands and large steps: rank deficient
+            step = -np.linalg.lstsq(jf, res, rcond=None)[0]
         for scale in (1.0, 0.5, 0.25, 0.1):
             cand = u.copy()
             cand[free] = np.clip(u[free] + scale * step, -1.0, 1.0)
@@ -166,6 +172,10 @@ class OraclePolicy(Policy):
         _require_continuous(env, "oracle")
         self.fallbacks = self.replans = 0
         durations = self._durations(env)
+        if len(durations) < MIN_STEPS:
+            raise ValueError(f"dt = {env.dt} is too coarse for the oracle: this episode (T = {env.arrival_time:.6g}) has "
+                             f"{len(durations)} step(s), and one turn command a step needs at least {MIN_STEPS} to "
+                             f"steer x, y and heading onto the slot; use dt <= {env.arrival_time / MIN_STEPS:.6g}")
         plans = {i: self.plan(env, i) for i in range(len(env.possible_agents))}
         self._state = {i: self._commands(env, i, durations, p) for i, p in plans.items()}
         env.set_planned_paths(plans)

@@ -98,3 +98,14 @@ def test_optimal_assignment_in_the_env():
     assert sorted(map(tuple, best.slots)) == sorted(map(tuple, fixed.slots))
     info = run_episode(best, OraclePolicy(), seed=0)
     assert info["formation_error"] <= 1e-3
+
+
+def test_the_oracle_says_when_dt_is_too_coarse_and_never_raises_linalg_errors():
+    from dubins_env.policies import shoot
+
+    with pytest.raises(ValueError, match="too coarse for the oracle"):
+        evaluate("oracle", episodes=1, scenario="paper-A", dt=5.0)  # T = 9.72: two steps
+    assert np.isfinite(evaluate("oracle", episodes=1, scenario="paper-A", dt=3.0)["formation_error"])
+    # one long step left: three residuals, one command (the normal matrix is singular)
+    u, miss = shoot((0.0, 0.0, 0.0), (3.0, 4.0, 1.0), 1.0, 1.0, np.array([9.0]), np.array([0.0]))
+    assert u.shape == (1,) and -1 <= u[0] <= 1 and np.isfinite(miss)
