@@ -20,6 +20,15 @@ def check_render_mode(render_mode: Optional[str]) -> Optional[str]:
     return render_mode
 
 
+def check_seed(seed):
+    """``seed`` as a Python int, or None: a Python or numpy integer >= 0 (not a bool)."""
+    if seed is None:
+        return None
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be None or an integer >= 0; got {seed!r}")
+    return int(seed)
+
+
 def readonly(arr: np.ndarray) -> np.ndarray:
     """A read-only view: baselines may look at the state, not change it."""
     view = arr.view()

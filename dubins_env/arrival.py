@@ -39,7 +39,7 @@ from gymnasium import spaces
 
 from planners import feasible_lengths
 
-from .adapter import RENDER_MODES, SingleEnvAdapter
+from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
 from .task import TaskConfig
 
 ARRIVAL_MODES = ("random", "min", "gap")
@@ -110,7 +110,7 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         if options is not None and not isinstance(options, dict):
             raise ValueError(f"reset options must be a dict (key arrival_time); got {options!r}")
-        super().reset(seed=seed)
+        super().reset(seed=check_seed(seed))
         options = dict(options or {})
         mode = self._check_arrival(options.pop("arrival_time", self.arrival_mode))
         start, goal, length = self._draw_problem(mode)

@@ -25,7 +25,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .adapter import RENDER_MODES, SingleEnvAdapter
+from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
 from .task import TaskConfig
 
 
@@ -45,7 +45,7 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
         self._finished = True
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
-        super().reset(seed=seed)
+        super().reset(seed=check_seed(seed))
         self._begin(self.np_random, options)
         self._finished = False
         return self.task.observe()[0].reshape(-1), self._info(np.zeros(self.config.n_agents))

@@ -13,14 +13,23 @@ from typing import List, Sequence, Set, Tuple
 import numpy as np
 import pymunk
 
+from planners.pose import real_array
+
 Contact = Tuple[int, int]  # (vehicle i, vehicle j > i), or (vehicle i, -1 - obstacle k)
 
 
 def check_obstacles(obstacles) -> List[np.ndarray]:
     """Validate obstacles: a sequence of polygons, each an (M >= 3, 2) array of finite vertices."""
+    if obstacles is None:
+        return []
+    if isinstance(obstacles, (str, bytes, dict, set)) or not hasattr(obstacles, "__iter__"):
+        raise ValueError(f"obstacles must be a sequence of polygons, each an (M >= 3, 2) array; got {obstacles!r}")
     out = []
-    for k, poly in enumerate(obstacles or ()):
-        arr = np.asarray(poly, dtype=float)
+    for k, poly in enumerate(obstacles):
+        try:
+            arr = real_array(poly, f"obstacle {k}")
+        except ValueError:
+            arr = np.zeros((0,))
         if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 3 or not np.all(np.isfinite(arr)):
             raise ValueError(f"obstacle {k} must be a polygon: an (M >= 3, 2) array of finite vertices")
         out.append(arr)

@@ -25,9 +25,10 @@ def step_count(arrival_time: float, dt: float) -> int:
     Step ``k < K`` ends at ``k * dt``, the last at ``T`` exactly (it is shortened, or, when
     what is left after ``K - 1`` steps would exceed ``dt`` by at most ``FOLD * dt``, slightly
     lengthened). Raises ``ValueError`` beyond ``MAX_STEPS`` steps."""
-    ratio = arrival_time / dt
+    arrival_time, dt = float(arrival_time), float(dt)
+    ratio = arrival_time / dt if dt >= arrival_time / MAX_STEPS else math.inf
     if not ratio <= MAX_STEPS:
-        raise ValueError(f"an episode of T = {arrival_time!r} at dt = {dt!r} would take {ratio:.3g} steps; "
+        raise ValueError(f"an episode of T = {arrival_time:.6g} at dt = {dt:.6g} would take {ratio:.3g} steps; "
                          f"at most {MAX_STEPS:.0e} are supported: raise dt or lower T")
     return max(1, math.ceil(ratio - FOLD))
 

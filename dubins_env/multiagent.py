@@ -136,7 +136,7 @@ from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
-from .adapter import RENDER_MODES, SingleEnvAdapter
+from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
 from .task import TaskConfig
 
 
@@ -186,6 +186,7 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         return self._action_spaces[agent]
 
     def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
+        seed = check_seed(seed)
         if seed is not None:
             self._np_random, self._np_random_seed = seeding.np_random(seed)
         self._begin(self._np_random, options)

@@ -32,6 +32,8 @@ ASSIGNMENTS = ("fixed", "optimal")
 RESULTS = {"formation_error": NOT_YET, "heading_rmse": NOT_YET, "shape_error": NOT_YET, "success": False,
            "position_errors": NOT_YET, "heading_errors": NOT_YET}
 PER_VEHICLE = ("position_errors", "heading_errors")
+MAX_AGENTS = 10_000  # vehicles in one env (observations compare every pair: memory N**2)
+MAX_VEHICLES = 10_000_000  # vehicles in one core (num_envs * n_agents): about 1.1 kB of state each
 STATE_PER_VEHICLE = 10  # x, y, sin, cos of the pose; x, y, sin, cos of the slot; speed; radius
 
 
@@ -40,6 +42,31 @@ def _positive(value, name: str, allow_zero: bool = False) -> float:
     if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
         raise ValueError(f"{name} must be {'>= 0' if allow_zero else '> 0'} and finite; got {value!r}")
     return v
+
+
+def _count(value, name: str, low: int, high: Optional[int] = None) -> int:
+    """An integer (Python or numpy, not a bool) in ``[low, high]``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < low or (
+            high is not None and value > high):
+        bound = f">= {low}" if high is None else f"from {low} to {high:,}"
+        raise ValueError(f"{name} must be an integer {bound}; got {value!r}")
+    return int(value)
+
+
+def _finite(value, name: str) -> float:
+    v = real(value, name)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite; got {value!r}")
+    return v
+
+
+def _region(value) -> tuple:
+    if isinstance(value, (str, bytes, dict, set)) or not hasattr(value, "__len__") or len(value) != 4:
+        raise ValueError(f"start_region must be four numbers (xmin, xmax, ymin, ymax); got {value!r}")
+    xmin, xmax, ymin, ymax = (_finite(v, "start_region") for v in value)
+    if not (xmin < xmax and ymin < ymax):
+        raise ValueError(f"start_region must be (xmin, xmax, ymin, ymax) with min < max; got {tuple(value)}")
+    return xmin, xmax, ymin, ymax
 
 
 def _choice(value, allowed, name: str):
@@ -82,26 +109,25 @@ class TaskConfig:
     slots: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.n_agents, (int, np.integer)) or isinstance(self.n_agents, bool) or self.n_agents < 1:
-            raise ValueError(f"n_agents must be a positive integer; got {self.n_agents!r}")
-        self.n_agents = int(self.n_agents)
+        self.n_agents = _count(self.n_agents, "n_agents", 1, MAX_AGENTS)
         self.dt = _positive(self.dt, "dt")
         self.speeds = per_vehicle(self.speed, self.n_agents, "speed")
         self.radii = per_vehicle(self.radius, self.n_agents, "radius")
         _choice(self.scenario, SCENARIOS, "scenario")
         if self.scenario != "random" and self.n_agents != 6:
             raise ValueError(f"scenario {self.scenario!r} has the paper's 6 vehicles; n_agents is {self.n_agents}")
-        self.slots = formation_slots(self.formation, self.n_agents, float(self.formation_spacing), float(self.formation_heading))
+        self.formation_spacing = _positive(self.formation_spacing, "formation_spacing")
+        self.formation_heading = _finite(self.formation_heading, "formation_heading")
+        self.slots = formation_slots(self.formation, self.n_agents, self.formation_spacing, self.formation_heading)
         self.arrival_time = check_arrival_time(self.arrival_time)
         self.arrival_slack = _positive(self.arrival_slack, "arrival_slack", allow_zero=True)
-        if self.max_cycles is not None and (not isinstance(self.max_cycles, (int, np.integer)) or self.max_cycles < 1):
-            raise ValueError(f"max_cycles must be None or a positive integer; got {self.max_cycles!r}")
+        if self.max_cycles is not None:
+            self.max_cycles = _count(self.max_cycles, "max_cycles (None or a count)", 1)
         _choice(self.action_type, ACTION_TYPES, "action_type")
         _choice(self.reward, REWARDS, "reward")
         self.shaping_gamma = _positive(self.shaping_gamma, "shaping_gamma")
         self.heading_weight = _positive(self.heading_weight, "heading_weight", allow_zero=True)
-        if not isinstance(self.n_neighbours, (int, np.integer)) or self.n_neighbours < 0:
-            raise ValueError(f"n_neighbours must be an integer >= 0; got {self.n_neighbours!r}")
+        self.n_neighbours = _count(self.n_neighbours, "n_neighbours", 0)
         if not isinstance(self.feasibility_features, (bool, np.bool_)):
             raise ValueError(f"feasibility_features must be True or False; got {self.feasibility_features!r}")
         self.feasibility_features = bool(self.feasibility_features)
@@ -111,6 +137,7 @@ class TaskConfig:
         self.obstacles = check_obstacles(self.obstacles)
         _choice(self.on_collision, ON_COLLISION, "on_collision")
         self.min_separation = _positive(self.min_separation, "min_separation", allow_zero=True)
+        self.start_region = _region(self.start_region)
         _choice(self.assignment, ASSIGNMENTS, "assignment")
 
     @property
@@ -143,6 +170,9 @@ class FormationTask:
     def __init__(self, config: TaskConfig, num_envs: int = 1):
         self.config = config
         self.num_envs = int(num_envs)
+        if self.num_envs * config.n_agents > MAX_VEHICLES:
+            raise ValueError(f"num_envs * n_agents = {self.num_envs * config.n_agents:,} vehicles; one core holds at "
+                             f"most {MAX_VEHICLES:,}")
         n = config.n_agents
         self.fleet = Fleet(self.num_envs, n, config.dt, config.pos_tol, config.heading_tol, config.speeds, config.radii)
         self.colliders = [Collider(n, config.collision_radius, config.obstacles) for _ in range(self.num_envs)]

@@ -58,11 +58,11 @@ def _seeds(seed, num_envs: int) -> list:
     """One seed (int or None) per env from ``seed``: None, an int, or a list of num_envs."""
     if seed is None:
         return [None] * num_envs
-    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0:
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_)) and seed >= 0:
         return [int(seed) + i for i in range(num_envs)]
     if isinstance(seed, (list, tuple, np.ndarray)):
         seeds = list(seed)
-        ok = all(s is None or (isinstance(s, (int, np.integer)) and not isinstance(s, bool) and s >= 0)
+        ok = all(s is None or (isinstance(s, (int, np.integer)) and not isinstance(s, (bool, np.bool_)) and s >= 0)
                  for s in seeds)
         if len(seeds) == num_envs and ok:
             return [None if s is None else int(s) for s in seeds]

@@ -10,6 +10,7 @@ previous candidate's matching). The paper fixes the assignment; this goes beyond
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 from typing import List, Sequence, Tuple
@@ -19,6 +20,7 @@ import numpy as np
 from . import batch
 from .feasible import feasible_lengths
 from .intervals import earliest_common, scale
+from .pose import is_real
 from .schedule import as_fleet
 
 _TOL = 1e-12  # relative, on times: membership of a candidate time in a pair's set
@@ -105,6 +107,9 @@ def assign_slots(
     time tried.
     """
     starts, slots, v, r = as_fleet(starts, slots, speeds, radii)
+    if not is_real(lower) or not (math.isfinite(float(lower)) and float(lower) >= 0):
+        raise ValueError(f"lower must be a finite time >= 0; got {lower!r}")
+    lower = float(lower)
     n = len(starts)
     # every pair's feasible set at once, in time units: [lo, hi] U [lo2, inf) per (vehicle, slot)
     s_arr, g_arr = np.asarray(starts, dtype=float), np.asarray(slots, dtype=float)

@@ -12,9 +12,10 @@ from typing import Any, Iterable, Mapping, NamedTuple, Sequence, Union
 
 import numpy as np
 
-from .pose import Pose, as_pose, check_radius, wrap_angle
+from .pose import Pose, as_pose, check_radius, is_real, wrap_angle
 
 KINDS = ("L", "S", "R")
+MAX_SAMPLES = 100_000_000  # poses one sample() call may return (24 bytes each)
 _RADIUS_SLACK = 1e-12  # relative: an arc radius may fall this far below the turning radius
 
 
@@ -190,9 +191,12 @@ class Path:
 
     def sample(self, step: float) -> np.ndarray:
         """Evenly spaced poses no more than ``step`` apart, both ends included: shape ``(K, 3)``."""
-        step = float(step)
-        if not (math.isfinite(step) and step > 0.0):
+        if not is_real(step) or not (math.isfinite(float(step)) and float(step) > 0.0):  # type: ignore[arg-type]
             raise ValueError(f"step must be a positive finite number; got {step!r}")
+        step = float(step)  # type: ignore[arg-type]
+        if self.length / step > MAX_SAMPLES:
+            raise ValueError(f"step {step!r} would sample this path of length {self.length:.6g} at more than "
+                             f"{MAX_SAMPLES:,} poses; use a step >= {self.length / MAX_SAMPLES:.3g}")
         count = max(1, math.ceil(self.length / step)) + 1
         return self.pose_at(np.linspace(0.0, self.length, count))
 

@@ -98,3 +98,60 @@ def test_the_core_never_imports_the_rl_libraries():
             "print(sorted(m for m in ('torch', 'stable_baselines3', 'supersuit', 'ray') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"start_region": (0, 1, 2)}, "start_region"),
+    ({"start_region": (0, math.nan, 0, 1)}, "start_region"),
+    ({"start_region": "abcd"}, "start_region"),
+    ({"n_neighbours": True}, "n_neighbours"),
+    ({"max_cycles": 1.5}, "max_cycles"),
+    ({"max_cycles": True}, "max_cycles"),
+    ({"formation_spacing": "a"}, "formation_spacing"),
+    ({"formation_heading": math.nan}, "formation_heading"),
+    ({"obstacles": 5}, "obstacles"),
+    ({"obstacles": [[[0, 0], [1, 0], [0, "x"]]]}, "obstacle 0"),
+    ({"n_agents": 10**6}, "n_agents"),
+])
+def test_more_env_arguments_of_the_wrong_kind(kw, match):
+    from dubins_env import formation_v0
+
+    with pytest.raises(ValueError, match=match):
+        formation_v0.parallel_env(**kw)
+
+
+def test_fleets_beyond_the_supported_scale_are_refused_before_allocating():
+    from dubins_env.vector import FormationVectorEnv
+
+    with pytest.raises(ValueError, match="vehicles"):
+        FormationVectorEnv(10**9)
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, "3", True])
+def test_bad_seeds_are_value_errors_and_numpy_ints_are_seeds(seed):
+    import gymnasium as gym
+
+    import dubins_env  # noqa: F401
+    from dubins_env import formation_v0
+
+    envs = [formation_v0.parallel_env(), gym.make("dubins_env/Formation-v0").unwrapped,
+            gym.make("dubins_env/Arrival-v0").unwrapped]
+    for env in envs:
+        with pytest.raises(ValueError, match="seed"):
+            env.reset(seed=seed)
+        a = env.reset(seed=np.int64(3))[0]
+        b = env.reset(seed=3)[0]
+        assert repr(a) == repr(b)
+
+
+def test_planner_arguments_of_the_wrong_kind():
+    from planners import assign_slots
+    from planners.paper import CASES, goals
+
+    for lower in (math.nan, "x", -1.0, True):
+        with pytest.raises(ValueError, match="lower"):
+            assign_slots(CASES["A"], goals(), lower=lower)
+    path = shortest_path((0, 0, 0), (4, 3, 1))
+    for step in ("a", True, 1e-300):
+        with pytest.raises(ValueError, match="step"):
+            path.sample(step)
