@@ -67,3 +67,24 @@ def test_quick_start_has_exactly_two_commands():
     commands = re.search(r"```bash\n(.*?)```", section, re.S).group(1).strip().split("\n")
     assert len(commands) == 2
     assert "dubins-env" in commands[0] and "pytest" in commands[1]
+
+
+def test_the_floors_ci_installs_are_the_lower_bounds_of_pyproject():
+    root = README.parent
+    pins = {}
+    for line in (root / ".ci" / "floors.txt").read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, version = line.split("==")
+            pins[name.strip().lower()] = version.strip()
+    bounds = dict(re.findall(r'"([A-Za-z0-9_.\-]+)(?:\[[^\]]*\])?>=([0-9.]+)"', (root / "pyproject.toml").read_text()))
+    bounds = {k.lower(): v for k, v in bounds.items()}
+    for name, version in pins.items():
+        assert bounds.get(name) == version, (name, version, bounds.get(name))
+    for core in ("numpy", "gymnasium", "pettingzoo", "pymunk"):
+        assert core in pins
+    text = README.read_text()
+    section = text.split("### At the dependency floors", 1)[1]
+    command = re.search(r"```bash\n(.*?)```", section, re.S).group(1).strip()
+    assert command.count("\n") == 0 and "-c .ci/floors.txt" in command and "pytest" in command
+    for name, version in pins.items():
+        assert version in text, f"the README does not name the floor {name} {version}"
