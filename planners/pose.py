@@ -100,29 +100,6 @@ def check_length(length: object, name: str = "length") -> float:
     return s
 
 
-def per_vehicle(value, n: int, name: str):
-    """``value`` as an (n,) float array of positive finite numbers: a number is repeated,
-    a sequence must have one entry per vehicle. Raises ``ValueError`` naming ``name``."""
-    import numpy as np
-
-    if isinstance(value, NOT_A_POSE):
-        raise ValueError(f"{name} must be a number or one number per vehicle ({n}); got {value!r}")
-    try:
-        arr = np.array(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number or one number per vehicle ({n}); got {value!r}") from None
-    if arr.dtype.kind not in "iuf":  # no bools, strings, complex numbers or objects
-        raise ValueError(f"{name} must be a real number or one per vehicle ({n}); got {value!r}")
-    arr = arr.astype(float)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise ValueError(f"{name} must be a number or one number per vehicle ({n}); got shape {arr.shape}")
-    if not (np.all(np.isfinite(arr)) and np.all(arr > 0)):
-        raise ValueError(f"{name} must be positive and finite; got {value!r}")
-    return arr
-
-
 def real_array(value, name: str):
     """``value`` as a new float array, refusing anything but real numbers (no bools, strings,
     complex numbers or objects; numpy would cast or coerce them). Raises ``ValueError``."""
@@ -135,8 +112,23 @@ def real_array(value, name: str):
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be an array of real numbers; got {value!r}") from None
     if arr.dtype.kind not in "iuf":
-        raise ValueError(f"{name} must hold real numbers; got dtype {arr.dtype}")
+        raise ValueError(f"{name} must hold real numbers; got dtype {arr.dtype} from {value!r}")
     return arr.astype(float)
+
+
+def per_vehicle(value, n: int, name: str):
+    """``value`` as an (n,) float array of positive finite numbers: a number is repeated,
+    a sequence must have one entry per vehicle. Raises ``ValueError`` naming ``name``."""
+    import numpy as np
+
+    arr = real_array(value, name)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must be a number or one number per vehicle ({n}); got shape {arr.shape}")
+    if not (np.all(np.isfinite(arr)) and np.all(arr > 0)):
+        raise ValueError(f"{name} must be positive and finite; got {value!r}")
+    return arr
 
 
 def pose_array(value, n: int, name: str):
@@ -145,17 +137,9 @@ def pose_array(value, n: int, name: str):
     shape; one pose is not repeated. Raises ``ValueError`` naming ``name``."""
     import numpy as np
 
-    if isinstance(value, (str, bytes, dict, set, frozenset)):
-        raise ValueError(f"{name} must be an array of shape ({n}, 3) of poses (x, y, theta); got {value!r}")
-    try:
-        arr = np.array(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be an array of shape ({n}, 3) of poses (x, y, theta); got {value!r}") from None
-    if arr.dtype.kind not in "iuf":
-        raise ValueError(f"{name} must hold real numbers (x, y, theta); got dtype {arr.dtype} from {value!r}")
+    arr = real_array(value, name)
     if arr.shape != (n, 3):
         raise ValueError(f"{name} must have shape ({n}, 3), one pose (x, y, theta) per vehicle; got shape {arr.shape}")
-    arr = arr.astype(float)
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite; got {value!r}")
     return arr
