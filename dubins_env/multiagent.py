@@ -196,8 +196,12 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
 
     def _infos(self, agents) -> Dict[str, Dict[str, Any]]:
         info = self.task.info(0)
-        errors = info["position_errors"].tolist()
-        return {a: {**info, "position_error": errors[i]} for i, a in enumerate(agents)}
+        infos = {}
+        for agent, error in zip(agents, info["position_errors"].tolist()):  # a copy per agent, its own error
+            own = info.copy()
+            own["position_error"] = error
+            infos[agent] = own
+        return infos
 
     def _action_array(self, actions: Dict[str, Any]) -> np.ndarray:
         # one float per vehicle; FormationTask.commands checks ranges and integrality.
