@@ -216,3 +216,23 @@ def test_pettingzoo_formation_v0_random_marl(action_type):
     else:
         assert set(np.unique(act)) <= {0, 1, 2}
     envs.close()
+
+
+def test_collector_over_whole_formation_v0_episodes():
+    """Formation-v0 (the centralized Gymnasium env): per-vehicle info arrays stack to (n, N)."""
+    _seed_everything()
+    make = lambda: gym.make("dubins_env/Formation-v0", dt=0.5)  # noqa: E731
+    envs = DummyVectorEnv([make for _ in range(2)])
+    envs.seed(SEED)
+    policy = UniformRandomPolicy(make().action_space, seed=SEED)
+    collector = Collector[CollectStats](policy, envs, VectorReplayBuffer(5000, 2), raise_on_nan_in_buffer=True)
+    stats = collector.collect(n_episode=4, reset_before_collect=True)
+    assert stats.n_collected_episodes == 4
+    buf = collector.buffer
+    _assert_buffer_clean(buf)
+    batch = buf[:]
+    done = np.asarray(batch.done, dtype=bool)
+    np.testing.assert_array_equal(np.asarray(batch.info.episode_end, dtype=bool), done)
+    assert np.asarray(batch.info.agent_rewards).shape == (len(buf), 6)
+    assert np.all(np.asarray(batch.info.formation_error)[done] >= 0)
+    envs.close()
