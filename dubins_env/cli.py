@@ -26,6 +26,9 @@ from planners.paper import CASES, MIN_COMMON, RADIUS, TABLE4, goals
 from .scenarios import SCENARIOS
 
 
+MAX_GIF_FRAMES = 2000  # a 640 x 640 GIF frame is 0.4 MB in the writer, which holds them all
+
+
 class UsageError(Exception):
     """A bad command line: reported as one line, exit code 2."""
 
@@ -180,30 +183,44 @@ def cmd_render(args) -> int:
     if ext not in (".gif", ".png"):
         raise UsageError(f"--out must end in .gif (an animation) or .png (numbered frames); got {out!r}")
     kwargs = dict(scenario=args.scenario, dt=args.dt, render_mode="rgb_array", **_fleet(args))
+    try:
+        from PIL import Image
+    except ImportError:
+        raise UsageError("render needs Pillow (it comes with the render extra): pip install 'dubins-env[render]'") from None
     env = formation_v0.parallel_env(**kwargs)
     policy = make_policy(args.policy, seed=args.seed)
     obs, _ = env.reset(seed=args.seed)
+    frames = -(-len(env.remaining_durations()) // args.every) + 1
+    if ext == ".gif" and frames > MAX_GIF_FRAMES:
+        raise UsageError(f"the GIF would have {frames} frames (at most {MAX_GIF_FRAMES}, which the writer keeps in "
+                         f"memory): raise --every to {-(-frames * args.every // MAX_GIF_FRAMES)} or more, or write "
+                         ".png frames, which are written one at a time")
+    stem = out[:-4]
+    kept = []  # GIF frames, palette-compressed (one byte a pixel); PNG frames go to disk at once
+    written = 0
+
+    def keep(frame) -> None:
+        nonlocal written
+        image = Image.fromarray(np.asarray(frame))
+        if ext == ".gif":
+            kept.append(image.convert("P", palette=Image.Palette.ADAPTIVE))
+        else:
+            image.save(f"{stem}_{written:04d}.png")
+        written += 1
+
     policy.reset(env)
-    frames = [env.render()]
+    keep(env.render())
     step = 0
     while env.agents:
         obs, _, _, _, infos = env.step(policy.act(env, obs))
         step += 1
         if step % args.every == 0 or not env.agents:
-            frames.append(env.render())
-    try:
-        from PIL import Image
-    except ImportError:
-        raise UsageError("render needs Pillow (it comes with the render extra): pip install 'dubins-env[render]'") from None
-    images = [Image.fromarray(np.asarray(f)) for f in frames]
+            keep(env.render())
     if ext == ".gif":
-        images[0].save(out, save_all=True, append_images=images[1:], duration=int(1000 * args.dt * args.every), loop=0)
-        print(f"wrote {out} ({len(images)} frames)")
+        kept[0].save(out, save_all=True, append_images=kept[1:], duration=int(1000 * args.dt * args.every), loop=0)
+        print(f"wrote {out} ({written} frames)")
     else:
-        stem = out[:-4]
-        for k, img in enumerate(images):
-            img.save(f"{stem}_{k:04d}.png")
-        print(f"wrote {len(images)} frames {stem}_0000.png ... {stem}_{len(images) - 1:04d}.png")
+        print(f"wrote {written} frames {stem}_0000.png ... {stem}_{written - 1:04d}.png")
     info = next(iter(infos.values()))
     print(f"formation error {info['formation_error']:.3e} at T = {info['arrival_time']:.4f}")
     return 0

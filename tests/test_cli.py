@@ -70,6 +70,7 @@ def test_render_gif(tmp_path, capsys):
         ["paper", "--out-dir", "/proc/no/such/dir"],
         ["plan", "--start", "0", "0", "0", "--goal", "4", "3", "1.57", "--length", "9", "--plot", "/proc/x/p.png"],
         ["render", "--scenario", "paper-B", "--dt", "0.5", "--out", "/proc/no/such/dir/e.gif"],
+        ["render", "--scenario", "paper-B", "--dt", "2e-3", "--every", "1", "--out", "too_many_frames.gif"],
     ],
 )
 def test_bad_arguments_are_one_line_and_exit_2(argv):
@@ -87,3 +88,12 @@ def test_negative_numbers_in_exponent_form_parse(capsys):
 def test_help_screens_show_the_defaults():
     proc = subprocess.run([sys.executable, "-m", "dubins_env.cli", "evaluate", "--help"], capture_output=True, text=True)
     assert proc.returncode == 0 and "(default: 0.05)" in proc.stdout and "(default: paper-A)" in proc.stdout
+
+
+def test_render_png_frames_are_written_one_by_one(tmp_path, capsys):
+    out = tmp_path / "frames.png"
+    assert main(["render", "--scenario", "paper-A", "--policy", "shortest", "--dt", "1.0", "--every", "3",
+                 "--out", str(out)]) == 0
+    frames = sorted(tmp_path.glob("frames_*.png"))
+    assert len(frames) == 1 + 4 and frames[0].read_bytes()[:4] == b"\x89PNG"  # 10 steps: 0, 3, 6, 9 and the last
+    assert "wrote 5 frames" in capsys.readouterr().out
