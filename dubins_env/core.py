@@ -26,7 +26,10 @@ def step_count(arrival_time: float, dt: float) -> int:
     what is left after ``K - 1`` steps would exceed ``dt`` by at most ``FOLD * dt``, slightly
     lengthened). Raises ``ValueError`` beyond ``MAX_STEPS`` steps."""
     arrival_time, dt = float(arrival_time), float(dt)
-    ratio = arrival_time / dt if dt >= arrival_time / MAX_STEPS else math.inf
+    try:
+        ratio = arrival_time / dt
+    except OverflowError:  # a dt far below the float range of T
+        ratio = math.inf
     if not ratio <= MAX_STEPS:
         raise ValueError(f"an episode of T = {arrival_time:.6g} at dt = {dt:.6g} would take {ratio:.3g} steps; "
                          f"at most {MAX_STEPS:.0e} are supported: raise dt or lower T")

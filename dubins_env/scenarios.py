@@ -35,7 +35,8 @@ def start_capacity(region: Sequence[float], min_separation: float) -> float:
     xmin, xmax, ymin, ymax = (float(v) for v in region)
     if min_separation <= 0:
         return math.inf
-    return JAMMING * (xmax - xmin + min_separation) * (ymax - ymin + min_separation) / (math.pi * min_separation**2 / 4)
+    s = min_separation  # in ratios, so that no square overflows
+    return JAMMING * 4.0 / math.pi * ((xmax - xmin) / s + 1.0) * ((ymax - ymin) / s + 1.0)
 
 
 def random_starts(

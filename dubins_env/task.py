@@ -32,6 +32,7 @@ ASSIGNMENTS = ("fixed", "optimal")
 RESULTS = {"formation_error": NOT_YET, "heading_rmse": NOT_YET, "shape_error": NOT_YET, "success": False,
            "position_errors": NOT_YET, "heading_errors": NOT_YET}
 PER_VEHICLE = ("position_errors", "heading_errors")
+MAX_MAGNITUDE = 1e9  # lengths, speeds and times an argument may have (float32 observations keep 7 digits)
 MAX_AGENTS = 10_000  # vehicles in one env (observations compare every pair: memory N**2)
 MAX_VEHICLES = 10_000_000  # vehicles in one core (num_envs * n_agents): about 1.1 kB of state each
 STATE_PER_VEHICLE = 10  # x, y, sin, cos of the pose; x, y, sin, cos of the slot; speed; radius
@@ -39,6 +40,8 @@ STATE_PER_VEHICLE = 10  # x, y, sin, cos of the pose; x, y, sin, cos of the slot
 
 def _positive(value, name: str, allow_zero: bool = False) -> float:
     v = real(value, name)
+    if abs(v) > MAX_MAGNITUDE:
+        raise ValueError(f"{name} must be at most {MAX_MAGNITUDE:.0e} (observations are float32); got {value!r}")
     if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
         raise ValueError(f"{name} must be {'>= 0' if allow_zero else '> 0'} and finite; got {value!r}")
     return v
@@ -55,9 +58,16 @@ def _count(value, name: str, low: int, high: Optional[int] = None) -> int:
 
 def _finite(value, name: str) -> float:
     v = real(value, name)
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite; got {value!r}")
+    if not (math.isfinite(v) and abs(v) <= MAX_MAGNITUDE):
+        raise ValueError(f"{name} must be finite and at most {MAX_MAGNITUDE:.0e} in size; got {value!r}")
     return v
+
+
+def _scaled(values: np.ndarray, name: str) -> np.ndarray:
+    """Per-vehicle speeds or radii within the supported scale."""
+    if np.any(values > MAX_MAGNITUDE) or np.any(values < 1.0 / MAX_MAGNITUDE):
+        raise ValueError(f"{name} must lie in [{1.0 / MAX_MAGNITUDE:.0e}, {MAX_MAGNITUDE:.0e}]; got {values.tolist()}")
+    return values
 
 
 def _region(value) -> tuple:
@@ -111,8 +121,8 @@ class TaskConfig:
     def __post_init__(self) -> None:
         self.n_agents = _count(self.n_agents, "n_agents", 1, MAX_AGENTS)
         self.dt = _positive(self.dt, "dt")
-        self.speeds = per_vehicle(self.speed, self.n_agents, "speed")
-        self.radii = per_vehicle(self.radius, self.n_agents, "radius")
+        self.speeds = _scaled(per_vehicle(self.speed, self.n_agents, "speed"), "speed")
+        self.radii = _scaled(per_vehicle(self.radius, self.n_agents, "radius"), "radius")
         _choice(self.scenario, SCENARIOS, "scenario")
         if self.scenario != "random" and self.n_agents != 6:
             raise ValueError(f"scenario {self.scenario!r} has the paper's 6 vehicles; n_agents is {self.n_agents}")
@@ -213,6 +223,10 @@ class FormationTask:
             if cfg.assignment == "optimal":  # vehicle i takes the slot that minimises the common time
                 slots = slots[list(assign_slots(starts, slots, speeds, radii).slot_of)]
             t, t_min, _ = resolve_arrival_time(spec, cfg.arrival_slack, starts, slots, speeds, radii)
+            reach = max(float(np.abs(starts[:, :2]).max()), float(np.abs(slots[:, :2]).max()))
+            if not (reach <= MAX_MAGNITUDE and t * speeds.max() <= MAX_MAGNITUDE):
+                raise ValueError(f"the episode reaches beyond the supported scale ({MAX_MAGNITUDE:.0e}): poses up to "
+                                 f"{reach:.3g} from the origin, flights of {t * speeds.max():.3g}")
             total = step_count(t, cfg.dt)
         except BaseException:
             rng.bit_generator.state = saved

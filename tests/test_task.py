@@ -15,6 +15,9 @@ BAD_OPTIONS = [
     ({"starts": {"x": 0}}, "starts"),
     ({"slots": np.zeros((3, 2))}, "slots"),
     ({"slots": np.full((3, 3), np.inf)}, "slots"),
+    ({"slots": np.full((3, 3), 1e30)}, "scale"),
+    ({"starts": [[0, 0, 0], [3e12, 0, 0], [6, 0, 0]]}, "scale"),
+    ({"arrival_time": 1e10}, "scale"),
     ({"arrival_time": -1}, "arrival_time"),
     ({"arrival_time": "soon"}, "arrival_time"),
     ({"arrival_time": True}, "arrival_time"),
@@ -128,12 +131,12 @@ def test_steps_are_counted_so_long_episodes_end_exactly_at_T():
 
 def test_episodes_longer_than_the_step_counter_are_refused():
     with pytest.raises(ValueError, match="steps"):
-        formation_v0.parallel_env(n_agents=2, formation="line", arrival_time=1e12, dt=0.01).reset(seed=0)
+        formation_v0.parallel_env(n_agents=2, formation="line", arrival_time=1e8, dt=0.01).reset(seed=0)
     env = formation_v0.parallel_env(n_agents=2, formation="line")
     env.reset(seed=0)
     before = snapshot(env)
     with pytest.raises(ValueError, match="steps"):
-        env.reset(options={"arrival_time": 1e300})
+        env.reset(options={"arrival_time": 5e8})
     assert all(np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b for a, b in zip(before, snapshot(env)))
 
 

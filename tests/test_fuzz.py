@@ -1,0 +1,102 @@
+"""Fuzz the public entry points with values of every kind: a clear ValueError and nothing
+changed, or an answer that checks out. Hypothesis profiles (tests/conftest.py): ``ci``
+(derandomised, the default under CI), ``dev`` and ``deep`` (``HYPOTHESIS_PROFILE=deep``)."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from dubins_env import formation_v0
+from planners import elongate, feasible_lengths, shortest_path, verify_path
+from planners.errors import InfeasibleLengthError
+
+# anything a caller might pass: numbers of every kind and size, and things that are not numbers
+scalars = st.one_of(
+    st.none(), st.booleans(), st.integers(-10**20, 10**20), st.floats(allow_nan=True, allow_infinity=True),
+    st.complex_numbers(max_magnitude=1e3), st.text(max_size=4), st.binary(max_size=4),
+)
+values = st.one_of(
+    scalars,
+    st.lists(scalars, max_size=4),
+    st.lists(st.lists(st.floats(-10, 10), min_size=3, max_size=3), min_size=1, max_size=4),
+    st.dictionaries(st.text(max_size=3), scalars, max_size=2),
+    st.sets(st.integers(0, 5), max_size=3),
+)
+ARGS = ("dt", "speed", "radius", "arrival_time", "arrival_slack", "max_cycles", "n_neighbours", "feasibility_features",
+        "pos_tol", "heading_tol", "collision_radius", "obstacles", "start_region", "min_separation",
+        "formation_spacing", "formation_heading", "heading_weight", "shaping_gamma")
+
+
+def _flies(env) -> None:
+    """A built env resets and flies a few steps with finite observations."""
+    obs, infos = env.reset(seed=0)
+    for _ in range(3):
+        if not env.agents:
+            break
+        obs, *_ = env.step({a: np.zeros(1, np.float32) for a in env.agents})
+        assert all(np.isfinite(o).all() for o in obs.values())
+
+
+@given(name=st.sampled_from(ARGS), value=values)
+def test_env_arguments_are_refused_clearly_or_work(name, value):
+    kw = {"n_agents": 3, "formation": "line", name: value}
+    try:
+        env = formation_v0.parallel_env(**kw)
+    except ValueError:
+        return
+    try:
+        _flies(env)
+    except ValueError as err:  # refused at reset (an arrival time that cannot be flown, a region too small...)
+        assert str(err)
+
+
+@given(key=st.sampled_from(["starts", "slots", "arrival_time"]), value=values)
+def test_reset_options_are_refused_without_changing_the_env(key, value):
+    env = formation_v0.parallel_env(n_agents=3, formation="line")
+    env.reset(seed=0)
+    env.step({a: np.full(1, 0.5, np.float32) for a in env.agents})
+    before = (env.poses.copy(), env.slots.copy(), env.time, env.arrival_time, env.np_random.bit_generator.state)
+    try:
+        env.reset(options={key: value})
+    except ValueError:
+        after = (env.poses, env.slots, env.time, env.arrival_time, env.np_random.bit_generator.state)
+        assert np.array_equal(before[0], after[0]) and np.array_equal(before[1], after[1])
+        assert before[2:] == after[2:]
+        return
+    assert np.isfinite(env.poses).all() and env.arrival_time > 0
+
+
+@given(action=values)
+def test_actions_are_refused_clearly_or_flown(action):
+    env = formation_v0.parallel_env(n_agents=2, formation="line")
+    env.reset(seed=0)
+    poses = env.poses.copy()
+    try:
+        obs, *_ = env.step({a: action for a in env.agents})
+    except ValueError:
+        assert np.array_equal(env.poses, poses)
+        return
+    assert all(np.isfinite(o).all() for o in obs.values())
+
+
+poses = st.one_of(values, st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-20, 20)))
+
+
+@given(start=poses, goal=poses, radius=st.one_of(scalars, st.floats(0.01, 100)))
+def test_planners_refuse_clearly_or_return_a_verified_path(start, goal, radius):
+    try:
+        path = shortest_path(start, goal, radius)
+        fs = feasible_lengths(start, goal, radius)
+    except ValueError:
+        return
+    assert math.isfinite(path.length) and path.length == pytest.approx(fs.lm, rel=1e-9, abs=1e-9)
+    verify_path(path, start, goal, float(radius), length=path.length)
+    target = fs.lm + 7.0 * float(radius)
+    try:
+        longer = elongate(start, goal, target, radius)
+    except InfeasibleLengthError:
+        assert target not in fs
+        return
+    verify_path(longer, start, goal, float(radius), length=target)
