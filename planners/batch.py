@@ -16,7 +16,7 @@ from typing import NamedTuple, Tuple
 import numpy as np
 
 from .feasible import MEMBER_TOL
-from .pose import real_array
+from .pose import MAX_COORD, MAX_HEADING, RADIUS_RANGE, real_array
 from .words import LABELS, SNAP, STRAIGHT_SNAP
 
 TWO_PI = 2.0 * np.pi
@@ -54,12 +54,20 @@ def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]
         raise ValueError(f"starts and goals must both have shape (M, 3); got {s.shape} and {g.shape}")
     if not (np.all(np.isfinite(s)) and np.all(np.isfinite(g))):
         raise ValueError("starts and goals must be finite")
+    if s.shape[0] and max(np.abs(s[:, 2]).max(), np.abs(g[:, 2]).max()) > MAX_HEADING:
+        raise ValueError(f"headings must lie within +-{MAX_HEADING:.0e} rad (wrap them first)")
     r = real_array(radius, "radius")
     if r.shape not in ((), (s.shape[0],)):
         raise ValueError(f"radius must be a number or one per query ({s.shape[0]}); got shape {r.shape}")
     r = np.ascontiguousarray(np.broadcast_to(r, (s.shape[0],)))
-    if not (np.all(np.isfinite(r)) and np.all(r > 0)):
-        raise ValueError("radius must be positive and finite (a number or one per query)")
+    if not (np.all(r >= RADIUS_RANGE[0]) and np.all(r <= RADIUS_RANGE[1])):
+        raise ValueError(f"radius must lie in [{RADIUS_RANGE[0]:.0e}, {RADIUS_RANGE[1]:.0e}] (a number or one per query)")
+    if s.shape[0]:
+        reach = np.maximum(np.abs(s[:, :2]).max(axis=1), np.abs(g[:, :2]).max(axis=1))
+        if reach.max() > MAX_COORD:
+            raise ValueError(f"starts and goals must have |x|, |y| <= {MAX_COORD:.0e}")
+        if (reach / r).max() > MAX_COORD:  # the closed forms work in turning radii and square the offsets
+            raise ValueError(f"starts and goals must lie within {MAX_COORD:.0e} turning radii of the origin")
     return s, g, r
 
 

@@ -7,6 +7,9 @@ import numbers
 from typing import NamedTuple, Sequence
 
 TWO_PI = 2.0 * math.pi
+MAX_COORD = 1e100  # |x|, |y| of a pose: their squares stay far from overflow
+MAX_HEADING = 1e4  # |theta| in radians: beyond it float64 resolves the heading to worse than 2e-12
+RADIUS_RANGE = (1e-100, 1e100)  # turning radii the closed forms evaluate without under- or overflow
 
 
 class Pose(NamedTuple):
@@ -57,9 +60,9 @@ def as_pose(value: object, name: str = "pose") -> Pose:
     if type(value) in (Pose, tuple) and len(value) == 3:  # the common case, kept fast
         x, y, theta = value
         if type(x) is float and type(y) is float and type(theta) is float:
-            if math.isfinite(x) and math.isfinite(y) and math.isfinite(theta):
+            if abs(x) <= MAX_COORD and abs(y) <= MAX_COORD and abs(theta) <= MAX_HEADING:
                 return value if type(value) is Pose else Pose(x, y, theta)
-            raise ValueError(f"{name} must have finite x, y and theta; got {tuple(value)!r}")
+            return _pose_in_range(x, y, theta, name, value)
     if isinstance(value, NOT_A_POSE):  # iterable, but not a sequence of coordinates
         raise ValueError(f"{name} must be a sequence of three numbers (x, y, theta); got {value!r}")
     try:
@@ -75,18 +78,27 @@ def as_pose(value: object, name: str = "pose") -> Pose:
     if not all(is_real(v) for v in items):  # no bools, strings, complex numbers or nested sequences
         raise ValueError(f"{name} entries must be real numbers; got {value!r}")
     x, y, theta = (float(v) for v in items)
+    return _pose_in_range(x, y, theta, name, value)
+
+
+def _pose_in_range(x: float, y: float, theta: float, name: str, value: object) -> Pose:
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
         raise ValueError(f"{name} must have finite x, y and theta; got {value!r}")
+    if abs(x) > MAX_COORD or abs(y) > MAX_COORD:
+        raise ValueError(f"{name} must have |x|, |y| <= {MAX_COORD:.0e}; got {value!r}")
+    if abs(theta) > MAX_HEADING:
+        raise ValueError(f"{name} heading must lie within +-{MAX_HEADING:.0e} rad (wrap it first: float64 holds "
+                         f"larger angles too coarsely); got {value!r}")
     return Pose(x, y, theta)
 
 
 def check_radius(radius: object, name: str = "radius") -> float:
-    """Return ``radius`` as a float, raising ``ValueError`` unless it is finite and > 0."""
+    """Return ``radius`` as a float, raising ``ValueError`` unless it lies in ``RADIUS_RANGE``."""
     if not is_real(radius):
         raise ValueError(f"{name} must be a positive finite number; got {radius!r}")
     r = float(radius)  # type: ignore[arg-type]
-    if not (math.isfinite(r) and r > 0.0):
-        raise ValueError(f"{name} must be a positive finite number; got {radius!r}")
+    if not (math.isfinite(r) and RADIUS_RANGE[0] <= r <= RADIUS_RANGE[1]):
+        raise ValueError(f"{name} must be a positive number in [{RADIUS_RANGE[0]:.0e}, {RADIUS_RANGE[1]:.0e}]; got {radius!r}")
     return r
 
 

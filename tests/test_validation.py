@@ -155,3 +155,31 @@ def test_planner_arguments_of_the_wrong_kind():
     for step in ("a", True, 1e-300):
         with pytest.raises(ValueError, match="step"):
             path.sample(step)
+
+
+@pytest.mark.parametrize("start, goal, radius, match", [
+    ((0, 0, 0), (1, 1, 1), 1e308, "radius"),
+    ((0, 0, 0), (1, 1, 1), 1e-308, "radius"),
+    ((0, 0, 1e15), (1, 1, 1), 1.0, "heading"),
+    ((0, 0, 0), (1, 1, -1e9), 1.0, "heading"),
+    ((1e160, 0, 0), (0, 0, 0), 1.0, r"\|x\|"),
+])
+def test_values_beyond_the_supported_range_are_refused(start, goal, radius, match):
+    from planners import batch
+
+    for func in FUNCS:
+        with pytest.raises(ValueError, match=match):
+            func(start, goal, radius)
+    with pytest.raises(ValueError, match=match):
+        batch.shortest_lengths(np.array([start], float), np.array([goal], float), radius)
+
+
+def test_batch_refuses_offsets_its_squares_would_overflow_and_agrees_with_the_scalar_at_the_edges():
+    from planners import batch
+
+    with pytest.raises(ValueError, match="turning radii"):
+        batch.feasible_lengths(np.array([[1e90, 0, 0]]), np.zeros((1, 3)), 1e-90)
+    for scale, radius in ((1e90, 1e80), (1e-90, 1e-90), (1e50, 1.0)):
+        s, g = (3 * scale, -2 * scale, 0.5), (-scale, scale, 2.0)
+        lm = batch.shortest_lengths(np.array([s]), np.array([g]), radius)[0]
+        assert np.isfinite(lm) and lm == pytest.approx(shortest_length(s, g, radius), rel=1e-12)
