@@ -9,6 +9,7 @@ queries. ``starts`` and ``goals`` are ``(M, 3)`` arrays of poses ``(x, y, theta)
 
 from __future__ import annotations
 
+import math
 import os
 from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple, Tuple
@@ -48,25 +49,30 @@ def _map_chunks(func, s, g, r) -> list:
 
 
 def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-    s = real_array(starts, "starts")
-    g = real_array(goals, "goals")
+    s = real_array(starts, "starts", copy=False)
+    g = real_array(goals, "goals", copy=False)
     if s.ndim != 2 or s.shape[1] != 3 or g.shape != s.shape:
         raise ValueError(f"starts and goals must both have shape (M, 3); got {s.shape} and {g.shape}")
-    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(g))):
-        raise ValueError("starts and goals must be finite")
-    if s.shape[0] and max(np.abs(s[:, 2]).max(), np.abs(g[:, 2]).max()) > MAX_HEADING:
-        raise ValueError(f"headings must lie within +-{MAX_HEADING:.0e} rad (wrap them first)")
-    r = real_array(radius, "radius")
+    r = real_array(radius, "radius", copy=False)
     if r.shape not in ((), (s.shape[0],)):
         raise ValueError(f"radius must be a number or one per query ({s.shape[0]}); got shape {r.shape}")
     r = np.ascontiguousarray(np.broadcast_to(r, (s.shape[0],)))
-    if not (np.all(r >= RADIUS_RANGE[0]) and np.all(r <= RADIUS_RANGE[1])):
+    if not s.shape[0]:
+        return s, g, r
+    # flat reductions are the fast ones; NaN propagates through min and max
+    top = max(-s.min(), s.max(), -g.min(), g.max())
+    if not math.isfinite(top):
+        raise ValueError("starts and goals must be finite")
+    if max(np.abs(s[:, 2]).max(), np.abs(g[:, 2]).max()) > MAX_HEADING:
+        raise ValueError(f"headings must lie within +-{MAX_HEADING:.0e} rad (wrap them first)")
+    if top > MAX_COORD:  # headings are below it: a coordinate is beyond
+        raise ValueError(f"starts and goals must have |x|, |y| <= {MAX_COORD:.0e}")
+    r_lo, r_hi = r.min(), r.max()
+    if not (r_lo >= RADIUS_RANGE[0] and r_hi <= RADIUS_RANGE[1]):
         raise ValueError(f"radius must lie in [{RADIUS_RANGE[0]:.0e}, {RADIUS_RANGE[1]:.0e}] (a number or one per query)")
-    if s.shape[0]:
+    if top > MAX_COORD * r_lo:  # the closed forms work in turning radii and square the offsets
         reach = np.maximum(np.abs(s[:, :2]).max(axis=1), np.abs(g[:, :2]).max(axis=1))
-        if reach.max() > MAX_COORD:
-            raise ValueError(f"starts and goals must have |x|, |y| <= {MAX_COORD:.0e}")
-        if (reach / r).max() > MAX_COORD:  # the closed forms work in turning radii and square the offsets
+        if (reach / r).max() > MAX_COORD:
             raise ValueError(f"starts and goals must lie within {MAX_COORD:.0e} turning radii of the origin")
     return s, g, r
 

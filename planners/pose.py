@@ -112,20 +112,21 @@ def check_length(length: object, name: str = "length") -> float:
     return s
 
 
-def real_array(value, name: str):
-    """``value`` as a new float array, refusing anything but real numbers (no bools, strings,
-    complex numbers or objects; numpy would cast or coerce them). Raises ``ValueError``."""
+def real_array(value, name: str, copy: bool = True):
+    """``value`` as a float array (new, or with ``copy=False`` the input itself when it is
+    one), refusing anything but real numbers (no bools, strings, complex numbers or objects;
+    numpy would cast or coerce them). Raises ``ValueError``."""
     import numpy as np
 
     if isinstance(value, NOT_A_POSE):
         raise ValueError(f"{name} must be an array of real numbers; got {value!r}")
     try:
-        arr = np.array(value)
+        arr = np.asarray(value)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be an array of real numbers; got {value!r}") from None
     if arr.dtype.kind not in "iuf":
         raise ValueError(f"{name} must hold real numbers; got dtype {arr.dtype} from {value!r}")
-    return arr.astype(float)
+    return arr.astype(float, copy=copy)
 
 
 def per_vehicle(value, n: int, name: str):
