@@ -18,7 +18,7 @@ import numpy as np
 
 from .feasible import MEMBER_TOL
 from .pose import MAX_COORD, MAX_HEADING, RADIUS_RANGE, real_array
-from .words import LABELS, SNAP, STRAIGHT_SNAP
+from .words import _CENTRE_WINDOW, CENTRE_SNAPS, LABELS, SNAP, STRAIGHT_SNAP
 
 TWO_PI = 2.0 * np.pi
 REGIONS = ("CCC", "O1", "O2", "O3", "O4", "O5", "nablaO")
@@ -114,7 +114,26 @@ def relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray):
     at = X * X + Y * Y < SNAP * SNAP
     X[at] = 0.0
     Y[at] = 0.0
+    _snap_centres(X, Y, b, ~at)
     return X, Y, b
+
+
+def _snap_centres(X, Y, b, where) -> None:
+    """:func:`planners.words.snap_centres`, in place, on the queries ``where``."""
+    sb, cb = np.sin(b), np.cos(b)
+    for start_side, goal_side, distance in CENTRE_SNAPS:
+        sy = 1.0 if start_side == "L" else -1.0
+        if goal_side == "L":
+            vx, vy = X - sb, Y + cb - sy
+        else:
+            vx, vy = X + sb, Y - cb - sy
+        d = _norm(vx, vy)
+        near = where & (np.abs(d - distance) <= _CENTRE_WINDOW) & (d != distance)
+        if near.any():
+            idx = np.flatnonzero(near)
+            k = -1.0 if distance == 0.0 else (distance - d[idx]) / d[idx]
+            X[idx] += k * vx[idx]
+            Y[idx] += k * vy[idx]
 
 
 def _csc_same(vx, vy, b, left):

@@ -31,10 +31,11 @@ from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, _analyse
 from .path import Path, Segment, advance
 from .pose import Pose, check_length
-from .words import SNAP, relative, word_params
+from .words import SNAP, canonical_goal, relative, word_params
 
 TWO_PI = 2.0 * math.pi
 LENGTH_TOL = 1e-12  # relative to max(length, r): what counts as "exactly" the length
+SLIVER = SNAP  # in radii: a first interval [lm, l1] this narrow is built to SNAP * r
 _GRID = 64  # samples of the arc angle t in [0, 2*pi] per family
 
 
@@ -106,7 +107,13 @@ def bump(path: Path, extra: float) -> Path:
     i = max((k for k, seg in enumerate(path.segments) if seg.kind == "S"), key=lambda k: path.segments[k].length)
     seg = path.segments[i]
     phi = 0.5 * math.pi if extra >= full else _phi_for_bump(extra, r)
-    side = max(0.5 * (seg.length - 4.0 * r * math.sin(phi)), 0.0)
+    if 4.0 * r * math.sin(phi) > seg.length:
+        # a straight a hair short of 4r (O3 to SNAP): the detour replaces all of it, so it
+        # adds 4 r phi - length; phi is chosen for that (the end moves by the hair, not the length)
+        phi = min((extra + seg.length) / (4.0 * r), 0.5 * math.pi)
+        side = 0.0
+    else:
+        side = 0.5 * (seg.length - 4.0 * r * math.sin(phi))
     detour = (
         Segment("S", side, math.inf),
         Segment("L", phi * r, r),
@@ -115,8 +122,8 @@ def bump(path: Path, extra: float) -> Path:
         Segment("S", side, math.inf),
     )
     bumped = Path(path.start, r, path.segments[:i] + detour + path.segments[i + 1 :])
-    if extra >= full:
-        return stretch(bumped, extra - full)
+    if phi == 0.5 * math.pi:  # the R arc is a semicircle: stretch it by what is still missing
+        return stretch(bumped, max(extra - (bumped.length - path.length), 0.0))
     return bumped.simplified()
 
 
@@ -140,8 +147,9 @@ def _moved(start: Pose, goal: Pose, r: float, where: str, kind: str, t: float):
 
 
 def _words_at(start: Pose, goal: Pose, r: float, where: str, kind: str, t: float) -> dict:
-    """Every Dubins word's (t, p, q) once the arc C_t is taken off (see :func:`_moved`)."""
-    return word_params(*relative(*_moved(start, goal, r, where, kind, t), r))
+    """Every Dubins word's (t, p, q) once the arc C_t is taken off (see :func:`_moved`),
+    unsnapped, so that a family's length is continuous in ``t`` and its roots exact."""
+    return word_params(*relative(*_moved(start, goal, r, where, kind, t), r, snap=0.0), snap=0.0)
 
 
 def _family_path(start, goal, r, where, kind, t, label, tpq) -> Path:
@@ -188,7 +196,7 @@ def _golden(f, lo: float, hi: float, sign: float) -> Optional[float]:
     return 0.5 * (a + b)
 
 
-def _arc_family(start: Pose, goal: Pose, r: float, length: float) -> Optional[Path]:
+def _arc_family(start: Pose, goal: Pose, r: float, length: float, tol: float) -> Optional[Path]:
     target = length / r
     grid = _T_GRID
     crossings: List[Tuple[float, str, str, str, float, float]] = []
@@ -217,7 +225,7 @@ def _arc_family(start: Pose, goal: Pose, r: float, length: float) -> Optional[Pa
                         extrema.append((where, kind, label, k, 1.0 if here < 0.0 else -1.0))
     crossings.sort(key=lambda item: item[0])
     for _, where, kind, label, lo, hi in crossings:
-        path = _refine(start, goal, r, where, kind, label, lo, hi, target)
+        path = _refine(start, goal, r, where, kind, label, lo, hi, target, tol)
         if path is not None:
             return path
     # No sign change on the grid: a local extremum between samples may still reach the target.
@@ -228,7 +236,7 @@ def _arc_family(start: Pose, goal: Pose, r: float, length: float) -> Optional[Pa
         if f_star is None or sign * f_star < 0.0:
             continue
         for lo, hi in ((grid[k - 1], t_star), (t_star, grid[k + 1])):
-            path = _refine(start, goal, r, where, kind, label, lo, hi, target)
+            path = _refine(start, goal, r, where, kind, label, lo, hi, target, tol)
             if path is not None:
                 return path
     # A word that ends (or wraps) inside a cell may cross the target before it does.
@@ -237,7 +245,7 @@ def _arc_family(start: Pose, goal: Pose, r: float, length: float) -> Optional[Pa
             f_lo = _value(start, goal, r, where, kind, label, lo, target)
             f_hi = _value(start, goal, r, where, kind, label, hi, target)
             if f_lo is not None and f_hi is not None and f_lo * f_hi <= 0.0:
-                path = _refine(start, goal, r, where, kind, label, lo, hi, target)
+                path = _refine(start, goal, r, where, kind, label, lo, hi, target, tol)
                 if path is not None:
                     return path
     return None
@@ -271,7 +279,7 @@ def _value(start, goal, r, where, kind, label, t, target) -> Optional[float]:
     return None if tpq is None else t + sum(tpq) - target
 
 
-def _refine(start, goal, r, where, kind, label, lo, hi, target) -> Optional[Path]:
+def _refine(start, goal, r, where, kind, label, lo, hi, target, tol) -> Optional[Path]:
     def f(t):
         tpq = _words_at(start, goal, r, where, kind, t)[label]
         return (None, None) if tpq is None else (t + sum(tpq) - target, tpq)
@@ -301,7 +309,7 @@ def _refine(start, goal, r, where, kind, label, lo, hi, target) -> Optional[Path
     if best is None:
         return None
     path = _family_path(start, goal, r, where, kind, best[1], label, best[2])
-    if abs(path.length - target * r) > LENGTH_TOL * max(target * r, r) * 100:
+    if abs(path.length - target * r) > tol:
         return None  # the bracket straddled a jump, not a root
     return path
 
@@ -329,7 +337,10 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
 
     Works for every length in :func:`feasible_lengths` (interval ends included, with the
     membership tolerance stated there); the path's length equals ``length`` to 1e-12
-    relative and it ends on the goal to 1e-9 of the problem's scale. Raises
+    relative (to ``max(length, radius)``) and it ends on the goal to 1e-9 of the problem's
+    scale. One exception: inside a first interval ``[lm, l1]`` narrower than ``SLIVER =
+    SNAP = 1e-10`` radii (pairs within about SNAP of tangent or coincident circles, whose
+    snapped words resolve lengths only to SNAP), the length is exact to SNAP radii. Raises
     :class:`InfeasibleLengthError` (a ``ValueError``) outside the set, naming the nearest
     feasible lengths, and ``ValueError`` for a NaN, negative or infinite ``length``.
     """
@@ -357,7 +368,18 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
     if want >= fs.lm + TWO_PI * r - tol:
         looped = _with_loop(s, r, shortest)
         return stretch(looped, max(want - looped.length, 0.0))
-    path = _arc_family(s, g, r, want)
+    # the family is followed unsnapped, from the goal the set was computed for
+    canonical = Pose(*canonical_goal(s, g, r))
+    path = _arc_family(s, canonical, r, want, tol)
+    if path is None and fs.lm < want <= fs.l1 and fs.l1 - fs.lm <= SLIVER * r:
+        # [lm, l1] is a sliver of a pair within SNAP of degenerate: its words resolve
+        # lengths only to SNAP, and so does the path (the nearer end, if nothing nearer)
+        path = _arc_family(s, canonical, r, want, SNAP * r)
+        if path is None:
+            ends = [(want - fs.lm, shortest)] + [
+                (abs(sum(tpq) * r - want), build_path(s, r, lab[:3], tpq)) for lab, tpq in cands
+                if abs(sum(tpq) * r - fs.l1) <= SNAP * r]
+            path = min(ends, key=lambda end: end[0])[1]
     if path is None:
         raise RuntimeError(
             f"elongate found no path of length {want!r} from {tuple(s)} to {tuple(g)} "

@@ -15,7 +15,7 @@ Three facts go beyond the paper's lemmas and are checked by this package's tests
 - for coincident poses (which the paper excludes) the set is ``{0} U [2*pi*r, inf)``:
   ``lm = l1 = 0``, ``l2 = 2*pi*r``, region ``"nablaO"``;
 - when ``l1`` and ``l2`` agree to ``1e-9 (1 + lm/r)`` relative, both short CCC words are
-  the shortest path plus a loop (near-tangent pairs a few 1e-7 radii apart): ``lm`` is
+  the shortest path plus a loop (near-coincident poses, a few 1e-10 radii apart): ``lm`` is
   isolated and the set is ``{lm} U [l2, inf)``; the gap-free case needs ``l1 > l2`` beyond
   that tolerance (in random pairs it exceeds it by at least 3e-3 radii).
 

@@ -8,7 +8,9 @@ length (CSC) or the middle arc's angle (CCC). Its length is ``t + p + q`` radii.
 Tolerances (``SNAP = 1e-10``, in radians and in radii): outer arc angles within SNAP of
 0 or 2*pi are snapped to 0 (so no path is a full loop too long); circle-centre distances
 within SNAP of 0 are coincident circles (goal on a turning circle: a pure arc), and within
-SNAP of 2 (inner tangent: the straight is 0) or 4 (CCC) are tangent. A goal within
+SNAP of 2 (inner tangent: the straight is 0) or 4 (CCC) are tangent; :func:`relative` moves
+the goal (by less than SNAP radii) to make them exactly so, so that every word sees the
+same geometry. A goal within
 ``STRAIGHT_SNAP = 1e-12`` (relative) of the start's heading
 line, facing the same way, is straight ahead. A relative heading within SNAP of 0 or
 2*pi is 0, and a goal within SNAP of the start's position is at it.
@@ -27,22 +29,25 @@ CCC_LABELS = ("LRL+", "LRL-", "RLR+", "RLR-")
 LABELS = CSC_LABELS + CCC_LABELS
 
 
-def mod2pi(a: float) -> float:
-    """``a`` modulo 2*pi in ``[0, 2*pi)``, snapped to 0 within SNAP of 0 or 2*pi."""
+def mod2pi(a: float, snap: float = SNAP) -> float:
+    """``a`` modulo 2*pi in ``[0, 2*pi)``, snapped to 0 within ``snap`` of 0 or 2*pi."""
     a = a % TWO_PI
-    if a < SNAP or a > TWO_PI - SNAP:
+    if a < snap or a > TWO_PI - snap:
         return 0.0
     return a
 
 
-def _mod_middle(a: float) -> float:
+def _mod_middle(a: float, snap: float) -> float:
     # A CCC middle arc close to 2*pi is a real near-loop, so only snap at 0.
     a = a % TWO_PI
-    return 0.0 if a < SNAP else a
+    return 0.0 if a < snap else a
 
 
-def relative(start, goal, radius: float):
-    """The goal in the start's frame, scaled to unit radius: ``(X, Y, b)`` with b in [0, 2*pi)."""
+def relative(start, goal, radius: float, snap: float = SNAP):
+    """The goal in the start's frame, scaled to unit radius: ``(X, Y, b)`` with b in [0, 2*pi).
+
+    ``snap=0`` gives the raw geometry, for root finding that needs every length to vary
+    continuously (see :func:`word_params`)."""
     dx = (goal[0] - start[0]) / radius
     dy = (goal[1] - start[1]) / radius
     c = math.cos(start[2])
@@ -51,45 +56,91 @@ def relative(start, goal, radius: float):
     # canonical within SNAP, the same way for a pair and its mirror image: the heading
     # difference is taken in [-pi, pi] first, where a small one keeps its precision
     b = math.remainder(goal[2] - start[2], TWO_PI)
-    b = 0.0 if abs(b) < SNAP else b % TWO_PI
-    if math.hypot(X, Y) < SNAP:
+    b = 0.0 if abs(b) < snap else b % TWO_PI
+    if snap == 0.0:
+        return X, Y, b
+    if math.hypot(X, Y) < snap:
         X = Y = 0.0
-    return X, Y, b
+        return X, Y, b
+    return (*snap_centres(X, Y, b), b)
 
 
-def _csc_same(vx: float, vy: float, b: float, left: bool):
+def canonical_goal(start, goal, radius: float):
+    """The goal as :func:`relative` sees it, back in world coordinates: ``goal`` itself
+    unless a snap moved it (by less than SNAP radii, or SNAP rad in heading)."""
+    X, Y, b = relative(start, goal, radius)
+    if (X, Y, b) == relative(start, goal, radius, snap=0.0):
+        return goal
+    c = math.cos(start[2])
+    s = math.sin(start[2])
+    turn = math.remainder(b - (goal[2] - start[2]), TWO_PI)
+    return (start[0] + radius * (c * X - s * Y), start[1] + radius * (s * X + c * Y), goal[2] + turn)
+
+
+# (start circle, goal circle, distance of their centres where words are born or die):
+# tangent circles (LSR, RSL: straight 0; an LR or RL path), coincident circles (the goal
+# on a turning circle) and centres 4 apart (LRL, RLR: middle circle tangent to both).
+_CENTRE_WINDOW = SNAP + 1e-14  # a few ulps of 4 wider than SNAP
+CENTRE_SNAPS = (("L", "R", 2.0), ("R", "L", 2.0), ("L", "L", 0.0), ("R", "R", 0.0), ("L", "L", 4.0), ("R", "R", 4.0))
+
+
+def snap_centres(X: float, Y: float, b: float):
+    """The goal position moved (by less than SNAP) so that a pair of turning circles whose
+    centre distance is within SNAP of 0, 2 or 4 is exactly there.
+
+    Each word snaps its own degenerate case, but the others would still see the circles
+    overlap by a hair: a pair 1e-11 inside tangency had its LR path (LSR, straight
+    snapped to 0) while RLR, a near-loop that the exact geometry makes a loop, set l1 and
+    closed the gap of the feasible set. Moving the goal itself gives every word, and every
+    region test, the same geometry.
+    """
+    sb = math.sin(b)
+    cb = math.cos(b)
+    for start_side, goal_side, distance in CENTRE_SNAPS:
+        sy = 1.0 if start_side == "L" else -1.0
+        vx, vy = (X - sb, Y + cb - sy) if goal_side == "L" else (X + sb, Y - cb - sy)
+        d = math.sqrt(vx * vx + vy * vy)  # as planners.batch does: the move is the same to the bit
+        # a hair wider than the words' own windows, so no word snaps what was not moved
+        if d != distance and abs(d - distance) <= _CENTRE_WINDOW:
+            k = -1.0 if distance == 0.0 else (distance - d) / d
+            X += k * vx
+            Y += k * vy
+    return X, Y
+
+
+def _csc_same(vx: float, vy: float, b: float, left: bool, snap: float):
     d = math.hypot(vx, vy)
-    if d < SNAP:  # the goal lies on the start's turning circle
-        return (mod2pi(b) if left else mod2pi(-b), 0.0, 0.0)
+    if d < snap or d == 0.0:  # the goal lies on the start's turning circle
+        return (mod2pi(b, snap) if left else mod2pi(-b, snap), 0.0, 0.0)
     psi = math.atan2(vy, vx)
     if left:
-        return (mod2pi(psi), d, mod2pi(b - psi))
-    return (mod2pi(-psi), d, mod2pi(psi - b))
+        return (mod2pi(psi, snap), d, mod2pi(b - psi, snap))
+    return (mod2pi(-psi, snap), d, mod2pi(psi - b, snap))
 
 
-def _csc_cross(vx: float, vy: float, b: float, left_first: bool):
+def _csc_cross(vx: float, vy: float, b: float, left_first: bool, snap: float):
     d = math.hypot(vx, vy)
-    if d < 2.0 - SNAP:
+    if d < 2.0 - snap:
         return None
     # within SNAP of tangency the straight is 0: sqrt would turn the rounding of d into a
     # straight of ~1e-8 and an arbitrary extra segment
-    p = 0.0 if d < 2.0 + SNAP else math.sqrt(d * d - 4.0)
+    p = 0.0 if d < 2.0 + snap else math.sqrt(d * d - 4.0)
     if left_first:
         psi = math.atan2(vy, vx) + math.atan2(2.0, p)
-        return (mod2pi(psi), p, mod2pi(psi - b))
+        return (mod2pi(psi, snap), p, mod2pi(psi - b, snap))
     psi = math.atan2(vy, vx) - math.atan2(2.0, p)
-    return (mod2pi(-psi), p, mod2pi(b - psi))
+    return (mod2pi(-psi, snap), p, mod2pi(b - psi, snap))
 
 
-def _ccc(c1x, c1y, c2x, c2y, b: float, left_outer: bool):
+def _ccc(c1x, c1y, c2x, c2y, b: float, left_outer: bool, snap: float):
     """Both CCC solutions (sign +1 and -1 of the middle circle's offset), or Nones."""
     vx = c2x - c1x
     vy = c2y - c1y
     d = math.hypot(vx, vy)
-    if d > 4.0 + SNAP:
+    if d > 4.0 + snap:
         return None, None
-    if d < SNAP:  # coincident outer circles: pure arc, or arc plus a loop of the middle circle
-        t = mod2pi(b) if left_outer else mod2pi(-b)
+    if d < snap or d == 0.0:  # coincident outer circles: pure arc, or arc plus a loop of the middle circle
+        t = mod2pi(b, snap) if left_outer else mod2pi(-b, snap)
         return (t, 0.0, 0.0), (t, TWO_PI, 0.0)
     h = math.sqrt(max(4.0 - 0.25 * d * d, 0.0)) / d
     out = []
@@ -101,36 +152,39 @@ def _ccc(c1x, c1y, c2x, c2y, b: float, left_outer: bool):
         if left_outer:
             psi1 = math.atan2(u1x, -u1y)
             psi2 = math.atan2(u2x, -u2y)
-            out.append((mod2pi(psi1), _mod_middle(psi1 - psi2), mod2pi(b - psi2)))
+            out.append((mod2pi(psi1, snap), _mod_middle(psi1 - psi2, snap), mod2pi(b - psi2, snap)))
         else:
             psi1 = math.atan2(-u1x, u1y)
             psi2 = math.atan2(-u2x, u2y)
-            out.append((mod2pi(-psi1), _mod_middle(psi2 - psi1), mod2pi(psi2 - b)))
+            out.append((mod2pi(-psi1, snap), _mod_middle(psi2 - psi1, snap), mod2pi(psi2 - b, snap)))
     return out[0], out[1]
 
 
-def word_params(X: float, Y: float, b: float) -> dict:
+def word_params(X: float, Y: float, b: float, snap: float = SNAP) -> dict:
     """All eight candidates ``{label: (t, p, q) or None}`` for the normalised goal ``(X, Y, b)``.
 
     Labels: ``LSL RSR LSR RSL`` and the two solutions of each CCC word, ``LRL+ LRL- RLR+
     RLR-`` (the sign of the middle circle's offset; which one is shorter varies).
+    With ``snap=0`` nothing is snapped: arcs of 1e-11 stay 1e-11 instead of 0, so along a
+    family of goals every length changes continuously up to where a word is born or dies
+    (the elongation's root finding needs that to reach a length to 1e-12).
     """
     sb = math.sin(b)
     cb = math.cos(b)
-    if X > 0.0 and abs(Y) <= STRAIGHT_SNAP * max(1.0, X) and (b < SNAP or b > TWO_PI - SNAP):
+    if snap and X > 0.0 and abs(Y) <= STRAIGHT_SNAP * max(1.0, X) and (b < snap or b > TWO_PI - snap):
         # Goal straight ahead: at tiny distances the rounding of the input coordinates
         # would otherwise tilt the straight and turn S into a loop or an LR wiggle.
         sb, cb, b, Y = 0.0, 1.0, 0.0, 0.0
     # goal turning-circle centres; the start's are (0, 1) left and (0, -1) right
     glx, gly = X - sb, Y + cb
     grx, gry = X + sb, Y - cb
-    lrl = _ccc(0.0, 1.0, glx, gly, b, True)
-    rlr = _ccc(0.0, -1.0, grx, gry, b, False)
+    lrl = _ccc(0.0, 1.0, glx, gly, b, True, snap)
+    rlr = _ccc(0.0, -1.0, grx, gry, b, False, snap)
     return {
-        "LSL": _csc_same(glx, gly - 1.0, b, True),
-        "RSR": _csc_same(grx, gry + 1.0, b, False),
-        "LSR": _csc_cross(grx, gry - 1.0, b, True),
-        "RSL": _csc_cross(glx, gly + 1.0, b, False),
+        "LSL": _csc_same(glx, gly - 1.0, b, True, snap),
+        "RSR": _csc_same(grx, gry + 1.0, b, False, snap),
+        "LSR": _csc_cross(grx, gry - 1.0, b, True, snap),
+        "RSL": _csc_cross(glx, gly + 1.0, b, False, snap),
         "LRL+": lrl[0],
         "LRL-": lrl[1],
         "RLR+": rlr[0],

@@ -117,14 +117,31 @@ def test_semicircles_rounded_a_hair_short_still_stretch(th):
         verify_path(elongate((0.0, 0.0, th), (-2.0, 0.0, 0.0), s), (0.0, 0.0, th), (-2.0, 0.0, 0.0), 1.0, length=s)
 
 
-def test_near_tangent_pairs_where_l1_equals_l2_have_an_isolated_lm():
-    # (2e, 0, e) radii: the shortest path is a snapped R-L on touching circles; both short
-    # CCC words are that path plus a loop, so l1 == l2 and nothing lies between lm and l2.
+def test_near_tangent_pairs_have_the_set_of_exact_tangency():
+    # (2e, 0, e) radii: the start's right circle and the goal's left circle touch to within
+    # e**2 / 4; the words snap them to touching, so the shortest path is R-L, the short CCC
+    # words are that same path and [lm, l1] is a sliver; nothing lies between it and lm + 2 pi.
     for e in (1e-7, 1e-6, 1e-5):
         fs = feasible_lengths((0, 0, 0), (2 * e, 0, e))
-        assert fs.l1 == pytest.approx(fs.l2, abs=1e-12)
-        assert fs.intervals == ((fs.lm, fs.lm), (fs.l2, math.inf))
+        assert fs.l1 - fs.lm <= 1e-9 and fs.l2 == pytest.approx(fs.lm + 2 * math.pi, abs=1e-12)
+        assert fs.intervals == ((fs.lm, fs.l1), (fs.l2, math.inf))
         assert fs.lm + 0.1 not in fs
+        for s in (fs.lm, 0.5 * (fs.lm + fs.l1), fs.l1, fs.l2):
+            path = elongate((0, 0, 0), (2 * e, 0, e), s)
+            verify_path(path, (0, 0, 0), (2 * e, 0, e), 1.0, length=s)
+            # a sliver [lm, l1] narrower than SNAP * r is built to SNAP * r (see elongate)
+            sliver = fs.lm < s < fs.l1 and fs.l1 - fs.lm <= 1e-10
+            assert path.length == pytest.approx(s, rel=1e-12, abs=1e-10 if sliver else 1e-12)
+
+
+@pytest.mark.parametrize("goal", [(3e-10, 0, 3e-10), (3e-10, 0, -3e-10)])
+def test_near_coincident_poses_where_l1_equals_l2_have_an_isolated_lm(goal):
+    # a goal a hair away: both short CCC words are the shortest path plus a loop, so
+    # l1 == l2 and no length lies between lm and l2
+    fs = feasible_lengths((0, 0, 0), goal)
+    assert fs.l1 == pytest.approx(fs.l2, abs=1e-12)
+    assert fs.intervals == ((fs.lm, fs.lm), (fs.l2, math.inf))
+    assert fs.lm + 0.1 not in fs and 2 * math.pi + 1e-9 in fs
 
 
 @given(pose_pairs())
