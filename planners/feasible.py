@@ -11,7 +11,15 @@ Three facts go beyond the paper's lemmas and are checked by this package's tests
 
 - in part of nabla-O the computed ``l1`` is not below ``l2`` (seen for LSL/RSR shortest
   paths, some with ``lm > 2*pi*r``, whose "short" CCC words then have an arc of at least
-  pi, against the paper's Lemma 3); the gap is then empty and the set is ``[lm, inf)``;
+  pi, against the paper's Lemma 3); the gap is then empty and the set is ``[lm, inf)``.
+  This is not proved here: it rests on [lm, l1] being reached by the arc family, and it
+  is tested by construction. In 20,000 random pairs (goals within 4 radii) it fires on
+  LSL and RSR shortest paths only (about 1.6% of pairs), and every length tried in
+  ``(lm, l2)`` is built and verified (``test_no_gap_when_l1_is_not_below_l2``); on LSR/RSL
+  it fired only inside the snapping window of tangent circles, where it was wrong (the set
+  jumped to ``[lm, inf)`` and most of it could not be flown) until the goal was snapped to
+  exact tangency (``planners.words.snap_centres``); the threshold sweep of
+  ``tests/test_snapping.py`` builds every length of every set near every threshold;
 - for coincident poses (which the paper excludes) the set is ``{0} U [2*pi*r, inf)``:
   ``lm = l1 = 0``, ``l2 = 2*pi*r``, region ``"nablaO"``;
 - when ``l1`` and ``l2`` agree to ``1e-9 (1 + lm/r)`` relative, both short CCC words are

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from planners import Path, Segment, elongate, feasible_lengths, shortest_length, verify_path
+from planners import Path, Segment, elongate, feasible_lengths, shortest_length, shortest_path, verify_path
 
 from .helpers import left_arc_goal, pose_pairs, right_arc_goal
 
@@ -95,16 +95,23 @@ def test_straight_ahead_short_has_the_bump_as_l1():
 
 
 def test_no_gap_when_l1_is_not_below_l2():
-    # In part of nabla-O (LSL/RSR shortest paths) the paper's l1 is not below l2.
+    # In part of nabla-O (LSL/RSR shortest paths) the computed l1 is not below l2, and the
+    # set is [lm, inf). The falsification test of that rule: lengths spread over (lm, l2),
+    # the would-be gap, must each be built and verified; one that cannot be flown fails.
     rng = random.Random(5)
-    seen = 0
+    seen, words = 0, set()
     for _ in range(20000):
         goal = (rng.uniform(-4, 4), rng.uniform(-4, 4), rng.uniform(0, TWO_PI))
         fs = feasible_lengths((0, 0, 0), goal)
         if fs.region == "nablaO" and fs.l1 >= fs.l2:
             seen += 1
             assert fs.intervals == ((fs.lm, math.inf),)
-    assert seen > 50
+            words.add(shortest_path((0, 0, 0), goal).word)
+            if seen <= 40:
+                for k in range(1, 6):
+                    s = fs.lm + (fs.l2 - fs.lm) * k / 6
+                    verify_path(elongate((0, 0, 0), goal, s), (0, 0, 0), goal, 1.0, length=s)
+    assert seen > 50 and words == {"LSL", "RSR"}
 
 
 @pytest.mark.parametrize("th", [0.0, 1e-12, -1e-12, 2 * math.pi - 1e-13])
