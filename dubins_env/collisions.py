@@ -36,6 +36,9 @@ def check_obstacles(obstacles) -> List[np.ndarray]:
     return out
 
 
+PARKING_Y = -1e12  # where discs wait until a step first moves them
+
+
 class Collider:
     """One environment's collision world; :func:`broad_phase` picks what it must check."""
 
@@ -46,8 +49,12 @@ class Collider:
         self.shapes: List[pymunk.Shape] = []
         self.obstacles: List[pymunk.Shape] = []
         if self.enabled:
-            for _ in range(n_agents):
+            for k in range(n_agents):
                 body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+                # parked apart, far away, until first moved: discs added on top of each other
+                # make pymunk's tree keep every overlapping pair (N**2 / 2 of them; 10 GB
+                # for 20,000 vehicles). Parked discs are never reported (see narrow_phase).
+                body.position = (k * (4.0 * collision_radius + 1.0), PARKING_Y)
                 shape = pymunk.Circle(body, collision_radius)
                 self.space.add(body, shape)
                 self.bodies.append(body)

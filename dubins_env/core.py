@@ -17,6 +17,31 @@ TWO_PI = 2.0 * math.pi
 NOT_YET = -1.0  # arrival times and spreads that are not defined (yet): a time no episode has
 MAX_STEPS = 10**9  # steps an episode may take; step times are k * dt, exact far beyond this
 FOLD = 1e-9  # a last step shorter than FOLD * dt is folded into the one before
+PAIR_BLOCK = 1 << 21  # distances held at once by nearest(): 32 MiB, so memory stays linear in N
+
+
+def nearest(z: np.ndarray, k: int, block: int = PAIR_BLOCK) -> np.ndarray:
+    """Indices (E, N, k) of the ``k`` vehicles nearest to each of the positions ``z`` (E, N,
+    complex), nearest first, oneself left out.
+
+    Rows are taken ``block // (E N)`` at a time, so memory is linear in N (a fleet of 10,000
+    holds 200 rows of 10,000 distances, not 10,000 of them); each row is computed exactly
+    as in one pass, so the answer does not depend on ``block``.
+    """
+    e, n = z.shape
+    order = np.empty((e, n, k), dtype=np.intp)
+    rows = max(1, block // max(e * n, 1))
+    for a in range(0, n, rows):
+        b = min(n, a + rows)
+        dist = np.abs(z[:, None, :] - z[:, a:b, None])  # [e, i - a, j]: |z_j - z_i|
+        dist[:, np.arange(b - a), np.arange(a, b)] = np.inf  # not oneself
+        if 4 * k < n:  # partial selection, then order the chosen few
+            part = np.argpartition(dist, k - 1, axis=2)[:, :, :k]
+            order[:, a:b] = np.take_along_axis(
+                part, np.take_along_axis(dist, part, axis=2).argsort(axis=2, kind="stable"), axis=2)
+        else:
+            order[:, a:b] = dist.argsort(axis=2, kind="stable")[:, :, :k]
+    return order
 
 
 def step_count(arrival_time: float, dt: float) -> int:
@@ -69,7 +94,6 @@ class Fleet:
         self.first_arrival = np.full(shape, NOT_YET)
         self._full_steps = np.full(self.num_envs, self.dt)
         self._half_rate = 0.5 * self.speeds / self.radii  # half the top turn rate
-        self._row_offsets = (np.arange(self.num_envs * self.n_agents) * self.n_agents).reshape(shape + (1,))
         self._env_offsets = (np.arange(self.num_envs) * self.n_agents).reshape(-1, 1, 1)
         # the slots as complex numbers, for frame_features (kept in step by place_slots)
         self._slot_z = np.zeros(shape, dtype=complex)
@@ -204,16 +228,8 @@ class Fleet:
         np.multiply(self._slot_z - z, back, out=out[:, :, 0, 0])
         np.multiply(self._slot_ih, heads, out=out[:, :, 0, 1])
         if k:
-            offsets = z[:, None, :] - z[:, :, None]  # [e, i, j]: z_j - z_i
-            dist = np.abs(offsets)
-            dist.reshape(e, n * n)[:, ::n + 1] = np.inf  # not oneself
-            if 4 * k < n:  # partial selection, then order the chosen few
-                part = np.argpartition(dist, k - 1, axis=2)[:, :, :k]
-                order = np.take_along_axis(part, np.take_along_axis(dist, part, axis=2).argsort(axis=2, kind="stable"),
-                                           axis=2)
-            else:
-                order = dist.argsort(axis=2, kind="stable")[:, :, :k]
-            np.multiply(offsets.reshape(-1)[order + self._row_offsets], back[..., None], out=out[:, :, 1:, 0])
+            order = nearest(z, k)
             order += self._env_offsets  # [e, i, :] indexes vehicle e * n + j of the flattened fleet
+            np.multiply(z.reshape(-1)[order] - z[..., None], back[..., None], out=out[:, :, 1:, 0])
             np.multiply(1j * back.reshape(-1)[order], heads[..., None], out=out[:, :, 1:, 1])  # i conj(h_j conj(h_i))
         return out.view(np.float64).reshape(e, n, 4 * (k + 1))

@@ -156,3 +156,27 @@ def test_a_start_region_too_small_for_the_fleet_fails_at_once():
         formation_v0.parallel_env(n_agents=90, formation="line").reset(seed=0)
     with pytest.raises(ValueError, match="could not place 82"):  # within the estimate, but the draws jam
         formation_v0.parallel_env(n_agents=82, formation="line").reset(seed=0)
+
+
+def test_nearest_neighbours_in_blocks_are_those_of_one_pass():
+    # memory stays linear in N because rows are taken a block at a time; the answer,
+    # ties included, must not depend on the block
+    from dubins_env.core import nearest
+    rng = np.random.default_rng(4)
+    z = rng.normal(size=(3, 400)) + 1j * rng.normal(size=(3, 400))
+    z[0, 5] = z[0, 6] = z[0, 7]  # exact ties
+    one_pass = nearest(z, 6, block=3 * 400 * 400)
+    for block in (1, 999, 3 * 400 * 17):
+        assert np.array_equal(nearest(z, 6, block=block), one_pass)
+    d = np.abs(z[:, :, None] - z[:, None, :])
+    d[:, np.arange(400), np.arange(400)] = np.inf
+    assert np.allclose(np.take_along_axis(d, one_pass, axis=2), np.sort(d, axis=2)[:, :, :6])
+
+
+def test_collision_discs_do_not_start_on_top_of_each_other():
+    # pymunk's tree keeps every overlapping pair of shapes: 20,000 discs added at one point
+    # took 10 GB. Until a step moves them, discs are parked apart.
+    from dubins_env.collisions import Collider
+    collider = Collider(2000, 0.25)
+    for shape in collider.shapes[::97]:
+        assert [hit.shape for hit in collider.space.shape_query(shape)] == []
