@@ -100,3 +100,59 @@ def test_planners_refuse_clearly_or_return_a_verified_path(start, goal, radius):
         assert target not in fs
         return
     verify_path(longer, start, goal, float(radius), length=target)
+
+
+fleet_values = st.one_of(
+    values,
+    st.lists(st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=3, max_size=3), min_size=1, max_size=3),
+    st.lists(st.lists(st.floats(-1e200, 1e200), min_size=3, max_size=3), min_size=1, max_size=3),
+)
+number_values = st.one_of(scalars, st.floats(1e-3, 1e3), st.lists(st.floats(0.1, 10), min_size=1, max_size=3))
+
+
+@given(starts=fleet_values, goals=fleet_values, speeds=number_values, radii=number_values,
+       window=st.one_of(st.none(), values, st.tuples(st.floats(allow_nan=True), st.floats(allow_nan=True))),
+       lower=scalars)
+def test_fleet_planners_refuse_clearly_or_answer(starts, goals, speeds, radii, window, lower):
+    from planners import assign_slots, schedule_arrival
+    try:
+        plan = schedule_arrival(starts, goals, speeds, radii, window=window)
+    except ValueError:
+        pass
+    else:
+        for path, s, g, length, r in zip(plan.paths, starts, goals, plan.lengths, plan.radii):
+            verify_path(path, s, g, r, length=length)
+    try:
+        assignment = assign_slots(starts, goals, speeds, radii, lower=lower)
+    except ValueError:
+        pass
+    else:
+        assert sorted(assignment.slot_of) == list(range(len(starts)))
+
+
+@given(starts=values, goals=values, radius=number_values, lengths=values)
+def test_batch_planners_refuse_clearly_or_answer(starts, goals, radius, lengths):
+    from planners import batch
+    for call in (lambda: batch.shortest_lengths(starts, goals, radius),
+                 lambda: batch.feasible_lengths(starts, goals, radius),
+                 lambda: batch.elongate(starts, goals, lengths, radius)):
+        try:
+            out = call()
+        except ValueError:
+            continue
+        if isinstance(out, np.ndarray):
+            assert np.isfinite(out).all()
+
+
+@given(start=values, radius=scalars, segments=values, step=scalars)
+def test_paths_and_samples_refuse_clearly_or_answer(start, radius, segments, step):
+    from planners import Path
+    try:
+        path = Path(start, radius, segments)
+    except ValueError:
+        return
+    try:
+        poses = path.sample(step)
+    except ValueError:
+        return
+    assert poses.shape[1] == 3 and np.isfinite(poses).all()
