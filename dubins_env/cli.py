@@ -209,6 +209,8 @@ def cmd_render(args) -> int:
         written += 1
 
     policy.reset(env)
+    if getattr(policy, "plans", None):  # the oracle's paths, drawn under the vehicles
+        env.set_planned_paths(policy.plans)
     keep(env.render())
     step = 0
     while env.agents:

@@ -13,10 +13,10 @@ import math
 
 import numpy as np
 
+from planners.kinematics import arc_step, last_duration, step_durations
+
 TWO_PI = 2.0 * math.pi
 NOT_YET = -1.0  # arrival times and spreads that are not defined (yet): a time no episode has
-MAX_STEPS = 10**9  # steps an episode may take; step times are k * dt, exact far beyond this
-FOLD = 1e-9  # a last step shorter than FOLD * dt is folded into the one before
 PAIR_BLOCK = 1 << 21  # distances held at once by nearest(): 32 MiB, so memory stays linear in N
 
 
@@ -42,23 +42,6 @@ def nearest(z: np.ndarray, k: int, block: int = PAIR_BLOCK) -> np.ndarray:
         else:
             order[:, a:b] = dist.argsort(axis=2, kind="stable")[:, :, :k]
     return order
-
-
-def step_count(arrival_time: float, dt: float) -> int:
-    """Steps of an episode that ends at ``arrival_time``: ``ceil(T / dt - FOLD)``, at least 1.
-
-    Step ``k < K`` ends at ``k * dt``, the last at ``T`` exactly (it is shortened, or, when
-    what is left after ``K - 1`` steps would exceed ``dt`` by at most ``FOLD * dt``, slightly
-    lengthened). Raises ``ValueError`` beyond ``MAX_STEPS`` steps."""
-    arrival_time, dt = float(arrival_time), float(dt)
-    try:
-        ratio = arrival_time / dt
-    except OverflowError:  # a dt far below the float range of T
-        ratio = math.inf
-    if not ratio <= MAX_STEPS:
-        raise ValueError(f"an episode of T = {arrival_time:.6g} at dt = {dt:.6g} would take {ratio:.3g} steps; "
-                         f"at most {MAX_STEPS:.0e} are supported: raise dt or lower T")
-    return max(1, math.ceil(ratio - FOLD))
 
 
 def wrap(theta: np.ndarray) -> np.ndarray:
@@ -122,16 +105,12 @@ class Fleet:
         last = self.steps + 1 >= self.total_steps
         durations = self._full_steps.copy()
         if np.count_nonzero(last):
-            durations[last] = np.maximum(self.arrival_time[last] - (self.total_steps[last] - 1) * self.dt, 0.0)
+            durations[last] = last_duration(self.arrival_time[last], self.dt, self.total_steps[last])
         return durations, last
 
     def remaining_durations(self, env: int) -> np.ndarray:
         """The durations of every step left in env ``env``'s episode (what the env will fly)."""
-        k = int(self.total_steps[env] - self.steps[env])
-        d = np.full(k, self.dt)
-        if k:
-            d[-1] = max(float(self.arrival_time[env]) - (int(self.total_steps[env]) - 1) * self.dt, 0.0)
-        return d
+        return step_durations(float(self.arrival_time[env]), self.dt, int(self.steps[env]))
 
     def integrate(self, commands: np.ndarray, durations: np.ndarray, envs=slice(None)) -> None:
         """Fly every vehicle of ``envs`` for ``durations`` (E,) with ``commands`` (E, N) in [-1, 1]."""
@@ -139,14 +118,8 @@ class Fleet:
         dur = durations[:, None]
         ds = self.speeds[envs] * dur
         half = (self._half_rate[envs] * dur) * commands  # half the turn angle
-        # the chord of the arc is ds sin(half) / half; 1e-300 stands in for an exact 0 (a
-        # straight), where sin(x) / x is then exactly 1
-        safe = np.where(half == 0.0, 1e-300, half)
-        chord = ds * np.sin(safe) / safe
-        mid = poses[..., 2] + half  # the chord runs along the mean heading
-        poses[..., 0] += chord * np.cos(mid)
-        poses[..., 1] += chord * np.sin(mid)
-        poses[..., 2] = wrap(mid + half)
+        x, y, theta = arc_step(poses[..., 0], poses[..., 1], poses[..., 2], ds, half)
+        poses[..., 0], poses[..., 1], poses[..., 2] = x, y, wrap(theta)
         if not isinstance(envs, slice):
             self.poses[envs] = poses
         self.steps[envs] += 1

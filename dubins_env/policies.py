@@ -20,22 +20,7 @@ import numpy as np
 
 from planners import InfeasibleLengthError, Path, elongate, shortest_path
 
-
-def turn_command(path: Path, ds: float) -> float:
-    """The constant turn command in [-1, 1] whose arc of length ``ds`` turns as much as the
-    first ``ds`` of ``path`` does (so the heading after the step is the path's)."""
-    if ds <= 0.0:
-        return 0.0
-    left = ds
-    turn = 0.0
-    for seg in path.segments:
-        if left <= 0.0:
-            break
-        part = min(seg.length, left)
-        if seg.kind != "S":
-            turn += (part if seg.kind == "L" else -part) / seg.radius
-        left -= part
-    return float(np.clip(turn * path.radius / ds, -1.0, 1.0))
+from .control import shoot, turn_command
 
 
 class Policy:
@@ -62,69 +47,6 @@ def _step_length(env, i: int) -> float:
 MIN_STEPS = 3  # the oracle steers three residuals (x, y, heading) with one command a step
 
 
-def _rollout(pose, v: float, r: float, u: np.ndarray, durations: np.ndarray):
-    """Poses before every step and the final pose, as the env integrates them (exact arcs)."""
-    ds = v * durations
-    phi = ds * u / r
-    theta = float(pose[2]) + np.concatenate([[0.0], np.cumsum(phi)])
-    chord = ds * np.sinc(phi / (2 * np.pi))
-    mid = theta[:-1] + 0.5 * phi
-    z = complex(pose[0], pose[1]) + np.concatenate([[0.0], np.cumsum(chord * np.exp(1j * mid))])
-    return z, theta, ds, phi, chord, mid
-
-
-def shoot(pose, target, v: float, r: float, durations: np.ndarray, guess: np.ndarray, iterations: int = 20):
-    """Commands (m,) in [-1, 1] for the next m steps that end as close as possible to ``target``.
-
-    Projected Gauss-Newton with minimum-norm steps on three residuals (x, y, and ``r``
-    times the wrapped heading error) and the analytic Jacobian of the exact-arc rollout.
-    Returns ``(commands, residual norm)``.
-    """
-    u = np.clip(np.asarray(guess, dtype=float), -1.0, 1.0)
-    tz = complex(target[0], target[1])
-
-    def residual(z, theta):
-        dth = np.remainder(theta[-1] - target[2] + np.pi, 2 * np.pi) - np.pi
-        return np.array([(z[-1] - tz).real, (z[-1] - tz).imag, r * dth])
-
-    z, theta, ds, phi, chord, mid = _rollout(pose, v, r, u, durations)
-    res = residual(z, theta)
-    best_u, best = u, float(np.linalg.norm(res))
-    for _ in range(iterations):
-        if best < 1e-12 * max(1.0, r):
-            break
-        # d(end)/d(phi_k): the step's own chord, plus turning the rest of the flight about its end
-        half = 0.5 * phi
-        safe = np.where(np.abs(half) < 1e-8, 1.0, half)
-        dchord = np.where(np.abs(half) < 1e-8, -ds * half / 3.0, 0.5 * ds * (np.cos(half) / safe - np.sin(half) / safe**2))
-        own = (dchord + 0.5j * chord) * np.exp(1j * mid)
-        dz = own + 1j * (z[-1] - z[1:])
-        dphi_du = ds / r
-        jac = np.vstack([dz.real * dphi_du, dz.imag * dphi_du, r * dphi_du])  # (3, m)
-        grad = jac.T @ res
-        free = ~(((u >= 1.0) & (grad < 0)) | ((u <= -1.0) & (grad > 0)))
-        jf = jac[:, free]
-        if jf.shape[1] == 0:
-            break
-        try:
-            step = -jf.T @ np.linalg.solve(jf @ jf.T + 1e-14 * np.eye(3), res)
-        except np.linalg.LinAlgError:  # fewer than three free commands and large steps: rank deficient
-            step = -np.linalg.lstsq(jf, res, rcond=None)[0]
-        for scale in (1.0, 0.5, 0.25, 0.1):
-            cand = u.copy()
-            cand[free] = np.clip(u[free] + scale * step, -1.0, 1.0)
-            z2, th2, ds, phi2, chord2, mid2 = _rollout(pose, v, r, cand, durations)
-            res2 = residual(z2, th2)
-            err = float(np.linalg.norm(res2))
-            if err < best:
-                best_u, best, u = cand, err, cand
-                z, theta, phi, chord, mid, res = z2, th2, phi2, chord2, mid2, res2
-                break
-        else:
-            break
-    return best_u, best
-
-
 class OraclePolicy(Policy):
     """Flies the analytically elongated paths, as exactly as constant commands per step allow.
 
@@ -136,7 +58,8 @@ class OraclePolicy(Policy):
     correction is re-solved from the current pose). If the miss grows, the path is
     re-elongated from the current pose with the remaining time, falling back to the nearest
     feasible length when drift has put that length outside the feasible set; ``fallbacks``
-    counts those.
+    counts those. ``plans`` holds the paths planned at reset (``env.set_planned_paths(plans)``
+    draws them).
     """
 
     name = "oracle"
@@ -144,6 +67,7 @@ class OraclePolicy(Policy):
     def __init__(self) -> None:
         self.fallbacks = 0
         self.replans = 0
+        self.plans: Dict[int, Path] = {}  # vehicle index -> the path planned at reset
 
     def plan(self, env, i: int) -> Path:
         """A path from vehicle ``i``'s pose to its slot of (the nearest feasible to) the remaining length."""
@@ -165,7 +89,7 @@ class OraclePolicy(Policy):
         v, r = float(env.speeds[i]), float(env.radii[i])
         ends = np.concatenate([[0.0], np.cumsum(v * durations)])
         ends = np.minimum(ends, path.length)
-        guess = np.array([turn_command(_tail(path, a), b - a) for a, b in zip(ends[:-1], ends[1:])])
+        guess = np.array([turn_command(path.tail(a), b - a) for a, b in zip(ends[:-1], ends[1:])])
         return shoot(env.poses[i], env.slots[i], v, r, durations, guess)
 
     def reset(self, env) -> None:
@@ -176,9 +100,8 @@ class OraclePolicy(Policy):
             raise ValueError(f"dt = {env.dt} is too coarse for the oracle: this episode (T = {env.arrival_time:.6g}) has "
                              f"{len(durations)} step(s), and one turn command a step needs at least {MIN_STEPS} to "
                              f"steer x, y and heading onto the slot; use dt <= {env.arrival_time / MIN_STEPS:.6g}")
-        plans = {i: self.plan(env, i) for i in range(len(env.possible_agents))}
-        self._state = {i: self._commands(env, i, durations, p) for i, p in plans.items()}
-        env.set_planned_paths(plans)
+        self.plans = {i: self.plan(env, i) for i in range(len(env.possible_agents))}
+        self._state = {i: self._commands(env, i, durations, p) for i, p in self.plans.items()}
 
     def act(self, env, observations):
         out = {}
@@ -195,18 +118,6 @@ class OraclePolicy(Policy):
             self._state[i] = (commands, now)
             out[agent] = np.array([commands[0]], dtype=np.float32)
         return out
-
-
-def _tail(path: Path, s: float) -> Path:
-    """The part of ``path`` from arc length ``s`` on."""
-    segs, start = [], path.pose_at(min(s, path.length))
-    acc = 0.0
-    for seg in path.segments:
-        if acc + seg.length > s:
-            cut = max(0.0, s - acc)
-            segs.append(type(seg)(seg.kind, seg.length - cut, seg.radius))
-        acc += seg.length
-    return Path(start, path.radius, segs)
 
 
 class ShortestPolicy(Policy):

@@ -15,10 +15,11 @@ import numpy as np
 from gymnasium import spaces
 
 from planners import assign_slots, batch
+from planners.kinematics import step_count
 from planners.pose import per_vehicle, pose_array, real
 
 from .collisions import Collider, broad_phase, check_obstacles, obstacle_boxes
-from .core import NOT_YET, Fleet, step_count
+from .core import NOT_YET, Fleet
 from .formations import formation_slots
 from .scenarios import SCENARIOS, check_arrival_time, paper_starts, random_starts, resolve_arrival_time
 

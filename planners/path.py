@@ -12,6 +12,7 @@ from typing import Any, Iterable, Mapping, NamedTuple, Sequence, Union
 
 import numpy as np
 
+from .kinematics import advance, arc_step
 from .pose import Pose, as_pose, check_radius, is_real, wrap_angle
 
 KINDS = ("L", "S", "R")
@@ -30,22 +31,6 @@ class Segment(NamedTuple):
     kind: str
     length: float
     radius: float
-
-
-def advance(x: float, y: float, theta: float, kind: str, length: float, radius: float):
-    """Move the pose ``(x, y, theta)`` along one segment; returns the new ``(x, y, theta)``.
-
-    Arcs use the chord form ``2 R sin(phi / 2)`` along the mean heading, which stays exact
-    for tiny and for huge coordinates alike. The heading is wrapped to ``[-pi, pi]``.
-    """
-    if kind == "S":
-        return x + length * math.cos(theta), y + length * math.sin(theta), theta
-    phi = length / radius
-    chord = 2.0 * radius * math.sin(0.5 * phi)
-    if kind == "R":
-        phi = -phi
-    mid = theta + 0.5 * phi
-    return x + chord * math.cos(mid), y + chord * math.sin(mid), wrap_angle(theta + phi)
 
 
 def _check_segment(seg: Any, radius: float, index: int) -> Segment:
@@ -176,18 +161,27 @@ class Path:
                     out[mask, 1] = y0 + u * math.sin(th0)
                     out[mask, 2] = th0
                 else:
-                    phi = u / seg.radius
-                    chord = 2.0 * seg.radius * np.sin(0.5 * phi)
-                    if seg.kind == "R":
-                        phi = -phi
-                    mid = th0 + 0.5 * phi
-                    out[mask, 0] = x0 + chord * np.cos(mid)
-                    out[mask, 1] = y0 + chord * np.sin(mid)
-                    out[mask, 2] = th0 + phi
+                    half = (0.5 if seg.kind == "L" else -0.5) * u / seg.radius
+                    out[mask, 0], out[mask, 1], out[mask, 2] = arc_step(x0, y0, th0, u, half)
         out[:, 2] = [wrap_angle(v) for v in out[:, 2]]  # the same wrap as `end`
         if scalar:
             return Pose(float(out[0, 0]), float(out[0, 1]), float(out[0, 2]))
         return out
+
+    def tail(self, s: float) -> "Path":
+        """The rest of the path from arc length ``s`` in ``[0, length]``: it starts at
+        ``pose_at(s)`` and its segments are the remaining pieces (the one cut, shortened)."""
+        if not is_real(s) or not math.isfinite(float(s)):  # type: ignore[arg-type]
+            raise ValueError(f"s must be a finite number; got {s!r}")
+        s = float(s)  # type: ignore[arg-type]
+        start = self.pose_at(s)  # checks s against [0, length]
+        s = min(max(s, 0.0), self.length)
+        segs, acc = [], 0.0
+        for seg in self.segments:
+            if acc + seg.length > s:
+                segs.append(Segment(seg.kind, seg.length - max(0.0, s - acc), seg.radius))
+            acc += seg.length
+        return Path._trusted(start, self.radius, tuple(segs))
 
     def sample(self, step: float) -> np.ndarray:
         """Evenly spaced poses no more than ``step`` apart, both ends included: shape ``(K, 3)``."""

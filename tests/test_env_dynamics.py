@@ -9,6 +9,7 @@ import dubins_env  # noqa: F401
 from dubins_env import formation_v0
 from dubins_env.core import Fleet
 from planners import feasible_lengths
+from planners.kinematics import step_count
 from planners.paper import CASES, MIN_COMMON
 
 
@@ -67,7 +68,7 @@ def test_episode_ends_exactly_at_the_arrival_time(dt):
     env.reset(seed=0)
     T = env.arrival_time
     trace = _run(env, lambda a, o: np.zeros(1, np.float32))
-    assert len(trace) == math.ceil(T / dt - 1e-9)
+    assert len(trace) == step_count(T, dt)
     assert env.time == T
     last = trace[-1]
     assert all(last[2].values()) and not any(last[3].values())

@@ -92,3 +92,17 @@ def test_verify_path_names_what_is_wrong():
         verify_path(path, (0, 0, 0), (4, 3, 1.0), 1.5)
     with pytest.raises(ValueError, match="starts at"):
         verify_path(path, (0, 0.1, 0), (4, 3, 1.0), 1.0)
+
+
+def test_tail_is_the_rest_of_the_path():
+    path = shortest_path((0.0, 0.0, 0.3), (2.0, -3.0, 2.0), 0.7)
+    for s in (0.0, 0.4, path.segments[0].length, 0.5 * path.length, path.length):
+        rest = path.tail(s)
+        assert rest.length == pytest.approx(path.length - s, abs=1e-12)
+        assert tuple(rest.start) == pytest.approx(tuple(path.pose_at(s)), abs=1e-12)
+        assert tuple(rest.end) == pytest.approx(tuple(path.end), abs=1e-9)
+        if 0.0 < s < path.length:
+            assert rest.pose_at(0.1 * rest.length) == pytest.approx(path.pose_at(s + 0.1 * rest.length), abs=1e-12)
+    for bad in (-0.5, path.length + 1.0, float("nan"), "1", True):
+        with pytest.raises(ValueError):
+            path.tail(bad)

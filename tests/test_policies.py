@@ -6,7 +6,7 @@ import pytest
 
 from dubins_env import formation_v0
 from dubins_env.evaluation import evaluate, run_episode
-from dubins_env.policies import OraclePolicy, Policy, ShortestPolicy, shoot, turn_command
+from dubins_env.policies import OraclePolicy, Policy, ShortestPolicy
 from planners import Path, Segment, shortest_path
 
 
@@ -62,25 +62,6 @@ def test_a_user_policy_needs_only_act():
         evaluate(object(), episodes=1)
 
 
-def test_turn_command_matches_the_path_heading_change():
-    path = Path((0, 0, 0), 1.0, [Segment("L", 0.02, 1.0), Segment("S", 0.03, math.inf)])
-    assert turn_command(path, 0.05) == pytest.approx(0.02 / 0.05)
-    path = shortest_path((0, 0, 0), (0, -2, math.pi))  # a right semicircle
-    assert turn_command(path, 0.1) == pytest.approx(-1.0)
-
-
-def test_shoot_lands_on_a_reachable_target_exactly():
-    rng = np.random.default_rng(0)
-    durations = np.full(30, 0.05)
-    truth = rng.uniform(-0.9, 0.9, 30)
-    from dubins_env.policies import _rollout
-
-    z, theta, *_ = _rollout((0.0, 0.0, 0.0), 1.0, 1.0, truth, durations)
-    target = (z[-1].real, z[-1].imag, theta[-1])
-    u, miss = shoot((0.0, 0.0, 0.0), target, 1.0, 1.0, durations, np.zeros(30))
-    assert miss < 1e-10 and np.all(np.abs(u) <= 1.0)
-
-
 def test_oracle_and_shortest_need_continuous_actions():
     env = formation_v0.parallel_env(action_type="discrete")
     env.reset(seed=0)
@@ -100,12 +81,17 @@ def test_optimal_assignment_in_the_env():
     assert info["formation_error"] <= 1e-3
 
 
-def test_the_oracle_says_when_dt_is_too_coarse_and_never_raises_linalg_errors():
-    from dubins_env.policies import shoot
-
+def test_the_oracle_says_when_dt_is_too_coarse():
     with pytest.raises(ValueError, match="too coarse for the oracle"):
         evaluate("oracle", episodes=1, scenario="paper-A", dt=5.0)  # T = 9.72: two steps
     assert np.isfinite(evaluate("oracle", episodes=1, scenario="paper-A", dt=3.0)["formation_error"])
-    # one long step left: three residuals, one command (the normal matrix is singular)
-    u, miss = shoot((0.0, 0.0, 0.0), (3.0, 4.0, 1.0), 1.0, 1.0, np.array([9.0]), np.array([0.0]))
-    assert u.shape == (1,) and -1 <= u[0] <= 1 and np.isfinite(miss)
+
+
+def test_the_oracle_keeps_its_plans_for_the_caller_to_draw():
+    env = formation_v0.parallel_env(scenario="paper-B")
+    env.reset(seed=0)
+    oracle = OraclePolicy()
+    oracle.reset(env)
+    assert sorted(oracle.plans) == list(range(6))
+    for i, path in oracle.plans.items():
+        assert path.length == pytest.approx(float(env.speeds[i]) * env.arrival_time, rel=1e-12)

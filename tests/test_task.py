@@ -4,6 +4,7 @@ import pytest
 
 from dubins_env import formation_v0
 from dubins_env.vector import FormationVectorEnv
+from planners.kinematics import step_count
 
 BAD_OPTIONS = [
     ({"starts": np.full((3, 3), np.nan)}, "starts"),
@@ -112,7 +113,6 @@ def test_vector_env_refuses_a_bad_action_at_an_autoreset_without_skipping_an_epi
 
 
 def test_steps_are_counted_so_long_episodes_end_exactly_at_T():
-    from dubins_env.core import step_count
 
     # 20,000 steps of 0.05: summing dt would leave a sliver step at the end
     env = formation_v0.parallel_env(n_agents=1, formation=np.array([[0.0, 0.0, 0.0]]), arrival_time=1000.0,
@@ -145,7 +145,7 @@ def test_the_oracle_flies_the_envs_own_step_schedule():
     env = formation_v0.parallel_env(scenario="paper-B", dt=0.3)
     env.reset(seed=0)
     d = env.remaining_durations()
-    assert len(d) == int(np.ceil(env.arrival_time / 0.3 - 1e-9)) and np.sum(d) == pytest.approx(env.arrival_time)
+    assert len(d) == step_count(env.arrival_time, 0.3) and np.sum(d) == pytest.approx(env.arrival_time)
     env.step({a: np.zeros(1) for a in env.agents})
     assert len(env.remaining_durations()) == len(d) - 1
 

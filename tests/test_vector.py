@@ -6,7 +6,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 from dubins_env import formation_v0
-from dubins_env.policies import _tail, turn_command
+from dubins_env.control import turn_command
 from dubins_env.vector import FormationVectorEnv
 from planners import elongate
 
@@ -64,7 +64,7 @@ def test_oracle_commands_fly_every_env_to_its_formation():
     plans = [[elongate(envs.poses[e, i], envs.slots[e, i], envs.arrival_time[e]) for i in range(6)] for e in range(2)]
     while True:
         t = envs.task.fleet.time
-        acts = np.array([[turn_command(_tail(plans[e][i], t[e]), min(0.25, envs.arrival_time[e] - t[e]))
+        acts = np.array([[turn_command(plans[e][i].tail(t[e]), min(0.25, envs.arrival_time[e] - t[e]))
                           for i in range(6)] for e in range(2)], np.float32)
         _, _, term, _, info = envs.step(acts)
         if term.all():
