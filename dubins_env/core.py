@@ -13,9 +13,9 @@ import math
 
 import numpy as np
 
+from planners.constants import TWO_PI
 from planners.kinematics import arc_step, last_duration, step_durations
 
-TWO_PI = 2.0 * math.pi
 NOT_YET = -1.0  # arrival times and spreads that are not defined (yet): a time no episode has
 PAIR_BLOCK = 1 << 21  # distances held at once by nearest(): 32 MiB, so memory stays linear in N
 

@@ -18,10 +18,9 @@ import numpy as np
 
 from .feasible import MEMBER_TOL
 from .pose import MAX_COORD, MAX_HEADING, RADIUS_RANGE, real_array
+from .constants import REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI
 from .words import _CENTRE_WINDOW, CENTRE_SNAPS, LABELS, SNAP, STRAIGHT_SNAP
 
-TWO_PI = 2.0 * np.pi
-REGIONS = ("CCC", "O1", "O2", "O3", "O4", "O5", "nablaO")
 _CCC = {"LRL": (4, 5), "RLR": (6, 7)}  # indices of the two solutions in LABELS
 
 
@@ -232,12 +231,6 @@ def _words(X: np.ndarray, Y: np.ndarray, b: np.ndarray, compact: bool = False) -
     return csc + [lrl[0], lrl[1], rlr[0], rlr[1]]
 
 
-def word_params(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """All eight candidates as an array (8, 3, M) of ``(t, p, q)``, NaN where a word does not
-    exist; the first axis follows :data:`planners.words.LABELS`."""
-    return np.array([np.stack(w) for w in _words(X, Y, b)])
-
-
 def _lengths(words: list) -> np.ndarray:
     out = np.empty((8, len(words[0][0])))
     for k, (t, p, q) in enumerate(words):
@@ -258,7 +251,7 @@ def _best(words: list, lengths: np.ndarray):
     """Index (M,) of the shortest candidate with the scalar tie-break, and its length."""
     lengths = _contenders(words, lengths)
     lmin = np.nanmin(lengths, axis=0)
-    tie = 1e-12 * (1.0 + lmin)
+    tie = SHORTEST_TIE * (1.0 + lmin)
     nonzero = np.array([(t > 0.0).astype(np.int8) + (p > 0.0) + (q > 0.0) for t, p, q in words])
     key = np.where(lengths <= lmin + tie, nonzero * 8 + np.arange(8)[:, None], 10**6)
     return np.argmin(key, axis=0), lmin
@@ -348,7 +341,7 @@ def _feasible_chunk(s, g, r) -> FeasibleBatch:
         short = {w: np.fmin(lengths[i], lengths[j]) for w, (i, j) in _CCC.items()}
         long_ = {w: np.fmax(lengths[i], lengths[j]) for w, (i, j) in _CCC.items()}
         l1 = np.maximum(np.fmax(_nan_inf(short["LRL"]), _nan_inf(short["RLR"])), lm)
-        tie = 1e-9 * (1.0 + lm)
+        tie = TWIN_TIE * (1.0 + lm)
         csc = lengths[:4]
         others = np.where(csc > lm + tie, csc, np.inf)
         others = _nan_inf(others).min(axis=0)

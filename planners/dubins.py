@@ -7,13 +7,13 @@ from typing import Dict, List, Sequence, Tuple
 
 from .path import Path, Segment
 from .pose import Pose, as_pose, check_radius
+from .constants import SHORTEST_TIE as _TIE
 from .words import CSC_LABELS, LABELS, relative, word_params
 
 Candidate = Tuple[str, Tuple[float, float, float]]
 
 _ORDER = {label: i for i, label in enumerate(LABELS)}  # CSC before CCC on ties
 _CSC = frozenset(CSC_LABELS)
-_TIE = 1e-12  # relative: candidates this close in length are equally short
 
 
 def candidates(X: float, Y: float, b: float) -> List[Candidate]:

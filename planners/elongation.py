@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from typing import List, Optional, Sequence, Tuple
 
+from .constants import LENGTH_TOL, TWO_PI
 from .dubins import build_path
 from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, _analyse
@@ -33,8 +34,6 @@ from .path import Path, Segment, advance
 from .pose import Pose, check_length
 from .words import SNAP, canonical_goal, relative, word_params
 
-TWO_PI = 2.0 * math.pi
-LENGTH_TOL = 1e-12  # relative to max(length, r): what counts as "exactly" the length
 SLIVER = SNAP  # in radii: a first interval [lm, l1] this narrow is built to SNAP * r
 _GRID = 64  # samples of the arc angle t in [0, 2*pi] per family
 
@@ -344,7 +343,9 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
     :class:`InfeasibleLengthError` (a ``ValueError``) outside the set, naming the nearest
     feasible lengths, and ``ValueError`` for a NaN, negative or infinite ``length``.
     """
-    fs, s, g, r, _, cands, label = _analyse(start, goal, radius)
+    problem = _analyse(start, goal, radius)
+    fs, s, g, r, cands, label = (problem.feasible, problem.start, problem.goal, problem.radius,
+                                 problem.candidates, problem.shortest)
     want = check_length(length)
     if want not in fs:
         raise InfeasibleLengthError.for_length(want, fs)

@@ -35,15 +35,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional, Sequence, Tuple
+from typing import NamedTuple, Optional, Sequence, Tuple
 
+from .constants import MEMBER_TOL, REGIONS, TWIN_TIE, TWO_PI
 from .dubins import best, candidates
-from .pose import as_pose, check_radius
+from .pose import Pose, as_pose, check_radius
 from .words import CCC_LABELS, CSC_LABELS, SNAP, centre_distances, relative
 
-TWO_PI = 2.0 * math.pi
-MEMBER_TOL = 1e-12
-REGIONS = ("CCC", "O1", "O2", "O3", "O4", "O5", "nablaO")
 
 
 @dataclass(frozen=True)
@@ -106,7 +104,21 @@ class FeasibleLengths:
         return below
 
 
-def _analyse(start, goal, radius):
+class Analysis(NamedTuple):
+    """A pose pair as the elongation needs it: its feasible set, the validated poses and
+    radius, the goal in the start's frame at unit radius, the candidate words and the
+    label of the shortest."""
+
+    feasible: FeasibleLengths
+    start: Pose
+    goal: Pose
+    radius: float
+    normalised: Tuple[float, float, float]
+    candidates: list
+    shortest: str
+
+
+def _analyse(start, goal, radius) -> Analysis:
     """Feasible set plus the normalised problem, for the elongation code."""
     s = as_pose(start, "start")
     g = as_pose(goal, "goal")
@@ -117,7 +129,7 @@ def _analyse(start, goal, radius):
     lm = t + d + q
     if lm == 0.0:  # coincident poses (to the words' SNAP)
         fs = FeasibleLengths(0.0, 0.0, TWO_PI * r, "nablaO", ((0.0, 0.0), (TWO_PI * r, math.inf)), r)
-        return fs, s, g, r, (X, Y, b), cands, label
+        return Analysis(fs, s, g, r, (X, Y, b), cands, label)
     lengths = {lab: sum(tpq) for lab, tpq in cands}
     # O1..O5 are closed sets; SNAP keeps a semicircle or a 4r straight that rounding left a
     # hair short inside them (the elongation strategies absorb that hair)
@@ -134,7 +146,7 @@ def _analyse(start, goal, radius):
         region = "O4" if dr >= 4.0 - SNAP else "O5" if dl >= 4.0 - SNAP else "nablaO"
     if region != "nablaO":
         fs = FeasibleLengths(r * lm, math.inf, math.inf, region, ((r * lm, math.inf),), r)
-        return fs, s, g, r, (X, Y, b), cands, label
+        return Analysis(fs, s, g, r, (X, Y, b), cands, label)
     inf = math.inf
 
     def ccc(word: str, pick):
@@ -144,7 +156,7 @@ def _analyse(start, goal, radius):
     l1 = max(ccc("LRL", min), ccc("RLR", min), lm)  # never below lm (rounding of equal lengths)
     # "the other CSC lengths" leave out lm itself; 1e-9 covers the SNAP of the words, so a
     # twin of the shortest path that differs only by a snapped sliver is not taken for l2
-    tie = 1e-9 * (1.0 + lm)
+    tie = TWIN_TIE * (1.0 + lm)
     others = [lengths[lab] for lab in CSC_LABELS if lab in lengths and lengths[lab] > lm + tie]
     l2 = min([lm + TWO_PI, ccc("LRL", max), ccc("RLR", max)] + others)
     if l1 < l2 - tie:
@@ -156,7 +168,7 @@ def _analyse(start, goal, radius):
     else:
         intervals = ((r * lm, inf),)
     fs = FeasibleLengths(r * lm, r * l1, r * l2, "nablaO", intervals, r)
-    return fs, s, g, r, (X, Y, b), cands, label
+    return Analysis(fs, s, g, r, (X, Y, b), cands, label)
 
 
 def feasible_lengths(start: Sequence[float], goal: Sequence[float], radius: float = 1.0) -> FeasibleLengths:
@@ -165,5 +177,5 @@ def feasible_lengths(start: Sequence[float], goal: Sequence[float], radius: floa
     Poses are ``(x, y, theta)`` in distance units and radians; ``radius`` is the minimum
     turning radius. See the module docstring for the theory and its two extensions.
     """
-    return _analyse(start, goal, radius)[0]
+    return _analyse(start, goal, radius).feasible
 

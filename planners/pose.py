@@ -6,7 +6,8 @@ import math
 import numbers
 from typing import NamedTuple, Sequence
 
-TWO_PI = 2.0 * math.pi
+from .constants import TWO_PI
+
 MAX_COORD = 1e100  # |x|, |y| of a pose: their squares stay far from overflow
 MAX_HEADING = 1e4  # |theta| in radians: beyond it float64 resolves the heading to worse than 2e-12
 RADIUS_RANGE = (1e-100, 1e100)  # turning radii the closed forms evaluate without under- or overflow

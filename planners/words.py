@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import math
 
-TWO_PI = 2.0 * math.pi
+from .constants import TWO_PI
+
 SNAP = 1e-10
 STRAIGHT_SNAP = 1e-12
 

@@ -1,0 +1,17 @@
+"""Numbers every planner shares: 2 pi, the region names and the tolerances of ties.
+
+The words' own snapping (``SNAP``, ``STRAIGHT_SNAP``) is described with them, in
+:mod:`planners.words`; the length tolerances of answers live here so that the scalar and
+batched code, and the tests, cannot drift apart.
+"""
+
+from __future__ import annotations
+
+import math
+
+TWO_PI = 2.0 * math.pi
+REGIONS = ("CCC", "O1", "O2", "O3", "O4", "O5", "nablaO")  # feasible-set regions, the paper's names
+SHORTEST_TIE = 1e-12  # relative to 1 + length (radii): two words this close are equally short
+TWIN_TIE = 1e-9  # relative to 1 + lm (radii): a CSC this close to lm is the shortest path's twin (snapped sliver), and l1, l2 this close are equal
+MEMBER_TOL = 1e-12  # relative to max(s, r): a length this close to an interval end is in the set
+LENGTH_TOL = 1e-12  # relative to max(length, r): what counts as "exactly" a requested length
