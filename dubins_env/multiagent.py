@@ -22,14 +22,7 @@ at ``T``.
 
 ``Box(-inf, inf, (7 + 4k [+ 3],), float32)`` per agent, ``k = min(n_neighbours, n_agents - 1)``:
 
-| index | observation | unit |
-| --- | --- | --- |
-| 0, 1 | slot position in the vehicle's frame (x forward, y left) | distance |
-| 2, 3 | sin, cos of slot heading minus own heading | - |
-| 4 | time to go, ``T - t`` | time |
-| 5, 6 | own speed ``v_i``, own turning radius ``r_i`` | distance/time, distance |
-| 7 + 4j ... 10 + 4j | neighbour ``j`` (nearest first): x, y in own frame, sin, cos of relative heading | distance, - |
-| last 3 (``feasibility_features=True``) | ``(lm - b) / r_i``, ``(l1 - b) / r_i``, ``(l2 - b) / r_i`` of the remaining problem (own pose to slot), ``b = v_i (T - t)``; clipped to ``[-100, 100]``, ``+100`` for ``+inf`` | turning radii |
+{observation_table}
 
 ## Rewards
 
@@ -137,7 +130,9 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
-from .task import TaskConfig
+from .task import TaskConfig, observation_table
+
+__doc__ = (__doc__ or "").replace("{observation_table}", observation_table())
 
 
 class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):

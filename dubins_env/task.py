@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Dict, Optional, Sequence, Union
+from typing import Any, Dict, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
 from gymnasium import spaces
@@ -24,6 +24,43 @@ from .formations import formation_slots
 from .scenarios import SCENARIOS, check_arrival_time, paper_starts, random_starts, resolve_arrival_time
 
 FEATURE_CAP = 100.0  # feasibility features are clipped to +-100 turning radii (+100 stands for +inf)
+
+
+class ObservationLayout(NamedTuple):
+    """Where each quantity sits in a vehicle's observation (``k`` neighbours, features on
+    or off); the env docstrings' table is :func:`observation_table`, made from this."""
+
+    slot: slice  # slot x, y in the vehicle's frame, sin and cos of its heading offset
+    time_to_go: int
+    speed: int
+    radius: int
+    neighbours: slice  # 4 numbers a neighbour, nearest first
+    feasibility: slice  # (lm - b) / r, (l1 - b) / r, (l2 - b) / r; empty when off
+    size: int
+
+    @classmethod
+    def make(cls, k: int, feasibility_features: bool) -> "ObservationLayout":
+        end = 7 + 4 * k
+        return cls(slice(0, 4), 4, 5, 6, slice(7, end), slice(end, end + 3 * bool(feasibility_features)),
+                   end + 3 * bool(feasibility_features))
+
+
+def observation_table() -> str:
+    """The observation table of the env docstrings, from :class:`ObservationLayout`."""
+    base = ObservationLayout.make(0, False)
+    rows = [
+        (f"{base.slot.start}, {base.slot.start + 1}", "slot position in the vehicle's frame (x forward, y left)", "distance"),
+        (f"{base.slot.start + 2}, {base.slot.stop - 1}", "sin, cos of slot heading minus own heading", "-"),
+        (f"{base.time_to_go}", "time to go, ``T - t``", "time"),
+        (f"{base.speed}, {base.radius}", "own speed ``v_i``, own turning radius ``r_i``", "distance/time, distance"),
+        (f"{base.neighbours.start} + 4j ... {base.neighbours.start + 3} + 4j",
+         "neighbour ``j`` (nearest first): x, y in own frame, sin, cos of relative heading", "distance, -"),
+        ("last 3 (``feasibility_features=True``)",
+         "``(lm - b) / r_i``, ``(l1 - b) / r_i``, ``(l2 - b) / r_i`` of the remaining problem (own pose to slot), "
+         f"``b = v_i (T - t)``; clipped to ``[-{FEATURE_CAP:g}, {FEATURE_CAP:g}]``, ``+{FEATURE_CAP:g}`` for ``+inf``",
+         "turning radii"),
+    ]
+    return "\n".join(["| index | observation | unit |", "| --- | --- | --- |"] + [f"| {a} | {b} | {c} |" for a, b, c in rows])
 ACTION_TYPES = ("continuous", "discrete")
 REWARDS = ("sparse", "shaped")
 ON_COLLISION = ("count", "terminate")
@@ -157,8 +194,13 @@ class TaskConfig:
         return min(int(self.n_neighbours), self.n_agents - 1)
 
     @property
+    def layout(self) -> ObservationLayout:
+        """Where each quantity sits in an observation."""
+        return ObservationLayout.make(self.k, self.feasibility_features)
+
+    @property
     def obs_dim(self) -> int:
-        return 7 + 4 * self.k + (3 if self.feasibility_features else 0)
+        return self.layout.size
 
     def state_space(self) -> spaces.Box:
         """``Box`` of the global state (see :meth:`FormationTask.state`): positions unbounded,
@@ -198,9 +240,10 @@ class FormationTask:
         self.done = np.zeros(self.num_envs, dtype=bool)
         self._potential = np.zeros((self.num_envs, n))
         self._feasible = np.zeros((self.num_envs, n, 3))
+        self._layout = config.layout
         self._obs = np.zeros((self.num_envs, n, config.obs_dim), dtype=np.float32)
-        self._obs[..., 5] = self.fleet.speeds
-        self._obs[..., 6] = self.fleet.radii
+        self._obs[..., self._layout.speed] = self.fleet.speeds
+        self._obs[..., self._layout.radius] = self.fleet.radii
         self._placeholders = {k: v for k, v in RESULTS.items() if k not in PER_VEHICLE}
         self._minus_ones = np.full(n, NOT_YET)
 
@@ -356,15 +399,16 @@ class FormationTask:
         cfg, f = self.config, self.fleet
         out = self._obs  # speed and radius columns were filled once; the rest is written here
         k = self._k
-        frames = f.frame_features(k)
-        out[..., 0:4] = frames[..., :4]
-        out[..., 4] = (f.arrival_time - f.time)[:, None]
+        at = self._layout
+        frames = f.frame_features(k)  # the slot's 4 numbers, then 4 per neighbour
+        out[..., at.slot] = frames[..., :4]
+        out[..., at.time_to_go] = (f.arrival_time - f.time)[:, None]
         if k:
-            out[..., 7:7 + 4 * k] = frames[..., 4:]
+            out[..., at.neighbours] = frames[..., 4:]
         if cfg.feasibility_features:
             budget = f.speeds * (f.arrival_time - f.time)[:, None]
             rel = (self._feasible - budget[..., None]) / f.radii[..., None]
-            out[..., 7 + 4 * k:] = np.clip(np.nan_to_num(rel, posinf=FEATURE_CAP), -FEATURE_CAP, FEATURE_CAP)
+            out[..., at.feasibility] = np.clip(np.nan_to_num(rel, posinf=FEATURE_CAP), -FEATURE_CAP, FEATURE_CAP)
         return out[envs].copy()
 
     def state(self, envs=slice(None)) -> np.ndarray:

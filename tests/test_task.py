@@ -180,3 +180,21 @@ def test_collision_discs_do_not_start_on_top_of_each_other():
     collider = Collider(2000, 0.25)
     for shape in collider.shapes[::97]:
         assert [hit.shape for hit in collider.space.shape_query(shape)] == []
+
+
+@pytest.mark.parametrize("kw", [{}, {"feasibility_features": True, "n_neighbours": 3}, {"n_agents": 1}])
+def test_observations_follow_the_named_layout_and_its_documented_table(kw):
+    from dubins_env import multiagent
+    from dubins_env.task import observation_table
+
+    env = formation_v0.parallel_env(**kw)
+    obs, _ = env.reset(seed=1)
+    at = env.config.layout
+    o = obs["vehicle_0"]
+    assert o.shape == (at.size,) == env.observation_space("vehicle_0").shape
+    assert o[at.time_to_go] == pytest.approx(env.arrival_time - env.time)
+    assert o[at.speed] == pytest.approx(env.speeds[0]) and o[at.radius] == pytest.approx(env.radii[0])
+    assert o[at.slot][2:] @ o[at.slot][2:] == pytest.approx(1.0, abs=1e-6)  # sin, cos
+    assert at.neighbours.stop - at.neighbours.start == 4 * env.config.k
+    assert at.feasibility.stop - at.feasibility.start == (3 if env.config.feasibility_features else 0)
+    assert observation_table() in multiagent.__doc__ and "{observation_table}" not in multiagent.__doc__
