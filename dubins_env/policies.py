@@ -7,6 +7,10 @@ A policy is any object with
   ``time`` and ``arrival_time`` a planner may use;
 - ``act(env, observations) -> {agent: action}``: one action per live agent.
 
+The three baselines also drive a :class:`~dubins_env.vector.FormationVectorEnv`:
+``reset(envs)`` once after ``envs.reset``, then ``act(envs, observations)`` returns a
+``(num_envs, N)`` action array; envs that autoreset are re-planned by the policy itself.
+
 :class:`OraclePolicy` flies the analytically elongated paths of :mod:`planners`;
 :class:`ShortestPolicy` flies shortest paths and arrives early; :class:`RandomPolicy`
 samples the action spaces. A learned policy only needs ``act`` (``reset`` may do nothing).
@@ -18,7 +22,7 @@ from typing import Any, Dict, Optional
 
 import numpy as np
 
-from planners import InfeasibleLengthError, Path, elongate, shortest_path
+from planners import InfeasibleLengthError, Path, batch, elongate, shortest_path
 
 from .control import shoot, turn_command
 
@@ -35,6 +39,74 @@ class Policy:
         raise NotImplementedError
 
 
+class EnvView:
+    """Env ``e`` of a :class:`~dubins_env.vector.FormationVectorEnv`, seen through the
+    read-only attributes the baselines read from a parallel env (``poses``, ``slots``,
+    ``speeds``, ``radii``, ``dt``, ``time``, ``arrival_time``, ``remaining_durations()``);
+    its agents are the vehicle indices."""
+
+    def __init__(self, envs, e: int) -> None:
+        self._fleet, self.e, self.config = envs.task.fleet, int(e), envs.config
+        self.possible_agents = self.agents = list(range(envs.config.n_agents))
+
+    poses = property(lambda self: self._fleet.poses[self.e])
+    slots = property(lambda self: self._fleet.slots[self.e])
+    speeds = property(lambda self: self._fleet.speeds[self.e])
+    radii = property(lambda self: self._fleet.radii[self.e])
+    dt = property(lambda self: self._fleet.dt)
+    time = property(lambda self: float(self._fleet.time[self.e]))
+    arrival_time = property(lambda self: float(self._fleet.arrival_time[self.e]))
+    steps = property(lambda self: int(self._fleet.steps[self.e]))
+
+    def remaining_durations(self) -> np.ndarray:
+        return self._fleet.remaining_durations(self.e)
+
+
+def _is_vector(env) -> bool:
+    from .vector import FormationVectorEnv
+
+    return isinstance(env, FormationVectorEnv)
+
+
+class _PerEnv(Policy):
+    """A baseline that drives a :class:`~dubins_env.vector.FormationVectorEnv` too:
+    ``reset(envs)`` and ``act(envs, observations)`` then work on every env, ``act``
+    returning a ``(num_envs, N)`` action array. An env that autoresets (its step count went
+    back) is reset in the policy at the next ``act``."""
+
+    def reset(self, env) -> None:
+        if not _is_vector(env):
+            self._reset_one(env)
+            return
+        self._views = [EnvView(env, e) for e in range(env.num_envs)]
+        self._reset_many(self._views)
+        self._seen = np.array([view.steps for view in self._views])
+
+    def act(self, env, observations):
+        if not _is_vector(env):
+            return {agent: np.array([self._act_one(env, env.possible_agents.index(agent))], dtype=np.float32)
+                    for agent in env.agents}
+        steps = np.array([view.steps for view in self._views])
+        for e in np.flatnonzero(steps < self._seen):  # a new episode began in env e
+            self._reset_env(self._views[e])
+        self._seen = steps
+        n = env.config.n_agents
+        return np.array([[self._act_one(view, i) for i in range(n)] for view in self._views], dtype=np.float32)
+
+    def _reset_many(self, views) -> None:
+        for view in views:
+            self._reset_env(view)
+
+    def _reset_one(self, env) -> None:
+        self._reset_env(env)
+
+    def _reset_env(self, env) -> None:  # noqa: B027 - optional hook
+        pass
+
+    def _act_one(self, env, i: int) -> float:
+        raise NotImplementedError
+
+
 def _require_continuous(env, who: str) -> None:
     if env.config.action_type != "continuous":
         raise ValueError(f"the {who} policy gives turn commands; use action_type='continuous'")
@@ -47,7 +119,7 @@ def _step_length(env, i: int) -> float:
 MIN_STEPS = 3  # the oracle steers three residuals (x, y, heading) with one command a step
 
 
-class OraclePolicy(Policy):
+class OraclePolicy(_PerEnv):
     """Flies the analytically elongated paths, as exactly as constant commands per step allow.
 
     At reset every vehicle gets a path of exactly ``v_i T`` to its slot (:func:`planners.elongate`).
@@ -60,6 +132,10 @@ class OraclePolicy(Policy):
     feasible length when drift has put that length outside the feasible set; ``fallbacks``
     counts those. ``plans`` holds the paths planned at reset (``env.set_planned_paths(plans)``
     draws them).
+
+    On a :class:`~dubins_env.vector.FormationVectorEnv` the paths of every env are planned
+    in one batched call (:func:`planners.batch.elongate`) and ``plans`` is a list, one dict
+    per env; each env is flown exactly as the single env would be.
     """
 
     name = "oracle"
@@ -67,7 +143,7 @@ class OraclePolicy(Policy):
     def __init__(self) -> None:
         self.fallbacks = 0
         self.replans = 0
-        self.plans: Dict[int, Path] = {}  # vehicle index -> the path planned at reset
+        self.plans: Any = {}  # vehicle index -> the path planned at reset (a list of those for a vector env)
 
     def plan(self, env, i: int) -> Path:
         """A path from vehicle ``i``'s pose to its slot of (the nearest feasible to) the remaining length."""
@@ -81,10 +157,6 @@ class OraclePolicy(Policy):
             nearest = above if below is None or above - budget < budget - below else below
             return elongate(pose, slot, nearest, r)
 
-    @staticmethod
-    def _durations(env) -> np.ndarray:
-        return env.remaining_durations()  # the env's own step schedule
-
     def _commands(self, env, i: int, durations: np.ndarray, path: Path) -> tuple:
         v, r = float(env.speeds[i]), float(env.radii[i])
         ends = np.concatenate([[0.0], np.cumsum(v * durations)])
@@ -92,62 +164,93 @@ class OraclePolicy(Policy):
         guess = np.array([turn_command(path.tail(a), b - a) for a, b in zip(ends[:-1], ends[1:])])
         return shoot(env.poses[i], env.slots[i], v, r, durations, guess)
 
-    def reset(self, env) -> None:
+    def _check(self, env) -> np.ndarray:
         _require_continuous(env, "oracle")
-        self.fallbacks = self.replans = 0
-        durations = self._durations(env)
+        durations = env.remaining_durations()  # the env's own step schedule
         if len(durations) < MIN_STEPS:
             raise ValueError(f"dt = {env.dt} is too coarse for the oracle: this episode (T = {env.arrival_time:.6g}) has "
                              f"{len(durations)} step(s), and one turn command a step needs at least {MIN_STEPS} to "
                              f"steer x, y and heading onto the slot; use dt <= {env.arrival_time / MIN_STEPS:.6g}")
+        return durations
+
+    def _start(self, env, plans: Dict[int, Path]) -> dict:
+        durations = env.remaining_durations()
+        return {i: self._commands(env, i, durations, p) for i, p in plans.items()}
+
+    def _reset_one(self, env) -> None:
+        self.fallbacks = self.replans = 0
+        self._check(env)
         self.plans = {i: self.plan(env, i) for i in range(len(env.possible_agents))}
-        self._state = {i: self._commands(env, i, durations, p) for i, p in self.plans.items()}
+        self._state = self._start(env, self.plans)
 
-    def act(self, env, observations):
-        out = {}
-        durations = self._durations(env)
-        for agent in env.agents:
-            i = env.possible_agents.index(agent)
-            v, r = float(env.speeds[i]), float(env.radii[i])
-            commands, miss = self._state[i]
-            commands = commands[1:] if len(commands) == len(durations) + 1 else np.resize(commands, len(durations))
-            commands, now = shoot(env.poses[i], env.slots[i], v, r, durations, commands, iterations=3)
-            if now > 10.0 * miss + 1e-9 * max(1.0, r):
-                self.replans += 1
-                commands, now = self._commands(env, i, durations, self.plan(env, i))
-            self._state[i] = (commands, now)
-            out[agent] = np.array([commands[0]], dtype=np.float32)
-        return out
+    def _reset_many(self, views) -> None:
+        self.fallbacks = self.replans = 0
+        for view in views:
+            self._check(view)
+        n = len(views[0].possible_agents)
+        starts = np.concatenate([view.poses for view in views])
+        goals = np.concatenate([view.slots for view in views])
+        lengths = np.concatenate([view.speeds * view.arrival_time for view in views])
+        radii = np.concatenate([view.radii for view in views])
+        try:
+            paths = batch.elongate(starts, goals, lengths, radii)
+        except InfeasibleLengthError:  # an arrival time some vehicle cannot make: plan env by env
+            paths = [self.plan(view, i) for view in views for i in range(n)]
+        self.plans = [{i: paths[e * n + i] for i in range(n)} for e in range(len(views))]
+        self._states = [self._start(view, plans) for view, plans in zip(views, self.plans)]
+
+    def _reset_env(self, view) -> None:
+        self._check(view)
+        self.plans[view.e] = {i: self.plan(view, i) for i in range(len(view.possible_agents))}
+        self._states[view.e] = self._start(view, self.plans[view.e])
+
+    def _act_one(self, env, i: int) -> float:
+        state = self._states[env.e] if isinstance(env, EnvView) else self._state
+        durations = env.remaining_durations()
+        if not len(durations):  # the episode is over (a vector env resets it at the next step)
+            return 0.0
+        v, r = float(env.speeds[i]), float(env.radii[i])
+        commands, miss = state[i]
+        commands = commands[1:] if len(commands) == len(durations) + 1 else np.resize(commands, len(durations))
+        commands, now = shoot(env.poses[i], env.slots[i], v, r, durations, commands, iterations=3)
+        if now > 10.0 * miss + 1e-9 * max(1.0, r):
+            self.replans += 1
+            commands, now = self._commands(env, i, durations, self.plan(env, i))
+        state[i] = (commands, now)
+        return float(commands[0])
 
 
-class ShortestPolicy(Policy):
+class ShortestPolicy(_PerEnv):
     """Flies the shortest Dubins path to the slot (re-planned every step), then holds a
     left circle of minimum radius: it arrives early, the way a planner that ignores the
     timing would."""
 
     name = "shortest"
 
-    def reset(self, env) -> None:
+    def _reset_one(self, env) -> None:
         _require_continuous(env, "shortest")
         self.arrived = np.zeros(len(env.possible_agents), dtype=bool)
 
-    def act(self, env, observations):
-        out = {}
-        for agent in env.agents:
-            i = env.possible_agents.index(agent)
-            ds = _step_length(env, i)
-            if not self.arrived[i]:
-                path = shortest_path(env.poses[i], env.slots[i], float(env.radii[i]))
-                self.arrived[i] = path.length <= ds
-                u = turn_command(path, ds) if path.length > 0 else 1.0
-            else:
-                u = 1.0
-            out[agent] = np.array([u], dtype=np.float32)
-        return out
+    def _reset_many(self, views) -> None:
+        _require_continuous(views[0], "shortest")
+        self._arrived = np.zeros((len(views), len(views[0].possible_agents)), dtype=bool)
+
+    def _reset_env(self, view) -> None:
+        self._arrived[view.e] = False
+
+    def _act_one(self, env, i: int) -> float:
+        arrived = self._arrived[env.e] if isinstance(env, EnvView) else self.arrived
+        if arrived[i]:
+            return 1.0
+        ds = _step_length(env, i)
+        path = shortest_path(env.poses[i], env.slots[i], float(env.radii[i]))
+        arrived[i] = path.length <= ds
+        return turn_command(path, ds) if path.length > 0 else 1.0
 
 
 class RandomPolicy(Policy):
-    """Uniformly random actions from each agent's action space (seeded)."""
+    """Uniformly random actions from each agent's action space (seeded); on a vector env,
+    from its batched action space."""
 
     name = "random"
 
@@ -156,11 +259,16 @@ class RandomPolicy(Policy):
         self._episode = 0
 
     def reset(self, env) -> None:
-        for k, agent in enumerate(env.possible_agents):
-            env.action_space(agent).seed(None if self.seed is None else self.seed + 1000 * self._episode + k)
+        if _is_vector(env):
+            env.action_space.seed(None if self.seed is None else self.seed + 1000 * self._episode)
+        else:
+            for k, agent in enumerate(env.possible_agents):
+                env.action_space(agent).seed(None if self.seed is None else self.seed + 1000 * self._episode + k)
         self._episode += 1
 
     def act(self, env, observations):
+        if _is_vector(env):
+            return env.action_space.sample()
         return {agent: env.action_space(agent).sample() for agent in env.agents}
 
 
@@ -174,4 +282,4 @@ def make_policy(name: str, seed: Optional[int] = None) -> Policy:
     return RandomPolicy(seed) if name == "random" else POLICIES[name]()
 
 
-__all__ = ["Policy", "OraclePolicy", "ShortestPolicy", "RandomPolicy", "make_policy", "turn_command"]
+__all__ = ["Policy", "EnvView", "OraclePolicy", "ShortestPolicy", "RandomPolicy", "make_policy", "turn_command", "shoot"]

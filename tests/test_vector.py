@@ -6,9 +6,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 from dubins_env import formation_v0
-from dubins_env.control import turn_command
 from dubins_env.vector import FormationVectorEnv
-from planners import elongate
 
 
 def test_spaces_shapes_and_dtypes():
@@ -58,18 +56,21 @@ def test_next_step_autoreset_and_final_scores():
     assert not info["_formation_error"].any() and not info["episode_end"].any()  # no episode ended in this step
 
 
-def test_oracle_commands_fly_every_env_to_its_formation():
+def test_the_batched_oracle_flies_every_env_to_its_formation():
+    from dubins_env.policies import OraclePolicy
+
     envs = FormationVectorEnv(num_envs=2, n_agents=6, scenario="paper-A", dt=0.25)
-    envs.reset(seed=0)
-    plans = [[elongate(envs.poses[e, i], envs.slots[e, i], envs.arrival_time[e]) for i in range(6)] for e in range(2)]
+    obs, _ = envs.reset(seed=0)
+    oracle = OraclePolicy()
+    oracle.reset(envs)
+    for e in range(2):  # planned in one batched call: paths of exactly v T to every slot
+        for i, path in oracle.plans[e].items():
+            assert path.length == pytest.approx(envs.arrival_time[e], rel=1e-12)
     while True:
-        t = envs.task.fleet.time
-        acts = np.array([[turn_command(plans[e][i].tail(t[e]), min(0.25, envs.arrival_time[e] - t[e]))
-                          for i in range(6)] for e in range(2)], np.float32)
-        _, _, term, _, info = envs.step(acts)
+        obs, _, term, _, info = envs.step(oracle.act(envs, obs))
         if term.all():
             break
-    assert np.all(info["formation_error"] < 0.5)  # open loop on coarse steps: close, not exact
+    assert np.all(info["formation_error"] < 1e-3)
 
 
 def test_bad_arguments():
@@ -81,3 +82,37 @@ def test_bad_arguments():
         envs.step(np.zeros((3, 3)))
     with pytest.raises(ValueError, match="finite"):
         envs.step(np.full((2, 3), np.nan))
+
+
+@pytest.mark.parametrize("name", ["oracle", "shortest"])
+def test_baselines_drive_the_vector_env_as_they_drive_one_env(name):
+    from dubins_env.evaluation import run_episode
+    from dubins_env.policies import make_policy
+
+    envs = FormationVectorEnv(num_envs=3, n_agents=6, dt=0.1, autoreset_mode="SameStep")
+    envs.reset(seed=[4, 5, 6])
+    policy = make_policy(name)
+    policy.reset(envs)
+    obs, ends = None, [None] * 3
+    for _ in range(400):
+        obs, _, term, trunc, info = envs.step(policy.act(envs, obs))
+        for e in np.flatnonzero(term | trunc):
+            if ends[e] is None:
+                ends[e] = info["final_info"]["formation_error"][e]
+        if all(x is not None for x in ends):
+            break
+    for e, seed in enumerate([4, 5, 6]):
+        single = run_episode(formation_v0.parallel_env(n_agents=6, dt=0.1), make_policy(name), seed=seed)
+        assert ends[e] == pytest.approx(single["formation_error"], rel=1e-9, abs=1e-12)
+    if name == "oracle":
+        assert len(policy.plans) == 3 and all(len(p) == 6 for p in policy.plans)
+        # the autoreset envs were re-planned: the second episodes end on their slots too
+        seen = np.zeros(3, dtype=bool)
+        for _ in range(400):
+            obs, _, term, trunc, info = envs.step(policy.act(envs, obs))
+            seen |= term
+            if term.any():
+                assert np.all(info["final_info"]["formation_error"][term] < 1e-3)
+            if seen.all():
+                break
+        assert seen.all()
