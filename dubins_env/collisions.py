@@ -8,7 +8,7 @@ once, and counts again only after it has separated.
 from __future__ import annotations
 
 import functools
-from typing import List, Sequence, Set, Tuple
+from typing import List, Optional, Sequence, Set, Tuple
 
 import numpy as np
 import pymunk
@@ -43,26 +43,26 @@ class Collider:
     """One environment's collision world; :func:`broad_phase` picks what it must check."""
 
     def __init__(self, n_agents: int, collision_radius: float, obstacles: Sequence[np.ndarray] = ()):
+        if not collision_radius > 0.0:
+            raise ValueError(f"collision_radius must be > 0 for a collision world; got {collision_radius!r}")
         self.space = pymunk.Space()
-        self.enabled = collision_radius > 0.0
         self.bodies: List[pymunk.Body] = []
         self.shapes: List[pymunk.Shape] = []
         self.obstacles: List[pymunk.Shape] = []
-        if self.enabled:
-            for k in range(n_agents):
-                body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-                # parked apart, far away, until first moved: discs added on top of each other
-                # make pymunk's tree keep every overlapping pair (N**2 / 2 of them; 10 GB
-                # for 20,000 vehicles). Parked discs are never reported (see narrow_phase).
-                body.position = (k * (4.0 * collision_radius + 1.0), PARKING_Y)
-                shape = pymunk.Circle(body, collision_radius)
-                self.space.add(body, shape)
-                self.bodies.append(body)
-                self.shapes.append(shape)
-            for poly in obstacles:
-                shape = pymunk.Poly(self.space.static_body, [tuple(v) for v in poly])
-                self.space.add(shape)
-                self.obstacles.append(shape)
+        for k in range(n_agents):
+            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            # parked apart, far away, until first moved: discs added on top of each other
+            # make pymunk's tree keep every overlapping pair (N**2 / 2 of them; 10 GB
+            # for 20,000 vehicles). Parked discs are never reported (see narrow_phase).
+            body.position = (k * (4.0 * collision_radius + 1.0), PARKING_Y)
+            shape = pymunk.Circle(body, collision_radius)
+            self.space.add(body, shape)
+            self.bodies.append(body)
+            self.shapes.append(shape)
+        for poly in obstacles:
+            shape = pymunk.Poly(self.space.static_body, [tuple(v) for v in poly])
+            self.space.add(shape)
+            self.obstacles.append(shape)
         self._ids = {shape: k for k, shape in enumerate(self.shapes)}
         self._ids.update({shape: -1 - k for k, shape in enumerate(self.obstacles)})
         self.touching: Set[Contact] = set()
@@ -90,10 +90,70 @@ class Collider:
 
     def update(self, positions: np.ndarray, candidates: Sequence[Contact]) -> int:
         """Contacts now (from the candidates); returns how many began since the last update."""
-        now = self.narrow_phase(positions, candidates) if self.enabled else set()
+        now = self.narrow_phase(positions, candidates)
         began = len(now - self.touching)
         self.touching = now
         return began
+
+
+class Collisions:
+    """The contacts of ``num_envs`` collision worlds, checked only when they can have changed.
+
+    Conservative advancement: no pair can close faster than twice the env's top speed
+    (``closing_speed``), so an env whose clearance at its last check (the smallest gap of
+    any pair, or vehicle and obstacle, less a margin for rounding) is not yet used up by the
+    flight since has no candidate and is skipped. Envs with a contact in progress are
+    checked every step, to see it end. Candidates come from :func:`broad_phase` (numpy),
+    contacts from pymunk (:class:`Collider`). A ``collision_radius`` of 0 turns it off.
+    """
+
+    def __init__(self, num_envs: int, n_agents: int, collision_radius: float, obstacles: Sequence[np.ndarray],
+                 top_speeds: np.ndarray):
+        self.radius = float(collision_radius)
+        self.on = self.radius > 0.0
+        self.colliders = [Collider(n_agents, self.radius, obstacles) for _ in range(num_envs)] if self.on else []
+        self.boxes = obstacle_boxes(obstacles)
+        self.clearance = np.full(num_envs, -np.inf)
+        self.closing_speed = 2.0 * np.asarray(top_speeds, dtype=float)
+        self.touching = np.zeros(num_envs, dtype=bool)
+
+    def reset(self, env: int) -> None:
+        """A new episode in ``env``: nothing touching, and a check due."""
+        if self.on:
+            self.colliders[env].reset()
+        self.touching[env] = False
+        self.clearance[env] = -np.inf
+
+    def due(self, envs: np.ndarray, durations: Optional[np.ndarray]) -> np.ndarray:
+        """Which of ``envs`` must be checked after flying ``durations`` (None: all of them)."""
+        sel = slice(None) if len(envs) == len(self.clearance) else envs
+        if durations is None:
+            self.clearance[sel] = -np.inf
+        else:
+            self.clearance[sel] -= self.closing_speed[sel] * durations
+        return (self.clearance[sel] <= 0.0) | self.touching[sel]
+
+    def began(self, positions: np.ndarray, envs: np.ndarray, durations: Optional[np.ndarray] = None) -> np.ndarray:
+        """Contacts that began in each of ``envs`` (counts, (len(envs),)); ``positions`` (E, N, 2)
+        are every env's vehicles; ``durations`` what each of ``envs`` flew since its last call."""
+        out = np.zeros(len(envs), dtype=np.int64)
+        if not self.on:
+            return out
+        due = self.due(envs, durations)
+        if not np.count_nonzero(due):
+            return out
+        rows = np.flatnonzero(due)
+        checked = envs[rows]
+        where = positions[checked]
+        candidates, clearance = broad_phase(where, self.radius, self.boxes)
+        # a relative margin for the rounding of distances and of the running subtraction
+        self.clearance[checked] = clearance * (1.0 - 1e-9) - 1e-9
+        for j, (row, e) in enumerate(zip(rows.tolist(), checked.tolist())):
+            collider = self.colliders[e]
+            if candidates[j] or collider.touching:  # nothing near and nothing touching: no change
+                out[row] = collider.update(where[j], candidates[j])
+                self.touching[e] = bool(collider.touching)
+        return out
 
 
 def obstacle_boxes(obstacles: Sequence[np.ndarray]) -> np.ndarray:

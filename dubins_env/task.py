@@ -18,7 +18,7 @@ from planners import assign_slots, batch
 from planners.kinematics import step_count
 from planners.pose import per_vehicle, pose_array, real
 
-from .collisions import Collider, broad_phase, check_obstacles, obstacle_boxes
+from .collisions import Collisions, check_obstacles
 from .core import NOT_YET, Fleet
 from .formations import formation_slots
 from .scenarios import SCENARIOS, check_arrival_time, paper_starts, random_starts, resolve_arrival_time
@@ -228,13 +228,10 @@ class FormationTask:
                              f"most {MAX_VEHICLES:,}")
         n = config.n_agents
         self.fleet = Fleet(self.num_envs, n, config.dt, config.pos_tol, config.heading_tol, config.speeds, config.radii)
-        self.colliders = [Collider(n, config.collision_radius, config.obstacles) for _ in range(self.num_envs)]
-        self._boxes = obstacle_boxes(config.obstacles)
         self.collisions = np.zeros(self.num_envs, dtype=np.int64)
         self._k = config.k
-        self._clearance = np.full(self.num_envs, -np.inf)  # see _collide
-        self._closing_speed = 2.0 * self.fleet.speeds.max(axis=1)
-        self._touching = np.zeros(self.num_envs, dtype=bool)
+        self.contacts = Collisions(self.num_envs, n, config.collision_radius, config.obstacles,
+                                   self.fleet.speeds.max(axis=1))
         self.cycles = np.zeros(self.num_envs, dtype=np.int64)
         self.min_common_time = np.zeros(self.num_envs)
         self.done = np.zeros(self.num_envs, dtype=bool)
@@ -283,44 +280,14 @@ class FormationTask:
         self.collisions[env] = 0
         self.cycles[env] = 0
         self.done[env] = False
-        self.colliders[env].reset()
-        self._touching[env] = False
+        self.contacts.reset(env)
         self._collide(np.array([env]))  # contacts at the start do not count
         f.record_arrivals(np.array([env]))
         self._refresh(np.array([env]))
 
     def _collide(self, envs: np.ndarray, durations: Optional[np.ndarray] = None) -> np.ndarray:
-        """Contacts that began in each of ``envs``: numpy broad phase, pymunk narrow phase.
-
-        Conservative advancement: no pair can close faster than twice the env's top speed,
-        so an env whose clearance at its last check is not yet used up by the flight since
-        (``durations``, this step's; None forces a check) has no candidate and is skipped.
-        Envs with a contact in progress are checked every step, to see it end.
-        """
-        began = np.zeros(len(envs), dtype=np.int64)
-        if self.config.collision_radius <= 0.0:
-            return began
-        whole = len(envs) == self.num_envs
-        sel = slice(None) if whole else envs
-        if durations is None:
-            self._clearance[sel] = -np.inf
-        else:
-            self._clearance[sel] -= self._closing_speed[sel] * durations
-        due = (self._clearance[sel] <= 0.0) | self._touching[sel]
-        if not np.count_nonzero(due):
-            return began
-        rows = np.flatnonzero(due)
-        checked = envs[rows]
-        positions = self.fleet.poses[checked, :, :2]
-        candidates, clearance = broad_phase(positions, self.config.collision_radius, self._boxes)
-        # a relative margin for the rounding of distances and of the running subtraction
-        self._clearance[checked] = clearance * (1.0 - 1e-9) - 1e-9
-        for j, (row, e) in enumerate(zip(rows.tolist(), checked.tolist())):
-            collider = self.colliders[e]
-            if candidates[j] or collider.touching:  # nothing near and nothing touching: no change
-                began[row] = collider.update(positions[j], candidates[j])
-                self._touching[e] = bool(collider.touching)
-        return began
+        """Contacts that began in each of ``envs`` (see :class:`~dubins_env.collisions.Collisions`)."""
+        return self.contacts.began(self.fleet.poses[..., :2], envs, durations)
 
     def _refresh(self, envs: np.ndarray) -> None:
         """Recompute the feasible sets of the remaining problems (batched) and the shaping potential."""

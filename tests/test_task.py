@@ -173,14 +173,6 @@ def test_nearest_neighbours_in_blocks_are_those_of_one_pass():
     assert np.allclose(np.take_along_axis(d, one_pass, axis=2), np.sort(d, axis=2)[:, :, :6])
 
 
-def test_collision_discs_do_not_start_on_top_of_each_other():
-    # pymunk's tree keeps every overlapping pair of shapes: 20,000 discs added at one point
-    # took 10 GB. Until a step moves them, discs are parked apart.
-    from dubins_env.collisions import Collider
-    collider = Collider(2000, 0.25)
-    for shape in collider.shapes[::97]:
-        assert [hit.shape for hit in collider.space.shape_query(shape)] == []
-
 
 @pytest.mark.parametrize("kw", [{}, {"feasibility_features": True, "n_neighbours": 3}, {"n_agents": 1}])
 def test_observations_follow_the_named_layout_and_its_documented_table(kw):

@@ -1,0 +1,129 @@
+"""Contacts: counted once, obstacles, the conservative skipping, the broad and narrow phases."""
+import math
+
+import numpy as np
+import pytest
+
+from dubins_env import formation_v0
+
+
+def test_collisions_are_counted_once_per_contact_and_can_terminate():
+    starts = np.array([[0.0, 0.0, 0.0], [3.05, 0.0, math.pi]])  # head on
+    slots = np.array([[10.0, 0.0, 0.0], [10.0, 5.0, 0.0]])
+    for mode, steps_expected in (("count", None), ("terminate", 26)):
+        env = formation_v0.parallel_env(n_agents=2, formation=slots, collision_radius=0.25, on_collision=mode,
+                                        arrival_time=20.0)
+        env.reset(seed=0, options={"starts": starts})
+        steps = 0
+        while env.agents:
+            _, _, terms, _, infos = env.step({a: np.zeros(1) for a in env.agents})
+            steps += 1
+        assert infos["vehicle_0"]["collisions"] == 1
+        if steps_expected:
+            # discs of 0.25 overlap once 3.05 - 2 t < 0.5: t > 1.275, the end of step 26 (dt = 0.05)
+            assert steps == 26 and all(terms.values())
+
+
+def test_obstacles_are_collisions_too():
+    box = [[2.0, -1.0], [3.0, -1.0], [3.0, 1.0], [2.0, 1.0]]
+    env = formation_v0.parallel_env(n_agents=1, formation=np.array([[10.0, 0.0, 0.0]]), obstacles=[box],
+                                    arrival_time=5.0)
+    env.reset(seed=0, options={"starts": np.array([[0.0, 0.0, 0.0]])})
+    while env.agents:
+        _, _, _, _, infos = env.step({a: np.zeros(1) for a in env.agents})
+    assert infos["vehicle_0"]["collisions"] == 1
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_skipped_collision_checks_never_miss_a_contact(seed):
+    # conservative advancement skips the broad phase while no pair can have closed its gap;
+    # the reference asks pymunk about every pair and every obstacle after every step
+    from dubins_env.collisions import Collider
+
+    box = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]) * 0.7 + 2.0
+    n, radius = 12, 0.3
+    speeds = np.linspace(0.5, 2.0, n)
+    env = formation_v0.parallel_env(n_agents=n, formation="circle", speed=speeds, radius=0.5, dt=0.1,
+                                    collision_radius=radius, obstacles=[box], start_region=(-3, 3, -3, 3),
+                                    min_separation=0.65, arrival_time=40.0)
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    everything = [(i, j) for i in range(n) for j in range(i + 1, n)] + [(i, -1) for i in range(n)]
+    reference = Collider(n, radius, [box])
+    reference.update(env.poses[:, :2], everything)  # contacts at the start do not count
+    counted = began = 0
+    skipped = 0
+    while env.agents:
+        before = env.task.contacts.clearance[0] - env.task.contacts.closing_speed[0] * 0.1
+        _, _, _, _, infos = env.step({a: rng.uniform(-1, 1, 1) for a in env.agents})
+        skipped += before > 0 and not env.task.contacts.touching[0]
+        began += reference.update(env.poses[:, :2], everything)
+        counted = infos["vehicle_0"]["collisions"]
+        assert counted == began
+    assert began >= 3 and skipped > 50  # contacts happened, and many steps were skipped
+
+
+def test_sort_and_sweep_finds_the_pairs_of_the_full_square():
+    from dubins_env.collisions import _square, _sweep
+
+    rng = np.random.default_rng(0)
+    for trial in range(200):
+        e, n, half = int(rng.integers(1, 4)), int(rng.integers(2, 150)), rng.uniform(0.5, 30.0)
+        pos = rng.uniform(-half, half, (e, n, 2))
+        if trial % 3 == 0:
+            pos[..., 0] *= 0.01  # a column: the sweep must pick the other axis
+        if trial % 5 == 0:
+            pos[:, : n // 2] = pos[:, :1]  # coincident vehicles
+        full, pairs = _square(pos, 0.5)
+        capped, swept = _sweep(pos, 0.5)
+        assert [tuple(p) for p in pairs] == [tuple(p) for p in swept]
+        assert capped == pytest.approx(np.minimum(full, 0.5), abs=1e-12)  # a lower bound, exact below reach
+
+
+def test_near_misses_among_the_candidates_are_not_contacts():
+    # candidates the broad phase lets through that do not touch: a disc by a box corner
+    # (bounding boxes overlap) and a pair a hair further apart than two radii
+    from dubins_env.collisions import Collider, broad_phase, obstacle_boxes
+
+    box = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    collider = Collider(3, 0.25, [box])
+    positions = np.array([[-0.2, -0.2], [5.0, 5.0], [5.5 + 1e-12, 5.0]])
+    candidates, clearance = broad_phase(positions[None], 0.25, obstacle_boxes([box]))
+    assert set(candidates[0]) == {(0, -1), (1, 2)} and clearance[0] <= 0
+    assert collider.update(positions, candidates[0]) == 0 and collider.touching == set()
+    positions[0] = (-0.1, 0.5)  # now it touches the box's left side
+    assert collider.update(positions, broad_phase(positions[None], 0.25, obstacle_boxes([box]))[0][0]) == 1
+
+
+def test_collision_discs_do_not_start_on_top_of_each_other():
+    # pymunk's tree keeps every overlapping pair of shapes: 20,000 discs added at one point
+    # took 10 GB. Until a step moves them, discs are parked apart.
+    from dubins_env.collisions import Collider
+    collider = Collider(2000, 0.25)
+    for shape in collider.shapes[::97]:
+        assert [hit.shape for hit in collider.space.shape_query(shape)] == []
+
+
+def test_the_collisions_object_counts_contacts_as_they_begin_and_skips_what_cannot_touch():
+    from dubins_env.collisions import Collisions
+
+    contacts = Collisions(2, 2, 0.25, [], np.array([1.0, 1.0]))
+    positions = np.zeros((2, 2, 2))
+    positions[:, 1, 0] = [3.0, 0.4]  # env 0: 3 apart; env 1: already touching
+    for e in (0, 1):
+        contacts.reset(e)
+    assert list(contacts.began(positions, np.array([0, 1]))) == [0, 1]
+    assert contacts.clearance[0] == pytest.approx(2.5, rel=1e-8) and contacts.touching[1]
+    # env 0 flies 1 time unit: it cannot have closed its 2.5 gap at closing speed 2, no check
+    positions[0, 1, 0] = 0.1  # (a position the skipped check does not look at)
+    assert list(contacts.began(positions, np.array([0]), np.array([1.0]))) == [0]
+    assert contacts.clearance[0] == pytest.approx(0.5, rel=1e-8)
+    # after another unit the gap may be used up: checked, and the contact begins
+    assert list(contacts.began(positions, np.array([0]), np.array([1.0]))) == [1]
+    # a contact in progress is not counted again; it ends when the discs part
+    assert list(contacts.began(positions, np.array([0, 1]), np.array([0.01, 0.01]))) == [0, 0]
+    positions[1, 1, 0] = 5.0
+    contacts.began(positions, np.array([1]), np.array([0.01]))
+    assert not contacts.touching[1]
+    off = Collisions(1, 2, 0.0, [], np.array([1.0]))
+    assert list(off.began(positions[:1], np.array([0]))) == [0] and not off.colliders
