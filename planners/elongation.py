@@ -24,7 +24,7 @@ construction or by a root verified to 1e-12):
 from __future__ import annotations
 
 import math
-from typing import List, Optional, Sequence, Tuple
+from typing import List, NamedTuple, Optional, Sequence, Tuple
 
 from .constants import LENGTH_TOL, TWO_PI
 from .dubins import build_path
@@ -136,27 +136,41 @@ _FAMILIES = (("start", "L"), ("start", "R"), ("goal", "L"), ("goal", "R"))
 _OPPOSITE = {"L": "R", "R": "L"}
 
 
-def _moved(start: Pose, goal: Pose, r: float, where: str, kind: str, t: float):
-    """The (start, goal) pair that the Dubins word joins once the arc C_t is taken off."""
-    if where == "start":
-        return Pose(*advance(start.x, start.y, start.theta, kind, t * r, r)), goal
-    # drive backwards from the goal: reversed heading, opposite turn
-    x, y, th = advance(goal.x, goal.y, goal.theta + math.pi, _OPPOSITE[kind], t * r, r)
-    return start, Pose(x, y, th - math.pi)
+class _Family(NamedTuple):
+    """The paths ``C_t`` + word: an arc of ``t`` radians turning ``kind`` taken at the start
+    (``where="start"``) or just before the goal, the rest joined by a Dubins word."""
 
+    start: Pose
+    goal: Pose
+    r: float
+    where: str
+    kind: str
 
-def _words_at(start: Pose, goal: Pose, r: float, where: str, kind: str, t: float) -> dict:
-    """Every Dubins word's (t, p, q) once the arc C_t is taken off (see :func:`_moved`),
-    unsnapped, so that a family's length is continuous in ``t`` and its roots exact."""
-    return word_params(*relative(*_moved(start, goal, r, where, kind, t), r, snap=0.0), snap=0.0)
+    def moved(self, t: float):
+        """The (start, goal) pair that the Dubins word joins once the arc C_t is taken off."""
+        start, goal, r = self.start, self.goal, self.r
+        if self.where == "start":
+            return Pose(*advance(start.x, start.y, start.theta, self.kind, t * r, r)), goal
+        # drive backwards from the goal: reversed heading, opposite turn
+        x, y, th = advance(goal.x, goal.y, goal.theta + math.pi, _OPPOSITE[self.kind], t * r, r)
+        return start, Pose(x, y, th - math.pi)
 
+    def words(self, t: float) -> dict:
+        """Every Dubins word's (t, p, q) once the arc C_t is taken off, unsnapped, so that a
+        family's length is continuous in ``t`` and its roots exact."""
+        return word_params(*relative(*self.moved(t), self.r, snap=0.0), snap=0.0)
 
-def _family_path(start, goal, r, where, kind, t, label, tpq) -> Path:
-    a, b = _moved(start, goal, r, where, kind, t)
-    word = build_path(a, r, label[:3], tpq, simplify=False)
-    arc = (Segment(kind, t * r, r),)
-    segs = arc + word.segments if where == "start" else word.segments + arc
-    return Path(start, r, segs).simplified()
+    def value(self, label: str, t: float, target: float) -> Optional[float]:
+        """Length (radii) of the family's path with word ``label`` at ``t``, minus ``target``."""
+        tpq = self.words(t)[label]
+        return None if tpq is None else t + sum(tpq) - target
+
+    def path(self, label: str, t: float, tpq) -> Path:
+        a, _ = self.moved(t)
+        word = build_path(a, self.r, label[:3], tpq, simplify=False)
+        arc = (Segment(self.kind, t * self.r, self.r),)
+        segs = arc + word.segments if self.where == "start" else word.segments + arc
+        return Path(self.start, self.r, segs).simplified()
 
 
 def _continuous(p: Tuple[float, float, float], q: Tuple[float, float, float]) -> bool:
@@ -198,11 +212,12 @@ def _golden(f, lo: float, hi: float, sign: float) -> Optional[float]:
 def _arc_family(start: Pose, goal: Pose, r: float, length: float, tol: float) -> Optional[Path]:
     target = length / r
     grid = _T_GRID
-    crossings: List[Tuple[float, str, str, str, float, float]] = []
-    extrema: List[Tuple[str, str, str, int, float]] = []
-    breaks: List[Tuple[str, str, str, int]] = []
+    crossings: List[Tuple[float, _Family, str, float, float]] = []
+    extrema: List[Tuple[_Family, str, int, float]] = []
+    breaks: List[Tuple[_Family, str, int]] = []
     for where, kind in _FAMILIES:
-        rows = [_words_at(start, goal, r, where, kind, t) for t in grid]
+        fam = _Family(start, goal, r, where, kind)
+        rows = [fam.words(t) for t in grid]
         for label in rows[0]:
             values = [None if row[label] is None else t + sum(row[label]) - target for t, row in zip(grid, rows)]
             linked = [
@@ -212,49 +227,48 @@ def _arc_family(start: Pose, goal: Pose, r: float, length: float, tol: float) ->
             ]
             for k, ok in enumerate(linked):
                 if ok and (values[k] == 0.0 or values[k] * values[k + 1] < 0.0):
-                    crossings.append((grid[k], where, kind, label, grid[k], grid[k + 1]))
+                    crossings.append((grid[k], fam, label, grid[k], grid[k + 1]))
                 elif not ok and (values[k] is not None or values[k + 1] is not None):
-                    breaks.append((where, kind, label, k))
+                    breaks.append((fam, label, k))
             for k in range(1, len(grid) - 1):
                 if linked[k - 1] and linked[k]:
                     here, before, after = values[k], values[k - 1], values[k + 1]
                     if (here < 0.0 and here >= before and here >= after) or (
                         here > 0.0 and here <= before and here <= after
                     ):
-                        extrema.append((where, kind, label, k, 1.0 if here < 0.0 else -1.0))
+                        extrema.append((fam, label, k, 1.0 if here < 0.0 else -1.0))
     crossings.sort(key=lambda item: item[0])
-    for _, where, kind, label, lo, hi in crossings:
-        path = _refine(start, goal, r, where, kind, label, lo, hi, target, tol)
+    for _, fam, label, lo, hi in crossings:
+        path = _refine(fam, label, lo, hi, target, tol)
         if path is not None:
             return path
     # No sign change on the grid: a local extremum between samples may still reach the target.
-    for where, kind, label, k, sign in extrema:
-        f = lambda t: _value(start, goal, r, where, kind, label, t, target)  # noqa: E731
+    for fam, label, k, sign in extrema:
+        f = lambda t: fam.value(label, t, target)  # noqa: E731
         t_star = _golden(f, grid[k - 1], grid[k + 1], sign)
         f_star = None if t_star is None else f(t_star)
         if f_star is None or sign * f_star < 0.0:
             continue
         for lo, hi in ((grid[k - 1], t_star), (t_star, grid[k + 1])):
-            path = _refine(start, goal, r, where, kind, label, lo, hi, target, tol)
+            path = _refine(fam, label, lo, hi, target, tol)
             if path is not None:
                 return path
     # A word that ends (or wraps) inside a cell may cross the target before it does.
-    for where, kind, label, k in breaks:
-        for lo, hi in _continuous_parts(start, goal, r, where, kind, label, grid[k], grid[k + 1]):
-            f_lo = _value(start, goal, r, where, kind, label, lo, target)
-            f_hi = _value(start, goal, r, where, kind, label, hi, target)
+    for fam, label, k in breaks:
+        for lo, hi in _continuous_parts(fam, label, grid[k], grid[k + 1]):
+            f_lo, f_hi = fam.value(label, lo, target), fam.value(label, hi, target)
             if f_lo is not None and f_hi is not None and f_lo * f_hi <= 0.0:
-                path = _refine(start, goal, r, where, kind, label, lo, hi, target, tol)
+                path = _refine(fam, label, lo, hi, target, tol)
                 if path is not None:
                     return path
     return None
 
 
-def _continuous_parts(start, goal, r, where, kind, label, lo, hi):
+def _continuous_parts(fam: _Family, label: str, lo: float, hi: float):
     """The pieces ``[lo, b-]`` and ``[b+, hi]`` of a cell split at the word's break ``b``,
     each end found by bisection on "still continuous with this end"."""
     def params(t):
-        return _words_at(start, goal, r, where, kind, t)[label]
+        return fam.words(t)[label]
 
     parts = []
     for anchor, other in ((lo, hi), (hi, lo)):
@@ -273,14 +287,11 @@ def _continuous_parts(start, goal, r, where, kind, label, lo, hi):
     return parts
 
 
-def _value(start, goal, r, where, kind, label, t, target) -> Optional[float]:
-    tpq = _words_at(start, goal, r, where, kind, t)[label]
-    return None if tpq is None else t + sum(tpq) - target
-
-
-def _refine(start, goal, r, where, kind, label, lo, hi, target, tol) -> Optional[Path]:
+def _refine(fam: _Family, label: str, lo: float, hi: float, target: float, tol: float) -> Optional[Path]:
+    """The family's path whose length is ``target`` (radii) to ``tol`` (distance), by
+    bisection of a sign change in ``[lo, hi]``; None when the bracket held a jump, not a root."""
     def f(t):
-        tpq = _words_at(start, goal, r, where, kind, t)[label]
+        tpq = fam.words(t)[label]
         return (None, None) if tpq is None else (t + sum(tpq) - target, tpq)
 
     flo, _ = f(lo)
@@ -307,8 +318,8 @@ def _refine(start, goal, r, where, kind, label, lo, hi, target, tol) -> Optional
             best = (value, t, tpq)
     if best is None:
         return None
-    path = _family_path(start, goal, r, where, kind, best[1], label, best[2])
-    if abs(path.length - target * r) > tol:
+    path = fam.path(label, best[1], best[2])
+    if abs(path.length - target * fam.r) > tol:
         return None  # the bracket straddled a jump, not a root
     return path
 
