@@ -88,3 +88,15 @@ def test_the_floors_ci_installs_are_the_lower_bounds_of_pyproject():
     assert command.count("\n") == 0 and "-c .ci/floors.txt" in command and "pytest" in command
     for name, version in pins.items():
         assert version in text, f"the README does not name the floor {name} {version}"
+
+
+def test_the_architecture_table_lists_every_module_and_the_layers_hold():
+    root = pathlib.Path(__file__).resolve().parents[1]
+    text = (root / "README.md").read_text()
+    section = text[text.index("## Architecture"):text.index("## Tests and benchmarks")]
+    listed = set(re.findall(r"^\| `((?:planners|dubins_env)\.\w+)` \|", section, flags=re.M))
+    modules = {f"{p.parent.name}.{p.stem}" for pkg in ("planners", "dubins_env") for p in (root / pkg).glob("*.py")
+               if p.stem != "__init__"}
+    assert listed == modules
+    for path in (root / "planners").glob("*.py"):
+        assert not re.search(r"^\s*(from|import) dubins_env", path.read_text(), flags=re.M), path.name
