@@ -7,7 +7,6 @@ import pytest
 
 import dubins_env  # noqa: F401
 from dubins_env import formation_v0
-from dubins_env.core import Fleet
 from planners import feasible_lengths
 from planners.kinematics import step_count
 from planners.paper import CASES, MIN_COMMON
