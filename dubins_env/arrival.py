@@ -40,6 +40,7 @@ from gymnasium import spaces
 from planners import feasible_lengths
 
 from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
+from .scenarios import check_arrival_time, draw_length
 from .task import TaskConfig
 
 ARRIVAL_MODES = ("random", "min", "gap")
@@ -57,7 +58,7 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
         bad = [k for k in kwargs if k in _NOT_HERE]
         if bad:
             raise ValueError(f"Arrival-v0 has one vehicle and no formation; it takes no {bad}")
-        self.arrival_mode = self._check_arrival(arrival_time)
+        self.arrival_mode = check_arrival_time(arrival_time, ARRIVAL_MODES)
         if not (math.isfinite(max_extra_length) and max_extra_length > 0):
             raise ValueError(f"max_extra_length must be positive and finite; got {max_extra_length!r}")
         self.max_extra_length = float(max_extra_length)
@@ -68,19 +69,8 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
         self._finished = True
         self.length_drawn = math.nan
 
-    @staticmethod
-    def _check_arrival(value):
-        if isinstance(value, str):
-            if value not in ARRIVAL_MODES:
-                raise ValueError(f"arrival_time must be one of {ARRIVAL_MODES} or a positive number; got {value!r}")
-            return value
-        t = float(value)
-        if not (math.isfinite(t) and t > 0):
-            raise ValueError(f"arrival_time must be one of {ARRIVAL_MODES} or a positive number; got {value!r}")
-        return t
-
     def _draw_problem(self, mode):
-        """Start, goal and the length to fly, for this episode's arrival mode."""
+        """Start, goal, the length to fly and the pair's feasible set, for this episode's mode."""
         rng, cfg = self.np_random, self.config
         x0, x1, y0, y1 = cfg.start_region
         r, v = float(cfg.radii[0]), float(cfg.speeds[0])
@@ -88,23 +78,9 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
             start = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(0, 2 * math.pi)])
             goal = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(0, 2 * math.pi)])
             fs = feasible_lengths(start, goal, r)
-            if not isinstance(mode, str):
-                return start, goal, mode * v
-            if mode == "min":
-                return start, goal, fs.lm
-            if mode == "gap":
-                if fs.has_gap and fs.l2 > fs.l1:
-                    return start, goal, rng.uniform(fs.l1, fs.l2)
-                continue
-            top = fs.lm + self.max_extra_length * r
-            pieces = [(lo, min(hi, top)) for lo, hi in fs.intervals if lo <= top]
-            total = sum(hi - lo for lo, hi in pieces)
-            u = rng.uniform(0.0, total)
-            for lo, hi in pieces:
-                if u <= hi - lo:
-                    return start, goal, lo + u
-                u -= hi - lo
-            return start, goal, pieces[-1][1]
+            length = mode * v if not isinstance(mode, str) else draw_length(mode, fs, rng, self.max_extra_length * r)
+            if length is not None:
+                return start, goal, length, fs
         raise ValueError("no start/goal pair with a gap was found in start_region")  # pragma: no cover
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
@@ -112,13 +88,13 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
             raise ValueError(f"reset options must be a dict (key arrival_time); got {options!r}")
         super().reset(seed=check_seed(seed))
         options = dict(options or {})
-        mode = self._check_arrival(options.pop("arrival_time", self.arrival_mode))
-        start, goal, length = self._draw_problem(mode)
+        mode = check_arrival_time(options.pop("arrival_time", self.arrival_mode), ARRIVAL_MODES)
+        start, goal, length, fs = self._draw_problem(mode)
         if length <= 0:
             length = self.max_extra_length * float(self.config.radii[0])  # start on the goal: fly a loop's worth
         self.length_drawn = float(length)
         self._begin(self.np_random, options, known=(), starts=start[None], slots=goal[None],
-                    arrival_time=length / float(self.config.speeds[0]))
+                    arrival_time=length / float(self.config.speeds[0]), sets=[fs])
         self._finished = False
         return self.task.observe()[0, 0], self._info()
 

@@ -8,11 +8,11 @@ smallest value in the intersection of the sets divided by the speeds.
 from __future__ import annotations
 
 import math
-from typing import Sequence, Tuple, Union
+from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from planners.intervals import earliest_common
+from planners.intervals import earliest_common, scale
 from planners.schedule import feasible_times
 from planners.paper import CASES
 
@@ -75,17 +75,23 @@ def random_starts(
                      f"(placed {placed}); {advice}")
 
 
-def check_arrival_time(spec) -> Union[str, float]:
-    """``spec`` checked: ``"min"``, or a positive finite number (returned as a float)."""
+FLEET_ARRIVAL_MODES = ("min",)
+
+
+def check_arrival_time(spec, modes: Sequence[str] = FLEET_ARRIVAL_MODES) -> Union[str, float]:
+    """``spec`` checked once, for every env: one of ``modes`` (the fleets' ``"min"``;
+    Arrival-v0 adds ``"random"`` and ``"gap"``), or a positive finite number (returned as a
+    float). Bools, strings of digits and everything else are refused."""
+    allowed = " or ".join(repr(m) for m in modes) + " or a positive finite number"
     if isinstance(spec, str):
-        if spec != "min":
-            raise ValueError(f"arrival_time must be 'min' or a positive finite number; got {spec!r}")
+        if spec not in modes:
+            raise ValueError(f"arrival_time must be {allowed}; got {spec!r}")
         return spec
     if isinstance(spec, bool) or not isinstance(spec, (int, float, np.integer, np.floating)):
-        raise ValueError(f"arrival_time must be 'min' or a positive finite number; got {spec!r}")
+        raise ValueError(f"arrival_time must be {allowed}; got {spec!r}")
     t = float(spec)
     if not (math.isfinite(t) and t > 0):
-        raise ValueError(f"arrival_time must be 'min' or a positive finite number; got {spec!r}")
+        raise ValueError(f"arrival_time must be {allowed}; got {spec!r}")
     return t
 
 
@@ -96,19 +102,42 @@ def resolve_arrival_time(
     slots: np.ndarray,
     speeds: np.ndarray,
     radii: np.ndarray,
+    sets: Optional[list] = None,
 ) -> Tuple[float, float, list]:
-    """``(T, T_min, sets)``: the episode's arrival time, the minimum common time and the sets.
+    """``(T, T_min, sets)``: the episode's arrival time, the minimum common time and the
+    per-vehicle feasible sets of lengths (``sets`` when given: the caller computed them).
 
-    ``spec="min"`` gives the earliest common feasible time at or after ``(1 + slack) * T_min``
-    (``slack = 0``: ``T = T_min``); a number gives exactly that time, solvable or not.
+    ``spec`` (checked by :func:`check_arrival_time`) ``"min"`` gives the earliest common
+    feasible time at or after ``(1 + slack) * T_min`` (``slack = 0``: ``T = T_min``); a
+    number gives exactly that time, solvable or not.
     """
-    spec = check_arrival_time(spec)
-    _, sets = feasible_times(starts, slots, speeds, radii)
-    t_min = earliest_common(sets)
+    if sets is None:
+        sets, times = feasible_times(starts, slots, speeds, radii)
+    else:
+        times = [scale(fs.intervals, 1.0 / float(v)) for fs, v in zip(sets, speeds)]
+    t_min = earliest_common(times)
     if isinstance(spec, str):
-        t = earliest_common(sets, lower=(1.0 + slack) * t_min) if slack else t_min
+        t = earliest_common(times, lower=(1.0 + slack) * t_min) if slack else t_min
     else:
         t = spec
     if not t > 0:
         raise ValueError("every vehicle already sits on its slot: the arrival time would be 0")
     return t, t_min, sets
+
+
+def draw_length(mode: str, fs, rng: np.random.Generator, max_extra: float) -> Optional[float]:
+    """The length Arrival-v0 flies for ``mode`` and the pair's feasible set ``fs``: ``"min"``
+    its ``lm``; ``"random"`` uniform over the feasible lengths in ``[lm, lm + max_extra]``;
+    ``"gap"`` uniform in the gap ``(l1, l2)``, or None when the pair has none."""
+    if mode == "min":
+        return fs.lm
+    if mode == "gap":
+        return float(rng.uniform(fs.l1, fs.l2)) if fs.has_gap and fs.l2 > fs.l1 else None
+    top = fs.lm + max_extra
+    pieces = [(lo, min(hi, top)) for lo, hi in fs.intervals if lo <= top]
+    u = rng.uniform(0.0, sum(hi - lo for lo, hi in pieces))
+    for lo, hi in pieces:
+        if u <= hi - lo:
+            return lo + u
+        u -= hi - lo
+    return pieces[-1][1]

@@ -246,10 +246,13 @@ class FormationTask:
 
     # -- episodes ---------------------------------------------------------------------------
 
-    def reset(self, env: int, rng: np.random.Generator, starts=None, slots=None, arrival_time=None) -> None:
+    def reset(self, env: int, rng: np.random.Generator, starts=None, slots=None, arrival_time=None,
+              sets: Optional[list] = None) -> None:
         """Start a new episode in ``env``; ``starts``, ``slots`` (N, 3), ``arrival_time``
-        override the config. Everything is checked before anything changes: a call that
-        raises leaves the env, and ``rng``, as they were."""
+        override the config; ``sets`` are the vehicles' feasible sets of lengths when the
+        caller has them (Arrival-v0 draws its problem from them), not computed again.
+        Everything is checked before anything changes: a call that raises leaves the env,
+        and ``rng``, as they were."""
         cfg, f = self.config, self.fleet
         n = cfg.n_agents
         starts = None if starts is None else pose_array(starts, n, "starts")
@@ -263,7 +266,8 @@ class FormationTask:
             speeds, radii = f.speeds[env], f.radii[env]
             if cfg.assignment == "optimal":  # vehicle i takes the slot that minimises the common time
                 slots = slots[list(assign_slots(starts, slots, speeds, radii).slot_of)]
-            t, t_min, _ = resolve_arrival_time(spec, cfg.arrival_slack, starts, slots, speeds, radii)
+                sets = None  # given for the slots before the assignment
+            t, t_min, _ = resolve_arrival_time(spec, cfg.arrival_slack, starts, slots, speeds, radii, sets)
             reach = max(float(np.abs(starts[:, :2]).max()), float(np.abs(slots[:, :2]).max()))
             if not (reach <= MAX_MAGNITUDE and t * speeds.max() <= MAX_MAGNITUDE):
                 raise ValueError(f"the episode reaches beyond the supported scale ({MAX_MAGNITUDE:.0e}): poses up to "

@@ -190,3 +190,39 @@ def test_observations_follow_the_named_layout_and_its_documented_table(kw):
     assert at.neighbours.stop - at.neighbours.start == 4 * env.config.k
     assert at.feasibility.stop - at.feasibility.start == (3 if env.config.feasibility_features else 0)
     assert observation_table() in multiagent.__doc__ and "{observation_table}" not in multiagent.__doc__
+
+
+def test_arrival_times_are_checked_by_one_rule_in_every_env():
+    import gymnasium as gym
+
+    for bad in (True, "3", "gap", -1.0, float("nan"), [1.0]):
+        with pytest.raises(ValueError, match="arrival_time must be 'min' or a positive finite number"):
+            formation_v0.parallel_env(arrival_time=bad)
+    for bad in (True, "3", "soon", 0.0, float("inf")):
+        with pytest.raises(ValueError, match="arrival_time must be 'random' or 'min' or 'gap' or a positive"):
+            gym.make("dubins_env/Arrival-v0", arrival_time=bad)
+    env = gym.make("dubins_env/Arrival-v0")
+    with pytest.raises(ValueError, match="arrival_time must be"):
+        env.reset(seed=0, options={"arrival_time": True})
+
+
+def test_arrival_v0_computes_the_feasible_set_of_its_problem_once_per_reset(monkeypatch):
+    import gymnasium as gym
+
+    import planners.feasible
+    from dubins_env import arrival
+
+    calls = []
+    real = planners.feasible.feasible_lengths
+
+    def counted(*args, **kw):
+        calls.append(args)
+        return real(*args, **kw)
+
+    monkeypatch.setattr(arrival, "feasible_lengths", counted)
+    monkeypatch.setattr(planners.schedule, "feasible_lengths", counted)
+    env = gym.make("dubins_env/Arrival-v0", arrival_time="random")
+    for seed in range(5):
+        calls.clear()
+        env.reset(seed=seed)
+        assert len(calls) == 1  # drawn once, and not again for the arrival time
