@@ -125,7 +125,7 @@ class Fleet:
         self.steps[envs] += 1
         self.time[envs] = self.steps[envs] * self.dt  # counted, not summed: no drift, no sliver steps
 
-    def errors(self, envs=slice(None)) -> tuple:
+    def slot_errors(self, envs=slice(None)) -> tuple:
         """``(position_error, heading_error)``, each (E, N): distance to the slot and the
         absolute wrapped heading difference."""
         d = self.poses[envs] - self.slots[envs]

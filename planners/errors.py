@@ -8,16 +8,23 @@ from typing import Any, Optional
 class InfeasibleLengthError(ValueError):
     """No curvature-bounded path (or common arrival) has the requested length or time.
 
-    Attributes: ``length`` (what was asked; a time for a schedule), ``below`` and
-    ``above`` (the nearest feasible values under and over it; ``None`` where there is
-    none) and ``feasible`` (the :class:`~planners.FeasibleLengths`, or the common
-    feasible times of a schedule, as intervals).
+    Attributes: ``quantity`` (``"length"``, or ``"time"`` for a schedule's arrival time),
+    ``value`` (what was asked, in that quantity; ``length`` and ``time`` name it too, the
+    other one is ``None``), ``below`` and ``above`` (the nearest feasible values under and
+    over it, same quantity; ``None`` where there is none) and ``feasible`` (the
+    :class:`~planners.FeasibleLengths`, or the common feasible times of a schedule, as
+    intervals).
     """
 
     def __init__(self, message: str, *, length: Optional[float] = None, below: Optional[float] = None,
-                 above: Optional[float] = None, feasible: Any = None):
+                 above: Optional[float] = None, feasible: Any = None, time: Optional[float] = None):
         super().__init__(message)
-        self.length, self.below, self.above, self.feasible = length, below, above, feasible
+        if length is not None and time is not None:
+            raise ValueError("an InfeasibleLengthError is about a length or a time, not both")
+        self.quantity = "time" if time is not None else "length"
+        self.value = time if time is not None else length
+        self.length, self.time = length, time
+        self.below, self.above, self.feasible = below, above, feasible
 
     @classmethod
     def for_length(cls, length: float, feasible) -> "InfeasibleLengthError":

@@ -120,5 +120,5 @@ def _in_window(window, common: Intervals, times) -> float:
     raise InfeasibleLengthError(
         f"no common arrival time in the window [{t_lo:.12g}, {t_hi:.12g}]: {why}; "
         f"nearest common times: below {below_txt}, above {above_txt}",
-        length=t_lo, below=below, above=above, feasible=common,
+        time=t_lo, below=below, above=above, feasible=common,
     )

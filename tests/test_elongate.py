@@ -60,6 +60,7 @@ def test_lengths_in_the_gap_or_below_lm_raise():
     err = info.value
     assert isinstance(err, ValueError)
     assert err.below == fs.l1 and err.above == fs.l2 and err.length == mid
+    assert err.quantity == "length" and err.value == mid and err.time is None
     assert f"{fs.l1:.12g}" in str(err) and f"{fs.l2:.12g}" in str(err)
     with pytest.raises(InfeasibleLengthError) as info:
         elongate(start, goal, fs.lm * 0.5)

@@ -48,6 +48,7 @@ def test_window_gives_the_earliest_common_time_inside_it():
     err = info.value
     assert "vehicles [0] cannot arrive" in str(err)
     assert err.below == pytest.approx(fs2.l1) and err.above == pytest.approx(fs2.l2)
+    assert err.quantity == "time" and err.time == err.value == 3.0 and err.length is None
     with pytest.raises(ValueError, match="window"):
         schedule_arrival(start, goal, window=(5.0, 1.0))
 
