@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from dubins_env import formation_v0
-from dubins_env.vector import FormationVectorEnv
+from dubins_env.formation_vector import FormationVectorEnv
 
 
 def timed(step, seconds: float) -> float:

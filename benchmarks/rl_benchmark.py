@@ -88,7 +88,7 @@ def train(variant: str, seed: int, timesteps: int, run_dir: str):
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from dubins_env.sb3 import SB3Policy, learning_curve_callback, save_curve, vehicle_vec_env
-    from dubins_env.vector import FormationVectorEnv
+    from dubins_env.formation_vector import FormationVectorEnv
 
     torch.set_num_threads(1)
     os.makedirs(run_dir, exist_ok=True)

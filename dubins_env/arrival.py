@@ -1,7 +1,7 @@
 """``dubins_env/Arrival-v0``: one Dubins vehicle must reach an oriented goal at time ``T``.
 
 The single-vehicle version of the formation task (same core, rewards and observation
-layout as :mod:`dubins_env.multiagent`, with no neighbours). The point is the timing: a
+layout as :mod:`dubins_env.formation_parallel`, with no neighbours). The point is the timing: a
 curvature-bounded vehicle cannot fly every length, so ``T`` is drawn from what is feasible.
 
 | | |

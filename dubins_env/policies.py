@@ -7,7 +7,7 @@ A policy is any object with
   ``time`` and ``arrival_time`` a planner may use;
 - ``act(env, observations) -> {agent: action}``: one action per live agent.
 
-The three baselines also drive a :class:`~dubins_env.vector.FormationVectorEnv`:
+The three baselines also drive a :class:`~dubins_env.formation_vector.FormationVectorEnv`:
 ``reset(envs)`` once after ``envs.reset``, then ``act(envs, observations)`` returns a
 ``(num_envs, N)`` action array; envs that autoreset are re-planned by the policy itself.
 
@@ -40,7 +40,7 @@ class Policy:
 
 
 class EnvView:
-    """Env ``e`` of a :class:`~dubins_env.vector.FormationVectorEnv`, seen through the
+    """Env ``e`` of a :class:`~dubins_env.formation_vector.FormationVectorEnv`, seen through the
     read-only attributes the baselines read from a parallel env (``poses``, ``slots``,
     ``speeds``, ``radii``, ``dt``, ``time``, ``arrival_time``, ``remaining_durations()``);
     its agents are the vehicle indices."""
@@ -63,13 +63,13 @@ class EnvView:
 
 
 def _is_vector(env) -> bool:
-    from .vector import FormationVectorEnv
+    from .formation_vector import FormationVectorEnv
 
     return isinstance(env, FormationVectorEnv)
 
 
 class _PerEnv(Policy):
-    """A baseline that drives a :class:`~dubins_env.vector.FormationVectorEnv` too:
+    """A baseline that drives a :class:`~dubins_env.formation_vector.FormationVectorEnv` too:
     ``reset(envs)`` and ``act(envs, observations)`` then work on every env, ``act``
     returning a ``(num_envs, N)`` action array. An env that autoresets (its step count went
     back) is reset in the policy at the next ``act``."""
@@ -133,7 +133,7 @@ class OraclePolicy(_PerEnv):
     counts those. ``plans`` holds the paths planned at reset (``env.set_planned_paths(plans)``
     draws them).
 
-    On a :class:`~dubins_env.vector.FormationVectorEnv` the paths of every env are planned
+    On a :class:`~dubins_env.formation_vector.FormationVectorEnv` the paths of every env are planned
     in one batched call (:func:`planners.batch.elongate`) and ``plans`` is a list, one dict
     per env; each env is flown exactly as the single env would be.
     """

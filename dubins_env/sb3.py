@@ -2,7 +2,7 @@
 
 - :class:`SB3Policy` turns a trained SB3 model into a :mod:`dubins_env.policies` policy, so
   that :func:`dubins_env.evaluation.evaluate` scores it like the baselines.
-- :func:`vehicle_vec_env` presents a :class:`~dubins_env.vector.FormationVectorEnv` to SB3
+- :func:`vehicle_vec_env` presents a :class:`~dubins_env.formation_vector.FormationVectorEnv` to SB3
   as a ``VecEnv`` with one entry per vehicle (``num_envs * n_agents``), for parameter-shared
   training on the batched core.
 """

@@ -20,7 +20,7 @@ import os
 from dubins_env import formation_v0
 from dubins_env.evaluation import evaluate, json_ready
 from dubins_env.sb3 import SB3Policy, learning_curve_callback, save_curve, vehicle_vec_env
-from dubins_env.vector import FormationVectorEnv
+from dubins_env.formation_vector import FormationVectorEnv
 
 
 def main() -> None:

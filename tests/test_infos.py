@@ -10,7 +10,7 @@ import dubins_env  # noqa: F401  (registers the ids)
 from dubins_env import formation_v0
 from dubins_env.evaluation import run_episode
 from dubins_env.policies import OraclePolicy, ShortestPolicy
-from dubins_env.vector import MASKED_BY_FINAL, FormationVectorEnv
+from dubins_env.formation_vector import MASKED_BY_FINAL, FormationVectorEnv
 
 RUNNING = ("time", "time_to_go", "collisions", "episode_end", "arrival_time", "min_common_time", "formation_error",
            "heading_rmse", "shape_error", "success", "position_errors", "heading_errors", "arrived",

@@ -100,3 +100,13 @@ def test_the_architecture_table_lists_every_module_and_the_layers_hold():
     assert listed == modules
     for path in (root / "planners").glob("*.py"):
         assert not re.search(r"^\s*(from|import) dubins_env", path.read_text(), flags=re.M), path.name
+
+
+def test_former_module_names_still_give_the_same_envs():
+    from dubins_env import centralized, formation_env, formation_parallel, formation_vector, multiagent, vector
+
+    assert vector.FormationVectorEnv is formation_vector.FormationVectorEnv
+    assert vector.make_vector_env is formation_vector.make_vector_env
+    assert multiagent.FormationParallelEnv is formation_parallel.FormationParallelEnv
+    assert multiagent.raw_env is formation_parallel.raw_env
+    assert centralized.FormationEnv is formation_env.FormationEnv

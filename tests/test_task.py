@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from dubins_env import formation_v0
-from dubins_env.vector import FormationVectorEnv
+from dubins_env.formation_vector import FormationVectorEnv
 from planners.kinematics import step_count
 
 BAD_OPTIONS = [
@@ -176,7 +176,7 @@ def test_nearest_neighbours_in_blocks_are_those_of_one_pass():
 
 @pytest.mark.parametrize("kw", [{}, {"feasibility_features": True, "n_neighbours": 3}, {"n_agents": 1}])
 def test_observations_follow_the_named_layout_and_its_documented_table(kw):
-    from dubins_env import multiagent
+    from dubins_env import formation_parallel as multiagent
     from dubins_env.task import observation_table
 
     env = formation_v0.parallel_env(**kw)

@@ -6,7 +6,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 from dubins_env import formation_v0
-from dubins_env.vector import FormationVectorEnv
+from dubins_env.formation_vector import FormationVectorEnv
 
 
 def test_spaces_shapes_and_dtypes():

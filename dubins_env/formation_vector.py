@@ -1,0 +1,231 @@
+"""``FormationVectorEnv``: many formation episodes stepped as one array program.
+
+A :class:`gymnasium.vector.VectorEnv` over ``num_envs`` copies of the formation task (the
+same :class:`~dubins_env.task.FormationTask` core as ``formation_v0`` and
+``Formation-v0``, not a loop over env objects). It is also the ``vector_entry_point`` of
+``dubins_env/Formation-v0``, so ``gymnasium.make_vec("dubins_env/Formation-v0",
+num_envs=8)`` builds it with Formation-v0's single spaces:
+
+| | |
+| --- | --- |
+| ``single_observation_space`` | ``observation_layout="per_vehicle"`` (the class's default, for parameter-shared training): ``Box(-inf, inf, (N, D), float32)``, the per-vehicle observations of ``formation_v0``; ``"joint"`` (the default of ``make_vec``): ``Box(-inf, inf, (N * D,), float32)``, exactly Formation-v0's |
+| ``single_action_space`` | ``Box(-1, 1, (N,), float32)`` turn commands (``action_type="discrete"``: ``MultiDiscrete([3] * N)``), as Formation-v0 |
+| reward | (num_envs,) sum over the env's vehicles, as Formation-v0; per-vehicle rewards in ``info["agent_rewards"]`` (num_envs, N) |
+| autoreset | ``AutoresetMode.NEXT_STEP``: the step after an episode ends resets that env (its action is ignored, reward 0) |
+| reset | ``seed``: None, an int (env ``i`` gets ``seed + i``) or a list of ``num_envs`` ints or Nones; ``options={"reset_mask": mask}`` (bool, (num_envs,)) resets only the masked envs and leaves the others running |
+| info | Formation-v0's info batched over envs, the same keys at every step, each with its ``_key`` mask (see below) |
+
+Every key is in every info, as an array over envs (``(num_envs,)``, or ``(num_envs, N)`` per
+vehicle), finite, with a boolean ``_key`` mask as Gymnasium's vector envs use them:
+
+- running quantities, ``_key`` all True: ``time``, ``time_to_go``, ``collisions``, ``episode_end``
+  (the env's episode ended in this step), ``min_common_time``, ``agent_rewards``,
+  ``arrived``, ``arrival_times`` (-1.0 where not arrived), ``all_arrived``;
+- episode results, ``_key`` True only where ``episode_end``: ``formation_error``,
+  ``heading_rmse``, ``shape_error``, ``success``, ``position_errors``, ``heading_errors``
+  (elsewhere -1.0, and False for ``success``), ``arrival_spread`` (-1.0 unless all
+  arrived), and ``arrival_time`` (the episode's ``T`` everywhere; its mask marks the end,
+  as before).
+
+    from dubins_env.formation_vector import FormationVectorEnv
+    envs = FormationVectorEnv(num_envs=1024, n_agents=6)
+    obs, info = envs.reset(seed=0)               # obs: (1024, 6, D)
+    obs, rew, term, trunc, info = envs.step(envs.action_space.sample())
+
+Every keyword of ``formation_v0`` works here (``formation``, ``scenario``, ``dt``, ``reward``, ...).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, Optional
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .adapter import readonly
+from .task import FormationTask, TaskConfig
+
+OBSERVATION_LAYOUTS = ("per_vehicle", "joint")
+# episode results (and, as before, the arrival time): their ``_key`` mask is True only where
+# the episode ended in this step
+MASKED_BY_FINAL = ("formation_error", "heading_rmse", "shape_error", "success", "position_errors", "heading_errors",
+           "arrival_spread", "arrival_time")
+
+
+def _seeds(seed, num_envs: int) -> list:
+    """One seed (int or None) per env from ``seed``: None, an int, or a list of num_envs."""
+    if seed is None:
+        return [None] * num_envs
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_)) and seed >= 0:
+        return [int(seed) + i for i in range(num_envs)]
+    if isinstance(seed, (list, tuple, np.ndarray)):
+        seeds = list(seed)
+        ok = all(s is None or (isinstance(s, (int, np.integer)) and not isinstance(s, (bool, np.bool_)) and s >= 0)
+                 for s in seeds)
+        if len(seeds) == num_envs and ok:
+            return [None if s is None else int(s) for s in seeds]
+    raise ValueError(f"seed must be None, a non-negative int or a list of num_envs={num_envs} non-negative ints or Nones; "
+                     f"got {seed!r}")
+
+
+class FormationVectorEnv(VectorEnv):
+    """See the module docstring."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int, n_agents: int = 6, observation_layout: str = "per_vehicle",
+                 autoreset_mode: Any = AutoresetMode.NEXT_STEP, render_mode: Optional[str] = None, **kwargs: Any):
+        if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, bool) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer; got {num_envs!r}")
+        if observation_layout not in OBSERVATION_LAYOUTS:
+            raise ValueError(f"observation_layout must be one of {OBSERVATION_LAYOUTS}; got {observation_layout!r}")
+        if render_mode is not None:
+            raise ValueError(f"FormationVectorEnv does not render (render_mode must be None); got {render_mode!r}")
+        try:
+            self.autoreset_mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            raise ValueError(f"autoreset_mode must be one of {[m.value for m in AutoresetMode]}; "
+                             f"got {autoreset_mode!r}") from None
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
+        self.num_envs = int(num_envs)
+        self.observation_layout = observation_layout
+        self.config = TaskConfig(n_agents=n_agents, **kwargs)
+        self.task = FormationTask(self.config, num_envs=self.num_envs)
+        n, d = self.config.n_agents, self.config.obs_dim
+        shape = (n, d) if observation_layout == "per_vehicle" else (n * d,)
+        self.single_observation_space = spaces.Box(-np.inf, np.inf, shape, np.float32)
+        if self.config.action_type == "discrete":
+            self.single_action_space = spaces.MultiDiscrete([3] * n)
+        else:
+            self.single_action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._rngs = [np.random.default_rng() for _ in range(self.num_envs)]
+        self._needs_reset = np.ones(self.num_envs, dtype=bool)
+        self._ones = np.ones(self.num_envs, dtype=bool)
+        self.render_mode = None
+
+    def reset(self, *, seed=None, options: Optional[Dict[str, Any]] = None):
+        """Reset every env, or with ``options={"reset_mask": mask}`` only the masked ones.
+
+        ``seed``: None (keep each env's generator), an int (env ``i`` is seeded with
+        ``seed + i``) or a list of ``num_envs`` ints or Nones (with a mask, the seeds of
+        envs outside it are not used). Returns the observations of every env (the unmasked
+        ones as they are) and the info of the reset envs (with a mask, the others' entries
+        are 0 and their ``_key`` masks False, as in Gymnasium's vector envs).
+        """
+        seeds = _seeds(seed, self.num_envs)
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if options:
+            raise ValueError(f"FormationVectorEnv.reset takes only the option 'reset_mask'; got {sorted(options)}")
+        if mask is None:
+            mask = self._ones
+        elif not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (self.num_envs,)
+                  and mask.any()):
+            raise ValueError(f"options['reset_mask'] must be a numpy bool array of shape ({self.num_envs},) with "
+                             f"at least one True; got {mask!r}")
+        if isinstance(seed, (int, np.integer)):
+            self.action_space.seed(int(seed))
+        for e in np.flatnonzero(mask):
+            if seeds[e] is not None:
+                self._rngs[e] = np.random.default_rng(seeds[e])
+            self.task.reset(e, self._rngs[e])
+        self._needs_reset[mask] = False
+        final = np.zeros(self.num_envs, dtype=bool)
+        only = None if mask is self._ones else mask  # as Gymnasium: a masked reset informs of the reset envs
+        return self._observe(), self._info(np.zeros((self.num_envs, self.config.n_agents)), final, only=only)
+
+    def step(self, actions):
+        actions = np.asarray(actions)
+        expected = (self.num_envs, self.config.n_agents)
+        if actions.shape != expected:
+            raise ValueError(f"actions must have shape {expected} (num_envs, n_agents); got {actions.shape}")
+        self.task.commands(actions)  # refuse bad actions before any env is reset or stepped
+        mode = self.autoreset_mode
+        if mode == AutoresetMode.DISABLED and self._needs_reset.any():
+            raise ValueError(f"the episodes of envs {np.flatnonzero(self._needs_reset).tolist()} have ended and "
+                             "autoreset_mode is DISABLED: reset them first (reset(options={'reset_mask': mask}))")
+        rewards = np.zeros(expected)
+        terminated = np.zeros(self.num_envs, dtype=bool)
+        truncated = np.zeros(self.num_envs, dtype=bool)
+        live = np.flatnonzero(~self._needs_reset)  # NEXT_STEP: the others reset now, their actions ignored
+        if mode == AutoresetMode.NEXT_STEP:
+            for e in np.flatnonzero(self._needs_reset):
+                self.task.reset(e, self._rngs[e])
+        if live.size:
+            r, te, tr = self.task.step(actions[live], envs=live)
+            rewards[live], terminated[live], truncated[live] = r, te, tr
+        ended = terminated | truncated
+        self._needs_reset = ended.copy()
+        if mode != AutoresetMode.SAME_STEP or not ended.any():
+            return self._observe(), rewards.sum(axis=1), terminated, truncated, self._info(rewards, ended)
+        # SAME_STEP, as Gymnasium's SyncVectorEnv: the ended envs' last observation and info go
+        # into final_obs and final_info; the returned ones start their next episode
+        final_obs = np.full(self.num_envs, None, dtype=object)
+        last = self._observe()
+        for e in np.flatnonzero(ended):
+            final_obs[e] = last[e]
+        final_info = self._info(rewards, ended, only=ended)
+        total = rewards.sum(axis=1)
+        self.reset_finished()
+        rewards[ended] = 0.0  # the info of a reset env is its reset info
+        info = self._info(rewards, np.zeros(self.num_envs, dtype=bool))
+        info.update(final_obs=final_obs, _final_obs=ended.copy(), final_info=final_info, _final_info=ended.copy())
+        return self._observe(), total, terminated, truncated, info
+
+    def reset_finished(self) -> np.ndarray:
+        """Reset now the envs whose episodes ended in the last step (rather than at the next
+        step, for libraries that expect same-step autoreset); returns the observations."""
+        for e in np.flatnonzero(self._needs_reset):
+            self.task.reset(e, self._rngs[e])
+        self._needs_reset[:] = False
+        return self._observe()
+
+    def _observe(self) -> np.ndarray:
+        obs = self.task.observe()
+        return obs if self.observation_layout == "per_vehicle" else obs.reshape(self.num_envs, -1)
+
+    def _info(self, agent_rewards: np.ndarray, final: np.ndarray, only: Optional[np.ndarray] = None) -> Dict[str, Any]:
+        info: Dict[str, Any] = self.task.infos(final)
+        info["agent_rewards"] = agent_rewards.copy()
+        for key in list(info):
+            info["_" + key] = final.copy() if key in MASKED_BY_FINAL else self._ones.copy()
+        if only is not None:  # the envs in ``only`` have this info, the others zeros
+            for key in list(info):
+                if not key.startswith("_"):
+                    info[key][~only] = 0
+                    info["_" + key] &= only
+        return info
+
+    def state(self) -> np.ndarray:
+        """The global state of every env, (num_envs, state_dim) float32: ``formation_v0``'s ``state()``."""
+        return self.task.state()
+
+    @property
+    def poses(self) -> np.ndarray:
+        """(num_envs, N, 3), read-only."""
+        return readonly(self.task.fleet.poses)
+
+    @property
+    def slots(self) -> np.ndarray:
+        """(num_envs, N, 3), read-only."""
+        return readonly(self.task.fleet.slots)
+
+    @property
+    def arrival_time(self) -> np.ndarray:
+        return self.task.fleet.arrival_time.copy()
+
+
+def make_vector_env(num_envs: int = 1, observation_layout: str = "joint", max_episode_steps: Optional[int] = None,
+                    **kwargs: Any) -> FormationVectorEnv:
+    """The ``vector_entry_point`` of ``dubins_env/Formation-v0``: Formation-v0's single spaces
+    by default (``observation_layout="per_vehicle"`` for parameter-shared training).
+    ``max_episode_steps`` (which ``gymnasium.make_vec`` may pass) is the env's ``max_cycles``."""
+    if max_episode_steps is not None:
+        if kwargs.get("max_cycles") is not None:
+            raise ValueError("give max_episode_steps or max_cycles, not both")
+        kwargs["max_cycles"] = max_episode_steps
+    return FormationVectorEnv(num_envs, observation_layout=observation_layout, **kwargs)
