@@ -126,3 +126,15 @@ def test_batch_snaps_the_same_way():
         if fs.has_gap:
             assert fb.first_hi[i] == pytest.approx(fs.intervals[0][1], rel=1e-9, abs=1e-9), (goal, fs)
             assert fb.second_lo[i] == pytest.approx(fs.intervals[1][0], rel=1e-9, abs=1e-9), (goal, fs)
+
+
+def test_a_sliver_first_interval_is_built_to_snap():
+    # the goal's right circle 3e-10 radii from the start's: [lm, l1] is 1e-11 wide, below
+    # what the snapped words resolve; every length of it is built to SNAP, and verified
+    goal = (0.2727447696768694, -0.03791357426529174, 6.0069404902946655)
+    fs = feasible_lengths(START, goal)
+    assert fs.has_gap and 0.0 < fs.l1 - fs.lm <= SLIVER
+    for s in np.linspace(fs.lm, fs.l1, 7):
+        path = elongate(START, goal, float(s))
+        verify_path(path, START, goal, 1.0, length=float(s))
+        assert abs(path.length - s) <= SNAP
