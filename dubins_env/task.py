@@ -125,7 +125,12 @@ def _choice(value, allowed, name: str):
 
 @dataclass
 class TaskConfig:
-    """Every constructor argument of the environments, validated (see the env docstrings)."""
+    """Every constructor argument of the environments, validated (see the env docstrings).
+
+    ``speed`` and ``radius`` are the arguments as given (a number, or one per vehicle);
+    ``speeds`` and ``radii`` (derived, arrays of shape (N,)) are what every vehicle gets.
+    ``slots`` (N, 3) are the formation's, from ``formation``.
+    """
 
     n_agents: int = 6
     formation: Any = "triangle"
