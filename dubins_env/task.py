@@ -313,6 +313,12 @@ class FormationTask:
                         np.where(in_gap, np.minimum(budget - fb.first_hi, fb.second_lo - budget), 0.0))
         self._potential[envs] = (-dist / f.radii[envs].reshape(-1)).reshape(len(envs), n)
 
+    @property
+    def potential(self) -> np.ndarray:
+        """The shaping potential ``Phi = -dist(v_i (T - t), F_i) / r_i`` of every vehicle (E, N),
+        a copy; 0 when neither shaping nor feasibility features are on."""
+        return self._potential.copy()
+
     def commands(self, actions: np.ndarray) -> np.ndarray:
         """Turn commands in [-1, 1] from raw actions (E, N): clipped, or mapped from Discrete(3)."""
         a = np.asarray(actions)

@@ -146,7 +146,7 @@ def test_shaped_potential_is_the_distance_to_the_feasible_set():
     fs = feasible_lengths(env.poses[0], env.slots[0])
     b = env.length_drawn
     assert fs.l1 < b < fs.l2
-    assert env.task._potential[0, 0] == pytest.approx(-min(b - fs.l1, fs.l2 - b), rel=1e-12)
+    assert env.task.potential[0, 0] == pytest.approx(-min(b - fs.l1, fs.l2 - b), rel=1e-12)
 
 
 def test_arrival_time_modes():

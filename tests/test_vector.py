@@ -27,7 +27,7 @@ def test_each_env_matches_the_single_env_step_for_step():
     obs, _ = envs.reset(seed=10)
     singles = [formation_v0.parallel_env(reward="shaped") for _ in range(num)]
     for i, env in enumerate(singles):
-        env._np_random = np.random.default_rng(10 + i)
+        env.np_random = np.random.default_rng(10 + i)
         o, _ = env.reset()
         assert np.array_equal(np.stack([o[a] for a in env.possible_agents]), obs[i])
     rng = np.random.default_rng(0)
