@@ -18,7 +18,7 @@ import numpy as np
 
 from .feasible import MEMBER_TOL
 from .pose import MAX_COORD, MAX_HEADING, RADIUS_RANGE, real_array
-from .constants import REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI
+from .constants import REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the codes of FeasibleBatch.region)
 from .words import _CENTRE_WINDOW, CENTRE_SNAPS, LABELS, SNAP, STRAIGHT_SNAP
 
 _CCC = {"LRL": (4, 5), "RLR": (6, 7)}  # indices of the two solutions in LABELS

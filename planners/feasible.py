@@ -37,7 +37,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple, Optional, Sequence, Tuple
 
-from .constants import MEMBER_TOL, REGIONS, TWIN_TIE, TWO_PI
+from .constants import MEMBER_TOL, REGIONS, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the names of FeasibleLengths.region)
 from .dubins import best, candidates
 from .pose import Pose, as_pose, check_radius
 from .words import CCC_LABELS, CSC_LABELS, SNAP, centre_distances, relative

@@ -1,6 +1,5 @@
 """Formation slots."""
 import numpy as np
-import pytest
 
 from dubins_env import formation_v0
 

@@ -1,5 +1,4 @@
 """Baselines: the oracle flies the elongated paths, shortest arrives early, random is seeded."""
-import math
 
 import numpy as np
 import pytest
@@ -7,7 +6,6 @@ import pytest
 from dubins_env import formation_v0
 from dubins_env.evaluation import evaluate, run_episode
 from dubins_env.policies import OraclePolicy, Policy, ShortestPolicy
-from planners import Path, Segment, shortest_path
 
 
 @pytest.mark.parametrize("case", "ABC")
