@@ -109,3 +109,18 @@ def test_huge_lengths_and_coordinates():
     start, goal = (1e6, -1e6, 0.4), (1e6 + 3.0, -1e6 + 1.0, 2.0)
     for s in (feasible_lengths(start, goal).l2 if feasible_lengths(start, goal).has_gap else 20.0, 1e5):
         verify_path(elongate(start, goal, s), start, goal, 1.0, length=s)
+
+
+@pytest.mark.parametrize("pair, r, want", [
+    # 2.5e-12 below an isolated lm, and 2.1e-12 above an l1: in the set by its membership
+    # tolerance, and both raised RuntimeError before they were built at the interval's end
+    (((-0.6609239457684675, -2.0385029005952813, 1.7352450507445782),
+      (0.5602649853544008, 8.58102784899728e-05, 1.5977508238651081)), 1.0, 2.5480417881830713),
+    (((0.24847483676097948, 2.634894976671063, -0.7127745738707256),
+      (1.6555967876432778, 3.3124527810106086, 0.1657764861743889)), 0.5, 2.0728210147392296),
+])
+def test_lengths_accepted_at_the_edge_of_the_membership_tolerance_are_built(pair, r, want):
+    assert want in feasible_lengths(*pair, r)
+    path = elongate(*pair, want, r)
+    verify_path(path, *pair, r, length=want)
+    assert abs(path.length - want) <= 1e-12 * max(want, r) * (1 + 1e-9)
