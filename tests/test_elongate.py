@@ -123,4 +123,4 @@ def test_lengths_accepted_at_the_edge_of_the_membership_tolerance_are_built(pair
     assert want in feasible_lengths(*pair, r)
     path = elongate(*pair, want, r)
     verify_path(path, *pair, r, length=want)
-    assert abs(path.length - want) <= 1e-12 * max(want, r) * (1 + 1e-9)
+    assert abs(path.length - want) <= 1e-12 * max(want, r) + 4 * math.ulp(want)  # the tolerance, to rounding
