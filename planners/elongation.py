@@ -362,10 +362,7 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
         raise InfeasibleLengthError.for_length(want, fs)
     # a length accepted within the membership tolerance just outside an interval is built
     # at that interval's end (at most MEMBER_TOL relative away: the length tolerance)
-    for lo, hi in fs.intervals:
-        if lo - fs._tol(want) <= want <= hi + fs._tol(want):
-            want = min(max(want, lo), hi)
-            break
+    want = fs.clamp(want)
     tol = LENGTH_TOL * max(want, r)
     shortest = build_path(s, r, label[:3], dict(cands)[label])
     extra = want - fs.lm

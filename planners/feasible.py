@@ -80,6 +80,16 @@ class FeasibleLengths:
         tol = self._tol(value)
         return any(lo - tol <= value <= hi + tol for lo, hi in self.intervals)
 
+    def clamp(self, s: float) -> float:
+        """``s`` (a member, ``s in self``) moved onto the interval it belongs to: a length the
+        membership tolerance accepts just outside an interval becomes that interval's end."""
+        value = float(s)
+        tol = self._tol(value)
+        for lo, hi in self.intervals:
+            if lo - tol <= value <= hi + tol:
+                return min(max(value, lo), hi)
+        raise ValueError(f"{value!r} is not a feasible length: the feasible lengths are {self.intervals}")
+
     def next_feasible(self, s: float) -> float:
         """The smallest feasible length ``>= s`` (``s`` itself when feasible)."""
         value = float(s)
