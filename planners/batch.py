@@ -18,8 +18,8 @@ import numpy as np
 
 from .feasible import MEMBER_TOL
 from .pose import MAX_COORD, MAX_HEADING, RADIUS_RANGE, real_array
-from .constants import REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the codes of FeasibleBatch.region)
-from .words import _CENTRE_WINDOW, CENTRE_SNAPS, LABELS, SNAP, STRAIGHT_SNAP
+from .constants import LOOP_ARC, REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the codes of FeasibleBatch.region)
+from .words import _CENTRE_WINDOW, CENTRE_SNAPS, LABELS, SNAP, STRAIGHT_SNAP, _centre_offset, snap_centres
 
 _CCC = {"LRL": (4, 5), "RLR": (6, 7)}  # indices of the two solutions in LABELS
 
@@ -117,22 +117,44 @@ def relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray):
     return X, Y, b
 
 
+def _undone(X, Y, sb, cb) -> np.ndarray:
+    """Where :func:`planners.words._near_tangencies` finds pairs to make tangent together."""
+    near = np.zeros(len(X), dtype=np.int64)
+    coincident = np.zeros(len(X), dtype=bool)
+    inexact = np.zeros(len(X), dtype=bool)
+    for start_side, goal_side, distance in CENTRE_SNAPS:
+        d = _norm(*_centre_offset(X, Y, sb, cb, start_side, goal_side))
+        within = np.abs(d - distance) <= _CENTRE_WINDOW
+        if distance == 0.0:
+            coincident |= within
+        else:
+            near += within
+            inexact |= within & (d != distance)
+    return (near >= 2) & ~coincident & inexact
+
+
 def _snap_centres(X, Y, b, where) -> None:
     """:func:`planners.words.snap_centres`, in place, on the queries ``where``."""
     sb, cb = np.sin(b), np.cos(b)
+    X0, Y0 = X.copy(), Y.copy()
+    moved = np.zeros(len(X), dtype=bool)
     for start_side, goal_side, distance in CENTRE_SNAPS:
-        sy = 1.0 if start_side == "L" else -1.0
-        if goal_side == "L":
-            vx, vy = X - sb, Y + cb - sy
-        else:
-            vx, vy = X + sb, Y - cb - sy
+        vx, vy = _centre_offset(X, Y, sb, cb, start_side, goal_side)
         d = _norm(vx, vy)
         near = where & (np.abs(d - distance) <= _CENTRE_WINDOW) & (d != distance)
+        if (start_side, goal_side, distance) == ("L", "L", 0.0):  # words._right_is_nearer
+            right = _norm(*_centre_offset(X, Y, sb, cb, "R", "R"))
+            near &= ~((right < d) | ((right == d) & (sb < 0.0)))
         if near.any():
             idx = np.flatnonzero(near)
             k = -1.0 if distance == 0.0 else (distance - d[idx]) / d[idx]
             X[idx] += k * vx[idx]
             Y[idx] += k * vy[idx]
+            moved[idx] = True
+    # the rare queries whose projections undid each other: the scalar code, query by query
+    rows = np.flatnonzero(moved)
+    for i in rows[_undone(X[rows], Y[rows], sb[rows], cb[rows])]:
+        X[i], Y[i] = snap_centres(float(X0[i]), float(Y0[i]), float(b[i]))
 
 
 def _csc_same(vx, vy, b, left):
@@ -287,6 +309,22 @@ def _shortest_chunk(s, g, r, words):
     return r * best
 
 
+def _ccc_short_long(cands, lengths, lm, tie):
+    """Each CCC word's short and long lengths (NaN where it does not exist), with the
+    scalar rule for the shortest path plus a loop (``ccc`` in ``planners.feasible._analyse``)."""
+    loop = lm + TWO_PI
+    short, long_ = {}, {}
+    for w, (i, j) in _CCC.items():
+        a, b = lengths[i], lengths[j]
+        loop_a, loop_b = ((np.fmin(np.fmin(cands[k][0], cands[k][1]), cands[k][2]) <= LOOP_ARC)
+                          & (np.abs(lengths[k] - loop) <= tie) for k in (i, j))
+        genuine = np.fmax(np.where(loop_a | (a <= lm + tie), np.nan, a), np.where(loop_b | (b <= lm + tie), np.nan, b))
+        either = loop_a | loop_b
+        short[w] = np.where(either, lm, np.fmin(a, b))
+        long_[w] = np.where(either, np.where(np.isnan(genuine), loop, genuine), np.fmax(a, b))
+    return short, long_
+
+
 def _nan_inf(a: np.ndarray) -> np.ndarray:
     return np.where(np.isnan(a), np.inf, a)
 
@@ -338,10 +376,9 @@ def _feasible_chunk(s, g, r) -> FeasibleBatch:
     ]))):
         region[cond] = code
     with np.errstate(invalid="ignore"):
-        short = {w: np.fmin(lengths[i], lengths[j]) for w, (i, j) in _CCC.items()}
-        long_ = {w: np.fmax(lengths[i], lengths[j]) for w, (i, j) in _CCC.items()}
-        l1 = np.maximum(np.fmax(_nan_inf(short["LRL"]), _nan_inf(short["RLR"])), lm)
         tie = TWIN_TIE * (1.0 + lm)
+        short, long_ = _ccc_short_long(cands, lengths, lm, tie)
+        l1 = np.maximum(np.fmax(_nan_inf(short["LRL"]), _nan_inf(short["RLR"])), lm)
         csc = lengths[:4]
         others = np.where(csc > lm + tie, csc, np.inf)
         others = _nan_inf(others).min(axis=0)
@@ -351,7 +388,7 @@ def _feasible_chunk(s, g, r) -> FeasibleBatch:
     l1 = np.where(coincident, 0.0, l1)
     l2 = np.where(coincident, TWO_PI, l2)
     inf = np.full(len(lm), np.inf)
-    first_hi = np.where(l1 < l2 - tie, l1, np.where(l1 <= l2 + tie, lm, inf))
+    first_hi = np.where(l1 < l2 - tie, l1, inf)
     first_hi = np.where(coincident, 0.0, first_hi)
     second_lo = np.where(np.isinf(first_hi), inf, l2)
     first_hi = np.where(nabla, first_hi, inf)

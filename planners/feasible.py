@@ -7,25 +7,30 @@ CSC, and none of O1..O5 holds), where it is ``[lm, l1] U [l2, inf)`` with
 - ``l1 = max(len RLR^s, len LRL^s)`` (the shorter solutions of the CCC words), and
 - ``l2 = min(lm + 2*pi*r, len RLR^l, len LRL^l, the other CSC lengths)``.
 
-Three facts go beyond the paper's lemmas and are checked by this package's tests:
+Four facts go beyond the paper's lemmas and are checked by this package's tests:
 
 - in part of nabla-O the computed ``l1`` is not below ``l2`` (seen for LSL/RSR shortest
   paths, some with ``lm > 2*pi*r``, whose "short" CCC words then have an arc of at least
-  pi, against the paper's Lemma 3); the gap is then empty and the set is ``[lm, inf)``.
-  This is not proved here: it rests on [lm, l1] being reached by the arc family, and it
-  is tested by construction. In 20,000 random pairs (goals within 4 radii) it fires on
-  LSL and RSR shortest paths only (about 1.6% of pairs), and every length tried in
-  ``(lm, l2)`` is built and verified (``test_no_gap_when_l1_is_not_below_l2``); on LSR/RSL
-  it fired only inside the snapping window of tangent circles, where it was wrong (the set
-  jumped to ``[lm, inf)`` and most of it could not be flown) until the goal was snapped to
-  exact tangency (``planners.words.snap_centres``); the threshold sweep of
-  ``tests/test_snapping.py`` builds every length of every set near every threshold;
+  pi, against the paper's Lemma 3); the gap is then empty and the set is ``[lm, inf)``,
+  also when ``l1`` equals ``l2`` to ``1e-9 (1 + lm/r)`` (near O1/O2, where the paths that
+  set them are twins). This is not proved here: it rests on [lm, l1] being reached by the
+  arc family, and it is tested by construction. In 20,000 random pairs (goals within 4
+  radii) it fires on LSL and RSR shortest paths only (about 1.6% of pairs; so it does in
+  60,000 pairs within 1e-11 .. 0.1 radii of a tangency or coincidence), and every length
+  tried in ``(lm, l2)`` is built and verified (``test_no_gap_when_l1_is_not_below_l2``);
+- a CCC solution with an arc of at most ``LOOP_ARC = 1e-6`` rad and a length within
+  ``1e-9 (1 + lm/r)`` of ``lm + 2*pi*r`` is the shortest path plus a full loop (goal
+  circles a hair, 2e-10 .. 1e-6 radii, from tangent or coincident, outside the snapping
+  window: a zero arc of the shortest path became 2 pi). It stands for ``lm`` as its word's
+  short solution, and the word's long one is its other solution (or ``lm + 2*pi*r``):
+  taken for ``l1`` it set ``l1 ~ lm + 2*pi*r >= l2``, and the set read ``[lm, inf)`` where
+  nothing in ``(lm, l2)`` but a sliver at ``lm`` can be flown. So the first interval of
+  such pairs is ``[lm, lm]`` (a sliver of about 1e-10 radii is lost); the sweeps of
+  ``tests/test_snapping.py`` build every length of every set near every threshold;
 - for coincident poses (which the paper excludes) the set is ``{0} U [2*pi*r, inf)``:
   ``lm = l1 = 0``, ``l2 = 2*pi*r``, region ``"nablaO"``;
-- when ``l1`` and ``l2`` agree to ``1e-9 (1 + lm/r)`` relative, both short CCC words are
-  the shortest path plus a loop (near-coincident poses, a few 1e-10 radii apart): ``lm`` is
-  isolated and the set is ``{lm} U [l2, inf)``; the gap-free case needs ``l1 > l2`` beyond
-  that tolerance (in random pairs it exceeds it by at least 3e-3 radii).
+- near-coincident poses (a few 1e-10 radii apart) have both short CCC solutions loops of
+  the shortest path: ``l1 = lm``, ``lm`` is isolated and the set is ``{lm} U [l2, inf)``.
 
 Membership (``s in fs``) allows ``MEMBER_TOL = 1e-12`` relative (to ``max(s, r)``) at
 interval ends, to absorb the rounding of a length the caller computed.
@@ -37,7 +42,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple, Optional, Sequence, Tuple
 
-from .constants import MEMBER_TOL, REGIONS, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the names of FeasibleLengths.region)
+from .constants import LOOP_ARC, MEMBER_TOL, REGIONS, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the names of FeasibleLengths.region)
 from .dubins import best, candidates
 from .pose import Pose, as_pose, check_radius
 from .words import CCC_LABELS, CSC_LABELS, SNAP, centre_distances, relative
@@ -159,24 +164,42 @@ def _analyse(start, goal, radius) -> Analysis:
         return Analysis(fs, s, g, r, (X, Y, b), cands, label)
     inf = math.inf
 
-    def ccc(word: str, pick):
-        pair = [lengths[word + sign] for sign in "+-" if word + sign in lengths]
-        return pick(pair) if pair else inf
-
-    l1 = max(ccc("LRL", min), ccc("RLR", min), lm)  # never below lm (rounding of equal lengths)
     # "the other CSC lengths" leave out lm itself; 1e-9 covers the SNAP of the words, so a
     # twin of the shortest path that differs only by a snapped sliver is not taken for l2
     tie = TWIN_TIE * (1.0 + lm)
+    loop = lm + TWO_PI
+
+    words = dict(cands)
+
+    def is_loop(label: str) -> bool:
+        # an arc of ~0 and a length of lm + 2 pi: the shortest path plus a full loop
+        return min(words[label]) <= LOOP_ARC and abs(lengths[label] - loop) <= tie
+
+    def ccc(word: str) -> Tuple[float, float]:
+        """The word's short and long lengths. At circles a hair from tangent or coincident
+        a solution can be the shortest path plus a full loop (an arc of ~0, the length
+        lm + 2 pi: a zero arc of the shortest path became 2 pi, or the middle circle's loop
+        shows). In the exact geometry that solution is the shortest path itself (the short
+        one) or its loop (the long one), so it stands for lm as the short one, and the long
+        one is the other solution if that is not lm too, else lm + 2 pi. Taken for a
+        pocket's end it set l1 to lm + 2 pi (the paper's Lemma 5 has l1 < lm + 2 pi) and
+        the gap vanished, although no path between lm and l2 could be flown."""
+        labels = [word + sign for sign in "+-" if word + sign in lengths]
+        if not labels:
+            return inf, inf
+        pair = [lengths[label] for label in labels]
+        if not any(is_loop(label) for label in labels):
+            return min(pair), max(pair)
+        longer = [lengths[label] for label in labels if lengths[label] > lm + tie and not is_loop(label)]
+        return lm, max(longer, default=loop)
+
+    lrl, rlr = ccc("LRL"), ccc("RLR")
+    l1 = max(lrl[0], rlr[0], lm)  # never below lm (rounding of equal lengths)
     others = [lengths[lab] for lab in CSC_LABELS if lab in lengths and lengths[lab] > lm + tie]
-    l2 = min([lm + TWO_PI, ccc("LRL", max), ccc("RLR", max)] + others)
-    if l1 < l2 - tie:
-        intervals = ((r * lm, r * l1), (r * l2, inf))
-    elif l1 <= l2 + tie:
-        # Both "short" CCC words are the shortest path plus a loop (seen for near-tangent
-        # pairs a few 1e-7 radii apart): there is no pocket to deform in, lm is isolated.
-        intervals = ((r * lm, r * lm), (r * l2, inf))
-    else:
-        intervals = ((r * lm, inf),)
+    l2 = min([loop, lrl[1], rlr[1]] + others)
+    # l1 == l2 (to the tie) closes the gap: [lm, l1] U [l2, inf) is then [lm, inf); it
+    # happens near O1/O2, where the path setting l1 and the one setting l2 are twins
+    intervals = ((r * lm, r * l1), (r * l2, inf)) if l1 < l2 - tie else ((r * lm, inf),)
     fs = FeasibleLengths(r * lm, r * l1, r * l2, "nablaO", intervals, r)
     return Analysis(fs, s, g, r, (X, Y, b), cands, label)
 

@@ -9,8 +9,8 @@ Tolerances (``SNAP = 1e-10``, in radians and in radii): outer arc angles within 
 0 or 2*pi are snapped to 0 (so no path is a full loop too long); circle-centre distances
 within SNAP of 0 are coincident circles (goal on a turning circle: a pure arc), and within
 SNAP of 2 (inner tangent: the straight is 0) or 4 (CCC) are tangent; :func:`relative` moves
-the goal (by less than SNAP radii) to make them exactly so, so that every word sees the
-same geometry. A goal within
+the goal (by less than SNAP radii, or 3 SNAP where two pairs are near tangent at once) to
+make them exactly so, so that every word sees the same geometry. A goal within
 ``STRAIGHT_SNAP = 1e-12`` (relative) of the start's heading
 line, facing the same way, is straight ahead. A relative heading within SNAP of 0 or
 2*pi is 0, and a goal within SNAP of the start's position is at it.
@@ -24,6 +24,12 @@ from .constants import TWO_PI
 
 SNAP = 1e-10
 STRAIGHT_SNAP = 1e-12
+# Unsnapped (``snap=0``), a word still exists this far (in radii) past where it is born: a
+# few ulps of 2 and 4, the rounding of a centre distance computed from moved poses. Along
+# the elongation's arc family a word whose circles touch (the distance has a minimum of 2
+# or a maximum of 4 there) would otherwise blink out at the touching point, where the
+# family's length is continuous and its root can lie (pairs with centres exactly 4 apart).
+BIRTH = 1e-14
 
 CSC_LABELS = ("LSL", "RSR", "LSR", "RSL")
 CCC_LABELS = ("LRL+", "LRL-", "RLR+", "RLR-")
@@ -68,7 +74,7 @@ def relative(start, goal, radius: float, snap: float = SNAP):
 
 def canonical_goal(start, goal, radius: float):
     """The goal as :func:`relative` sees it, back in world coordinates: ``goal`` itself
-    unless a snap moved it (by less than SNAP radii, or SNAP rad in heading)."""
+    unless a snap moved it (by less than 3 SNAP radii, or SNAP rad in heading)."""
     X, Y, b = relative(start, goal, radius)
     if (X, Y, b) == relative(start, goal, radius, snap=0.0):
         return goal
@@ -86,8 +92,9 @@ CENTRE_SNAPS = (("L", "R", 2.0), ("R", "L", 2.0), ("L", "L", 0.0), ("R", "R", 0.
 
 
 def snap_centres(X: float, Y: float, b: float):
-    """The goal position moved (by less than SNAP) so that a pair of turning circles whose
-    centre distance is within SNAP of 0, 2 or 4 is exactly there.
+    """The goal position moved (by less than SNAP; 3 SNAP when two pairs are near tangent)
+    so that a pair of turning circles whose centre distance is within SNAP of 0, 2 or 4 is
+    exactly there.
 
     Each word snaps its own degenerate case, but the others would still see the circles
     overlap by a hair: a pair 1e-11 inside tangency had its LR path (LSR, straight
@@ -97,16 +104,86 @@ def snap_centres(X: float, Y: float, b: float):
     """
     sb = math.sin(b)
     cb = math.cos(b)
+    X, Y = _project_each(X, Y, sb, cb)
+    if _near_tangencies(X, Y, sb, cb):  # the projections undid each other
+        joint = _snap_jointly(X, Y, sb, cb)
+        if joint is not None:
+            X, Y = _project_each(*joint, sb, cb)
+    return X, Y
+
+
+def _project_each(X, Y, sb, cb):
+    """The goal position projected onto each near pair's exact distance in turn."""
     for start_side, goal_side, distance in CENTRE_SNAPS:
-        sy = 1.0 if start_side == "L" else -1.0
-        vx, vy = (X - sb, Y + cb - sy) if goal_side == "L" else (X + sb, Y - cb - sy)
+        vx, vy = _centre_offset(X, Y, sb, cb, start_side, goal_side)
         d = math.sqrt(vx * vx + vy * vy)  # as planners.batch does: the move is the same to the bit
+        if (start_side, goal_side, distance) == ("L", "L", 0.0) and _right_is_nearer(X, Y, sb, cb, d):
+            continue
         # a hair wider than the words' own windows, so no word snaps what was not moved
         if d != distance and abs(d - distance) <= _CENTRE_WINDOW:
             k = -1.0 if distance == 0.0 else (distance - d) / d
             X += k * vx
             Y += k * vy
     return X, Y
+
+
+def _right_is_nearer(X, Y, sb, cb, left):
+    """Whether the goal is to go onto the start's right circle rather than its left one
+    (``left``: the left centres' distance): the nearer one, on a tie the shorter arc. A goal
+    ~SNAP from both (nearly at the start, heading ~SNAP off) went onto the left one first,
+    so a pair and its mirror image had different sets (an arc of 1e-10, a loop)."""
+    vx, vy = _centre_offset(X, Y, sb, cb, "R", "R")
+    right = math.sqrt(vx * vx + vy * vy)
+    return right < left or (right == left and sb < 0.0)
+
+
+def _centre_offset(X, Y, sb, cb, start_side: str, goal_side: str):
+    """The goal's ``goal_side`` turning centre minus the start's ``start_side`` one."""
+    sy = 1.0 if start_side == "L" else -1.0
+    return (X - sb, Y + cb - sy) if goal_side == "L" else (X + sb, Y - cb - sy)
+
+
+def _near_tangencies(X, Y, sb, cb):
+    """The centre pairs 2 or 4 apart to within the window (exactly or not), when there are
+    two or more, one of them is not exact and no pair is near coincident (that fixes the
+    goal position by itself); else ``[]``."""
+    near, exact = [], True
+    for start_side, goal_side, distance in CENTRE_SNAPS:
+        vx, vy = _centre_offset(X, Y, sb, cb, start_side, goal_side)
+        d = math.sqrt(vx * vx + vy * vy)
+        if abs(d - distance) <= _CENTRE_WINDOW:
+            if distance == 0.0:
+                return []
+            near.append((start_side, goal_side, distance))
+            exact = exact and d == distance
+    return [] if exact or len(near) < 2 else near
+
+
+def _snap_jointly(X, Y, sb, cb):
+    """The goal position moved so that the first two near tangencies are both exact.
+
+    Projecting onto one and then the other undoes the first when their centre lines are
+    close to parallel (both cross pairs near tangent: a goal ~1e-11 off one tangency was
+    left there, the words disagreed, and a first interval of 1e-10 could not be flown):
+    two Newton steps on both distance equations at once (the error, ~1e-10, squares to
+    nothing). ``None`` when the centre lines are within 1e-3 rad of parallel or the move
+    would be longer than 2 SNAP: the projections are then left as they are.
+    """
+    pairs = _near_tangencies(X, Y, sb, cb)[:2]
+    X0, Y0 = X, Y
+    for _ in range(2):
+        rows = []
+        for start_side, goal_side, distance in pairs:
+            vx, vy = _centre_offset(X, Y, sb, cb, start_side, goal_side)
+            d = math.sqrt(vx * vx + vy * vy)
+            rows.append((vx / d, vy / d, distance - d))
+        (ax, ay, fa), (bx, by, fb) = rows
+        det = ax * by - ay * bx
+        if abs(det) < 1e-3:
+            return None
+        X += (fa * by - fb * ay) / det
+        Y += (ax * fb - bx * fa) / det
+    return (X, Y) if math.hypot(X - X0, Y - Y0) <= 2.0 * SNAP else None
 
 
 def _csc_same(vx: float, vy: float, b: float, left: bool, snap: float):
@@ -121,11 +198,11 @@ def _csc_same(vx: float, vy: float, b: float, left: bool, snap: float):
 
 def _csc_cross(vx: float, vy: float, b: float, left_first: bool, snap: float):
     d = math.hypot(vx, vy)
-    if d < 2.0 - snap:
+    if d < 2.0 - max(snap, BIRTH):
         return None
     # within SNAP of tangency the straight is 0: sqrt would turn the rounding of d into a
     # straight of ~1e-8 and an arbitrary extra segment
-    p = 0.0 if d < 2.0 + snap else math.sqrt(d * d - 4.0)
+    p = 0.0 if d < 2.0 + snap else math.sqrt(max(d * d - 4.0, 0.0))
     if left_first:
         psi = math.atan2(vy, vx) + math.atan2(2.0, p)
         return (mod2pi(psi, snap), p, mod2pi(psi - b, snap))
@@ -138,7 +215,7 @@ def _ccc(c1x, c1y, c2x, c2y, b: float, left_outer: bool, snap: float):
     vx = c2x - c1x
     vy = c2y - c1y
     d = math.hypot(vx, vy)
-    if d > 4.0 + snap:
+    if d > 4.0 + max(snap, BIRTH):
         return None, None
     if d < snap or d == 0.0:  # coincident outer circles: pure arc, or arc plus a loop of the middle circle
         t = mod2pi(b, snap) if left_outer else mod2pi(-b, snap)

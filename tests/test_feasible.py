@@ -143,10 +143,10 @@ def test_near_tangent_pairs_have_the_set_of_exact_tangency():
 
 @pytest.mark.parametrize("goal", [(3e-10, 0, 3e-10), (3e-10, 0, -3e-10)])
 def test_near_coincident_poses_where_l1_equals_l2_have_an_isolated_lm(goal):
-    # a goal a hair away: both short CCC words are the shortest path plus a loop, so
-    # l1 == l2 and no length lies between lm and l2
+    # a goal a hair away: both short CCC words are the shortest path plus a loop, which
+    # sets no l1 (l1 == lm), and no length lies between lm and l2
     fs = feasible_lengths((0, 0, 0), goal)
-    assert fs.l1 == pytest.approx(fs.l2, abs=1e-12)
+    assert fs.l1 == fs.lm and fs.l2 == pytest.approx(fs.lm + 2 * math.pi, abs=1e-12)
     assert fs.intervals == ((fs.lm, fs.lm), (fs.l2, math.inf))
     assert fs.lm + 0.1 not in fs and 2 * math.pi + 1e-9 in fs
 

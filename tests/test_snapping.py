@@ -43,6 +43,11 @@ def _goal_with_centre(cx, cy, b, side):
 def threshold_goal(kind, rng, offset):
     """A goal (start at the origin, radius 1) on threshold ``kind``, moved off it by ``offset``."""
     b, phi = rng.uniform(0, TWO_PI), rng.uniform(0, TWO_PI)
+    if kind in ("LL0x", "RR0x"):
+        # near-coincident same-side circles, offset across the line of the start's centres:
+        # the goal's circle is then also within a hair of tangent to the start's other one
+        phi = rng.choice([0.0, math.pi]) + rng.uniform(-1.0, 1.0) * 1e-9
+        kind = kind[:3]
     if kind[:2] in ("LR", "RL", "LL", "RR"):  # centre distance 2, 0 or 4
         cx, cy = _centre(kind[0])
         d = float(kind[2:]) + offset
@@ -65,7 +70,7 @@ def threshold_goal(kind, rng, offset):
     raise KeyError(kind)
 
 
-KINDS = ["LR2", "RL2", "LL0", "RR0", "LL4", "RR4", "t=0", "t=pi", "t=2pi", "q=0", "q=pi", "q=2pi", "p=4",
+KINDS = ["LR2", "RL2", "LL0", "RR0", "LL0x", "RR0x", "LL4", "RR4", "t=0", "t=pi", "t=2pi", "q=0", "q=pi", "q=2pi", "p=4",
          "heading", "coincident", "ahead"]
 
 
@@ -78,7 +83,7 @@ def _lengths(fs, n=5):
 
 
 @pytest.mark.parametrize("kind", KINDS)
-@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize("seed", [0, 1, 2])
 def test_every_length_of_the_set_is_built_on_both_sides_of_every_threshold(kind, seed):
     for offset in OFFSETS:
         goal = threshold_goal(kind, random.Random(seed), offset)
@@ -138,3 +143,136 @@ def test_a_sliver_first_interval_is_built_to_snap():
         path = elongate(START, goal, float(s))
         verify_path(path, START, goal, 1.0, length=float(s))
         assert abs(path.length - s) <= SNAP
+
+
+# The shortest path plus a full loop, seen as a CCC solution. Where the goal's circle is a
+# hair (2e-10 .. 1e-6 radii, outside the snapping window) from the start's same-side
+# circle and tangent to its other one, a "short" CCC solution is the shortest path with a
+# zero arc turned into 2 pi: taken for l1 it closed the gap, the set read [lm, inf) and
+# almost nothing in (lm, l2) could be flown (found by a stage-removal search of elongate).
+LOOP_PAIRS = [
+    ((0.0, 0.0, 0.0), (1.821019204360302, -2.8269759127886176, -1.9970778458944392), 2.0),
+    ((1.1105144316227715, -2.879327059691785, -0.27060161002831196),
+     (1.959779419771381, -1.1024949471120362, 2.520463498140702), 1.0),
+    ((0.0, 0.0, 0.0), (0.25667720437349806, 1.9664971872325436, 2.8820100056254465), 1.0),
+]
+
+
+@pytest.mark.parametrize("start, goal, r", LOOP_PAIRS)
+def test_a_loop_of_the_shortest_path_does_not_close_the_gap(start, goal, r):
+    fs = feasible_lengths(start, goal, r)
+    assert fs.has_gap and fs.l1 - fs.lm <= SLIVER * r, fs
+    assert 0.5 * (fs.lm + fs.l2) not in fs
+    for s in [fs.lm, fs.l1] + np.linspace(fs.l2, fs.l2 + 7.0 * r, 8).tolist():
+        verify_path(elongate(start, goal, s, r), start, goal, r, length=s)
+    fb = batch.feasible_lengths(np.array([start]), np.array([goal]), r)
+    assert fb.first_hi[0] == pytest.approx(fs.l1, rel=1e-12) and fb.second_lo[0] == pytest.approx(fs.l2, rel=1e-12)
+
+
+def test_a_genuine_ccc_of_length_lm_plus_2pi_is_not_a_loop():
+    # near-tangent LR circles (6e-9 radii apart): RLR's long solution R(pi/2) L(3pi/2) R(pi)
+    # has length lm + 2 pi to 5e-10 but no arc of ~0; it is no loop of the shortest path,
+    # and the gap up to l2 ~ lm + 2 pi stays (taking it for one put l2 at lm + 6e-9 and
+    # claimed lengths such as lm + 1 that no path has)
+    goal = (2.000000004746933, 1.9999999983497672, 0.0)
+    fs = feasible_lengths(START, goal)
+    assert fs.has_gap and fs.l2 > fs.lm + 5.0 and fs.lm + 1.0 not in fs
+    for s in (fs.lm, fs.l1, fs.l2, fs.l2 + 1.0):
+        verify_path(elongate(START, goal, s), START, goal, 1.0, length=s)
+
+
+@pytest.mark.parametrize("goal", [(-0.9887539282295018, 1.1495516791315585, 4.562274143200443),
+                                  (-0.8895388323317742, 1.456861469220204, 4.2379252631862645)])
+def test_l1_equal_to_l2_leaves_no_gap(goal):
+    # an LSL arc 1e-8 short of pi (just outside O1): the paths that set l1 (RLR, last arc
+    # 0) and l2 (RSL, straight 0) are twins, so [lm, l1] U [l2, inf) is [lm, inf); it was
+    # read as an isolated lm and every length in (lm, l2) was refused, though each is flown
+    fs = feasible_lengths(START, goal)
+    assert fs.intervals == ((fs.lm, math.inf),)
+    for s in np.linspace(fs.lm, fs.l2, 7):
+        verify_path(elongate(START, goal, float(s)), START, goal, 1.0, length=float(s))
+
+
+@pytest.mark.parametrize("goal", [(0.08185064892934207, -1.9966446062926115, 3.223534972725626),
+                                  (0.4613685205008793, 1.8872085933395748, 2.6620555713151273)])
+def test_two_pairs_near_tangent_at_once_are_made_tangent_together(goal):
+    # both cross pairs (LR and RL) within the window: projecting onto one undid the other
+    # (left 9e-12 off), the words disagreed, and a first interval of 1e-10 was not flown
+    X, Y, b = relative(START, goal, 1.0)
+    sb, cb = math.sin(b), math.cos(b)
+    assert math.hypot(X + sb, Y - cb - 1.0) == pytest.approx(2.0, abs=1e-15)
+    assert math.hypot(X - sb, Y + cb + 1.0) == pytest.approx(2.0, abs=1e-15)
+    X0, Y0, _ = relative(START, goal, 1.0, snap=0.0)
+    assert 0.0 < math.hypot(X - X0, Y - Y0) < 3 * SNAP
+    fs = feasible_lengths(START, goal)
+    for s in _lengths(fs):
+        verify_path(elongate(START, goal, s), START, goal, 1.0, length=s)
+    fb = batch.feasible_lengths(np.array([START]), np.array([goal]), 1.0)
+    assert (fb.lm[0], fb.first_hi[0], fb.second_lo[0]) == pytest.approx((fs.lm, fs.l1, fs.l2), rel=1e-12)
+
+
+def test_a_goal_near_both_start_circles_goes_onto_the_nearer_for_a_pair_and_its_mirror():
+    # 1e-10 from the start, heading 1e-10 off: ~SNAP from both start circles; it went onto
+    # the left one first, an arc of 1e-10 for the pair and a loop for its mirror image
+    goal, mirror = (0.0, 1e-10, 1e-10), (0.0, -1e-10, -1e-10)
+    a, b = feasible_lengths(START, goal), feasible_lengths(START, mirror)
+    assert len(a.intervals) == len(b.intervals) == 2
+    for (lo, hi), (lo2, hi2) in zip(a.intervals, b.intervals):
+        assert lo2 == pytest.approx(lo, abs=1e-15) and hi2 == pytest.approx(hi, abs=1e-15)
+    fb = batch.feasible_lengths(np.zeros((2, 3)), np.array([goal, mirror]), 1.0)
+    assert fb.lm == pytest.approx([a.lm, b.lm], abs=1e-15)
+
+
+@pytest.mark.parametrize("delta", [1e-7, 6e-8, 3e-8, 1e-8, 1e-9, 0.0, -1e-9, -1e-8, -6e-8, -1e-7])
+def test_lengths_next_to_a_ccc_born_at_centres_4r_apart_are_built(delta):
+    # region O4 with the right centres exactly 4r apart: the RLR word (middle arc pi) is
+    # born there, and near it the arc family's RSL word touched tangency; unsnapped it
+    # blinked out (d a few ulps below 2), so lengths within 1e-7 of the CCC's were not built
+    start, goal = (2.381618489681914, -0.1516372390300944, -1.679614974359004), (
+        -0.9656657381226696, -1.9243762226358339, -1.081180480451791)
+    fs = feasible_lengths(start, goal)
+    assert fs.region == "O4"
+    s = 5.684750813272374 - delta
+    path = elongate(start, goal, s)
+    verify_path(path, start, goal, 1.0, length=s)
+    assert path.length == pytest.approx(s, rel=1e-12)
+
+
+# Pairs on which only a later stage of the arc family finds the path (a stage-removal
+# search of elongate): the extremum search between grid samples, and the split of a cell
+# at a word's break. Removing either stage fails one of these.
+LATE_STAGE_PAIRS = [
+    ((0.0, 0.0, 0.0), (0.06834523864915154, -1.2529043344539434e-05, -0.025402100959236888), 1.0,
+     0.06835096400511083),
+    ((-0.3285263583532574, -0.21099847829196516, -0.39829363339203105),
+     (-0.09116585942883662, -0.30248087919643596, -0.36579480364409456), 1.0, 0.2545068102887022),
+    ((-0.3285263583532574, -0.21099847829196516, -0.39829363339203105),
+     (-0.09116585942883662, -0.30248087919643596, -0.36579480364409456), 1.0, 0.25455406408357717),
+    ((-1.212309901620296, 3.585505605405414, -1.2075906258759825),
+     (-1.0152814329050994, 3.043248868559737, -1.2075858497320666), 2.0, 0.5773216856547503),
+    ((-1.6171966179194202, 0.9425021666164621, 1.4004185848050366),
+     (-3.5882381964021572, 1.2816114349832808, 4.5420112380928295), 1.0, 3.141592672524876),
+]
+
+
+@pytest.mark.parametrize("start, goal, r, s", LATE_STAGE_PAIRS)
+def test_lengths_found_only_by_the_later_stages_of_the_arc_family(start, goal, r, s):
+    path = elongate(start, goal, s, r)
+    verify_path(path, start, goal, r, length=s)
+    assert path.length == pytest.approx(s, rel=1e-12)
+
+
+@pytest.mark.parametrize("eps", [3e-10, 1e-9, 1e-8, 1e-7, 1e-6])
+def test_goals_a_hair_off_the_start_circle_and_tangent_to_the_other(eps):
+    # the family of the loop pairs above: the goal's right circle eps from the start's
+    # (just outside the window), offset along +x so that it is also within a hair of
+    # tangent to the start's left circle; a minor arc (b in (pi, 2 pi)) is the shortest
+    rng = random.Random(int(-math.log10(eps) * 10))
+    for _ in range(8):
+        b = rng.uniform(math.pi + 0.1, TWO_PI - 0.1)
+        phi = eps / 4.0 * rng.uniform(0.0005, 15.0)
+        goal = _goal_with_centre(eps * math.cos(phi), -1.0 + eps * math.sin(phi), b, "R")
+        fs = feasible_lengths(START, goal)
+        for s in _lengths(fs, n=4):
+            path = elongate(START, goal, s)
+            verify_path(path, START, goal, 1.0, length=s)
