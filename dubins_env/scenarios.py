@@ -13,7 +13,6 @@ from typing import Optional, Sequence, Tuple, Union
 import numpy as np
 
 from planners.intervals import earliest_common, scale
-from planners.schedule import feasible_times
 from planners.paper import CASES
 
 PAPER_SCENARIOS = {"paper-A": "A", "paper-B": "B", "paper-C": "C"}
@@ -95,26 +94,16 @@ def check_arrival_time(spec, modes: Sequence[str] = FLEET_ARRIVAL_MODES) -> Unio
     return t
 
 
-def resolve_arrival_time(
-    spec: Union[str, float],
-    slack: float,
-    starts: np.ndarray,
-    slots: np.ndarray,
-    speeds: np.ndarray,
-    radii: np.ndarray,
-    sets: Optional[list] = None,
-) -> Tuple[float, float, list]:
-    """``(T, T_min, sets)``: the episode's arrival time, the minimum common time and the
-    per-vehicle feasible sets of lengths (``sets`` when given: the caller computed them).
+def resolve_arrival_time(spec: Union[str, float], slack: float, sets: Sequence, speeds: np.ndarray) -> Tuple[float, float]:
+    """``(T, T_min)``: the episode's arrival time and the minimum common time of vehicles
+    whose feasible sets of lengths are ``sets`` (one :class:`planners.FeasibleLengths` per
+    vehicle, computed once by the caller) at ``speeds``.
 
     ``spec`` (checked by :func:`check_arrival_time`) ``"min"`` gives the earliest common
     feasible time at or after ``(1 + slack) * T_min`` (``slack = 0``: ``T = T_min``); a
     number gives exactly that time, solvable or not.
     """
-    if sets is None:
-        sets, times = feasible_times(starts, slots, speeds, radii)
-    else:
-        times = [scale(fs.intervals, 1.0 / float(v)) for fs, v in zip(sets, speeds)]
+    times = [scale(fs.intervals, 1.0 / float(v)) for fs, v in zip(sets, speeds)]
     t_min = earliest_common(times)
     if isinstance(spec, str):
         t = earliest_common(times, lower=(1.0 + slack) * t_min) if slack else t_min
@@ -122,7 +111,7 @@ def resolve_arrival_time(
         t = spec
     if not t > 0:
         raise ValueError("every vehicle already sits on its slot: the arrival time would be 0")
-    return t, t_min, sets
+    return t, t_min
 
 
 def draw_length(mode: str, fs, rng: np.random.Generator, max_extra: float) -> Optional[float]:

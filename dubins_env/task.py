@@ -15,6 +15,7 @@ import numpy as np
 from gymnasium import spaces
 
 from planners import assign_slots, batch
+from planners.batch import FeasibleBatch
 from planners.kinematics import step_count
 from planners.pose import per_vehicle, pose_array, real
 
@@ -269,10 +270,13 @@ class FormationTask:
                 starts = (random_starts(rng, n, cfg.start_region, cfg.min_separation) if cfg.scenario == "random"
                           else paper_starts(cfg.scenario))
             speeds, radii = f.speeds[env], f.radii[env]
+            # one feasible set per vehicle, computed once: for T and for the features
             if cfg.assignment == "optimal":  # vehicle i takes the slot that minimises the common time
-                slots = slots[list(assign_slots(starts, slots, speeds, radii).slot_of)]
-                sets = None  # given for the slots before the assignment
-            t, t_min, _ = resolve_arrival_time(spec, cfg.arrival_slack, starts, slots, speeds, radii, sets)
+                chosen = assign_slots(starts, slots, speeds, radii)
+                slots, feasible, sets = slots[list(chosen.slot_of)], chosen.feasible, None
+            else:
+                feasible = batch.feasible_lengths(starts, slots, radii) if sets is None else FeasibleBatch.of(sets)
+            t, t_min = resolve_arrival_time(spec, cfg.arrival_slack, feasible.sets() if sets is None else sets, speeds)
             reach = max(float(np.abs(starts[:, :2]).max()), float(np.abs(slots[:, :2]).max()))
             if not (reach <= MAX_MAGNITUDE and t * speeds.max() <= MAX_MAGNITUDE):
                 raise ValueError(f"the episode reaches beyond the supported scale ({MAX_MAGNITUDE:.0e}): poses up to "
@@ -292,20 +296,22 @@ class FormationTask:
         self.contacts.reset(env)
         self._collide(np.array([env]))  # contacts at the start do not count
         f.record_arrivals(np.array([env]))
-        self._refresh(np.array([env]))
+        self._refresh(np.array([env]), feasible)
 
     def _collide(self, envs: np.ndarray, durations: Optional[np.ndarray] = None) -> np.ndarray:
         """Contacts that began in each of ``envs`` (see :class:`~dubins_env.collisions.Collisions`)."""
         return self.contacts.began(self.fleet.poses[..., :2], envs, durations)
 
-    def _refresh(self, envs: np.ndarray) -> None:
-        """Recompute the feasible sets of the remaining problems (batched) and the shaping potential."""
+    def _refresh(self, envs: np.ndarray, fb: Optional[FeasibleBatch] = None) -> None:
+        """Recompute the feasible sets of the remaining problems (batched; ``fb`` when the
+        caller has them for the current poses of ``envs``) and the shaping potential."""
         cfg, f = self.config, self.fleet
         if not (cfg.feasibility_features or cfg.reward == "shaped") or len(envs) == 0:
             return
         n = cfg.n_agents
-        fb = batch.feasible_lengths(f.poses[envs].reshape(-1, 3), f.slots[envs].reshape(-1, 3),
-                                    f.radii[envs].reshape(-1))
+        if fb is None:
+            fb = batch.feasible_lengths(f.poses[envs].reshape(-1, 3), f.slots[envs].reshape(-1, 3),
+                                        f.radii[envs].reshape(-1))
         budget = (f.speeds[envs] * (f.arrival_time[envs] - f.time[envs])[:, None]).reshape(-1)
         self._feasible[envs] = np.stack([fb.lm, fb.l1, fb.l2], axis=-1).reshape(len(envs), n, 3)
         in_gap = (budget > fb.first_hi) & (budget < fb.second_lo)

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
-from typing import List, Sequence, Tuple
+from dataclasses import dataclass, field
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -28,10 +28,13 @@ _TOL = 1e-12  # relative, on times: membership of a candidate time in a pair's s
 
 @dataclass(frozen=True)
 class Assignment:
-    """``slot_of[i]`` is the slot of vehicle ``i``; ``arrival_time`` the common time it allows."""
+    """``slot_of[i]`` is the slot of vehicle ``i``; ``arrival_time`` the common time it allows;
+    ``feasible`` the feasible sets of lengths of the chosen pairs (vehicle ``i`` to slot
+    ``slot_of[i]``, in vehicle order), batched, for a caller that needs them again."""
 
     slot_of: Tuple[int, ...]
     arrival_time: float
+    feasible: Optional[batch.FeasibleBatch] = field(default=None, compare=False, repr=False)
 
 
 def _hopcroft_karp(adj: List[List[int]], n: int, match_l: List[int], match_r: List[int]) -> int:
@@ -133,7 +136,8 @@ def assign_slots(
             if j >= 0 and not ok[i, j]:
                 match_l[i] = match_r[j] = -1
         if _hopcroft_karp(adj, n, match_l, match_r) == n:
-            return Assignment(tuple(match_l), float(t))
+            chosen = np.arange(n) * n + np.array(match_l)
+            return Assignment(tuple(match_l), float(t), batch.FeasibleBatch(*(f[chosen] for f in fb)))
     raise AssertionError("unreachable: every feasible set ends in [l, inf)")  # pragma: no cover
 
 

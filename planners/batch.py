@@ -16,7 +16,7 @@ from typing import NamedTuple, Tuple
 
 import numpy as np
 
-from .feasible import MEMBER_TOL
+from .feasible import MEMBER_TOL, FeasibleLengths
 from .pose import MAX_COORD, MAX_HEADING, RADIUS_RANGE, real_array
 from .constants import LOOP_ARC, REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the codes of FeasibleBatch.region)
 from .words import _CENTRE_WINDOW, CENTRE_SNAPS, LABELS, SNAP, STRAIGHT_SNAP, _centre_offset, snap_centres
@@ -352,6 +352,25 @@ class FeasibleBatch(NamedTuple):
         slack = tol * np.maximum(np.abs(s), self.radius)
         first = (s >= self.lm - slack) & (s <= self.first_hi + slack)
         return first | (s >= self.second_lo - slack)
+
+    def sets(self) -> list:
+        """The M sets one by one, as :class:`planners.FeasibleLengths`."""
+        out = []
+        for lm, l1, l2, code, hi, lo, r in zip(*(field.tolist() for field in self)):
+            intervals = ((lm, math.inf),) if math.isinf(hi) else ((lm, hi), (lo, math.inf))
+            out.append(FeasibleLengths(lm, l1, l2, REGIONS[code], intervals, r))
+        return out
+
+    @classmethod
+    def of(cls, sets) -> "FeasibleBatch":
+        """The batch of the given :class:`planners.FeasibleLengths` (the inverse of :meth:`sets`)."""
+        sets = list(sets)
+        fields = [[fs.lm for fs in sets], [fs.l1 for fs in sets], [fs.l2 for fs in sets],
+                  [REGIONS.index(fs.region) for fs in sets],
+                  [fs.intervals[0][1] for fs in sets],
+                  [fs.intervals[1][0] if len(fs.intervals) > 1 else math.inf for fs in sets],
+                  [fs.radius for fs in sets]]
+        return cls(*(np.array(f, dtype=np.int8 if k == 3 else float) for k, f in enumerate(fields)))
 
 
 def feasible_lengths(starts, goals, radius=1.0) -> FeasibleBatch:

@@ -226,3 +226,38 @@ def test_arrival_v0_computes_the_feasible_set_of_its_problem_once_per_reset(monk
         calls.clear()
         env.reset(seed=seed)
         assert len(calls) == 1  # drawn once, and not again for the arrival time
+
+
+@pytest.mark.parametrize("kw", [{}, {"reward": "shaped", "feasibility_features": True}, {"assignment": "optimal"}])
+def test_formation_reset_computes_the_feasible_sets_once(monkeypatch, kw):
+    # one batched call gives T (and T_min) and, when they are on, the features and the
+    # shaping potential; before, the scalar sets for T were computed a second time (and a
+    # third, after the optimal assignment had computed them all)
+    import planners.batch
+    import planners.feasible
+    import planners.schedule
+    from dubins_env import task
+
+    batched, scalar = [], []
+    real_batch, real_scalar = planners.batch.feasible_lengths, planners.feasible.feasible_lengths
+
+    def count_batch(*args, **kwargs):
+        batched.append(len(args[0]))
+        return real_batch(*args, **kwargs)
+
+    def count_scalar(*args, **kwargs):
+        scalar.append(args)
+        return real_scalar(*args, **kwargs)
+
+    monkeypatch.setattr(task.batch, "feasible_lengths", count_batch)
+    monkeypatch.setattr(planners.schedule, "feasible_lengths", count_scalar)
+    env = formation_v0.parallel_env(n_agents=4, **kw)
+    for seed in range(3):
+        batched.clear()
+        scalar.clear()
+        env.reset(seed=seed)
+        # the optimal assignment's N x N sets hold the chosen pairs' sets: no call of its own
+        assert batched == ([16] if kw.get("assignment") == "optimal" else [4]) and not scalar
+    # and the sets it used are those of the poses: T is the minimum common time of them
+    from planners import schedule_arrival
+    assert env.arrival_time == pytest.approx(schedule_arrival(env.poses, env.slots).arrival_time, rel=1e-12)
