@@ -55,14 +55,21 @@ def relative(start, goal, radius: float, snap: float = SNAP):
 
     ``snap=0`` gives the raw geometry, for root finding that needs every length to vary
     continuously (see :func:`word_params`)."""
+    return _canonical(*_frame(start, goal, radius), snap)
+
+
+def _frame(start, goal, radius: float):
+    """The goal in the start's frame at unit radius, the heading difference in [-pi, pi]."""
     dx = (goal[0] - start[0]) / radius
     dy = (goal[1] - start[1]) / radius
     c = math.cos(start[2])
     s = math.sin(start[2])
-    X, Y = c * dx + s * dy, -s * dx + c * dy
-    # canonical within SNAP, the same way for a pair and its mirror image: the heading
-    # difference is taken in [-pi, pi] first, where a small one keeps its precision
-    b = math.remainder(goal[2] - start[2], TWO_PI)
+    # the heading difference is taken in [-pi, pi] first, where a small one keeps its
+    # precision: canonical within SNAP, the same way for a pair and its mirror image
+    return c * dx + s * dy, -s * dx + c * dy, math.remainder(goal[2] - start[2], TWO_PI)
+
+
+def _canonical(X: float, Y: float, b: float, snap: float):
     b = 0.0 if abs(b) < snap else b % TWO_PI
     if snap == 0.0:
         return X, Y, b
@@ -75,8 +82,9 @@ def relative(start, goal, radius: float, snap: float = SNAP):
 def canonical_goal(start, goal, radius: float):
     """The goal as :func:`relative` sees it, back in world coordinates: ``goal`` itself
     unless a snap moved it (by less than 3 SNAP radii, or SNAP rad in heading)."""
-    X, Y, b = relative(start, goal, radius)
-    if (X, Y, b) == relative(start, goal, radius, snap=0.0):
+    frame = _frame(start, goal, radius)
+    X, Y, b = _canonical(*frame, SNAP)
+    if (X, Y, b) == _canonical(*frame, 0.0):
         return goal
     c = math.cos(start[2])
     s = math.sin(start[2])
