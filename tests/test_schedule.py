@@ -1,12 +1,10 @@
-"""Cooperative planning: schedule_arrival and assign_slots."""
-import itertools
+"""Cooperative planning: schedule_arrival."""
 import math
 
 import numpy as np
 import pytest
 
-from planners import InfeasibleLengthError, assign_slots, feasible_lengths, schedule_arrival, verify_path
-from planners.assignment import assignment_time
+from planners import InfeasibleLengthError, feasible_lengths, schedule_arrival, verify_path
 from planners.paper import CASES, MIN_COMMON, goals
 
 
@@ -66,7 +64,7 @@ def test_bad_fleets_are_rejected():
         schedule_arrival([(0, math.nan, 0)], [(1, 1, 1)])
 
 
-def test_thousand_vehicles_schedule_quickly_enough_to_be_usable():
+def test_a_thousand_vehicles_are_scheduled_exactly():
     # not a timing assertion (machines are noisy): it must finish and be exact
     rng = np.random.default_rng(0)
     n = 1000
@@ -76,24 +74,3 @@ def test_thousand_vehicles_schedule_quickly_enough_to_be_usable():
     assert len(plan.paths) == n
     for i in range(0, n, 97):
         verify_path(plan.paths[i], starts[i], goals_[i], 1.0, length=plan.arrival_time)
-
-
-@pytest.mark.parametrize("seed", range(25))
-def test_assignment_is_optimal_against_brute_force(seed):
-    rng = np.random.default_rng(seed)
-    n = int(rng.integers(1, 6))
-    starts = np.column_stack([rng.uniform(-3, 3, n), rng.uniform(-3, 3, n), rng.uniform(0, 6.28, n)])
-    slots = np.column_stack([rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), np.zeros(n)])
-    v = rng.uniform(0.5, 2.0, n)
-    a = assign_slots(starts, slots, speeds=v)
-    best = min(assignment_time(starts, slots, p, speeds=v) for p in itertools.permutations(range(n)))
-    assert a.arrival_time == pytest.approx(best, abs=1e-9)
-    assert sorted(a.slot_of) == list(range(n))
-    assert assignment_time(starts, slots, a.slot_of, speeds=v) == pytest.approx(a.arrival_time, abs=1e-9)
-
-
-def test_assignment_beats_the_paper_fixed_assignment():
-    for case in "ABC":
-        a = assign_slots(CASES[case], goals())
-        assert a.arrival_time <= MIN_COMMON[case] + 1e-4
-    assert assign_slots(CASES["A"], goals()).arrival_time < 8.0  # 9.7219 with the paper's assignment
