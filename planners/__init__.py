@@ -12,11 +12,13 @@ from .feasible import FeasibleLengths, feasible_lengths
 from .path import Path, Segment
 from .pose import Pose
 from .schedule import Schedule, schedule_arrival
+from .separation import Separation, min_separation
 from .verify import verify_path
 
 __all__ = [
     "Assignment",
     "Schedule",
+    "Separation",
     "assign_slots",
     "schedule_arrival",
     "FeasibleLengths",
@@ -27,6 +29,7 @@ __all__ = [
     "dubins_paths",
     "elongate",
     "feasible_lengths",
+    "min_separation",
     "shortest_length",
     "shortest_path",
     "verify_path",

@@ -39,6 +39,8 @@ def test_every_other_readme_example_runs_and_says_what_it_does():
         if "schedule_arrival" in block:
             seen.add("schedule")
             assert round(env["plan"].arrival_time, 4) == 8.7279 and round(env["plan"].paths[1].length, 4) == 8.7279
+            close = env["close"]
+            assert close.pair == (2, 3) and (round(close.distance, 4), round(close.time, 4)) == (0.0557, 7.1372)
         if "formation_v0.parallel_env" in block:
             seen.add("env")
             assert round(env["env"].arrival_time, 4) == 9.7219

@@ -1,0 +1,166 @@
+"""The smallest distance between vehicles flying their paths at the same time.
+
+Vehicle ``i`` waits at its path's start until ``start_times[i]``, flies the path at the
+constant speed ``speeds[i]``, and then stays at its end. Every pair's motion is cut where
+either vehicle changes segment; on each piece both move in closed form (a straight, an
+arc, or standing still), and the piece is cut again so that no arc turns by more than
+``MAX_TURN`` (0.1 rad) within it. On such a cut the squared distance ``f`` has its
+minimum at an end or at the one root of ``f'`` between ends where ``f'`` changes sign
+(found by bisection to the last bit of the time): closest approach per pair of pieces,
+not sampling. Tolerance: the distance is exact to ``1e-9`` of the scale (the largest
+coordinate, path length or distance involved); a dip narrower than one cut that does not
+show in the sign of ``f'`` at its ends is the one thing this can miss, and the tests
+against dense sampling of random fleets find none.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .path import Path
+from .pose import per_vehicle, real, real_array
+
+MAX_TURN = 0.1  # radians an arc may turn within one cut
+_BISECTIONS = 64  # halvings of a cut: below the resolution of its times
+
+
+class Separation(NamedTuple):
+    """``distance`` (distance units) between the two vehicles ``pair = (i, j)``, ``i < j``,
+    at ``time``: the smallest over every pair and every time in ``[0, horizon]``."""
+
+    distance: float
+    time: float
+    pair: Tuple[int, int]
+
+
+class _Pieces(NamedTuple):
+    """A vehicle's motion: from ``t0`` it moves from ``(x, y, theta)`` at ``speed`` turning
+    ``sign`` (1 left, -1 right, 0 straight) on ``radius`` (arrays, one row a piece)."""
+
+    t0: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    sign: np.ndarray
+    radius: np.ndarray
+    speed: np.ndarray
+
+
+def _pieces(path: Path, speed: float, start_time: float) -> _Pieces:
+    rows = [(0.0, *path.start, 0.0, math.inf, 0.0)]  # waiting at the start
+    offsets, knots = path._knots()
+    t = start_time
+    for seg, knot in zip(path.segments, knots):
+        if seg.length > 0.0:
+            rows.append((t, *knot, {"L": 1.0, "R": -1.0, "S": 0.0}[seg.kind], seg.radius, speed))
+            t += seg.length / speed
+    rows.append((t, *knots[-1], 0.0, math.inf, 0.0))  # parked at the end
+    return _Pieces(*(np.array(col) for col in zip(*rows)))
+
+
+def _motion(p: _Pieces, k: np.ndarray, t: np.ndarray):
+    """Position and velocity of pieces ``k`` at times ``t``."""
+    s = p.speed[k] * (t - p.t0[k])
+    sign, r, th = p.sign[k], p.radius[k], p.theta[k]
+    turning = sign != 0.0
+    rr = np.where(turning, r, 1.0)
+    heading = th + sign * s / rr
+    cx, cy = np.cos(heading), np.sin(heading)
+    x = np.where(turning, p.x[k] + sign * rr * (np.sin(heading) - np.sin(th)), p.x[k] + s * np.cos(th))
+    y = np.where(turning, p.y[k] - sign * rr * (np.cos(heading) - np.cos(th)), p.y[k] + s * np.sin(th))
+    return x, y, p.speed[k] * cx, p.speed[k] * cy
+
+
+def _end_time(p: _Pieces) -> float:
+    return float(p.t0[-1])
+
+
+def min_separation(
+    paths: Sequence[Path],
+    speeds=1.0,
+    start_times=0.0,
+    horizon: Optional[float] = None,
+) -> Separation:
+    """The closest approach of vehicles flying ``paths`` (see the module docstring).
+
+    ``speeds`` and ``start_times`` are one number or one per path; ``horizon`` (default:
+    when the last vehicle has finished, after which nothing moves) bounds the times looked
+    at, ``[0, horizon]``. Needs two paths or more; raises ``ValueError`` for bad input.
+    """
+    paths = list(paths)
+    if len(paths) < 2 or not all(isinstance(p, Path) for p in paths):
+        raise ValueError(f"paths must be two or more planners.Path; got {len(paths)} item(s)")
+    n = len(paths)
+    v = per_vehicle(speeds, n, "speeds")
+    t_start = real_array(start_times, "start_times")
+    t_start = np.full(n, float(t_start)) if t_start.ndim == 0 else t_start
+    if t_start.shape != (n,) or not np.all(np.isfinite(t_start)) or np.any(t_start < 0):
+        raise ValueError(f"start_times must be one time >= 0 or one per path ({n}); got {start_times!r}")
+    motions = [_pieces(p, float(vi), float(ti)) for p, vi, ti in zip(paths, v, t_start)]
+    end = max(_end_time(m) for m in motions)
+    if horizon is None:
+        horizon = end
+    else:
+        horizon = real(horizon, "horizon")
+        if not (math.isfinite(horizon) and horizon >= 0):
+            raise ValueError(f"horizon must be a finite time >= 0; got {horizon!r}")
+    table = _Pieces(*(np.concatenate(col) for col in zip(*motions)))
+    first = np.cumsum([0] + [len(m.t0) for m in motions])
+    cuts = [_cuts(motions[i], motions[j], first[i], first[j], horizon) for i in range(n) for j in range(i + 1, n)]
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    owner = np.repeat(np.arange(len(pairs)), [len(c[0]) for c in cuts])
+    t_lo, t_hi, ka, kb = (np.concatenate(col) for col in zip(*cuts))
+    f, t = _closest(table, ka, kb, t_lo, t_hi)
+    k = int(np.argmin(f))
+    return Separation(math.sqrt(max(float(f[k]), 0.0)), float(t[k]), pairs[owner[k]])
+
+
+def _cuts(a: _Pieces, b: _Pieces, a_first: int, b_first: int, horizon: float):
+    """The cuts ``[t_lo, t_hi]`` of a pair's motion over ``[0, horizon]`` and the pieces
+    (rows of the joint table) each vehicle is on there."""
+    cuts = np.unique(np.concatenate([a.t0, b.t0, [0.0, horizon]]))
+    cuts = cuts[(cuts >= 0.0) & (cuts <= horizon)]
+    lo, hi = (cuts[:-1], cuts[1:]) if len(cuts) > 1 else (np.zeros(1), np.zeros(1))
+    mid = 0.5 * (lo + hi)
+    ka = np.searchsorted(a.t0, mid, side="right") - 1
+    kb = np.searchsorted(b.t0, mid, side="right") - 1
+    # cut again so that no arc turns by more than MAX_TURN within a cut
+    turn = np.maximum(a.speed[ka] * np.abs(a.sign[ka]) / a.radius[ka],
+                      b.speed[kb] * np.abs(b.sign[kb]) / b.radius[kb]) * (hi - lo)
+    parts = np.maximum(1, np.ceil(turn / MAX_TURN)).astype(np.int64)
+    rep = np.repeat(np.arange(len(lo)), parts)
+    step = np.arange(len(rep)) - np.repeat(np.cumsum(parts) - parts, parts)
+    width = (hi - lo)[rep] / parts[rep]
+    t_lo = lo[rep] + step * width
+    t_hi = np.where(step == parts[rep] - 1, hi[rep], t_lo + width)
+    return t_lo, t_hi, ka[rep] + a_first, kb[rep] + b_first
+
+
+def _closest(table: _Pieces, ka, kb, t_lo, t_hi):
+    """Per cut, the smallest squared distance of pieces ``ka`` and ``kb`` and when."""
+
+    def gap(t):
+        xa, ya, ua, va = _motion(table, ka, t)
+        xb, yb, ub, vb = _motion(table, kb, t)
+        dx, dy = xa - xb, ya - yb
+        return dx * dx + dy * dy, dx * (ua - ub) + dy * (va - vb)  # f and f' / 2
+
+    f_lo, d_lo = gap(t_lo)
+    f_hi, d_hi = gap(t_hi)
+    inside = (d_lo < 0.0) & (d_hi > 0.0)  # f falls, then rises: its minimum is inside
+    left, right = t_lo.copy(), t_hi.copy()
+    for _ in range(_BISECTIONS):
+        centre = 0.5 * (left + right)
+        falling = gap(centre)[1] < 0.0
+        left = np.where(inside & falling, centre, left)
+        right = np.where(inside & ~falling, centre, right)
+    t_in = 0.5 * (left + right)
+    f_in = np.where(inside, gap(t_in)[0], np.inf)
+    f = np.stack([f_lo, f_hi, f_in])
+    t = np.stack([t_lo, t_hi, t_in])
+    pick = np.argmin(f, axis=0)
+    cols = np.arange(len(t_lo))
+    return f[pick, cols], t[pick, cols]

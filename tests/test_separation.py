@@ -1,0 +1,87 @@
+"""planners.min_separation: closest approach per pair of pieces, against closed forms and
+dense sampling."""
+import math
+
+import numpy as np
+import pytest
+
+from planners import Path, Segment, Separation, elongate, min_separation, shortest_path
+
+INF = math.inf
+
+
+def straight(start, length):
+    return Path(start, 1.0, (Segment("S", length, INF),))
+
+
+def test_crossing_straights_meet_or_pass_at_the_closed_form_distance():
+    a = straight((0.0, 0.0, 0.0), 4.0)
+    assert min_separation([a, straight((2.0, -2.0, math.pi / 2), 4.0)]) == Separation(0.0, 2.0, (0, 1))
+    # half a unit later on the crossing line: relative motion (1, -1) t from (-2.5, 2)
+    got = min_separation([a, straight((2.5, -2.0, math.pi / 2), 4.0)])
+    assert got.distance == pytest.approx(0.5 / math.sqrt(2.0), rel=1e-14)
+    assert got.time == pytest.approx(2.25, rel=1e-12)
+
+
+def test_vehicles_on_one_circle():
+    loop = (Segment("L", 2 * math.pi, 1.0),)
+    a = Path((0.0, 0.0, 0.0), 1.0, loop)
+    opposite = Path((0.0, 2.0, math.pi), 1.0, loop)  # the antipode, same direction: always 2 apart
+    got = min_separation([a, opposite])
+    assert got.distance == pytest.approx(2.0, rel=1e-12)
+    facing = Path((0.0, 2.0, 0.0), 1.0, (Segment("R", 2 * math.pi, 1.0),))  # towards each other: they meet
+    got = min_separation([a, facing])
+    assert got.distance == pytest.approx(0.0, abs=1e-12) and got.time == pytest.approx(math.pi / 2, rel=1e-9)
+
+
+def test_waiting_before_the_start_time_and_parked_after_the_end():
+    a = straight((0.0, 0.0, 0.0), 2.0)  # ends at (2, 0) at t = 2 and stays
+    b = straight((5.0, 0.0, math.pi), 2.0)  # starts at t = 1 from (5, 0), ends at (3, 0) at t = 3
+    got = min_separation([a, b], start_times=[0.0, 1.0])
+    assert got.distance == pytest.approx(1.0, rel=1e-14) and got.time == pytest.approx(3.0)
+    assert min_separation([a, b], start_times=[0.0, 1.0], horizon=1.0).distance == pytest.approx(4.0)
+    assert min_separation([a, b], speeds=[1.0, 2.0]).distance == pytest.approx(1.0)  # b done at t = 1
+
+
+def _dense(paths, speeds, starts, horizon, samples=100001):
+    ts = np.linspace(0.0, horizon, samples)
+    pos = [p.pose_at(np.clip((ts - t0) * v, 0.0, p.length))[:, :2] for p, v, t0 in zip(paths, speeds, starts)]
+    return min(float(np.hypot(*(pos[i] - pos[j]).T).min()) for i in range(len(pos)) for j in range(i + 1, len(pos)))
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_random_fleets_against_dense_sampling(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 7))
+    starts = np.column_stack([rng.uniform(-4, 4, n), rng.uniform(-4, 4, n), rng.uniform(0, 2 * math.pi, n)])
+    goals = np.column_stack([rng.uniform(-3, 3, n), rng.uniform(-3, 3, n), rng.uniform(0, 2 * math.pi, n)])
+    radii = rng.uniform(0.5, 2.0, n)
+    # some vehicles fly elongated paths (loops, detours) of a common length
+    paths = [shortest_path(s, g, r) if k % 2 else elongate(s, g, shortest_path(s, g, r).length + 7.0, r)
+             for k, (s, g, r) in enumerate(zip(starts, goals, radii))]
+    speeds, t0 = rng.uniform(0.5, 2.0, n), rng.uniform(0.0, 2.0, n) * (seed % 2)
+    got = min_separation(paths, speeds, t0)
+    horizon = max(t + p.length / v for p, v, t in zip(paths, speeds, t0))
+    dense = _dense(paths, speeds, t0, horizon)
+    # the sampled minimum is above the true one by at most (relative speed) x (half a sample)
+    slack = 2.0 * speeds.max() * horizon / 100000
+    assert dense - slack <= got.distance <= dense + 1e-12
+    i, j = got.pair
+    at = [p.pose_at(min(max((got.time - t) * v, 0.0), p.length)) for p, v, t in
+          ((paths[i], speeds[i], t0[i]), (paths[j], speeds[j], t0[j]))]
+    assert math.hypot(at[0].x - at[1].x, at[0].y - at[1].y) == pytest.approx(got.distance, abs=1e-9)
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"paths": []}, "two or more"),
+    ({"speeds": [1.0]}, "speeds"),
+    ({"speeds": 0.0}, "speeds"),
+    ({"start_times": -1.0}, "start_times"),
+    ({"start_times": [0.0, math.nan]}, "start_times"),
+    ({"horizon": math.inf}, "horizon"),
+    ({"horizon": "soon"}, "horizon"),
+])
+def test_bad_input_is_refused(kw, match):
+    args = {"paths": [straight((0, 0, 0), 1.0), straight((0, 3, 0), 1.0)], **kw}
+    with pytest.raises(ValueError, match=match):
+        min_separation(**args)
