@@ -365,13 +365,16 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
     want = fs.clamp(want)
     tol = LENGTH_TOL * max(want, r)
     shortest = build_path(s, r, label[:3], dict(cands)[label])
-    extra = want - fs.lm
+    # measured on the path itself: its segments' sum can differ from r * lm by an ulp
+    extra = want - shortest.length
     if abs(extra) <= tol:
         return shortest
     extra = max(extra, 0.0)
     for cand_label, tpq in cands:  # l1, l2 and other ends are lengths of Dubins words
-        if abs(sum(tpq) * r - want) <= tol:
-            return build_path(s, r, cand_label[:3], tpq)
+        if abs(sum(tpq) * r - want) <= 2.0 * tol:
+            word = build_path(s, r, cand_label[:3], tpq)
+            if abs(word.length - want) <= tol:
+                return word
     if stretchable(shortest):
         return stretch(shortest, extra)
     if bump_fits(shortest, extra):

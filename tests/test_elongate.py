@@ -124,3 +124,17 @@ def test_lengths_accepted_at_the_edge_of_the_membership_tolerance_are_built(pair
     path = elongate(*pair, want, r)
     verify_path(path, *pair, r, length=want)
     assert abs(path.length - want) <= 1e-12 * max(want, r) + 4 * math.ulp(want)  # the tolerance, to rounding
+
+
+@pytest.mark.parametrize("start, goal, r, s", [
+    ((11265.728212731474, -16273.930239787045, 0.23866219024953977),
+     (6975.642923691104, -13135.18566677804, 3.380354843839333), 1000.0, 7141.692653486934),
+    ((-8599.824907296035, -17673.465133498335, 3.141592653589793),
+     (-10478.81743303324, -16142.263206986121, 6.283185297179586), 1000.0, 5084.282795586175),
+])
+def test_a_length_at_the_edge_of_the_tolerance_is_measured_on_the_path_returned(start, goal, r, s):
+    # the shortest path was returned for lm + 1e-12 relative because r * lm was within the
+    # tolerance, but its segments sum to an ulp less: off by 1.00007 times the tolerance
+    path = elongate(start, goal, s, r)
+    assert abs(path.length - s) <= 1e-12 * max(s, r)
+    verify_path(path, start, goal, r, length=s)
