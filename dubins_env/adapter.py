@@ -91,6 +91,20 @@ class SingleEnvAdapter:
     def min_common_time(self) -> float:
         return float(self.task.min_common_time[0])
 
+    def _atomically(self, body):
+        """``body()``, which seeds and begins an episode; when it raises, the generator (the
+        object and its state) is put back, so a refused reset changes nothing, not even the
+        episodes after it (a seed given with bad options used to be applied all the same)."""
+        saved, saved_seed = self._np_random, getattr(self, "_np_random_seed", None)
+        state = None if saved is None else saved.bit_generator.state
+        try:
+            return body()
+        except BaseException:
+            self._np_random, self._np_random_seed = saved, saved_seed
+            if saved is not None:
+                saved.bit_generator.state = state
+            raise
+
     def _begin(self, rng: np.random.Generator, options: Optional[Dict[str, Any]], known=RESET_OPTIONS, **overrides) -> None:
         """Reset the task from ``options`` (keys in ``known``) or ``overrides``; set up the view."""
         if options is not None and not isinstance(options, dict):

@@ -22,6 +22,11 @@ curvature-bounded vehicle cannot fly every length, so ``T`` is drawn from what i
 | ``"gap"`` | ``s / v`` with ``s`` uniform in the gap ``(l1, l2)``: unsolvable on purpose (pairs are redrawn until one has a gap) |
 | a number | exactly that |
 
+Reset options: ``arrival_time`` (above), ``starts`` and ``slots`` (the start and the goal,
+a pose or a ``(1, 3)`` array; either one not given is drawn). A refused reset (a bad
+option) raises ``ValueError`` and changes nothing: the running episode, the generator and
+``length_drawn`` stay as they were.
+
 Other arguments: ``dt`` (0.05), ``speed`` (1.0), ``radius`` (1.0), ``max_cycles``,
 ``action_type``, ``reward``, ``shaping_gamma``, ``heading_weight``, ``feasibility_features``, ``pos_tol``,
 ``heading_tol``, ``start_region``, ``max_extra_length`` (``2 pi``), ``obstacles``,
@@ -38,6 +43,7 @@ import numpy as np
 from gymnasium import spaces
 
 from planners import feasible_lengths
+from planners.pose import is_real, pose_array, real_array
 
 from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
 from .scenarios import check_arrival_time, draw_length
@@ -46,6 +52,16 @@ from .task import TaskConfig
 ARRIVAL_MODES = ("random", "min", "gap")
 _NOT_HERE = ("n_agents", "formation", "scenario", "n_neighbours", "arrival_slack", "formation_spacing",
              "formation_heading", "min_separation")
+
+
+def _random_pose(rng: np.random.Generator, x0: float, x1: float, y0: float, y1: float) -> np.ndarray:
+    return np.array([rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(0, 2 * math.pi)])
+
+
+def _one_pose(value: Any, name: str) -> np.ndarray:
+    """A pose given as ``(x, y, theta)`` or as a ``(1, 3)`` array, validated."""
+    arr = real_array(value, name)
+    return pose_array(arr[None] if arr.shape == (3,) else arr, 1, name)[0]
 
 
 class ArrivalEnv(SingleEnvAdapter, gym.Env):
@@ -59,7 +75,7 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
         if bad:
             raise ValueError(f"Arrival-v0 has one vehicle and no formation; it takes no {bad}")
         self.arrival_mode = check_arrival_time(arrival_time, ARRIVAL_MODES)
-        if not (math.isfinite(max_extra_length) and max_extra_length > 0):
+        if not (is_real(max_extra_length) and math.isfinite(float(max_extra_length)) and max_extra_length > 0):
             raise ValueError(f"max_extra_length must be positive and finite; got {max_extra_length!r}")
         self.max_extra_length = float(max_extra_length)
         self._setup(render_mode, TaskConfig(n_agents=1, formation=np.zeros((1, 3)), **kwargs))
@@ -69,14 +85,23 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
         self._finished = True
         self.length_drawn = math.nan
 
-    def _draw_problem(self, mode):
-        """Start, goal, the length to fly and the pair's feasible set, for this episode's mode."""
+    def _draw_problem(self, mode, start=None, goal=None):
+        """Start, goal, the length to fly and the pair's feasible set, for this episode's mode
+        (``start`` and ``goal`` when the reset options gave them)."""
         rng, cfg = self.np_random, self.config
         x0, x1, y0, y1 = cfg.start_region
         r, v = float(cfg.radii[0]), float(cfg.speeds[0])
+        if start is not None or goal is not None:
+            start = _random_pose(rng, x0, x1, y0, y1) if start is None else _one_pose(start, "starts")
+            goal = _random_pose(rng, x0, x1, y0, y1) if goal is None else _one_pose(goal, "slots")
+            fs = feasible_lengths(start, goal, r)
+            length = mode * v if not isinstance(mode, str) else draw_length(mode, fs, rng, self.max_extra_length * r)
+            if length is None:
+                raise ValueError(f"arrival_time 'gap': the pair given has no gap in its feasible lengths {fs.intervals}")
+            return start, goal, length, fs
         for _ in range(10000):
-            start = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(0, 2 * math.pi)])
-            goal = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1), rng.uniform(0, 2 * math.pi)])
+            start = _random_pose(rng, x0, x1, y0, y1)
+            goal = _random_pose(rng, x0, x1, y0, y1)
             fs = feasible_lengths(start, goal, r)
             length = mode * v if not isinstance(mode, str) else draw_length(mode, fs, rng, self.max_extra_length * r)
             if length is not None:
@@ -85,16 +110,22 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         if options is not None and not isinstance(options, dict):
-            raise ValueError(f"reset options must be a dict (key arrival_time); got {options!r}")
-        super().reset(seed=check_seed(seed))
+            raise ValueError(f"reset options must be a dict (keys starts, slots, arrival_time); got {options!r}")
+        seed = check_seed(seed)
         options = dict(options or {})
         mode = check_arrival_time(options.pop("arrival_time", self.arrival_mode), ARRIVAL_MODES)
-        start, goal, length, fs = self._draw_problem(mode)
-        if length <= 0:
-            length = self.max_extra_length * float(self.config.radii[0])  # start on the goal: fly a loop's worth
-        self.length_drawn = float(length)
-        self._begin(self.np_random, options, known=(), starts=start[None], slots=goal[None],
-                    arrival_time=length / float(self.config.speeds[0]), sets=[fs])
+        given = (options.pop("starts", None), options.pop("slots", None))
+
+        def begin():
+            super(ArrivalEnv, self).reset(seed=seed)
+            start, goal, length, fs = self._draw_problem(mode, *given)
+            if length <= 0:
+                length = self.max_extra_length * float(self.config.radii[0])  # start on the goal: fly a loop's worth
+            self._begin(self.np_random, options, known=(), starts=start[None], slots=goal[None],
+                        arrival_time=length / float(self.config.speeds[0]), sets=[fs])
+            return float(length)
+
+        self.length_drawn = self._atomically(begin)  # a refused reset keeps the running episode's
         self._finished = False
         return self.task.observe()[0, 0], self._info()
 
@@ -109,7 +140,7 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
             raise ValueError("step() called on a finished episode; call reset() first")
         try:
             raw = np.asarray(action, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise ValueError(f"action must be one number; got {action!r}") from None
         if raw.size != 1:
             raise ValueError(f"action must be one number (shape (1,)); got shape {np.shape(action)}")

@@ -22,7 +22,7 @@ def check_obstacles(obstacles) -> List[np.ndarray]:
     """Validate obstacles: a sequence of polygons, each an (M >= 3, 2) array of finite vertices."""
     if obstacles is None:
         return []
-    if isinstance(obstacles, (str, bytes, dict, set)) or not hasattr(obstacles, "__iter__"):
+    if isinstance(obstacles, (str, bytes, dict, set)) or not hasattr(obstacles, "__iter__") or np.ndim(obstacles) == 0:
         raise ValueError(f"obstacles must be a sequence of polygons, each an (M >= 3, 2) array; got {obstacles!r}")
     out = []
     for k, poly in enumerate(obstacles):

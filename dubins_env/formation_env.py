@@ -45,8 +45,13 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
         self._finished = True
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
-        super().reset(seed=check_seed(seed))
-        self._begin(self.np_random, options)
+        seed = check_seed(seed)
+
+        def begin():
+            super(FormationEnv, self).reset(seed=seed)
+            self._begin(self.np_random, options)
+
+        self._atomically(begin)
         self._finished = False
         return self.task.observe()[0].reshape(-1), self._info(np.zeros(self.config.n_agents))
 
@@ -60,7 +65,7 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
             raise ValueError("step() called on a finished episode; call reset() first")
         try:
             raw = np.asarray(action, dtype=float).reshape(1, -1)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise ValueError(f"action must be {self.config.n_agents} numbers; got {action!r}") from None
         if raw.shape[1] != self.config.n_agents:
             raise ValueError(f"action must have {self.config.n_agents} entries (one per vehicle); got {raw.shape[1]}")

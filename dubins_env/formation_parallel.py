@@ -182,9 +182,13 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
 
     def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         seed = check_seed(seed)
-        if seed is not None:
-            self._np_random, self._np_random_seed = seeding.np_random(seed)
-        self._begin(self._np_random, options)
+
+        def begin():
+            if seed is not None:
+                self._np_random, self._np_random_seed = seeding.np_random(seed)
+            self._begin(self._np_random, options)
+
+        self._atomically(begin)
         self.agents = list(self.possible_agents)
         obs = self.task.observe()[0]
         return dict(zip(self.agents, obs)), self._infos(self.agents)
@@ -210,7 +214,7 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
             raise ValueError(f"actions must have one entry per live agent; missing {missing}, unknown {extra}")
         try:  # the common case in one call: one number (or a (1,) array) per agent
             values = np.array([actions[a] for a in agents], dtype=float).reshape(len(agents), -1)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             values = None
         if values is None or values.shape[1] != 1:
             for a in agents:

@@ -60,7 +60,7 @@ def _seeds(seed, num_envs: int) -> list:
         return [None] * num_envs
     if isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_)) and seed >= 0:
         return [int(seed) + i for i in range(num_envs)]
-    if isinstance(seed, (list, tuple, np.ndarray)):
+    if isinstance(seed, (list, tuple)) or (isinstance(seed, np.ndarray) and seed.ndim == 1):
         seeds = list(seed)
         ok = all(s is None or (isinstance(s, (int, np.integer)) and not isinstance(s, (bool, np.bool_)) and s >= 0)
                  for s in seeds)
@@ -117,6 +117,8 @@ class FormationVectorEnv(VectorEnv):
         are 0 and their ``_key`` masks False, as in Gymnasium's vector envs).
         """
         seeds = _seeds(seed, self.num_envs)
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"reset options must be a dict (or None); got {options!r}")
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
         if options:

@@ -12,6 +12,7 @@ from typing import Union
 import numpy as np
 
 from planners.paper import SLOTS as PAPER_SLOTS
+from planners.pose import real_array
 
 NAMES = ("triangle", "line", "wedge", "circle", "grid")
 
@@ -82,7 +83,7 @@ def formation_slots(
             raise ValueError(f"formation must be one of {NAMES} or an (N, 2)/(N, 3) array; got {formation!r}")
         slots = np.column_stack([xy, np.full(n, float(heading))])
     else:
-        arr = np.asarray(formation, dtype=float)
+        arr = real_array(formation, "formation")
         if arr.ndim != 2 or arr.shape[1] not in (2, 3):
             raise ValueError(f"custom formation must have shape (N, 2) or (N, 3); got {arr.shape}")
         if arr.shape[0] != n:

@@ -14,6 +14,7 @@ import numpy as np
 
 from planners.intervals import earliest_common, scale
 from planners.paper import CASES
+from planners.pose import is_real
 
 PAPER_SCENARIOS = {"paper-A": "A", "paper-B": "B", "paper-C": "C"}
 SCENARIOS = ("random",) + tuple(PAPER_SCENARIOS)
@@ -86,7 +87,7 @@ def check_arrival_time(spec, modes: Sequence[str] = FLEET_ARRIVAL_MODES) -> Unio
         if spec not in modes:
             raise ValueError(f"arrival_time must be {allowed}; got {spec!r}")
         return spec
-    if isinstance(spec, bool) or not isinstance(spec, (int, float, np.integer, np.floating)):
+    if not is_real(spec):
         raise ValueError(f"arrival_time must be {allowed}; got {spec!r}")
     t = float(spec)
     if not (math.isfinite(t) and t > 0):

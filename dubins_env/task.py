@@ -110,7 +110,7 @@ def _scaled(values: np.ndarray, name: str) -> np.ndarray:
 
 
 def _region(value) -> tuple:
-    if isinstance(value, (str, bytes, dict, set)) or not hasattr(value, "__len__") or len(value) != 4:
+    if isinstance(value, (str, bytes, dict, set)) or np.ndim(value) != 1 or len(value) != 4:
         raise ValueError(f"start_region must be four numbers (xmin, xmax, ymin, ymax); got {value!r}")
     xmin, xmax, ymin, ymax = (_finite(v, "start_region") for v in value)
     if not (xmin < xmax and ymin < ymax):

@@ -17,7 +17,7 @@ from typing import NamedTuple, Tuple
 import numpy as np
 
 from .feasible import MEMBER_TOL, FeasibleLengths
-from .pose import MAX_COORD, MAX_HEADING, RADIUS_RANGE, real_array
+from .pose import MAX_COORD, MAX_HEADING, RADIUS_RANGE, is_real, real_array
 from .constants import LOOP_ARC, REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the codes of FeasibleBatch.region)
 from .words import _CENTRE_WINDOW, CENTRE_SNAPS, LABELS, SNAP, STRAIGHT_SNAP, _centre_offset, snap_centres
 
@@ -58,8 +58,9 @@ def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]
     r = np.ascontiguousarray(np.broadcast_to(r, (s.shape[0],)))
     if not s.shape[0]:
         return s, g, r
-    # flat reductions are the fast ones; NaN propagates through min and max
-    top = max(-s.min(), s.max(), -g.min(), g.max())
+    # flat reductions are the fast ones; NaN propagates through numpy's min and max (the
+    # builtin max would drop a NaN that is not its first argument)
+    top = np.max([-s.min(), s.max(), -g.min(), g.max()])
     if not math.isfinite(top):
         raise ValueError("starts and goals must be finite")
     if max(np.abs(s[:, 2]).max(), np.abs(g[:, 2]).max()) > MAX_HEADING:
@@ -349,7 +350,9 @@ class FeasibleBatch(NamedTuple):
         s = real_array(s, "lengths")
         if s.shape not in ((), self.lm.shape):
             raise ValueError(f"lengths must be a number or one per query, shape {self.lm.shape}; got shape {s.shape}")
-        slack = tol * np.maximum(np.abs(s), self.radius)
+        if not (is_real(tol) and 0.0 <= float(tol) < 1.0):
+            raise ValueError(f"tol must be a relative tolerance in [0, 1); got {tol!r}")
+        slack = float(tol) * np.maximum(np.abs(s), self.radius)
         first = (s >= self.lm - slack) & (s <= self.first_hi + slack)
         return first | (s >= self.second_lo - slack)
 

@@ -44,7 +44,7 @@ from typing import NamedTuple, Optional, Sequence, Tuple
 
 from .constants import LOOP_ARC, MEMBER_TOL, REGIONS, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the names of FeasibleLengths.region)
 from .dubins import best, candidates
-from .pose import Pose, as_pose, check_radius
+from .pose import Pose, as_pose, check_radius, is_real, real
 from .words import CCC_LABELS, CSC_LABELS, SNAP, centre_distances, relative
 
 
@@ -76,10 +76,11 @@ class FeasibleLengths:
         return MEMBER_TOL * max(abs(s), self.radius)
 
     def __contains__(self, s: object) -> bool:
-        try:
-            value = float(s)  # type: ignore[arg-type]
-        except (TypeError, ValueError):
+        # anything but a real number within the float range (a string, None, 10**400) is
+        # not a length of the set
+        if not is_real(s):
             return False
+        value = float(s)  # type: ignore[arg-type]
         if math.isnan(value):
             return False
         tol = self._tol(value)
@@ -88,7 +89,7 @@ class FeasibleLengths:
     def clamp(self, s: float) -> float:
         """``s`` (a member, ``s in self``) moved onto the interval it belongs to: a length the
         membership tolerance accepts just outside an interval becomes that interval's end."""
-        value = float(s)
+        value = real(s, "s")
         tol = self._tol(value)
         for lo, hi in self.intervals:
             if lo - tol <= value <= hi + tol:
@@ -97,7 +98,7 @@ class FeasibleLengths:
 
     def next_feasible(self, s: float) -> float:
         """The smallest feasible length ``>= s`` (``s`` itself when feasible)."""
-        value = float(s)
+        value = real(s, "s")
         if math.isnan(value):
             raise ValueError("s must be a number, got NaN")
         tol = self._tol(value)
@@ -108,7 +109,7 @@ class FeasibleLengths:
 
     def prev_feasible(self, s: float) -> Optional[float]:
         """The largest feasible length ``<= s``, or ``None`` when ``s < lm``."""
-        value = float(s)
+        value = real(s, "s")
         if math.isnan(value):
             raise ValueError("s must be a number, got NaN")
         tol = self._tol(value)

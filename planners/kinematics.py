@@ -22,6 +22,7 @@ from .pose import wrap_angle
 
 FOLD = 1e-9  # a last step shorter than FOLD * dt is folded into the one before
 MAX_STEPS = 10**9  # steps an episode may take; step times are k * dt, exact far beyond this
+_ULPS = 8.0 * 2.0**-52  # 8 ulp, relative
 _TINY = 1e-300  # stands in for a zero half-turn: sin(x) / x is then exactly 1
 
 
@@ -56,10 +57,12 @@ def arc_step(x, y, theta, ds, half):
 
 
 def step_count(arrival_time: float, dt: float) -> int:
-    """Steps of an episode that ends at ``arrival_time``: ``ceil(T / dt - FOLD)``, at least 1.
+    """Steps of an episode that ends at ``arrival_time``: ``ceil(T / dt - fold)``, at least
+    1, with ``fold = max(FOLD, 8 ulp(T / dt))`` (the rounding of ``T / dt`` when ``T`` is a
+    multiple of ``dt``: it outgrows ``FOLD`` beyond 2**24 steps).
 
     Step ``k < K`` ends at ``k * dt``, the last at ``T`` exactly (it is shortened, or, when
-    what is left after ``K - 1`` steps would exceed ``dt`` by at most ``FOLD * dt``, slightly
+    what is left after ``K - 1`` steps would exceed ``dt`` by at most ``fold * dt``, slightly
     lengthened). Raises ``ValueError`` beyond ``MAX_STEPS`` steps."""
     arrival_time, dt = float(arrival_time), float(dt)
     try:
@@ -69,7 +72,8 @@ def step_count(arrival_time: float, dt: float) -> int:
     if not ratio <= MAX_STEPS:
         raise ValueError(f"an episode of T = {arrival_time:.6g} at dt = {dt:.6g} would take {ratio:.3g} steps; "
                          f"at most {MAX_STEPS:.0e} are supported: raise dt or lower T")
-    return max(1, math.ceil(ratio - FOLD))
+    # T / dt of T = k dt is k to a few ulps of k: beyond 2**24 steps those exceed FOLD
+    return max(1, math.ceil(ratio - max(FOLD, _ULPS * ratio)))
 
 
 def last_duration(arrival_time, dt, total_steps):

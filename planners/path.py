@@ -13,7 +13,7 @@ from typing import Any, Iterable, Mapping, NamedTuple, Sequence, Union
 import numpy as np
 
 from .kinematics import advance, arc_step
-from .pose import Pose, as_pose, check_radius, is_real, wrap_angle
+from .pose import Pose, as_pose, check_radius, is_real, real_array, wrap_angle
 
 KINDS = ("L", "S", "R")
 MAX_SAMPLES = 100_000_000  # poses one sample() call may return (24 bytes each)
@@ -135,7 +135,7 @@ class Path:
         ``(K, 3)`` with columns ``x, y, theta``. ``s`` must lie in ``[0, length]``.
         """
         scalar = np.ndim(s) == 0
-        arr = np.atleast_1d(np.asarray(s, dtype=float))
+        arr = np.atleast_1d(real_array(s, "s"))
         if arr.ndim != 1:
             raise ValueError(f"s must be a scalar or a 1-D array; got shape {np.shape(s)}")
         total = self.length
@@ -226,5 +226,5 @@ class Path:
                 for s in data["segments"]
             ]
             return cls(data["start"], data["radius"], tuple(segments))
-        except (KeyError, TypeError) as exc:
+        except (KeyError, TypeError, IndexError) as exc:
             raise ValueError(f"not a path dict (needs start, radius, segments): {exc!r}") from None

@@ -39,6 +39,10 @@ def is_real(value: object) -> bool:
     if isinstance(value, bool) or type(value).__name__ == "bool_":
         return False
     if isinstance(value, numbers.Real):
+        try:
+            float(value)  # an int beyond the float range (10**400) is not a number we can use
+        except OverflowError:
+            return False
         return True
     dtype = getattr(value, "dtype", None)
     return getattr(value, "ndim", None) == 0 and dtype is not None and dtype.kind in "iuf"

@@ -136,6 +136,68 @@ def test_steps_are_counted_so_long_episodes_end_exactly_at_T():
     assert step_count(10 * 0.1 + 1e-12, 0.1) == 10 and step_count(1.05, 0.1) == 11 and step_count(1e-6, 0.1) == 1
 
 
+@pytest.mark.parametrize("dt, k", [(0.01, 26214403), (0.3, 16777218), (1e-6, 16777218), (0.1, 25165824),
+                                   (0.001, 32768014), (0.07, 999999937)])
+def test_multiples_of_dt_beyond_two_to_the_24_steps_take_no_sliver_step(dt, k):
+    # T / dt is k to a few ulps of k, which outgrow the fixed FOLD of 1e-9 beyond 2**24:
+    # the episode took one more step, of length 0 or 1e-9 dt
+    for t in (k * dt, float(f"{k * dt:.15g}")):
+        assert step_count(t, dt) == k
+    env = gym.make("dubins_env/Arrival-v0", dt=dt).unwrapped
+    if k * dt < 1e9:  # within the supported scale of the flight
+        env.reset(seed=0, options={"arrival_time": k * dt})
+        durations = env.remaining_durations()
+        assert len(durations) == k and durations[-1] > 0.5 * dt
+
+
+def _twins(make):
+    a, b = make(), make()
+    a.reset(seed=3)
+    b.reset(seed=3)
+    return a, b
+
+
+@pytest.mark.parametrize("make", [
+    lambda: formation_v0.parallel_env(n_agents=3, formation="line"),
+    lambda: gym.make("dubins_env/Formation-v0", n_agents=3, formation="line").unwrapped,
+    lambda: gym.make("dubins_env/Arrival-v0").unwrapped,
+], ids=["parallel", "Formation-v0", "Arrival-v0"])
+@pytest.mark.parametrize("options", [{"arrival_time": float("nan")}, {"arrival_time": 1e300}, {"slots": np.zeros((2, 2))}])
+def test_a_refused_reset_with_a_seed_does_not_reseed(make, options):
+    # the seed was applied before the options were checked: the running episode went on
+    # unchanged, but every episode after it differed from a twin that never saw the call
+    env, twin = _twins(make)
+    with pytest.raises(ValueError):
+        env.reset(seed=99, options=options)
+    assert env.np_random.bit_generator.state == twin.np_random.bit_generator.state
+    first, second = env.reset(), twin.reset()
+    obs = (lambda o: np.concatenate(list(o.values()))) if isinstance(first[0], dict) else np.asarray
+    assert np.array_equal(obs(first[0]), obs(second[0]))
+
+
+def test_a_refused_arrival_reset_keeps_the_length_drawn_and_the_generator():
+    env, twin = _twins(lambda: gym.make("dubins_env/Arrival-v0", dt=0.5).unwrapped)
+    for options in ({"arrival_time": 1e300}, {"arrival_time": 6e8}, {"starts": [np.nan, 0.0, 0.0]},
+                    {"slots": np.zeros((2, 3))}):
+        with pytest.raises(ValueError):
+            env.reset(options=options)
+        assert env.length_drawn == twin.length_drawn
+        assert env.np_random.bit_generator.state == twin.np_random.bit_generator.state
+    a, b = env.step(np.zeros(1, np.float32)), twin.step(np.zeros(1, np.float32))
+    assert np.array_equal(a[0], b[0]) and a[4]["length_drawn"] == b[4]["length_drawn"]
+
+
+def test_arrival_v0_takes_a_start_and_a_goal_as_reset_options():
+    from planners import feasible_lengths
+
+    env = gym.make("dubins_env/Arrival-v0", arrival_time="min").unwrapped
+    env.reset(seed=0, options={"starts": [1.0, 2.0, 0.5], "slots": [[-3.0, 0.0, 2.0]]})
+    assert env.poses.tolist() == [[1.0, 2.0, 0.5]] and env.slots.tolist() == [[-3.0, 0.0, 2.0]]
+    assert env.arrival_time == feasible_lengths((1.0, 2.0, 0.5), (-3.0, 0.0, 2.0)).lm
+    with pytest.raises(ValueError, match="no gap"):
+        env.reset(options={"starts": [0.0, 0.0, 0.0], "slots": [10.0, 0.0, 0.0], "arrival_time": "gap"})
+
+
 def test_episodes_longer_than_the_step_counter_are_refused():
     with pytest.raises(ValueError, match="steps"):
         formation_v0.parallel_env(n_agents=2, formation="line", arrival_time=1e8, dt=0.01).reset(seed=0)

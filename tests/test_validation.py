@@ -183,3 +183,54 @@ def test_batch_refuses_offsets_its_squares_would_overflow_and_agrees_with_the_sc
         s, g = (3 * scale, -2 * scale, 0.5), (-scale, scale, 2.0)
         lm = batch.shortest_lengths(np.array([s]), np.array([g]), radius)[0]
         assert np.isfinite(lm) and lm == pytest.approx(shortest_length(s, g, radius), rel=1e-12)
+
+
+def _bad_calls():
+    """Calls that raised something other than a ValueError (found by a hostile-input pass):
+    an int beyond the float range, 0-d arrays where sequences belong, non-dict options,
+    unvalidated arguments; and a NaN goal the batched planners let through."""
+    import gymnasium as gym
+
+    from dubins_env import formation_v0
+    from dubins_env.formation_vector import FormationVectorEnv
+    from planners import Path, batch
+
+    huge = 10**400
+    fs = feasible_lengths(GOOD, (3.0, 1.0, 0.2))
+    path = shortest_path(GOOD, (3.0, 1.0, 0.2))
+    fb = batch.feasible_lengths(np.zeros((1, 3)), np.ones((1, 3)))
+    par = formation_v0.parallel_env(n_agents=2, formation="line")
+    par.reset(seed=0)
+    vec = FormationVectorEnv(2)
+    arrival = gym.make("dubins_env/Arrival-v0").unwrapped
+    arrival.reset(seed=0)
+    return {
+        "radius 10**400": lambda: shortest_path(GOOD, (3.0, 1.0, 0.2), huge),
+        "elongate 10**400": lambda: elongate(GOOD, (3.0, 1.0, 0.2), huge),
+        "next_feasible(None)": lambda: fs.next_feasible(None),
+        "prev_feasible(10**400)": lambda: fs.prev_feasible(huge),
+        "clamp(array([]))": lambda: fs.clamp(np.array([])),
+        "pose_at(1j)": lambda: path.pose_at(1j),
+        "pose_at(10**400)": lambda: path.pose_at(huge),
+        "from_dict(float32)": lambda: Path.from_dict(np.float32(1.0)),
+        "contains(tol=None)": lambda: fb.contains(np.ones(1), tol=None),
+        "contains(tol=-1)": lambda: fb.contains(np.ones(1), tol=-1.0),
+        "batch NaN goal": lambda: batch.shortest_lengths(np.zeros((1, 3)), np.array([[3.0, 1.0, np.nan]])),
+        "batch NaN goal x": lambda: batch.feasible_lengths(np.zeros((1, 3)), np.array([[np.nan, 1.0, 0.0]])),
+        "vector reset(options=True)": lambda: vec.reset(options=True),
+        "vector reset(seed=array(1.))": lambda: vec.reset(seed=np.array(1.0)),
+        "obstacles=array(1.)": lambda: formation_v0.parallel_env(obstacles=np.array(1.0)),
+        "start_region=array(1.)": lambda: formation_v0.parallel_env(start_region=np.array(1.0)),
+        "formation=1j": lambda: formation_v0.parallel_env(formation=1j),
+        "arrival_time=10**400": lambda: formation_v0.parallel_env(arrival_time=huge),
+        "max_extra_length=None": lambda: gym.make("dubins_env/Arrival-v0", max_extra_length=None),
+        "max_extra_length='x'": lambda: gym.make("dubins_env/Arrival-v0", max_extra_length="x"),
+        "parallel action 10**400": lambda: par.step({a: huge for a in par.agents}),
+        "arrival action 10**400": lambda: arrival.step(huge),
+    }
+
+
+@pytest.mark.parametrize("name", list(_bad_calls()))
+def test_hostile_input_gets_a_value_error(name):
+    with pytest.raises(ValueError):
+        _bad_calls()[name]()
