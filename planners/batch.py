@@ -410,7 +410,8 @@ def _feasible_chunk(s, g, r) -> FeasibleBatch:
     l1 = np.where(coincident, 0.0, l1)
     l2 = np.where(coincident, TWO_PI, l2)
     inf = np.full(len(lm), np.inf)
-    first_hi = np.where(l1 < l2 - tie, l1, inf)
+    parallel = (idx <= 1) & (t + q >= np.pi - SNAP)  # LSL/RSR turning through pi: the scalar rule
+    first_hi = np.where(~parallel & (l1 < l2 - tie), l1, inf)
     first_hi = np.where(coincident, 0.0, first_hi)
     second_lo = np.where(np.isinf(first_hi), inf, l2)
     first_hi = np.where(nabla, first_hi, inf)

@@ -34,7 +34,9 @@ from .path import Path, Segment, advance
 from .pose import Pose, check_length
 from .words import SNAP, canonical_goal, relative, word_params
 
-SLIVER = SNAP  # in radii: a first interval [lm, l1] this narrow is built to SNAP * r
+# in radii: a first interval [lm, l1] this narrow is built to SNAP * r (its nearer end is
+# at most SNAP away); near-coincident poses have first intervals a hair wider than SNAP
+SLIVER = 2.0 * SNAP
 _GRID = 64  # samples of the arc angle t in [0, 2*pi] per family
 
 
@@ -349,7 +351,7 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
     membership tolerance stated there); the path's length equals ``length`` to 1e-12
     relative (to ``max(length, radius)``) and it ends on the goal to 1e-9 of the problem's
     scale. One exception: inside a first interval ``[lm, l1]`` narrower than ``SLIVER =
-    SNAP = 1e-10`` radii (pairs within about SNAP of tangent or coincident circles, whose
+    2 SNAP = 2e-10`` radii (pairs within about SNAP of tangent or coincident circles, whose
     snapped words resolve lengths only to SNAP), the length is exact to SNAP radii. Raises
     :class:`InfeasibleLengthError` (a ``ValueError``) outside the set, naming the nearest
     feasible lengths, and ``ValueError`` for a NaN, negative or infinite ``length``.

@@ -9,15 +9,15 @@ CSC, and none of O1..O5 holds), where it is ``[lm, l1] U [l2, inf)`` with
 
 Four facts go beyond the paper's lemmas and are checked by this package's tests:
 
-- in part of nabla-O the computed ``l1`` is not below ``l2`` (seen for LSL/RSR shortest
-  paths, some with ``lm > 2*pi*r``, whose "short" CCC words then have an arc of at least
-  pi, against the paper's Lemma 3); the gap is then empty and the set is ``[lm, inf)``,
-  also when ``l1`` equals ``l2`` to ``1e-9 (1 + lm/r)`` (near O1/O2, where the paths that
-  set them are twins). This is not proved here: it rests on [lm, l1] being reached by the
-  arc family, and it is tested by construction. In 20,000 random pairs (goals within 4
-  radii) it fires on LSL and RSR shortest paths only (about 1.6% of pairs; so it does in
-  60,000 pairs within 1e-11 .. 0.1 radii of a tangency or coincidence), and every length
-  tried in ``(lm, l2)`` is built and verified (``test_no_gap_when_l1_is_not_below_l2``);
+- an LSL or RSR shortest path whose two arcs add up to at least pi (neither of them a
+  major arc, so the pair is in the paper's nabla-O) turns its heading monotonically through
+  pi: it has anti-parallel tangents, and by the paper's own Lemma 1 every length ``>= lm``
+  is feasible. The set is ``[lm, inf)``, not the gap of Theorem 1 (for these pairs the
+  computed ``l1`` is not below ``l2``, against the paper's Lemma 3). In 40,000 random pairs
+  (goals within 4 radii) the computed ``l1 >= l2`` holds exactly for these pairs, and
+  ``test_no_gap_when_l1_is_not_below_l2`` builds lengths spread over ``(lm, l2)``. Where
+  ``l1 >= l2`` (to ``1e-9 (1 + lm/r)``) in any other pair, ``[lm, l1] U [l2, inf)`` is
+  ``[lm, inf)`` too;
 - a CCC solution with an arc of at most ``LOOP_ARC = 1e-6`` rad and a length within
   ``1e-9 (1 + lm/r)`` of ``lm + 2*pi*r`` is the shortest path plus a full loop (goal
   circles a hair, 2e-10 .. 1e-6 radii, from tangent or coincident, outside the snapping
@@ -183,7 +183,7 @@ def _analyse(start, goal, radius) -> Analysis:
         shows). In the exact geometry that solution is the shortest path itself (the short
         one) or its loop (the long one), so it stands for lm as the short one, and the long
         one is the other solution if that is not lm too, else lm + 2 pi. Taken for a
-        pocket's end it set l1 to lm + 2 pi (the paper's Lemma 5 has l1 < lm + 2 pi) and
+        pocket's end it set l1 to lm + 2 pi (the paper's Lemma 3 has l1 < lm + 2 pi) and
         the gap vanished, although no path between lm and l2 could be flown."""
         labels = [word + sign for sign in "+-" if word + sign in lengths]
         if not labels:
@@ -198,9 +198,12 @@ def _analyse(start, goal, radius) -> Analysis:
     l1 = max(lrl[0], rlr[0], lm)  # never below lm (rounding of equal lengths)
     others = [lengths[lab] for lab in CSC_LABELS if lab in lengths and lengths[lab] > lm + tie]
     l2 = min([loop, lrl[1], rlr[1]] + others)
-    # l1 == l2 (to the tie) closes the gap: [lm, l1] U [l2, inf) is then [lm, inf); it
-    # happens near O1/O2, where the path setting l1 and the one setting l2 are twins
-    intervals = ((r * lm, r * l1), (r * l2, inf)) if l1 < l2 - tie else ((r * lm, inf),)
+    # An LSL/RSR shortest path whose arcs add up to pi or more turns its heading through pi:
+    # it has anti-parallel tangents, so every length >= lm is flown (the paper's Lemma 1),
+    # although no single arc is a major one (O1, O2) and Theorem 1 would put a gap there.
+    parallel = label in ("LSL", "RSR") and t + q >= math.pi - SNAP
+    # otherwise the paper's [lm, l1] U [l2, inf), which is [lm, inf) when l1 >= l2 (to the tie)
+    intervals = ((r * lm, r * l1), (r * l2, inf)) if not parallel and l1 < l2 - tie else ((r * lm, inf),)
     fs = FeasibleLengths(r * lm, r * l1, r * l2, "nablaO", intervals, r)
     return Analysis(fs, s, g, r, (X, Y, b), cands, label)
 

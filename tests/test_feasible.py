@@ -2,6 +2,7 @@
 import math
 import random
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -95,23 +96,50 @@ def test_straight_ahead_short_has_the_bump_as_l1():
 
 
 def test_no_gap_when_l1_is_not_below_l2():
-    # In part of nabla-O (LSL/RSR shortest paths) the computed l1 is not below l2, and the
-    # set is [lm, inf). The falsification test of that rule: lengths spread over (lm, l2),
-    # the would-be gap, must each be built and verified; one that cannot be flown fails.
+    # In part of nabla-O the computed l1 is not below l2: exactly the LSL/RSR shortest paths
+    # whose arcs add up to pi or more (anti-parallel tangents: the paper's Lemma 1 gives
+    # every length >= lm). The set is [lm, inf); lengths spread over (lm, l2), the would-be
+    # gap, must each be built and verified; one that cannot be flown fails.
     rng = random.Random(5)
-    seen, words = 0, set()
+    seen = 0
     for _ in range(20000):
         goal = (rng.uniform(-4, 4), rng.uniform(-4, 4), rng.uniform(0, TWO_PI))
         fs = feasible_lengths((0, 0, 0), goal)
-        if fs.region == "nablaO" and fs.l1 >= fs.l2:
+        if fs.region != "nablaO":
+            continue
+        path = shortest_path((0, 0, 0), goal)
+        arcs = sum(seg.length for seg in path.segments if seg.kind != "S")
+        turning_through_pi = path.word in ("LSL", "RSR") and arcs >= math.pi
+        assert (fs.l1 >= fs.l2) == turning_through_pi == (not fs.has_gap), (goal, fs)
+        if turning_through_pi:
             seen += 1
-            assert fs.intervals == ((fs.lm, math.inf),)
-            words.add(shortest_path((0, 0, 0), goal).word)
             if seen <= 40:
                 for k in range(1, 6):
                     s = fs.lm + (fs.l2 - fs.lm) * k / 6
                     verify_path(elongate((0, 0, 0), goal, s), (0, 0, 0), goal, 1.0, length=s)
-    assert seen > 50 and words == {"LSL", "RSR"}
+    assert seen > 50
+
+
+@pytest.mark.parametrize("start, goal, r", [
+    ((0.0, 0.0, 0.0), (-0.8864371559926327, 1.4628489696575198, 4.231182513216914), 1.0),
+    ((0.0, 0.0, 0.0), (-0.5621811792075614, -1.8270141003125546, -3.7386135112076473), 1.0),
+    ((0.0, 0.0, 0.0), (-0.9782676278789948, 0.7926537940717296, 4.921250408105001), 1.0),
+    ((0.0, 0.0, 0.0), (-0.8717339053137494, -1.4899795900976986, 2.082862666418003), 1.0),
+    ((3.0, -5.0, 1.0), (-0.4197780050258908, -4.911060950361282, 5.231182513216914), 2.0),
+    ((-14.479941719985208, 18.33177884490504, 6.283185306179586),
+     (-15.177778825486492, 20.048035344205335, 10.197151279779277), 1.0),
+])
+def test_arcs_adding_up_to_pi_leave_no_gap_next_to_a_coincidence(start, goal, r):
+    # the goal's same-side circle 1e-10 .. 3e-9 radii from the start's: the shortest path
+    # is one arc of more than pi split by a hair of straight, and its CCC words look like
+    # loops of it; a gap {lm} U [l2, inf) was claimed that every length in could be flown
+    # (and a pair 20 radii out and its mirror image had different sets)
+    fs = feasible_lengths(start, goal, r)
+    assert fs.intervals == ((fs.lm, math.inf),)
+    mirror = feasible_lengths((start[0], -start[1], -start[2]), (goal[0], -goal[1], -goal[2]), r)
+    assert mirror.intervals[0][0] == pytest.approx(fs.lm, rel=1e-12) and not mirror.has_gap
+    for s in np.linspace(fs.lm, fs.lm + 7.0 * r, 6):
+        verify_path(elongate(start, goal, float(s), r), start, goal, r, length=float(s))
 
 
 @pytest.mark.parametrize("th", [0.0, 1e-12, -1e-12, 2 * math.pi - 1e-13])

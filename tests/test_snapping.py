@@ -276,3 +276,23 @@ def test_goals_a_hair_off_the_start_circle_and_tangent_to_the_other(eps):
         for s in _lengths(fs, n=4):
             path = elongate(START, goal, s)
             verify_path(path, START, goal, 1.0, length=s)
+
+
+@pytest.mark.parametrize("start, goal, r, s", [
+    ((5.024327932683676, 0.2341578586028028, -1e-10), (5.024327932983676, 0.23415785860280286, -2e-10), 1.0,
+     2.7500016052636694e-10),
+    ((0.6404761187582135, -3.6722301222086484, 6.283185307079586),
+     (0.6404761189082135, -3.6722301222086484, 6.283185306979586), 0.5, 1.1500003706969565e-10),
+    ((19.12930795095715, 6.3022501457874185, 0.0), (19.12930795155715, 6.3022501457874185, -1e-10), 2.0,
+     4.600001482787826e-10),
+])
+def test_a_sliver_a_hair_wider_than_snap_is_built(start, goal, r, s):
+    # near-coincident poses (1e-10 .. 3e-10 radii apart, headings 1e-10 off): the first
+    # interval is 1.000001e-10 radii wide, just over the old SLIVER of SNAP, and its
+    # inside raised RuntimeError
+    fs = feasible_lengths(start, goal, r)
+    assert SNAP * r < fs.l1 - fs.lm <= SLIVER * r and s in fs
+    path = elongate(start, goal, s, r)
+    verify_path(path, start, goal, r, length=s)
+    assert abs(path.length - s) <= SNAP * r
+
