@@ -49,15 +49,16 @@ def stretchable(path: Path) -> bool:
     return any(_arc_angle(seg) >= math.pi - SNAP for seg in path.segments)
 
 
-def stretch(path: Path, extra: float) -> Path:
+def stretch(path: Path, extra: float, where: float = 0.5) -> Path:
     """``path`` lengthened by ``extra`` >= 0 by pulling a semicircle of its first major arc
     out along two anti-parallel straights of length ``extra / 2`` each (an arc short of pi
-    by less than SNAP serves as the semicircle)."""
+    by less than SNAP serves as the semicircle). ``where`` in [0, 1] places the semicircle
+    in the arc: at its start (0), in its middle (0.5, the default) or at its end (1)."""
     for i, seg in enumerate(path.segments):
         angle = _arc_angle(seg)
         if angle >= math.pi - SNAP:
             half_turn = min(math.pi, angle) * seg.radius
-            side = 0.5 * (seg.length - half_turn)
+            side = where * (seg.length - half_turn)
             half = 0.5 * extra
             middle = (
                 Segment(seg.kind, side, seg.radius),
@@ -97,10 +98,12 @@ def bump_fits(path: Path, extra: float) -> bool:
     return longest > 0.0 and extra < (TWO_PI - 4.0) * r and 4.0 * r * math.sin(_phi_for_bump(extra, r)) <= longest
 
 
-def bump(path: Path, extra: float) -> Path:
+def bump(path: Path, extra: float, where: float = 0.5, first: str = "L") -> Path:
     """``path`` lengthened by ``extra`` >= 0 by an ``L_phi R_2phi L_phi`` detour on its longest
     straight (chord ``4 r sin(phi)``, added length ``4 r (phi - sin(phi))``); past
-    ``phi = pi/2`` the detour's semicircle is stretched, which needs a straight of >= 4r."""
+    ``phi = pi/2`` the detour's semicircle is stretched, which needs a straight of >= 4r.
+    ``where`` in [0, 1] places the detour along the straight (0.5, the default: in its
+    middle); ``first="R"`` gives the mirror detour ``R L R`` (to the other side)."""
     if not bump_fits(path, extra):
         raise ValueError(f"no straight of the path is long enough for a detour adding {extra!r}")
     r = path.radius
@@ -112,15 +115,18 @@ def bump(path: Path, extra: float) -> Path:
         # a straight a hair short of 4r (O3 to SNAP): the detour replaces all of it, so it
         # adds 4 r phi - length; phi is chosen for that (the end moves by the hair, not the length)
         phi = min((extra + seg.length) / (4.0 * r), 0.5 * math.pi)
-        side = 0.0
+        before = after = 0.0
     else:
-        side = 0.5 * (seg.length - 4.0 * r * math.sin(phi))
+        free = seg.length - 4.0 * r * math.sin(phi)
+        before = where * free
+        after = free - before if where != 0.5 else before  # the default keeps the two sides equal to the bit
+    other = "R" if first == "L" else "L"
     detour = (
-        Segment("S", side, math.inf),
-        Segment("L", phi * r, r),
-        Segment("R", 2.0 * phi * r, r),
-        Segment("L", phi * r, r),
-        Segment("S", side, math.inf),
+        Segment("S", before, math.inf),
+        Segment(first, phi * r, r),
+        Segment(other, 2.0 * phi * r, r),
+        Segment(first, phi * r, r),
+        Segment("S", after, math.inf),
     )
     bumped = Path(path.start, r, path.segments[:i] + detour + path.segments[i + 1 :])
     if phi == 0.5 * math.pi:  # the R arc is a semicircle: stretch it by what is still missing
@@ -128,8 +134,9 @@ def bump(path: Path, extra: float) -> Path:
     return bumped.simplified()
 
 
-def _with_loop(start: Pose, r: float, path: Path) -> Path:
-    return Path(start, r, (Segment("L", TWO_PI * r, r),) + path.segments).simplified()
+def _with_loop(start: Pose, r: float, path: Path, kind: str = "L", at_end: bool = False) -> Path:
+    loop = (Segment(kind, TWO_PI * r, r),)
+    return Path(start, r, path.segments + loop if at_end else loop + path.segments).simplified()
 
 
 # ----- the arc family -------------------------------------------------------------------
@@ -211,8 +218,9 @@ def _golden(f, lo: float, hi: float, sign: float) -> Optional[float]:
     return 0.5 * (a + b)
 
 
-def _arc_family(start: Pose, goal: Pose, r: float, length: float, tol: float) -> Optional[Path]:
-    target = length / r
+def _scan(start: Pose, goal: Pose, r: float, target: float):
+    """The arc families on the grid of ``t``: the cells where a word's length crosses
+    ``target`` (radii), those around a local extremum, and those where a word breaks."""
     grid = _T_GRID
     crossings: List[Tuple[float, _Family, str, float, float]] = []
     extrema: List[Tuple[_Family, str, int, float]] = []
@@ -240,6 +248,21 @@ def _arc_family(start: Pose, goal: Pose, r: float, length: float, tol: float) ->
                     ):
                         extrema.append((fam, label, k, 1.0 if here < 0.0 else -1.0))
     crossings.sort(key=lambda item: item[0])
+    return crossings, extrema, breaks
+
+
+def _arc_family_roots(start: Pose, goal: Pose, r: float, length: float, tol: float) -> List[Path]:
+    """Every path of the arc families whose length is ``length`` at a sign change on the grid."""
+    target = length / r
+    crossings, _, _ = _scan(start, goal, r, target)
+    paths = (_refine(fam, label, lo, hi, target, tol) for _, fam, label, lo, hi in crossings)
+    return [path for path in paths if path is not None]
+
+
+def _arc_family(start: Pose, goal: Pose, r: float, length: float, tol: float) -> Optional[Path]:
+    target = length / r
+    grid = _T_GRID
+    crossings, extrema, breaks = _scan(start, goal, r, target)
     for _, fam, label, lo, hi in crossings:
         path = _refine(fam, label, lo, hi, target, tol)
         if path is not None:
@@ -406,3 +429,53 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
             f"although it is feasible ({fs}); please report this pair"
         )
     return path
+
+
+def elongations(start: Sequence[float], goal: Sequence[float], length: float, radius: float = 1.0) -> List[Path]:
+    """Distinct paths of exactly ``length`` from ``start`` to ``goal``, :func:`elongate`'s first.
+
+    The others are where the extra length can also go: the semicircle that is stretched at
+    the start, middle or end of its arc; the detour at either end of its straight, or to
+    its other side; a full loop, either way round, at the start or at the end; and every
+    path of the arc families that crosses the length on their grid. Each one is checked
+    like :func:`elongate`'s (its length to 1e-12, its end on the goal by
+    :func:`planners.verify_path`). A cooperative planner picks among them the ones that
+    keep a fleet apart. Raises as :func:`elongate` does.
+    """
+    from .verify import verify_path  # verify imports path only; a top-level import would be fine too
+
+    first = elongate(start, goal, length, radius)
+    problem = _analyse(start, goal, radius)
+    fs, s, g, r = problem.feasible, problem.start, problem.goal, problem.radius
+    want = fs.clamp(check_length(length))
+    tol = LENGTH_TOL * max(want, r)
+    shortest = build_path(s, r, problem.shortest[:3], dict(problem.candidates)[problem.shortest])
+    extra = max(want - shortest.length, 0.0)
+    options: List[Path] = [first]
+    if extra > tol:
+        if stretchable(shortest):
+            options += [stretch(shortest, extra, where) for where in (0.0, 1.0)]
+        if bump_fits(shortest, extra):
+            options += [bump(shortest, extra, where, side) for where in (0.1, 0.5, 0.9) for side in "LR"]
+        if fs.has_gap and want >= fs.l2 - tol:
+            p2 = _realising_l2(fs, s, r, problem.candidates, shortest, want)
+            if p2 is not None:
+                options += [stretch(p2, max(want - p2.length, 0.0), where) for where in (0.0, 1.0)]
+        if want >= fs.lm + TWO_PI * r - tol:
+            for kind in "LR":
+                for at_end in (False, True):
+                    looped = _with_loop(s, r, shortest, kind, at_end)
+                    options += [stretch(looped, max(want - looped.length, 0.0), where) for where in (0.0, 0.5, 1.0)]
+        options += _arc_family_roots(s, Pose(*canonical_goal(s, g, r)), r, want, tol)
+    out, seen = [], set()
+    for path in options:
+        key = tuple((seg.kind, round(seg.length / r, 9)) for seg in path.simplified().segments)
+        if key in seen or abs(path.length - want) > tol:
+            continue
+        try:
+            verify_path(path, s, g, r)
+        except ValueError:
+            continue
+        seen.add(key)
+        out.append(path)
+    return out

@@ -13,12 +13,18 @@ from dataclasses import dataclass
 from typing import Optional, Sequence, Tuple
 
 
-from .elongation import elongate
+import numpy as np
+
+from .elongation import elongate, elongations
 from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, feasible_lengths
-from .intervals import Intervals, intersect, intersect_all, scale
+from .intervals import Intervals, earliest_common, intersect, intersect_all, scale
 from .path import Path
-from .pose import as_pose, per_vehicle
+from .pose import as_pose, per_vehicle, real
+from .separation import Separation, flights, pair_minima
+
+SEPARATION_HORIZON = 2.0  # a separated plan is looked for up to T = 2 t_m (or the window's end)
+SEPARATION_STEP = 0.01  # and T is raised in steps of 1% of t_m (to the next common time)
 
 
 def as_fleet(starts, goals, speeds=1.0, radii=1.0):
@@ -55,7 +61,9 @@ class Schedule:
     ``feasible[i]`` the vehicle's :class:`FeasibleLengths`; ``feasible_times[i]`` the same
     set in time units; ``common_times`` their intersection; ``paths[i]`` a path of exactly
     ``lengths[i]`` from ``starts[i]`` to ``goals[i]``; ``min_common_time`` the earliest
-    common time with no window.
+    common time with no window; ``separation`` (planned with ``separation > 0``) the
+    closest approach of the fleet over ``[0, T]`` (:class:`~planners.Separation`), else
+    ``None``; ``arrival_time - min_common_time`` is what keeping apart cost.
     """
 
     arrival_time: float
@@ -67,6 +75,7 @@ class Schedule:
     paths: Tuple[Path, ...]
     speeds: Tuple[float, ...]
     radii: Tuple[float, ...]
+    separation: Optional[Separation] = None
 
 
 def schedule_arrival(
@@ -75,6 +84,7 @@ def schedule_arrival(
     speeds=1.0,
     radii=1.0,
     window: Optional[Tuple[float, float]] = None,
+    separation: float = 0.0,
 ) -> Schedule:
     """The earliest common arrival time of a fleet, and a path of the right length for each vehicle.
 
@@ -83,7 +93,21 @@ def schedule_arrival(
     the earliest common time inside the window; when there is none,
     :class:`InfeasibleLengthError` names the nearest common times outside the window and the
     vehicles that cannot arrive inside it at all.
+
+    With ``separation > 0`` (distance units) every two vehicles, flying their paths at
+    constant speed from ``t = 0``, stay at least ``separation`` apart over ``[0, T]``
+    (measured by :func:`~planners.min_separation`). Among the paths of exactly ``v_i T``
+    (:func:`~planners.elongation.elongations`) each vehicle in turn takes the one farthest
+    from those already placed (the most constrained vehicles first; the pair in conflict
+    first on a retry); ``T`` is raised above the collision-blind time, in steps of
+    ``SEPARATION_STEP`` of it to the next common time, only when no choice works, up to
+    ``SEPARATION_HORIZON`` times it (or the window's end). Past that,
+    :class:`InfeasibleLengthError` names the best separation found and the pairs in conflict.
+    ``separation=0`` plans exactly as without it.
     """
+    separation = real(separation, "separation")
+    if not (math.isfinite(separation) and separation >= 0.0):
+        raise ValueError(f"separation must be a finite distance >= 0; got {separation!r}")
     starts, goals, v, r = as_fleet(starts, goals, speeds, radii)
     sets, times = feasible_times(starts, goals, v, r)
     common = intersect_all(times)
@@ -94,10 +118,93 @@ def schedule_arrival(
         t = t_min
     else:
         t = _in_window(window, common, times)
+    if separation > 0.0:
+        t_end = SEPARATION_HORIZON * t if window is None else float(window[1])
+        t, paths, apart = _separated(starts, goals, v, r, common, t, t_end, t_min, separation)
+    else:
+        paths, apart = tuple(elongate(s, g, vi * t, ri) for s, g, vi, ri in zip(starts, goals, v, r)), None
     lengths = tuple(float(vi * t) for vi in v)
-    paths = tuple(elongate(s, g, length, ri) for s, g, length, ri in zip(starts, goals, lengths, r))
     return Schedule(float(t), float(t_min), lengths, tuple(sets), tuple(times), common, paths,
-                    tuple(map(float, v)), tuple(map(float, r)))
+                    tuple(map(float, v)), tuple(map(float, r)), apart)
+
+
+def _parting(starts, separation: float) -> np.ndarray:
+    """Per pair (N, N), ``separation`` where the two start closer than that, else 0: a
+    contact at the start cannot be planned away, so such a pair must keep ``separation``
+    only from the moment it first reaches it (see :func:`~planners.separation.pair_minima`)."""
+    xy = np.array([s[:2] for s in starts])
+    start_gap = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    return np.where(start_gap < separation, separation, 0.0)
+
+
+def _separated(starts, goals, v, r, common: Intervals, t: float, t_end: float, t_min: float, separation: float):
+    """The first common time from ``t`` on (to ``t_end``) with paths kept ``separation`` apart."""
+    best = None
+    parting = _parting(starts, separation)
+    while t <= t_end:
+        paths, apart, slack = _place(starts, goals, v, r, t, separation, parting)
+        if slack >= 0.0:
+            return t, paths, apart
+        if best is None or slack > best[3]:
+            best = (t, apart, paths, slack)
+        later = earliest_common([common], lower=t + SEPARATION_STEP * t_min)
+        if not later > t:
+            break
+        t = later
+    t_best, apart, paths, _ = best
+    close = _conflicts(paths, v, t_best, separation, parting)
+    raise InfeasibleLengthError(
+        f"no plan keeps the vehicles {separation:.6g} apart for an arrival time up to {t_end:.6g}: the best, at "
+        f"T = {t_best:.6g}, keeps them {apart.distance:.6g} apart; the pairs in conflict there: {close}",
+        time=t_best, feasible=common,
+    )
+
+
+def _place(starts, goals, v, r, t: float, separation: float, parting: np.ndarray, tries: int = 3):
+    """Paths of exactly ``v_i t``, placed vehicle by vehicle, their closest approach and the
+    smallest slack of a pair (its closest approach minus what it must keep)."""
+    options = [elongations(s, g, vi * t, ri) for s, g, vi, ri in zip(starts, goals, v, r)]
+    moves = [flights(opts, [vi] * len(opts)) for opts, vi in zip(options, v)]
+    n = len(options)
+    order = sorted(range(n), key=lambda i: len(options[i]))
+    best = None
+    for _ in range(tries):
+        choice: dict = {}
+        for i in order:
+            if not choice:
+                choice[i] = 0
+                continue
+            placed = list(choice)
+            table = moves[i] + [moves[j][choice[j]] for j in placed]
+            k = len(moves[i])
+            pairs = [(a, k + b) for a in range(k) for b in range(len(placed))]
+            distance, _ = pair_minima(table, pairs, t, np.tile(parting[i, placed], k))
+            slack = (distance.reshape(k, len(placed)) - separation).min(axis=1)
+            choice[i] = int(np.argmax(slack))  # the first (elongate's own) on a tie
+        paths = tuple(options[i][choice[i]] for i in range(n))
+        apart, worst, slack = _closest_pair(paths, v, t, separation, parting)
+        if best is None or slack > best[2]:
+            best = (paths, apart, slack)
+        if slack >= 0.0:
+            break
+        order = list(worst) + [i for i in order if i not in worst]  # the conflict first
+    return best
+
+
+def _closest_pair(paths, v, t: float, separation: float, parting: np.ndarray):
+    """The fleet's closest approach once parted, the pair with the least slack, and that slack."""
+    pairs = [(i, j) for i in range(len(paths)) for j in range(i + 1, len(paths))]
+    if not pairs:
+        return Separation(math.inf, 0.0, (0, 0)), (0, 0), math.inf
+    distance, when = pair_minima(flights(paths, v), pairs, t, [parting[p] for p in pairs])
+    k = int(np.argmin(distance))
+    return Separation(float(distance[k]), float(when[k]), pairs[k]), pairs[k], float(distance[k] - separation)
+
+
+def _conflicts(paths, v, t: float, separation: float, parting: np.ndarray) -> list:
+    pairs = [(i, j) for i in range(len(paths)) for j in range(i + 1, len(paths))]
+    distance, _ = pair_minima(flights(paths, v), pairs, t, [parting[p] for p in pairs])
+    return [pair for pair, d in zip(pairs, distance) if d < separation]
 
 
 def _in_window(window, common: Intervals, times) -> float:

@@ -107,15 +107,41 @@ def min_separation(
         horizon = real(horizon, "horizon")
         if not (math.isfinite(horizon) and horizon >= 0):
             raise ValueError(f"horizon must be a finite time >= 0; got {horizon!r}")
-    table = _Pieces(*(np.concatenate(col) for col in zip(*motions)))
-    first = np.cumsum([0] + [len(m.t0) for m in motions])
-    cuts = [_cuts(motions[i], motions[j], first[i], first[j], horizon) for i in range(n) for j in range(i + 1, n)]
     pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    distance, time = pair_minima(motions, pairs, horizon)
+    k = int(np.argmin(distance))
+    return Separation(float(distance[k]), float(time[k]), pairs[k])
+
+
+def flights(paths: Sequence[Path], speeds: Sequence[float]) -> list:
+    """The motions of vehicles flying ``paths`` at ``speeds`` from time 0 (trusted input:
+    for :func:`pair_minima`, which a planner calls many times)."""
+    return [_pieces(p, float(v), 0.0) for p, v in zip(paths, speeds)]
+
+
+def pair_minima(moves: list, pairs: Sequence[Tuple[int, int]], horizon: float, leave=None):
+    """Per pair ``(i, j)`` of ``moves`` (see :func:`flights`), the smallest distance over
+    ``[0, horizon]`` and when: two arrays, in one vectorised pass over every pair.
+
+    ``leave`` (one distance per pair, 0 for none) starts a pair's look only once its
+    distance has first reached that much: for vehicles that start in contact, what counts
+    is touching again after they have parted (``inf`` when they never part by the horizon)."""
+    table = _Pieces(*(np.concatenate(col) for col in zip(*moves)))
+    first = np.cumsum([0] + [len(m.t0) for m in moves])
+    cuts = [_cuts(moves[i], moves[j], first[i], first[j], horizon) for i, j in pairs]
     owner = np.repeat(np.arange(len(pairs)), [len(c[0]) for c in cuts])
     t_lo, t_hi, ka, kb = (np.concatenate(col) for col in zip(*cuts))
+    if leave is not None and np.any(np.asarray(leave) > 0.0):
+        t_lo, keep = _after_parting(table, ka, kb, t_lo, t_hi, owner, np.asarray(leave, dtype=float) ** 2)
+        t_lo, t_hi, ka, kb, owner = t_lo[keep], t_hi[keep], ka[keep], kb[keep], owner[keep]
     f, t = _closest(table, ka, kb, t_lo, t_hi)
-    k = int(np.argmin(f))
-    return Separation(math.sqrt(max(float(f[k]), 0.0)), float(t[k]), pairs[owner[k]])
+    best = np.full(len(pairs), np.inf)
+    np.minimum.at(best, owner, f)
+    pick = np.flatnonzero(f == best[owner])
+    when = np.zeros(len(pairs))
+    when[owner[pick][::-1]] = t[pick][::-1]  # the earliest cut reaching the minimum
+    return np.sqrt(np.maximum(best, 0.0)), when
+
 
 
 def _cuts(a: _Pieces, b: _Pieces, a_first: int, b_first: int, horizon: float):
@@ -139,14 +165,42 @@ def _cuts(a: _Pieces, b: _Pieces, a_first: int, b_first: int, horizon: float):
     return t_lo, t_hi, ka[rep] + a_first, kb[rep] + b_first
 
 
+def _gap(table: _Pieces, ka, kb, t):
+    """Squared distance ``f`` of pieces ``ka`` and ``kb`` at times ``t``, and ``f' / 2``."""
+    xa, ya, ua, va = _motion(table, ka, t)
+    xb, yb, ub, vb = _motion(table, kb, t)
+    dx, dy = xa - xb, ya - yb
+    return dx * dx + dy * dy, dx * (ua - ub) + dy * (va - vb)
+
+
+def _after_parting(table: _Pieces, ka, kb, t_lo, t_hi, owner, leave2):
+    """The cuts from the moment each pair's squared distance first reaches ``leave2``: the
+    new cut starts and the cuts kept. A pair whose distance reaches it inside a cut (its
+    end at or above it) parts where the bisection of ``f - leave2`` finds; an excursion
+    above it strictly inside one cut of 0.1 rad, both ends below, is not seen."""
+    need = leave2[owner]
+    f_lo, _ = _gap(table, ka, kb, t_lo)
+    f_hi, _ = _gap(table, ka, kb, t_hi)
+    reached = (f_hi >= need) | (need == 0.0)
+    first_cut = np.full(len(leave2), len(t_lo))
+    np.minimum.at(first_cut, owner[reached], np.flatnonzero(reached))
+    index = np.arange(len(t_lo))
+    keep = index >= first_cut[owner]
+    parting = (index == first_cut[owner]) & (f_lo < need)
+    left, right = t_lo.copy(), t_hi.copy()
+    for _ in range(_BISECTIONS):
+        centre = 0.5 * (left + right)
+        below = _gap(table, ka, kb, centre)[0] < need
+        left = np.where(parting & below, centre, left)
+        right = np.where(parting & ~below, centre, right)
+    return np.where(parting, right, t_lo), keep
+
+
 def _closest(table: _Pieces, ka, kb, t_lo, t_hi):
     """Per cut, the smallest squared distance of pieces ``ka`` and ``kb`` and when."""
 
     def gap(t):
-        xa, ya, ua, va = _motion(table, ka, t)
-        xb, yb, ub, vb = _motion(table, kb, t)
-        dx, dy = xa - xb, ya - yb
-        return dx * dx + dy * dy, dx * (ua - ub) + dy * (va - vb)  # f and f' / 2
+        return _gap(table, ka, kb, t)
 
     f_lo, d_lo = gap(t_lo)
     f_hi, d_hi = gap(t_hi)

@@ -138,3 +138,17 @@ def test_a_length_at_the_edge_of_the_tolerance_is_measured_on_the_path_returned(
     path = elongate(start, goal, s, r)
     assert abs(path.length - s) <= 1e-12 * max(s, r)
     verify_path(path, start, goal, r, length=s)
+
+
+@pytest.mark.parametrize("goal, s", [((3.0, 1.0, 0.2), 9.0), ((3.0, 1.0, 0.2), 3.5), ((0.5, 0.2, 3.0), 12.0),
+                                     ((6.0, 0.0, 0.0), 7.0), ((6.0, 0.0, 0.0), 20.0), ((1.0, 0.5, 3.0), 7.0)])
+def test_elongations_are_distinct_exact_paths_elongates_first(goal, s):
+    from planners.elongation import elongations
+
+    paths = elongations((0, 0, 0), goal, s)
+    assert paths[0] == elongate((0, 0, 0), goal, s) and len(paths) >= 5
+    shapes = {tuple((seg.kind, round(seg.length, 6)) for seg in p.simplified().segments) for p in paths}
+    assert len(shapes) == len(paths)
+    for path in paths:
+        verify_path(path, (0, 0, 0), goal, 1.0, length=s)
+        assert abs(path.length - s) <= 1e-12 * max(s, 1.0)

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from planners import InfeasibleLengthError, feasible_lengths, schedule_arrival, verify_path
+from planners import InfeasibleLengthError, elongate, feasible_lengths, schedule_arrival, verify_path
 from planners.paper import CASES, MIN_COMMON, goals
 
 
@@ -74,3 +74,58 @@ def test_a_thousand_vehicles_are_scheduled_exactly():
     assert len(plan.paths) == n
     for i in range(0, n, 97):
         verify_path(plan.paths[i], starts[i], goals_[i], 1.0, length=plan.arrival_time)
+
+
+def _parted_min(paths, speeds, t_end, separation, samples=20001):
+    """Dense check: each pair's smallest distance once it first reached ``separation``."""
+    ts = np.linspace(0.0, t_end, samples)
+    pos = [p.pose_at(np.clip(ts * v, 0.0, p.length))[:, :2] for p, v in zip(paths, speeds)]
+    worst = math.inf
+    for i in range(len(pos)):
+        for j in range(i + 1, len(pos)):
+            d = np.hypot(*(pos[i] - pos[j]).T)
+            parted = np.flatnonzero(d >= separation)
+            if len(parted):
+                worst = min(worst, float(d[parted[0]:].min()))
+    return worst
+
+
+@pytest.mark.parametrize("case", "AB")
+def test_separated_plans_keep_the_fleet_apart_with_exact_lengths(case):
+    plan = schedule_arrival(CASES[case], goals(), separation=0.55)
+    assert plan.arrival_time >= plan.min_common_time
+    for s, g, path, length in zip(CASES[case], goals(), plan.paths, plan.lengths):
+        verify_path(path, s, g, 1.0, length=length)
+        assert length == pytest.approx(plan.arrival_time, rel=1e-12)
+    assert plan.separation.distance >= 0.55
+    # by dense sampling: apart by 0.55 from the moment each pair has parted (case A starts
+    # two UAVs 0.469 apart; the blind plan brings them within 0.38 and a third pair to 0.24)
+    assert _parted_min(plan.paths, [1.0] * 6, plan.arrival_time, 0.55) >= 0.55 - 1e-3
+    blind = schedule_arrival(CASES[case], goals())
+    assert blind.separation is None
+    if case == "A":
+        assert _parted_min(blind.paths, [1.0] * 6, blind.arrival_time, 0.55) < 0.3
+
+
+def test_separation_zero_plans_as_before():
+    plan = schedule_arrival(CASES["B"], goals(), separation=0.0)
+    assert plan.separation is None
+    for s, g, path, length in zip(CASES["B"], goals(), plan.paths, plan.lengths):
+        assert path == elongate(s, g, length)
+
+
+def test_a_separation_no_plan_can_keep_names_the_best_and_the_conflict(monkeypatch):
+    # slots 1 apart can never be 1.5 apart: every T up to the horizon (cut to 3% above
+    # t_m here, to keep the test short) is tried, then the error says what was best
+    import planners.schedule
+
+    monkeypatch.setattr(planners.schedule, "SEPARATION_HORIZON", 1.03)
+    with pytest.raises(InfeasibleLengthError, match=r"best.*apart; the pairs in conflict there: \[\(0, 1\)\]") as err:
+        schedule_arrival([(0.0, 0.0, 0.0), (0.0, 5.0, 0.0)], [(6.0, 0.0, 0.0), (6.0, 1.0, 0.0)], separation=1.5)
+    assert err.value.quantity == "time" and err.value.time >= 6.0
+
+
+@pytest.mark.parametrize("bad", [-1.0, math.nan, math.inf, "far", None, True])
+def test_bad_separations_are_refused(bad):
+    with pytest.raises(ValueError, match="separation"):
+        schedule_arrival(CASES["B"], goals(), separation=bad)

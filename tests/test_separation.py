@@ -85,3 +85,23 @@ def test_bad_input_is_refused(kw, match):
     args = {"paths": [straight((0, 0, 0), 1.0), straight((0, 3, 0), 1.0)], **kw}
     with pytest.raises(ValueError, match=match):
         min_separation(**args)
+
+
+def test_a_pair_that_starts_in_contact_counts_only_once_it_has_parted():
+    from planners.separation import flights, pair_minima
+
+    # side by side 0.2 apart, both straight on: they never part, so nothing counts
+    a, b = straight((0.0, 0.0, 0.0), 5.0), straight((0.0, 0.2, 0.0), 5.0)
+    distance, _ = pair_minima(flights([a, b], [1.0, 1.0]), [(0, 1)], 5.0, [0.5])
+    assert distance[0] == math.inf
+    # b veers away on a left arc and comes back across a's line: it parts at 0.5, and its
+    # closest approach after that is what counts (0 where it crosses a's path, if a is there)
+    c = Path((0.0, 0.2, 0.0), 1.0, (Segment("L", math.pi, 1.0), Segment("S", 3.0, INF)))
+    moves = flights([a, c], [1.0, 1.0])
+    parted, when = pair_minima(moves, [(0, 1)], 5.0, [0.5])
+    plain, _ = pair_minima(moves, [(0, 1)], 5.0)
+    assert plain[0] == pytest.approx(0.2) and parted[0] >= 0.5 - 1e-12
+    ts = np.linspace(0.0, 5.0, 200001)
+    d = np.hypot(*(a.pose_at(np.clip(ts, 0, a.length))[:, :2] - c.pose_at(np.clip(ts, 0, c.length))[:, :2]).T)
+    after = d[np.flatnonzero(d >= 0.5)[0]:]
+    assert parted[0] == pytest.approx(after.min(), abs=1e-4)  # a sample step of 2.5e-5 at relative speed <= 2
