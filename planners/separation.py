@@ -61,17 +61,40 @@ def _pieces(path: Path, speed: float, start_time: float) -> _Pieces:
     return _Pieces(*(np.array(col) for col in zip(*rows)))
 
 
-def _motion(p: _Pieces, k: np.ndarray, t: np.ndarray):
-    """Position and velocity of pieces ``k`` at times ``t``."""
-    s = p.speed[k] * (t - p.t0[k])
-    sign, r, th = p.sign[k], p.radius[k], p.theta[k]
-    turning = sign != 0.0
-    rr = np.where(turning, r, 1.0)
-    heading = th + sign * s / rr
-    cx, cy = np.cos(heading), np.sin(heading)
-    x = np.where(turning, p.x[k] + sign * rr * (np.sin(heading) - np.sin(th)), p.x[k] + s * np.cos(th))
-    y = np.where(turning, p.y[k] - sign * rr * (np.cos(heading) - np.cos(th)), p.y[k] + s * np.sin(th))
-    return x, y, p.speed[k] * cx, p.speed[k] * cy
+class _Moving(NamedTuple):
+    """The pieces of a set of cuts, gathered once: their motion at any times is then plain
+    arithmetic on arrays (the bisections evaluate it some sixty times)."""
+
+    t0: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    sin0: np.ndarray
+    cos0: np.ndarray
+    sign: np.ndarray
+    radius: np.ndarray
+    speed: np.ndarray
+    turning: np.ndarray
+
+    @classmethod
+    def of(cls, p: _Pieces, k: np.ndarray) -> "_Moving":
+        sign = p.sign[k]
+        turning = sign != 0.0
+        th = p.theta[k]
+        return cls(p.t0[k], p.x[k], p.y[k], th, np.sin(th), np.cos(th), sign,
+                   np.where(turning, p.radius[k], 1.0), p.speed[k], turning)
+
+    def take(self, rows: np.ndarray) -> "_Moving":
+        return _Moving(*(field[rows] for field in self))
+
+    def at(self, t: np.ndarray):
+        s = self.speed * (t - self.t0)
+        heading = self.theta + self.sign * s / self.radius
+        sh, ch = np.sin(heading), np.cos(heading)
+        arc = self.sign * self.radius
+        x = np.where(self.turning, self.x + arc * (sh - self.sin0), self.x + s * self.cos0)
+        y = np.where(self.turning, self.y - arc * (ch - self.cos0), self.y + s * self.sin0)
+        return x, y, self.speed * ch, self.speed * sh
 
 
 def _end_time(p: _Pieces) -> float:
@@ -165,10 +188,10 @@ def _cuts(a: _Pieces, b: _Pieces, a_first: int, b_first: int, horizon: float):
     return t_lo, t_hi, ka[rep] + a_first, kb[rep] + b_first
 
 
-def _gap(table: _Pieces, ka, kb, t):
-    """Squared distance ``f`` of pieces ``ka`` and ``kb`` at times ``t``, and ``f' / 2``."""
-    xa, ya, ua, va = _motion(table, ka, t)
-    xb, yb, ub, vb = _motion(table, kb, t)
+def _gap(a: "_Moving", b: "_Moving", t):
+    """Squared distance ``f`` of motions ``a`` and ``b`` at times ``t``, and ``f' / 2``."""
+    xa, ya, ua, va = a.at(t)
+    xb, yb, ub, vb = b.at(t)
     dx, dy = xa - xb, ya - yb
     return dx * dx + dy * dy, dx * (ua - ub) + dy * (va - vb)
 
@@ -179,40 +202,45 @@ def _after_parting(table: _Pieces, ka, kb, t_lo, t_hi, owner, leave2):
     end at or above it) parts where the bisection of ``f - leave2`` finds; an excursion
     above it strictly inside one cut of 0.1 rad, both ends below, is not seen."""
     need = leave2[owner]
-    f_lo, _ = _gap(table, ka, kb, t_lo)
-    f_hi, _ = _gap(table, ka, kb, t_hi)
+    a, b = _Moving.of(table, ka), _Moving.of(table, kb)
+    f_lo, _ = _gap(a, b, t_lo)
+    f_hi, _ = _gap(a, b, t_hi)
     reached = (f_hi >= need) | (need == 0.0)
     first_cut = np.full(len(leave2), len(t_lo))
     np.minimum.at(first_cut, owner[reached], np.flatnonzero(reached))
     index = np.arange(len(t_lo))
     keep = index >= first_cut[owner]
-    parting = (index == first_cut[owner]) & (f_lo < need)
-    left, right = t_lo.copy(), t_hi.copy()
+    rows = np.flatnonzero((index == first_cut[owner]) & (f_lo < need))
+    a, b, need = a.take(rows), b.take(rows), need[rows]
+    left, right = t_lo[rows], t_hi[rows]
     for _ in range(_BISECTIONS):
         centre = 0.5 * (left + right)
-        below = _gap(table, ka, kb, centre)[0] < need
-        left = np.where(parting & below, centre, left)
-        right = np.where(parting & ~below, centre, right)
-    return np.where(parting, right, t_lo), keep
+        below = _gap(a, b, centre)[0] < need
+        left = np.where(below, centre, left)
+        right = np.where(below, right, centre)
+    t_lo = t_lo.copy()
+    t_lo[rows] = right
+    return t_lo, keep
 
 
 def _closest(table: _Pieces, ka, kb, t_lo, t_hi):
     """Per cut, the smallest squared distance of pieces ``ka`` and ``kb`` and when."""
 
-    def gap(t):
-        return _gap(table, ka, kb, t)
-
-    f_lo, d_lo = gap(t_lo)
-    f_hi, d_hi = gap(t_hi)
-    inside = (d_lo < 0.0) & (d_hi > 0.0)  # f falls, then rises: its minimum is inside
-    left, right = t_lo.copy(), t_hi.copy()
+    a, b = _Moving.of(table, ka), _Moving.of(table, kb)
+    f_lo, d_lo = _gap(a, b, t_lo)
+    f_hi, d_hi = _gap(a, b, t_hi)
+    rows = np.flatnonzero((d_lo < 0.0) & (d_hi > 0.0))  # f falls, then rises: its minimum is inside
+    a, b = a.take(rows), b.take(rows)
+    left, right = t_lo[rows], t_hi[rows]
     for _ in range(_BISECTIONS):
         centre = 0.5 * (left + right)
-        falling = gap(centre)[1] < 0.0
-        left = np.where(inside & falling, centre, left)
-        right = np.where(inside & ~falling, centre, right)
-    t_in = 0.5 * (left + right)
-    f_in = np.where(inside, gap(t_in)[0], np.inf)
+        falling = _gap(a, b, centre)[1] < 0.0
+        left = np.where(falling, centre, left)
+        right = np.where(falling, right, centre)
+    t_in = np.full(len(t_lo), 0.0)
+    f_in = np.full(len(t_lo), np.inf)
+    t_in[rows] = 0.5 * (left + right)
+    f_in[rows] = _gap(a, b, t_in[rows])[0]
     f = np.stack([f_lo, f_hi, f_in])
     t = np.stack([t_lo, t_hi, t_in])
     pick = np.argmin(f, axis=0)
