@@ -196,34 +196,11 @@ def _grid() -> List[float]:
 _T_GRID = _grid()
 
 
-def _golden(f, lo: float, hi: float, sign: float) -> Optional[float]:
-    """The t in [lo, hi] where sign * f is largest (f unimodal there), by golden section."""
-    inv = (math.sqrt(5.0) - 1.0) / 2.0
-    a, b = lo, hi
-    c, d = b - inv * (b - a), a + inv * (b - a)
-    fc, fd = f(c), f(d)
-    for _ in range(80):
-        if fc is None or fd is None:
-            return None
-        if sign * fc > sign * fd:
-            b, d, fd = d, c, fc
-            c = b - inv * (b - a)
-            fc = f(c)
-        else:
-            a, c, fc = c, d, fd
-            d = a + inv * (b - a)
-            fd = f(d)
-        if b - a <= 1e-15 * max(1.0, b):
-            break
-    return 0.5 * (a + b)
-
-
 def _scan(start: Pose, goal: Pose, r: float, target: float):
     """The arc families on the grid of ``t``: the cells where a word's length crosses
-    ``target`` (radii), those around a local extremum, and those where a word breaks."""
+    ``target`` (radii), and those where a word breaks (ends, or wraps through 2 pi)."""
     grid = _T_GRID
     crossings: List[Tuple[float, _Family, str, float, float]] = []
-    extrema: List[Tuple[_Family, str, int, float]] = []
     breaks: List[Tuple[_Family, str, int]] = []
     for where, kind in _FAMILIES:
         fam = _Family(start, goal, r, where, kind)
@@ -240,21 +217,14 @@ def _scan(start: Pose, goal: Pose, r: float, target: float):
                     crossings.append((grid[k], fam, label, grid[k], grid[k + 1]))
                 elif not ok and (values[k] is not None or values[k + 1] is not None):
                     breaks.append((fam, label, k))
-            for k in range(1, len(grid) - 1):
-                if linked[k - 1] and linked[k]:
-                    here, before, after = values[k], values[k - 1], values[k + 1]
-                    if (here < 0.0 and here >= before and here >= after) or (
-                        here > 0.0 and here <= before and here <= after
-                    ):
-                        extrema.append((fam, label, k, 1.0 if here < 0.0 else -1.0))
     crossings.sort(key=lambda item: item[0])
-    return crossings, extrema, breaks
+    return crossings, breaks
 
 
 def _arc_family_roots(start: Pose, goal: Pose, r: float, length: float, tol: float) -> List[Path]:
     """Every path of the arc families whose length is ``length`` at a sign change on the grid."""
     target = length / r
-    crossings, _, _ = _scan(start, goal, r, target)
+    crossings, _ = _scan(start, goal, r, target)
     paths = (_refine(fam, label, lo, hi, target, tol) for _, fam, label, lo, hi in crossings)
     return [path for path in paths if path is not None]
 
@@ -262,22 +232,11 @@ def _arc_family_roots(start: Pose, goal: Pose, r: float, length: float, tol: flo
 def _arc_family(start: Pose, goal: Pose, r: float, length: float, tol: float) -> Optional[Path]:
     target = length / r
     grid = _T_GRID
-    crossings, extrema, breaks = _scan(start, goal, r, target)
+    crossings, breaks = _scan(start, goal, r, target)
     for _, fam, label, lo, hi in crossings:
         path = _refine(fam, label, lo, hi, target, tol)
         if path is not None:
             return path
-    # No sign change on the grid: a local extremum between samples may still reach the target.
-    for fam, label, k, sign in extrema:
-        f = lambda t: fam.value(label, t, target)  # noqa: E731
-        t_star = _golden(f, grid[k - 1], grid[k + 1], sign)
-        f_star = None if t_star is None else f(t_star)
-        if f_star is None or sign * f_star < 0.0:
-            continue
-        for lo, hi in ((grid[k - 1], t_star), (t_star, grid[k + 1])):
-            path = _refine(fam, label, lo, hi, target, tol)
-            if path is not None:
-                return path
     # A word that ends (or wraps) inside a cell may cross the target before it does.
     for fam, label, k in breaks:
         for lo, hi in _continuous_parts(fam, label, grid[k], grid[k + 1]):

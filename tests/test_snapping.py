@@ -238,9 +238,11 @@ def test_lengths_next_to_a_ccc_born_at_centres_4r_apart_are_built(delta):
     assert path.length == pytest.approx(s, rel=1e-12)
 
 
-# Pairs on which only a later stage of the arc family finds the path (a stage-removal
-# search of elongate): the extremum search between grid samples, and the split of a cell
-# at a word's break. Removing either stage fails one of these.
+# Pairs from a stage-removal search of elongate. The first four are found only by the
+# last stage of the arc family, the split of a cell at a word's break, where no grid cell
+# has a sign change: removing that stage fails them. The last two needed an extremum
+# search between grid samples, which acted before the split; that search found no case of
+# its own in 16,000 near-degenerate lengths and on a coarse grid, and was removed.
 LATE_STAGE_PAIRS = [
     ((0.0, 0.0, 0.0), (0.06834523864915154, -1.2529043344539434e-05, -0.025402100959236888), 1.0,
      0.06835096400511083),
@@ -253,7 +255,7 @@ LATE_STAGE_PAIRS = [
     ((-1.6171966179194202, 0.9425021666164621, 1.4004185848050366),
      (-3.5882381964021572, 1.2816114349832808, 4.5420112380928295), 1.0, 3.141592672524876),
     ((0.0, 0.0, 0.0), (0.002383697892476873, -2.6403155737320105e-06, 6.280887344283622), 1.0,
-     0.0023836999157562555),  # the extremum search: no sign change on the grid
+     0.0023836999157562555),
 ]
 
 
