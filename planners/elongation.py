@@ -29,9 +29,10 @@ from typing import List, NamedTuple, Optional, Sequence, Tuple
 from .constants import LENGTH_TOL, TWO_PI
 from .dubins import build_path
 from .errors import InfeasibleLengthError
-from .feasible import FeasibleLengths, _analyse
+from .feasible import Analysis, FeasibleLengths, _analyse
 from .path import Path, Segment, advance
 from .pose import Pose, check_length
+from .verify import verify_path
 from .words import SNAP, canonical_goal, relative, word_params
 
 # in radii: a first interval [lm, l1] this narrow is built to SNAP * r (its nearer end is
@@ -338,17 +339,36 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
     :class:`InfeasibleLengthError` (a ``ValueError``) outside the set, naming the nearest
     feasible lengths, and ``ValueError`` for a NaN, negative or infinite ``length``.
     """
+    return _build(_request(start, goal, length, radius))
+
+
+class _Request(NamedTuple):
+    """A checked request: the pair's analysis, the length to build (on its interval), the
+    length tolerance and the shortest path."""
+
+    problem: Analysis
+    want: float
+    tol: float
+    shortest: Path
+
+
+def _request(start, goal, length, radius) -> _Request:
     problem = _analyse(start, goal, radius)
-    fs, s, g, r, cands, label = (problem.feasible, problem.start, problem.goal, problem.radius,
-                                 problem.candidates, problem.shortest)
+    fs, r = problem.feasible, problem.radius
     want = check_length(length)
     if want not in fs:
         raise InfeasibleLengthError.for_length(want, fs)
     # a length accepted within the membership tolerance just outside an interval is built
     # at that interval's end (at most MEMBER_TOL relative away: the length tolerance)
     want = fs.clamp(want)
-    tol = LENGTH_TOL * max(want, r)
-    shortest = build_path(s, r, label[:3], dict(cands)[label])
+    shortest = build_path(problem.start, r, problem.shortest[:3], dict(problem.candidates)[problem.shortest])
+    return _Request(problem, want, LENGTH_TOL * max(want, r), shortest)
+
+
+def _build(request: _Request) -> Path:
+    """:func:`elongate`'s path for a checked request."""
+    problem, want, tol, shortest = request
+    fs, s, g, r, cands = problem.feasible, problem.start, problem.goal, problem.radius, problem.candidates
     # measured on the path itself: its segments' sum can differ from r * lm by an ulp
     extra = want - shortest.length
     if abs(extra) <= tol:
@@ -401,16 +421,11 @@ def elongations(start: Sequence[float], goal: Sequence[float], length: float, ra
     :func:`planners.verify_path`). A cooperative planner picks among them the ones that
     keep a fleet apart. Raises as :func:`elongate` does.
     """
-    from .verify import verify_path  # verify imports path only; a top-level import would be fine too
-
-    first = elongate(start, goal, length, radius)
-    problem = _analyse(start, goal, radius)
+    request = _request(start, goal, length, radius)
+    problem, want, tol, shortest = request
     fs, s, g, r = problem.feasible, problem.start, problem.goal, problem.radius
-    want = fs.clamp(check_length(length))
-    tol = LENGTH_TOL * max(want, r)
-    shortest = build_path(s, r, problem.shortest[:3], dict(problem.candidates)[problem.shortest])
     extra = max(want - shortest.length, 0.0)
-    options: List[Path] = [first]
+    options: List[Path] = [_build(request)]
     if extra > tol:
         if stretchable(shortest):
             options += [stretch(shortest, extra, where) for where in (0.0, 1.0)]

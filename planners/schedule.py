@@ -142,17 +142,18 @@ def _separated(starts, goals, v, r, common: Intervals, t: float, t_end: float, t
     best = None
     parting = _parting(starts, separation)
     while t <= t_end:
-        paths, apart, slack = _place(starts, goals, v, r, t, separation, parting)
-        if slack >= 0.0:
+        paths, apart = _place(starts, goals, v, r, t, separation, parting)
+        if apart.distance >= separation:
             return t, paths, apart
-        if best is None or slack > best[3]:
-            best = (t, apart, paths, slack)
+        if best is None or apart.distance > best[1].distance:
+            best = (t, apart, paths)
         later = earliest_common([common], lower=t + SEPARATION_STEP * t_min)
         if not later > t:
             break
         t = later
-    t_best, apart, paths, _ = best
-    close = _conflicts(paths, v, t_best, separation, parting)
+    t_best, apart, paths = best
+    pairs, distance, _ = _fleet_minima(paths, v, t_best, parting)
+    close = [pair for pair, d in zip(pairs, distance) if d < separation]
     raise InfeasibleLengthError(
         f"no plan keeps the vehicles {separation:.6g} apart for an arrival time up to {t_end:.6g}: the best, at "
         f"T = {t_best:.6g}, keeps them {apart.distance:.6g} apart; the pairs in conflict there: {close}",
@@ -161,8 +162,8 @@ def _separated(starts, goals, v, r, common: Intervals, t: float, t_end: float, t
 
 
 def _place(starts, goals, v, r, t: float, separation: float, parting: np.ndarray, tries: int = 3):
-    """Paths of exactly ``v_i t``, placed vehicle by vehicle, their closest approach and the
-    smallest slack of a pair (its closest approach minus what it must keep)."""
+    """Paths of exactly ``v_i t``, placed vehicle by vehicle, and their closest approach
+    (each pair counted once parted)."""
     options = [elongations(s, g, vi * t, ri) for s, g, vi, ri in zip(starts, goals, v, r)]
     moves = [flights(opts, [vi] * len(opts)) for opts, vi in zip(options, v)]
     n = len(options)
@@ -182,29 +183,25 @@ def _place(starts, goals, v, r, t: float, separation: float, parting: np.ndarray
             slack = (distance.reshape(k, len(placed)) - separation).min(axis=1)
             choice[i] = int(np.argmax(slack))  # the first (elongate's own) on a tie
         paths = tuple(options[i][choice[i]] for i in range(n))
-        apart, worst, slack = _closest_pair(paths, v, t, separation, parting)
-        if best is None or slack > best[2]:
-            best = (paths, apart, slack)
-        if slack >= 0.0:
+        pairs, distance, when = _fleet_minima(paths, v, t, parting)
+        k = int(np.argmin(distance))
+        apart = Separation(float(distance[k]), float(when[k]), pairs[k])
+        if best is None or apart.distance > best[1].distance:
+            best = (paths, apart)
+        if apart.distance >= separation:
             break
-        order = list(worst) + [i for i in order if i not in worst]  # the conflict first
+        order = list(apart.pair) + [i for i in order if i not in apart.pair]  # the conflict first
     return best
 
 
-def _closest_pair(paths, v, t: float, separation: float, parting: np.ndarray):
-    """The fleet's closest approach once parted, the pair with the least slack, and that slack."""
+def _fleet_minima(paths, v, t: float, parting: np.ndarray):
+    """Every pair of the fleet, its closest approach over ``[0, t]`` once parted, and when
+    (a fleet of one: the single non-pair ``(0, 0)``, never closer than inf)."""
     pairs = [(i, j) for i in range(len(paths)) for j in range(i + 1, len(paths))]
     if not pairs:
-        return Separation(math.inf, 0.0, (0, 0)), (0, 0), math.inf
+        return [(0, 0)], np.array([math.inf]), np.zeros(1)
     distance, when = pair_minima(flights(paths, v), pairs, t, [parting[p] for p in pairs])
-    k = int(np.argmin(distance))
-    return Separation(float(distance[k]), float(when[k]), pairs[k]), pairs[k], float(distance[k] - separation)
-
-
-def _conflicts(paths, v, t: float, separation: float, parting: np.ndarray) -> list:
-    pairs = [(i, j) for i in range(len(paths)) for j in range(i + 1, len(paths))]
-    distance, _ = pair_minima(flights(paths, v), pairs, t, [parting[p] for p in pairs])
-    return [pair for pair, d in zip(pairs, distance) if d < separation]
+    return pairs, distance, when
 
 
 def _in_window(window, common: Intervals, times) -> float:

@@ -113,8 +113,9 @@ def snap_centres(X: float, Y: float, b: float):
     sb = math.sin(b)
     cb = math.cos(b)
     X, Y = _project_each(X, Y, sb, cb)
-    if _near_tangencies(X, Y, sb, cb):  # the projections undid each other
-        joint = _snap_jointly(X, Y, sb, cb)
+    near = _near_tangencies(X, Y, sb, cb)
+    if near:  # the projections undid each other
+        joint = _snap_jointly(X, Y, sb, cb, near[:2])
         if joint is not None:
             X, Y = _project_each(*joint, sb, cb)
     return X, Y
@@ -167,8 +168,8 @@ def _near_tangencies(X, Y, sb, cb):
     return [] if exact or len(near) < 2 else near
 
 
-def _snap_jointly(X, Y, sb, cb):
-    """The goal position moved so that the first two near tangencies are both exact.
+def _snap_jointly(X, Y, sb, cb, pairs):
+    """The goal position moved so that two near tangencies ``pairs`` are both exact.
 
     Projecting onto one and then the other undoes the first when their centre lines are
     close to parallel (both cross pairs near tangent: a goal ~1e-11 off one tangency was
@@ -177,7 +178,6 @@ def _snap_jointly(X, Y, sb, cb):
     nothing). ``None`` when the centre lines are within 1e-3 rad of parallel or the move
     would be longer than 2 SNAP: the projections are then left as they are.
     """
-    pairs = _near_tangencies(X, Y, sb, cb)[:2]
     X0, Y0 = X, Y
     for _ in range(2):
         rows = []
