@@ -26,14 +26,18 @@ from __future__ import annotations
 import math
 from typing import List, NamedTuple, Optional, Sequence, Tuple
 
+import numpy as np
+
+from . import batch
 from .constants import LENGTH_TOL, TWO_PI
 from .dubins import build_path
 from .errors import InfeasibleLengthError
 from .feasible import Analysis, FeasibleLengths, _analyse
+from .kinematics import arc_step
 from .path import Path, Segment, advance
 from .pose import Pose, check_length
 from .verify import verify_path
-from .words import SNAP, canonical_goal, relative, word_params
+from .words import LABELS, SNAP, canonical_goal, relative, word_params
 
 # in radii: a first interval [lm, l1] this narrow is built to SNAP * r (its nearer end is
 # at most SNAP away); near-coincident poses have first intervals a hair wider than SNAP
@@ -223,11 +227,69 @@ def _scan(start: Pose, goal: Pose, r: float, target: float):
 
 
 def _arc_family_roots(start: Pose, goal: Pose, r: float, length: float, tol: float) -> List[Path]:
-    """Every path of the arc families whose length is ``length`` at a sign change on the grid."""
+    """Paths of the arc families whose length is ``length``, one per sign change on the
+    grid. The grid is evaluated in arrays (:mod:`planners.batch`'s words, which snap: they
+    only pick the cells) and each root is refined unsnapped by false position; a root that
+    does not reach ``tol`` is left out (these are alternatives to :func:`elongate`'s path)."""
     target = length / r
-    crossings, _ = _scan(start, goal, r, target)
-    paths = (_refine(fam, label, lo, hi, target, tol) for _, fam, label, lo, hi in crossings)
-    return [path for path in paths if path is not None]
+    t = np.array(_T_GRID)
+    paths = []
+    for where, kind in _FAMILIES:
+        fam = _Family(start, goal, r, where, kind)
+        turn = 0.5 * t if kind == "L" else -0.5 * t
+        if where == "start":
+            moved = np.column_stack(arc_step(start.x, start.y, start.theta, t * r, turn))
+            pairs = (moved, np.tile(np.asarray(goal, dtype=float), (len(t), 1)))
+        else:  # backwards from the goal: reversed heading, opposite turn
+            x, y, th = arc_step(goal.x, goal.y, goal.theta + math.pi, t * r, -turn)
+            pairs = (np.tile(np.asarray(start, dtype=float), (len(t), 1)), np.column_stack([x, y, th - math.pi]))
+        words = batch._words(*batch.relative(*pairs, np.full(len(t), r)))
+        for label, tpq in zip(LABELS, words):
+            tpq = np.stack(tpq)
+            value = t + tpq.sum(axis=0) - target
+            linked = np.all(np.abs(np.diff(tpq, axis=1)) < math.pi, axis=0)  # False across NaN too
+            cells = np.flatnonzero(linked & ((value[:-1] == 0.0) | (value[:-1] * value[1:] < 0.0)))
+            for k in cells:
+                path = _false_position(fam, label, float(t[k]), float(t[k + 1]), target, tol)
+                if path is not None:
+                    paths.append(path)
+    return paths
+
+
+def _false_position(fam: _Family, label: str, lo: float, hi: float, target: float, tol: float) -> Optional[Path]:
+    """The family's path of length ``target`` (radii) to ``tol`` in the bracket ``[lo, hi]``
+    (Illinois false position, unsnapped words); None if the bracket holds a jump."""
+    def f(t):
+        tpq = fam.words(t)[label]
+        return (None, None) if tpq is None else (t + sum(tpq) - target, tpq)
+
+    (f_lo, _), (f_hi, _) = f(lo), f(hi)
+    if f_lo is None or f_hi is None:
+        return None
+    best = (f_lo, lo) if abs(f_lo) < abs(f_hi) else (f_hi, hi)
+    side = 0
+    for _ in range(100):
+        if abs(best[0]) * fam.r <= 0.25 * tol or f_lo == f_hi:
+            break
+        mid = hi - f_hi * (hi - lo) / (f_hi - f_lo)
+        if not lo < mid < hi:
+            mid = 0.5 * (lo + hi)
+        f_mid, _ = f(mid)
+        if f_mid is None:
+            return None
+        if abs(f_mid) < abs(best[0]):
+            best = (f_mid, mid)
+        if (f_mid < 0.0) == (f_lo < 0.0):
+            lo, f_lo = mid, f_mid
+            f_hi *= 0.5 if side == -1 else 1.0
+            side = -1
+        else:
+            hi, f_hi = mid, f_mid
+            f_lo *= 0.5 if side == 1 else 1.0
+            side = 1
+    value, tpq = f(best[1])
+    path = fam.path(label, best[1], tpq)
+    return path if abs(path.length - target * fam.r) <= tol else None
 
 
 def _arc_family(start: Pose, goal: Pose, r: float, length: float, tol: float) -> Optional[Path]:

@@ -13,11 +13,14 @@ class InfeasibleLengthError(ValueError):
     other one is ``None``), ``below`` and ``above`` (the nearest feasible values under and
     over it, same quantity; ``None`` where there is none) and ``feasible`` (the
     :class:`~planners.FeasibleLengths`, or the common feasible times of a schedule, as
-    intervals).
+    intervals); ``plan``, for a separated schedule that was not found, the best
+    :class:`~planners.Schedule` that was (its ``closest_approach`` short of the separation),
+    else ``None``.
     """
 
     def __init__(self, message: str, *, length: Optional[float] = None, below: Optional[float] = None,
-                 above: Optional[float] = None, feasible: Any = None, time: Optional[float] = None):
+                 above: Optional[float] = None, feasible: Any = None, time: Optional[float] = None,
+                 plan: Any = None):
         super().__init__(message)
         if length is not None and time is not None:
             raise ValueError("an InfeasibleLengthError is about a length or a time, not both")
@@ -25,6 +28,7 @@ class InfeasibleLengthError(ValueError):
         self.value = time if time is not None else length
         self.length, self.time = length, time
         self.below, self.above, self.feasible = below, above, feasible
+        self.plan = plan
 
     @classmethod
     def for_length(cls, length: float, feasible) -> "InfeasibleLengthError":

@@ -8,13 +8,15 @@ smallest inside a window). The sets are exact, gaps included, so the answer is e
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional, Sequence, Tuple
 
 
 import numpy as np
 
+from .deconflict import Compatibility, choose, widest
 from .elongation import elongate, elongations
 from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, feasible_lengths
@@ -24,7 +26,7 @@ from .pose import as_pose, per_vehicle, real
 from .separation import Separation, flights, pair_minima
 
 SEPARATION_HORIZON = 2.0  # a separated plan is looked for up to T = 2 t_m (or the window's end)
-SEPARATION_STEP = 0.01  # and T is raised in steps of 1% of t_m (to the next common time)
+SEPARATION_STEP = 0.01  # on a grid of 1% of t_m (each point moved up to the next common time)
 
 
 def as_fleet(starts, goals, speeds=1.0, radii=1.0):
@@ -61,9 +63,14 @@ class Schedule:
     ``feasible[i]`` the vehicle's :class:`FeasibleLengths`; ``feasible_times[i]`` the same
     set in time units; ``common_times`` their intersection; ``paths[i]`` a path of exactly
     ``lengths[i]`` from ``starts[i]`` to ``goals[i]``; ``min_common_time`` the earliest
-    common time with no window; ``separation`` (planned with ``separation > 0``) the
-    closest approach of the fleet over ``[0, T]`` (:class:`~planners.Separation`), else
-    ``None``; ``arrival_time - min_common_time`` is what keeping apart cost.
+    common time with no window (the collision-blind ``t_m``); ``separation`` the distance
+    the plan was asked to keep (0: none).
+
+    ``closest_approach`` (:class:`~planners.Separation`) is where the fleet, flying the paths
+    from ``t = 0``, comes closest over ``[0, T]`` (:func:`~planners.min_separation`, exact to
+    1e-9 of the scale; pairs that start closer than ``separation`` count from the moment
+    they part); ``min_separation`` is its distance (``inf`` for one vehicle); ``delay`` is
+    ``T - t_m``, what keeping apart (or a window) cost.
     """
 
     arrival_time: float
@@ -75,7 +82,28 @@ class Schedule:
     paths: Tuple[Path, ...]
     speeds: Tuple[float, ...]
     radii: Tuple[float, ...]
-    separation: Optional[Separation] = None
+    separation: float = 0.0
+    approach: Optional[Separation] = field(default=None, repr=False, compare=False)
+
+    @functools.cached_property
+    def closest_approach(self) -> Separation:
+        if self.approach is not None:
+            return self.approach
+        if len(self.paths) < 2:
+            return Separation(math.inf, 0.0, (0, 0))
+        starts = [p.start for p in self.paths]
+        pairs, distance, when = _fleet_minima(self.paths, self.speeds, self.arrival_time,
+                                              _parting(starts, self.separation))
+        k = int(np.argmin(distance))
+        return Separation(float(distance[k]), float(when[k]), pairs[k])
+
+    @property
+    def min_separation(self) -> float:
+        return self.closest_approach.distance
+
+    @property
+    def delay(self) -> float:
+        return self.arrival_time - self.min_common_time
 
 
 def schedule_arrival(
@@ -96,14 +124,16 @@ def schedule_arrival(
 
     With ``separation > 0`` (distance units) every two vehicles, flying their paths at
     constant speed from ``t = 0``, stay at least ``separation`` apart over ``[0, T]``
-    (measured by :func:`~planners.min_separation`). Among the paths of exactly ``v_i T``
-    (:func:`~planners.elongation.elongations`) each vehicle in turn takes the one farthest
-    from those already placed (the most constrained vehicles first; the pair in conflict
-    first on a retry); ``T`` is raised above the collision-blind time, in steps of
-    ``SEPARATION_STEP`` of it to the next common time, only when no choice works, up to
-    ``SEPARATION_HORIZON`` times it (or the window's end). Past that,
-    :class:`InfeasibleLengthError` names the best separation found and the pairs in conflict.
-    ``separation=0`` plans exactly as without it.
+    (exactly, see :mod:`planners.deconflict`; two that start closer keep it from the moment
+    they first part). Among the paths of exactly ``v_i T``
+    (:func:`~planners.elongation.elongations`) one per vehicle is chosen that keeps every
+    pair apart. ``T`` is raised above the collision-blind time ``t_m`` only when no choice
+    works: on a grid of ``SEPARATION_STEP`` (1%) of ``t_m``, first in doubling strides,
+    then back by bisection to the earliest success within one grid step, up to
+    ``SEPARATION_HORIZON`` (2) times the earliest common time (or the window's end, if
+    sooner). Past that, :class:`InfeasibleLengthError` names the best separation found
+    and the pairs in conflict, and carries that plan as ``plan``. ``separation=0`` plans
+    exactly as without it.
     """
     separation = real(separation, "separation")
     if not (math.isfinite(separation) and separation >= 0.0):
@@ -114,18 +144,27 @@ def schedule_arrival(
     if not common:  # cannot happen (every set ends in [l, inf)), kept as a guard against bad sets
         raise InfeasibleLengthError("the vehicles have no common feasible arrival time", feasible=common)
     t_min = common[0][0]
-    if window is None:
-        t = t_min
-    else:
-        t = _in_window(window, common, times)
-    if separation > 0.0:
-        t_end = SEPARATION_HORIZON * t if window is None else float(window[1])
-        t, paths, apart = _separated(starts, goals, v, r, common, t, t_end, t_min, separation)
-    else:
-        paths, apart = tuple(elongate(s, g, vi * t, ri) for s, g, vi, ri in zip(starts, goals, v, r)), None
-    lengths = tuple(float(vi * t) for vi in v)
-    return Schedule(float(t), float(t_min), lengths, tuple(sets), tuple(times), common, paths,
-                    tuple(map(float, v)), tuple(map(float, r)), apart)
+    t = t_min if window is None else _in_window(window, common, times)
+
+    def plan(t: float, paths, approach=None) -> Schedule:
+        return Schedule(float(t), float(t_min), tuple(float(vi * t) for vi in v), tuple(sets), tuple(times), common,
+                        tuple(paths), tuple(map(float, v)), tuple(map(float, r)), separation, approach)
+
+    if separation == 0.0:
+        return plan(t, (elongate(s, g, vi * t, ri) for s, g, vi, ri in zip(starts, goals, v, r)))
+    t_end = SEPARATION_HORIZON * t if window is None else min(float(window[1]), SEPARATION_HORIZON * t)
+    search = _Search(starts, goals, v, r, separation)
+    found = search.earliest(common, t, t_end, SEPARATION_STEP * t_min)
+    if found is not None:
+        return plan(*found)
+    t_best, paths, approach = search.best
+    pairs, distance, _ = _fleet_minima(paths, v, t_best, search.parting)
+    close = [pair for pair, d in zip(pairs, distance) if d < separation]
+    raise InfeasibleLengthError(
+        f"no plan keeps the vehicles {separation:.6g} apart for an arrival time up to {t_end:.6g}: the best, at "
+        f"T = {t_best:.6g}, keeps them {approach.distance:.6g} apart; the pairs in conflict there: {close}",
+        time=t_best, feasible=common, plan=plan(t_best, paths, approach),
+    )
 
 
 def _parting(starts, separation: float) -> np.ndarray:
@@ -137,61 +176,62 @@ def _parting(starts, separation: float) -> np.ndarray:
     return np.where(start_gap < separation, separation, 0.0)
 
 
-def _separated(starts, goals, v, r, common: Intervals, t: float, t_end: float, t_min: float, separation: float):
-    """The first common time from ``t`` on (to ``t_end``) with paths kept ``separation`` apart."""
-    best = None
-    parting = _parting(starts, separation)
-    while t <= t_end:
-        paths, apart = _place(starts, goals, v, r, t, separation, parting)
-        if apart.distance >= separation:
-            return t, paths, apart
-        if best is None or apart.distance > best[1].distance:
-            best = (t, apart, paths)
-        later = earliest_common([common], lower=t + SEPARATION_STEP * t_min)
-        if not later > t:
-            break
-        t = later
-    t_best, apart, paths = best
-    pairs, distance, _ = _fleet_minima(paths, v, t_best, parting)
-    close = [pair for pair, d in zip(pairs, distance) if d < separation]
-    raise InfeasibleLengthError(
-        f"no plan keeps the vehicles {separation:.6g} apart for an arrival time up to {t_end:.6g}: the best, at "
-        f"T = {t_best:.6g}, keeps them {apart.distance:.6g} apart; the pairs in conflict there: {close}",
-        time=t_best, feasible=common,
-    )
+class _Search:
+    """Separated plans of a fleet, arrival time by arrival time; ``best`` is the attempt
+    that came closest, ``(T, paths, closest approach)``."""
 
+    def __init__(self, starts, goals, v, r, separation: float):
+        self.starts, self.goals, self.v, self.r, self.separation = starts, goals, v, r, separation
+        self.parting = _parting(starts, separation)
+        self.best = None
 
-def _place(starts, goals, v, r, t: float, separation: float, parting: np.ndarray, tries: int = 3):
-    """Paths of exactly ``v_i t``, placed vehicle by vehicle, and their closest approach
-    (each pair counted once parted)."""
-    options = [elongations(s, g, vi * t, ri) for s, g, vi, ri in zip(starts, goals, v, r)]
-    moves = [flights(opts, [vi] * len(opts)) for opts, vi in zip(options, v)]
-    n = len(options)
-    order = sorted(range(n), key=lambda i: len(options[i]))
-    best = None
-    for _ in range(tries):
-        choice: dict = {}
-        for i in order:
-            if not choice:
-                choice[i] = 0
-                continue
-            placed = list(choice)
-            table = moves[i] + [moves[j][choice[j]] for j in placed]
-            k = len(moves[i])
-            pairs = [(a, k + b) for a in range(k) for b in range(len(placed))]
-            distance, _ = pair_minima(table, pairs, t, np.tile(parting[i, placed], k))
-            slack = (distance.reshape(k, len(placed)) - separation).min(axis=1)
-            choice[i] = int(np.argmax(slack))  # the first (elongate's own) on a tie
-        paths = tuple(options[i][choice[i]] for i in range(n))
-        pairs, distance, when = _fleet_minima(paths, v, t, parting)
+    def attempt(self, t: float):
+        """``(t, paths, closest approach)`` when paths of exactly ``v_i t`` keep the fleet
+        apart, else None (and ``best`` is updated)."""
+        options = [elongations(s, g, vi * t, ri) for s, g, vi, ri in zip(self.starts, self.goals, self.v, self.r)]
+        fit = Compatibility(options, self.v, t, self.separation, self.parting)
+        choice = choose(fit)
+        paths = tuple(o[k] for o, k in zip(options, widest(fit, self.separation) if choice is None else choice))
+        pairs, distance, when = _fleet_minima(paths, self.v, t, self.parting)
         k = int(np.argmin(distance))
-        apart = Separation(float(distance[k]), float(when[k]), pairs[k])
-        if best is None or apart.distance > best[1].distance:
-            best = (paths, apart)
-        if apart.distance >= separation:
-            break
-        order = list(apart.pair) + [i for i in order if i not in apart.pair]  # the conflict first
-    return best
+        found = (t, paths, Separation(float(distance[k]), float(when[k]), pairs[k]))
+        if found[2].distance >= self.separation:
+            return found
+        if self.best is None or found[2].distance > self.best[2].distance:
+            self.best = found
+        return None
+
+    def earliest(self, common: Intervals, t0: float, t_end: float, step: float):
+        """The first success on the grid ``t0 + k step`` (each moved up to the next common
+        time, none past ``t_end``), ``k`` doubling from 1, then bisected back to the earliest
+        success after the last failure; None when none up to ``t_end``."""
+        tried: dict = {}
+
+        def at(k: int):
+            t = t0 if k == 0 else min(earliest_common([common], lower=t0 + k * step), t_end)
+            if t not in tried:
+                tried[t] = self.attempt(t)
+            return t, tried[t]
+
+        t, found = at(0)
+        if found is not None or not (step > 0.0 and t < t_end):
+            return found
+        failed, k = 0, 1
+        while True:
+            t, found = at(k)
+            if found is not None:
+                break
+            if t >= t_end:
+                return None
+            failed, k = k, 2 * k
+        while k - failed > 1:
+            mid = (failed + k) // 2
+            _, earlier = at(mid)
+            if earlier is None:
+                failed = mid
+            else:
+                k, found = mid, earlier
+        return found
 
 
 def _fleet_minima(paths, v, t: float, parting: np.ndarray):

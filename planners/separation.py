@@ -142,6 +142,15 @@ def flights(paths: Sequence[Path], speeds: Sequence[float]) -> list:
     return [_pieces(p, float(v), 0.0) for p, v in zip(paths, speeds)]
 
 
+def positions(moves: list, times: np.ndarray) -> np.ndarray:
+    """Where each of ``moves`` (see :func:`flights`) is at ``times``: an ``(M, K, 2)`` array."""
+    table = _Pieces(*(np.concatenate(col) for col in zip(*moves)))
+    first = np.cumsum([0] + [len(m.t0) for m in moves])
+    rows = np.concatenate([f + np.searchsorted(m.t0, times, side="right") - 1 for f, m in zip(first, moves)])
+    x, y, _, _ = _Moving.of(table, rows).at(np.tile(times, len(moves)))
+    return np.stack([x, y], axis=-1).reshape(len(moves), len(times), 2)
+
+
 def pair_minima(moves: list, pairs: Sequence[Tuple[int, int]], horizon: float, leave=None):
     """Per pair ``(i, j)`` of ``moves`` (see :func:`flights`), the smallest distance over
     ``[0, horizon]`` and when: two arrays, in one vectorised pass over every pair.

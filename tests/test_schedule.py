@@ -90,26 +90,30 @@ def _parted_min(paths, speeds, t_end, separation, samples=20001):
     return worst
 
 
-@pytest.mark.parametrize("case", "AB")
+@pytest.mark.parametrize("case", "ABC")
 def test_separated_plans_keep_the_fleet_apart_with_exact_lengths(case):
     plan = schedule_arrival(CASES[case], goals(), separation=0.55)
     assert plan.arrival_time >= plan.min_common_time
     for s, g, path, length in zip(CASES[case], goals(), plan.paths, plan.lengths):
         verify_path(path, s, g, 1.0, length=length)
         assert length == pytest.approx(plan.arrival_time, rel=1e-12)
-    assert plan.separation.distance >= 0.55
+    assert plan.separation == 0.55 and plan.min_separation >= 0.55
+    assert plan.closest_approach.distance == plan.min_separation
+    assert plan.delay == plan.arrival_time - plan.min_common_time >= 0.0
     # by dense sampling: apart by 0.55 from the moment each pair has parted (case A starts
     # two UAVs 0.469 apart; the blind plan brings them within 0.38 and a third pair to 0.24)
     assert _parted_min(plan.paths, [1.0] * 6, plan.arrival_time, 0.55) >= 0.55 - 1e-3
     blind = schedule_arrival(CASES[case], goals())
-    assert blind.separation is None
+    assert blind.separation == 0.0 and blind.delay == 0.0
+    # the blind plan's closest approach, computed on demand, from t = 0 (nothing parts)
+    assert blind.min_separation == pytest.approx(_parted_min(blind.paths, [1.0] * 6, blind.arrival_time, 0.0), abs=1e-3)
     if case == "A":
-        assert _parted_min(blind.paths, [1.0] * 6, blind.arrival_time, 0.55) < 0.3
+        assert blind.min_separation < 0.3
 
 
 def test_separation_zero_plans_as_before():
     plan = schedule_arrival(CASES["B"], goals(), separation=0.0)
-    assert plan.separation is None
+    assert plan.separation == 0.0
     for s, g, path, length in zip(CASES["B"], goals(), plan.paths, plan.lengths):
         assert path == elongate(s, g, length)
 
@@ -123,6 +127,9 @@ def test_a_separation_no_plan_can_keep_names_the_best_and_the_conflict(monkeypat
     with pytest.raises(InfeasibleLengthError, match=r"best.*apart; the pairs in conflict there: \[\(0, 1\)\]") as err:
         schedule_arrival([(0.0, 0.0, 0.0), (0.0, 5.0, 0.0)], [(6.0, 0.0, 0.0), (6.0, 1.0, 0.0)], separation=1.5)
     assert err.value.quantity == "time" and err.value.time >= 6.0
+    best = err.value.plan  # the best plan found comes with the error
+    assert best.arrival_time == err.value.time and best.closest_approach.pair == (0, 1)
+    assert 1.0 - 1e-9 <= best.min_separation < 1.5
 
 
 @pytest.mark.parametrize("bad", [-1.0, math.nan, math.inf, "far", None, True])
