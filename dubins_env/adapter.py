@@ -88,6 +88,12 @@ class SingleEnvAdapter:
         return self.task.fleet.remaining_durations(0)
 
     @property
+    def separated_plan(self):
+        """The :class:`planners.Schedule` this episode's ``T`` came from with
+        ``arrival_time="separated"`` (paths kept apart, or as far apart as found), else None."""
+        return self.task.plans[0]
+
+    @property
     def min_common_time(self) -> float:
         return float(self.task.min_common_time[0])
 

@@ -105,14 +105,15 @@ def _table(result: dict) -> str:
         s = spread[key]
         cells = ["n/a" if s[k] is None else f"{s[k]:.3e}" for k in ("mean", "std", "min", "max")]
         lines.append(f"{key:<18}" + "".join(f"{c:>12}" for c in cells))
-    lines.append(f"{'success_rate':<18}{result['success_rate']:>12.3f}")
+    for key in ("success_rate", "collision_free_rate", "safe_success_rate"):
+        lines.append(f"{key:<18}{result[key]:>12.3f}")
     return "\n".join(lines)
 
 
 def cmd_evaluate(args) -> int:
     from .evaluation import evaluate, json_ready
 
-    kwargs = dict(scenario=args.scenario, dt=args.dt, **_fleet(args))
+    kwargs = dict(scenario=args.scenario, dt=args.dt, arrival_time=args.arrival_time, **_fleet(args))
     result = evaluate(args.policy, episodes=args.episodes, seed=args.seed, progress=True, **kwargs)
     if args.json:
         result.pop("per_episode")
@@ -182,7 +183,7 @@ def cmd_render(args) -> int:
     ext = os.path.splitext(out)[1].lower()
     if ext not in (".gif", ".png"):
         raise UsageError(f"--out must end in .gif (an animation) or .png (numbered frames); got {out!r}")
-    kwargs = dict(scenario=args.scenario, dt=args.dt, render_mode="rgb_array", **_fleet(args))
+    kwargs = dict(scenario=args.scenario, dt=args.dt, arrival_time=args.arrival_time, render_mode="rgb_array", **_fleet(args))
     try:
         from PIL import Image
     except ImportError:
@@ -275,6 +276,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="vehicles, with --scenario random only (6 when not given)")
         q.add_argument("--formation", choices=("triangle", "line", "wedge", "circle", "grid"), default=None,
                        help="slots, with --scenario random only (triangle when not given)")
+        q.add_argument("--arrival-time", choices=("min", "separated"), default="min",
+                       help="T: the collision-blind minimum, or the earliest of a plan that keeps the vehicles apart")
 
     p = sub.add_parser("evaluate", help="run episodes of formation_v0 with a baseline policy and score them")
     episode_args(p)

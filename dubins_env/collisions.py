@@ -91,9 +91,9 @@ class Collider:
     def update(self, positions: np.ndarray, candidates: Sequence[Contact]) -> int:
         """Contacts now (from the candidates); returns how many began since the last update."""
         now = self.narrow_phase(positions, candidates)
-        began = len(now - self.touching)
+        self.began = now - self.touching
         self.touching = now
-        return began
+        return len(self.began)
 
 
 class Collisions:
@@ -133,9 +133,11 @@ class Collisions:
             self.clearance[sel] -= self.closing_speed[sel] * durations
         return (self.clearance[sel] <= 0.0) | self.touching[sel]
 
-    def began(self, positions: np.ndarray, envs: np.ndarray, durations: Optional[np.ndarray] = None) -> np.ndarray:
+    def began(self, positions: np.ndarray, envs: np.ndarray, durations: Optional[np.ndarray] = None,
+              hits: Optional[np.ndarray] = None) -> np.ndarray:
         """Contacts that began in each of ``envs`` (counts, (len(envs),)); ``positions`` (E, N, 2)
-        are every env's vehicles; ``durations`` what each of ``envs`` flew since its last call."""
+        are every env's vehicles; ``durations`` what each of ``envs`` flew since its last call.
+        ``hits`` (len(envs), N), when given, gets 1 added per vehicle and contact that began."""
         out = np.zeros(len(envs), dtype=np.int64)
         if not self.on:
             return out
@@ -153,6 +155,11 @@ class Collisions:
             if candidates[j] or collider.touching:  # nothing near and nothing touching: no change
                 out[row] = collider.update(where[j], candidates[j])
                 self.touching[e] = bool(collider.touching)
+                if hits is not None:
+                    for a, b in collider.began:
+                        hits[row, a] += 1
+                        if b >= 0:
+                            hits[row, b] += 1
         return out
 
 

@@ -67,8 +67,10 @@ def evaluate(
     ``arrival_time`` and ``min_common_time`` (means over episodes), the means of
     ``formation_error``, ``heading_rmse``, ``shape_error``, ``arrival_spread`` (over the
     episodes where every vehicle arrived; ``None`` if none did), ``success_rate``,
-    ``collisions`` (per episode), a ``spread`` entry with mean/std/min/max of each score,
-    and ``per_episode`` (the scores of every episode).
+    ``collisions`` (per episode), ``collision_free_rate`` (the share of episodes without a
+    contact), ``safe_success_rate`` (the share that succeeded without a contact), a
+    ``spread`` entry with mean/std/min/max of each score, and ``per_episode`` (the scores
+    of every episode).
     """
     if not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes must be a positive integer; got {episodes!r}")
@@ -108,6 +110,8 @@ def evaluate(
         **{key: spread[key]["mean"] for key in SCORES},
         "success_rate": float(np.mean([row["success"] for row in rows])),
         "collisions": float(np.mean([row["collisions"] for row in rows])),
+        "collision_free_rate": float(np.mean([row["collisions"] == 0 for row in rows])),
+        "safe_success_rate": float(np.mean([row["success"] and row["collisions"] == 0 for row in rows])),
         "spread": spread,
         "per_episode": rows,
     }

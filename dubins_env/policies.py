@@ -18,13 +18,16 @@ samples the action spaces. A learned policy only needs ``act`` (``reset`` may do
 
 from __future__ import annotations
 
+import math
 from typing import Any, Dict, Optional
 
 import numpy as np
 
-from planners import InfeasibleLengthError, Path, batch, elongate, shortest_path
+from planners import InfeasibleLengthError, Path, batch, elongate, schedule_at, shortest_path
+from planners.pose import is_real
 
 from .control import shoot, turn_command
+from .scenarios import SEPARATION_MARGIN, planned_separation
 
 
 class Policy:
@@ -46,7 +49,7 @@ class EnvView:
     its agents are the vehicle indices."""
 
     def __init__(self, envs, e: int) -> None:
-        self._fleet, self.e, self.config = envs.task.fleet, int(e), envs.config
+        self._task, self._fleet, self.e, self.config = envs.task, envs.task.fleet, int(e), envs.config
         self.possible_agents = self.agents = list(range(envs.config.n_agents))
 
     poses = property(lambda self: self._fleet.poses[self.e])
@@ -57,6 +60,7 @@ class EnvView:
     time = property(lambda self: float(self._fleet.time[self.e]))
     arrival_time = property(lambda self: float(self._fleet.arrival_time[self.e]))
     steps = property(lambda self: int(self._fleet.steps[self.e]))
+    separated_plan = property(lambda self: self._task.plans[self.e])
 
     def remaining_durations(self) -> np.ndarray:
         return self._fleet.remaining_durations(self.e)
@@ -133,17 +137,53 @@ class OraclePolicy(_PerEnv):
     counts those. ``plans`` holds the paths planned at reset (``env.set_planned_paths(plans)``
     draws them).
 
-    On a :class:`~dubins_env.formation_vector.FormationVectorEnv` the paths of every env are planned
-    in one batched call (:func:`planners.batch.elongate`) and ``plans`` is a list, one dict
-    per env; each env is flown exactly as the single env would be.
+    **Deconfliction.** With collisions on (``collision_radius > 0``) and ``deconflict=True``
+    (the default) the paths are chosen together, kept ``separation = 2 * collision_radius +
+    margin`` apart (``margin`` defaults to ``SEPARATION_MARGIN = 0.05``) by
+    :func:`planners.schedule_at` at the env's ``T``; where no choice at that ``T`` keeps
+    every pair apart it flies the one that keeps them farthest apart (``min_separation``
+    holds the closest approach planned, one per env on a vector env). With
+    ``arrival_time="separated"`` the env's own separated plan is flown.
+    ``deconflict=False`` plans every vehicle alone, as the paper does.
+
+    On a :class:`~dubins_env.formation_vector.FormationVectorEnv` the per-vehicle paths of
+    every env are planned in one batched call (:func:`planners.batch.elongate`), the
+    deconflicted ones env by env, and ``plans`` is a list, one dict per env; each env is
+    flown exactly as the single env would be.
     """
 
     name = "oracle"
 
-    def __init__(self) -> None:
+    def __init__(self, deconflict: bool = True, margin: float = SEPARATION_MARGIN) -> None:
+        if not isinstance(deconflict, (bool, np.bool_)):
+            raise ValueError(f"deconflict must be True or False; got {deconflict!r}")
+        if not (is_real(margin) and math.isfinite(float(margin)) and float(margin) >= 0.0):
+            raise ValueError(f"margin must be a finite distance >= 0; got {margin!r}")
+        self.deconflict, self.margin = bool(deconflict), float(margin)
         self.fallbacks = 0
         self.replans = 0
         self.plans: Any = {}  # vehicle index -> the path planned at reset (a list of those for a vector env)
+        self.min_separation: Any = None  # the planned closest approach (a list for a vector env), when deconflicted
+
+    def separation(self, env) -> float:
+        """The distance this oracle keeps between the vehicles of ``env`` (0: none)."""
+        if not self.deconflict or len(env.possible_agents) < 2:
+            return 0.0
+        return planned_separation(env.config.collision_radius, self.margin)
+
+    def _plan_fleet(self, env):
+        """Every vehicle's path at reset, deconflicted if asked; and the planned closest approach."""
+        n = len(env.possible_agents)
+        separation = self.separation(env)
+        if separation == 0.0:
+            return {i: self.plan(env, i) for i in range(n)}, None
+        plan = getattr(env, "separated_plan", None)
+        if plan is None or plan.arrival_time != env.arrival_time or plan.separation != separation:
+            try:
+                plan = schedule_at(env.poses, env.slots, env.arrival_time, env.speeds, env.radii, separation)
+            except InfeasibleLengthError:  # a T some vehicle cannot make: every vehicle alone, nearest lengths
+                return {i: self.plan(env, i) for i in range(n)}, None
+        return dict(enumerate(plan.paths)), plan.min_separation
 
     def plan(self, env, i: int) -> Path:
         """A path from vehicle ``i``'s pose to its slot of (the nearest feasible to) the remaining length."""
@@ -180,13 +220,18 @@ class OraclePolicy(_PerEnv):
     def _reset_one(self, env) -> None:
         self.fallbacks = self.replans = 0
         self._check(env)
-        self.plans = {i: self.plan(env, i) for i in range(len(env.possible_agents))}
+        self.plans, self.min_separation = self._plan_fleet(env)
         self._state = self._start(env, self.plans)
 
     def _reset_many(self, views) -> None:
         self.fallbacks = self.replans = 0
         for view in views:
             self._check(view)
+        if self.separation(views[0]) > 0.0:
+            planned = [self._plan_fleet(view) for view in views]
+            self.plans, self.min_separation = [p for p, _ in planned], [d for _, d in planned]
+            self._states = [self._start(view, plans) for view, plans in zip(views, self.plans)]
+            return
         n = len(views[0].possible_agents)
         starts = np.concatenate([view.poses for view in views])
         goals = np.concatenate([view.slots for view in views])
@@ -201,7 +246,9 @@ class OraclePolicy(_PerEnv):
 
     def _reset_env(self, view) -> None:
         self._check(view)
-        self.plans[view.e] = {i: self.plan(view, i) for i in range(len(view.possible_agents))}
+        self.plans[view.e], closest = self._plan_fleet(view)
+        if isinstance(self.min_separation, list):
+            self.min_separation[view.e] = closest
         self._states[view.e] = self._start(view, self.plans[view.e])
 
     def _act_one(self, env, i: int) -> float:

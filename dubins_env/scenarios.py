@@ -12,6 +12,7 @@ from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from planners import InfeasibleLengthError, schedule_arrival
 from planners.intervals import earliest_common, scale
 from planners.paper import CASES
 from planners.pose import is_real
@@ -75,13 +76,34 @@ def random_starts(
                      f"(placed {placed}); {advice}")
 
 
-FLEET_ARRIVAL_MODES = ("min",)
+FLEET_ARRIVAL_MODES = ("min", "separated")
+SEPARATION_MARGIN = 0.05  # distance units kept beyond 2 collision radii by separated plans
+
+
+def planned_separation(collision_radius: float, margin: float = SEPARATION_MARGIN) -> float:
+    """The distance separated plans keep between vehicles of ``collision_radius``: two
+    radii plus ``margin`` (for the flight's deviation from its path), 0 without collisions."""
+    return 2.0 * float(collision_radius) + float(margin) if collision_radius > 0 else 0.0
+
+
+def separated_plan(starts, slots, speeds, radii, separation: float, lower: Optional[float] = None):
+    """:func:`planners.schedule_arrival` kept ``separation`` apart from time ``lower`` on;
+    when no plan up to its horizon keeps the fleet apart, the best one found (its
+    ``min_separation`` then falls short of ``separation``)."""
+    window = None if lower is None else (float(lower), math.inf)
+    try:
+        return schedule_arrival(starts, slots, speeds, radii, window=window, separation=separation)
+    except InfeasibleLengthError as err:
+        if err.plan is None:
+            raise
+        return err.plan
 
 
 def check_arrival_time(spec, modes: Sequence[str] = FLEET_ARRIVAL_MODES) -> Union[str, float]:
-    """``spec`` checked once, for every env: one of ``modes`` (the fleets' ``"min"``;
-    Arrival-v0 adds ``"random"`` and ``"gap"``), or a positive finite number (returned as a
-    float). Bools, strings of digits and everything else are refused."""
+    """``spec`` checked once, for every env: one of ``modes`` (the fleets' ``"min"`` and
+    ``"separated"``; Arrival-v0 has ``"min"``, ``"random"`` and ``"gap"``), or a positive
+    finite number (returned as a float). Bools, strings of digits and everything else are
+    refused."""
     allowed = " or ".join(repr(m) for m in modes) + " or a positive finite number"
     if isinstance(spec, str):
         if spec not in modes:
@@ -102,7 +124,8 @@ def resolve_arrival_time(spec: Union[str, float], slack: float, sets: Sequence, 
 
     ``spec`` (checked by :func:`check_arrival_time`) ``"min"`` gives the earliest common
     feasible time at or after ``(1 + slack) * T_min`` (``slack = 0``: ``T = T_min``); a
-    number gives exactly that time, solvable or not.
+    number gives exactly that time, solvable or not. (``"separated"`` is planned by the
+    caller with :func:`separated_plan`; here it reads as ``"min"``.)
     """
     times = [scale(fs.intervals, 1.0 / float(v)) for fs, v in zip(sets, speeds)]
     t_min = earliest_common(times)

@@ -22,7 +22,8 @@ from planners.pose import per_vehicle, pose_array, real
 from .collisions import Collisions, check_obstacles
 from .core import NOT_YET, Fleet
 from .formations import formation_slots
-from .scenarios import SCENARIOS, check_arrival_time, paper_starts, random_starts, resolve_arrival_time
+from .scenarios import (SCENARIOS, check_arrival_time, paper_starts, planned_separation, random_starts,
+                        resolve_arrival_time, separated_plan)
 
 FEATURE_CAP = 100.0  # feasibility features are clipped to +-100 turning radii (+100 stands for +inf)
 
@@ -151,6 +152,7 @@ class TaskConfig:
     pos_tol: float = 0.1
     heading_tol: float = 0.1
     collision_radius: float = 0.25
+    collision_penalty: float = 0.0
     obstacles: Sequence = ()
     on_collision: str = "count"
     start_region: Sequence[float] = (-5.0, 5.0, -5.0, 5.0)
@@ -188,6 +190,7 @@ class TaskConfig:
         self.pos_tol = _positive(self.pos_tol, "pos_tol")
         self.heading_tol = _positive(self.heading_tol, "heading_tol")
         self.collision_radius = _positive(self.collision_radius, "collision_radius", allow_zero=True)
+        self.collision_penalty = _positive(self.collision_penalty, "collision_penalty", allow_zero=True)
         self.obstacles = check_obstacles(self.obstacles)
         _choice(self.on_collision, ON_COLLISION, "on_collision")
         self.min_separation = _positive(self.min_separation, "min_separation", allow_zero=True)
@@ -240,6 +243,7 @@ class FormationTask:
                                    self.fleet.speeds.max(axis=1))
         self.cycles = np.zeros(self.num_envs, dtype=np.int64)
         self.min_common_time = np.zeros(self.num_envs)
+        self.plans: list = [None] * self.num_envs  # per env, the separated plan its T came from
         self.done = np.zeros(self.num_envs, dtype=bool)
         self._potential = np.zeros((self.num_envs, n))
         self._feasible = np.zeros((self.num_envs, n, 3))
@@ -270,13 +274,18 @@ class FormationTask:
                 starts = (random_starts(rng, n, cfg.start_region, cfg.min_separation) if cfg.scenario == "random"
                           else paper_starts(cfg.scenario))
             speeds, radii = f.speeds[env], f.radii[env]
+            separation = planned_separation(cfg.collision_radius) if spec == "separated" else 0.0
             # one feasible set per vehicle, computed once: for T and for the features
             if cfg.assignment == "optimal":  # vehicle i takes the slot that minimises the common time
-                chosen = assign_slots(starts, slots, speeds, radii)
+                chosen = assign_slots(starts, slots, speeds, radii, separation=separation)
                 slots, feasible, sets = slots[list(chosen.slot_of)], chosen.feasible, None
             else:
                 feasible = batch.feasible_lengths(starts, slots, radii) if sets is None else FeasibleBatch.of(sets)
             t, t_min = resolve_arrival_time(spec, cfg.arrival_slack, feasible.sets() if sets is None else sets, speeds)
+            plan = None
+            if separation > 0.0:  # the earliest T of a plan that keeps the fleet apart
+                plan = separated_plan(starts, slots, speeds, radii, separation, t if cfg.arrival_slack else None)
+                t = plan.arrival_time
             reach = max(float(np.abs(starts[:, :2]).max()), float(np.abs(slots[:, :2]).max()))
             if not (reach <= MAX_MAGNITUDE and t * speeds.max() <= MAX_MAGNITUDE):
                 raise ValueError(f"the episode reaches beyond the supported scale ({MAX_MAGNITUDE:.0e}): poses up to "
@@ -290,6 +299,7 @@ class FormationTask:
         f.start_episode(env, t, total)
         f.reset_arrivals(env)
         self.min_common_time[env] = t_min
+        self.plans[env] = plan
         self.collisions[env] = 0
         self.cycles[env] = 0
         self.done[env] = False
@@ -298,9 +308,9 @@ class FormationTask:
         f.record_arrivals(np.array([env]))
         self._refresh(np.array([env]), feasible)
 
-    def _collide(self, envs: np.ndarray, durations: Optional[np.ndarray] = None) -> np.ndarray:
+    def _collide(self, envs: np.ndarray, durations: Optional[np.ndarray] = None, hits=None) -> np.ndarray:
         """Contacts that began in each of ``envs`` (see :class:`~dubins_env.collisions.Collisions`)."""
-        return self.contacts.began(self.fleet.poses[..., :2], envs, durations)
+        return self.contacts.began(self.fleet.poses[..., :2], envs, durations, hits)
 
     def _refresh(self, envs: np.ndarray, fb: Optional[FeasibleBatch] = None) -> None:
         """Recompute the feasible sets of the remaining problems (batched; ``fb`` when the
@@ -359,7 +369,8 @@ class FormationTask:
             f.time[envs[last]] = f.arrival_time[envs[last]]  # land exactly on T, no rounding residue
         self.cycles[sel] += 1
         f.record_arrivals(sel)
-        began = self._collide(envs, durations)
+        hits = np.zeros((len(envs), cfg.n_agents)) if cfg.collision_penalty else None
+        began = self._collide(envs, durations, hits)
         self.collisions[sel] += began
         terminated = last | (began > 0) if cfg.on_collision == "terminate" else last
         if cfg.max_cycles is None:
@@ -377,6 +388,8 @@ class FormationTask:
             pos, head = f.slot_errors()
             ended = envs[terminated]
             rewards[terminated] -= pos[ended] / f.radii[ended] + cfg.heading_weight * head[ended]
+        if hits is not None:
+            rewards -= cfg.collision_penalty * hits
         self.done[sel] = terminated | truncated
         return rewards, terminated, truncated
 

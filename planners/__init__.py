@@ -11,7 +11,7 @@ from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, feasible_lengths
 from .path import Path, Segment
 from .pose import Pose
-from .schedule import Schedule, schedule_arrival
+from .schedule import Schedule, schedule_arrival, schedule_at
 from .separation import Separation, min_separation
 from .verify import verify_path
 
@@ -21,6 +21,7 @@ __all__ = [
     "Separation",
     "assign_slots",
     "schedule_arrival",
+    "schedule_at",
     "FeasibleLengths",
     "InfeasibleLengthError",
     "Path",

@@ -18,10 +18,13 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import batch
+from .batch import FeasibleBatch
+from .errors import InfeasibleLengthError
 from .feasible import feasible_lengths
 from .intervals import earliest_common, scale
-from .pose import is_real
-from .schedule import as_fleet
+from .pose import is_real, real
+from .schedule import as_fleet, schedule_arrival
+from .separation import min_separation
 
 _TOL = 1e-12  # relative, on times: membership of a candidate time in a pair's set
 
@@ -101,6 +104,7 @@ def assign_slots(
     speeds=1.0,
     radii=1.0,
     lower: float = 0.0,
+    separation: float = 0.0,
 ) -> Assignment:
     """The assignment of vehicles to slots with the smallest common arrival time.
 
@@ -108,11 +112,73 @@ def assign_slots(
     per vehicle. ``lower`` makes the search start at that time (for a time window). Costs
     ``N**2`` feasible sets (batched, :mod:`planners.batch`) plus one matching per candidate
     time tried.
+
+    With ``separation > 0`` the assignment is chosen for the arrival time of a plan kept
+    that far apart (:func:`~planners.schedule_arrival` with ``separation``, from ``lower``
+    on): from the collision-blind optimum, the slots of two vehicles that conflict in its
+    plan are swapped while a swap gives an earlier separated time (a separated plan
+    before none; at most ``SWAP_ROUNDS`` rounds). ``arrival_time`` is then that plan's
+    ``T`` (its best attempt's when no assignment tried keeps the fleet apart).
     """
     starts, slots, v, r = as_fleet(starts, slots, speeds, radii)
     if not is_real(lower) or not (math.isfinite(float(lower)) and float(lower) >= 0):
         raise ValueError(f"lower must be a finite time >= 0; got {lower!r}")
     lower = float(lower)
+    separation = real(separation, "separation")
+    if not (math.isfinite(separation) and separation >= 0.0):
+        raise ValueError(f"separation must be a finite distance >= 0; got {separation!r}")
+    blind = _blind(starts, slots, v, r, lower)
+    if separation == 0.0 or len(starts) < 2:
+        return blind
+    return _separated(starts, slots, v, r, lower, separation, blind)
+
+
+SWAP_ROUNDS = 3  # rounds of swaps a separated assignment tries
+
+
+def _separated(starts, slots, v, r, lower: float, separation: float, blind: Assignment) -> Assignment:
+    def judge(slot_of):
+        goals = [slots[j] for j in slot_of]
+        window = None if lower == 0.0 else (lower, math.inf)
+        try:
+            plan = schedule_arrival(starts, goals, v, r, window=window, separation=separation)
+        except InfeasibleLengthError as err:
+            if err.plan is None:
+                raise
+            plan = err.plan
+        apart = plan.min_separation >= separation
+        return (not apart, plan.arrival_time, -plan.min_separation), plan
+
+    best_of, (best_key, plan) = blind.slot_of, judge(blind.slot_of)
+    for _ in range(SWAP_ROUNDS):
+        if best_key[1] <= blind.arrival_time * (1.0 + _TOL) and not best_key[0]:
+            break  # kept apart at the blind optimum: nothing to gain
+        conflicts = _conflicting_pairs(plan, separation)
+        improved = False
+        for i, j in conflicts:
+            slot_of = list(best_of)
+            slot_of[i], slot_of[j] = slot_of[j], slot_of[i]
+            key, candidate = judge(slot_of)
+            if key < best_key:
+                best_of, best_key, plan, improved = tuple(slot_of), key, candidate, True
+        if not improved:
+            break
+    return Assignment(tuple(best_of), plan.arrival_time, FeasibleBatch.of(plan.feasible))
+
+
+def _conflicting_pairs(plan, separation: float) -> List[Tuple[int, int]]:
+    """The pairs of ``plan`` that come closer than ``separation`` (its closest pair when
+    none does: the one that made its ``T`` later), closest first."""
+    paths = plan.paths
+    distance = [(min_separation([paths[i], paths[j]], [plan.speeds[i], plan.speeds[j]],
+                                horizon=plan.arrival_time).distance, (i, j))
+                for i in range(len(paths)) for j in range(i + 1, len(paths))]
+    distance.sort()
+    close = [pair for d, pair in distance if d < separation]
+    return close or [distance[0][1]]
+
+
+def _blind(starts, slots, v, r, lower: float) -> Assignment:
     n = len(starts)
     # every pair's feasible set at once, in time units: [lo, hi] U [lo2, inf) per (vehicle, slot)
     s_arr, g_arr = np.asarray(starts, dtype=float), np.asarray(slots, dtype=float)

@@ -167,6 +167,39 @@ def schedule_arrival(
     )
 
 
+def schedule_at(
+    starts: Sequence[Sequence[float]],
+    goals: Sequence[Sequence[float]],
+    arrival_time: float,
+    speeds=1.0,
+    radii=1.0,
+    separation: float = 0.0,
+) -> Schedule:
+    """A plan at the given common ``arrival_time`` ``T``, kept ``separation`` apart if any
+    choice of paths of exactly ``v_i T`` does that, else the choice that keeps the fleet
+    farthest apart (``plan.min_separation < separation`` then says so; nothing is raised
+    for it). Every ``v_i T`` must be feasible (within the membership tolerance of
+    :func:`~planners.feasible_lengths`): :class:`InfeasibleLengthError` otherwise. This is
+    the planner of a flight whose ``T`` is already fixed, as the oracle's is."""
+    separation = real(separation, "separation")
+    if not (math.isfinite(separation) and separation >= 0.0):
+        raise ValueError(f"separation must be a finite distance >= 0; got {separation!r}")
+    t = real(arrival_time, "arrival_time")
+    if not (math.isfinite(t) and t > 0.0):
+        raise ValueError(f"arrival_time must be a finite time > 0; got {arrival_time!r}")
+    starts, goals, v, r = as_fleet(starts, goals, speeds, radii)
+    sets, times = feasible_times(starts, goals, v, r)
+    common = intersect_all(times)
+    if separation == 0.0 or len(starts) < 2:
+        paths, approach = tuple(elongate(s, g, vi * t, ri) for s, g, vi, ri in zip(starts, goals, v, r)), None
+    else:
+        search = _Search(starts, goals, v, r, separation)
+        found = search.attempt(t)
+        _, paths, approach = found if found is not None else search.best
+    return Schedule(float(t), float(common[0][0]), tuple(float(vi * t) for vi in v), tuple(sets), tuple(times), common,
+                    tuple(paths), tuple(map(float, v)), tuple(map(float, r)), separation, approach)
+
+
 def _parting(starts, separation: float) -> np.ndarray:
     """Per pair (N, N), ``separation`` where the two start closer than that, else 0: a
     contact at the start cannot be planned away, so such a pair must keep ``separation``
