@@ -22,8 +22,10 @@ Protocol (the constants below are the protocol; change them and it is another be
   sees the same observation layout for any N) and ``arrival_time = "min"``.
 - Metrics: formation error (RMS distance to the slots at T, in turning radii since r = 1),
   heading RMSE (radians), success rate (every vehicle within 0.1 and 0.1 rad at T),
-  arrival spread (when all arrived), collisions per episode. PPO rows give the mean over
-  seeds and, in brackets, the min-max across seeds.
+  arrival spread (when all arrived), collisions per episode, collision-free rate (episodes
+  without a contact) and safe success rate (success without a contact). The oracle
+  deconflicts (``OraclePolicy()``: at ``T = t_m`` it flies the paths farthest apart). PPO
+  rows give the mean over seeds and, in brackets, the min-max across seeds.
 
 Writes ``results.json``, ``table.md`` and ``learning_curves.png`` to ``--out-dir``
 (models, ``VecNormalize`` statistics and per-run curves under ``runs/``).
@@ -63,7 +65,8 @@ VARIANTS = {
     "sparse+feat": dict(reward="sparse", feasibility_features=True),
     "shaped+feat": dict(reward="shaped", feasibility_features=True),
 }
-METRICS = ("formation_error", "heading_rmse", "success_rate", "arrival_spread", "collisions")
+METRICS = ("formation_error", "heading_rmse", "success_rate", "arrival_spread", "collisions", "collision_free_rate",
+           "safe_success_rate")
 
 
 def score(policy, features: bool = False, episodes: int = EPISODES) -> dict:
@@ -136,11 +139,12 @@ def _cell(values, digits: int = 3) -> str:
 def table(results: dict) -> str:
     """One markdown table per metric group: rows are policies, columns suites."""
     lines = []
-    for metric, digits in (("formation_error", 3), ("success_rate", 2), ("heading_rmse", 2), ("collisions", 2)):
+    for metric, digits in (("formation_error", 3), ("success_rate", 2), ("heading_rmse", 2), ("collisions", 2),
+                           ("collision_free_rate", 2), ("safe_success_rate", 2)):
         lines += [f"**{metric}**", "", "| policy | " + " | ".join(SUITES) + " |",
                   "| --- |" + " --- |" * len(SUITES)]
         for row, runs in results.items():
-            cells = [_cell([run[suite][metric] for run in runs], digits) for suite in SUITES]
+            cells = [_cell([run[suite].get(metric) for run in runs], digits) for suite in SUITES]
             lines.append(f"| {row} | " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)

@@ -83,13 +83,16 @@ def cmd_paper(args) -> int:
         print(f"  case {c}: {t:.4f} | {MIN_COMMON[c]:.4f}   " + ("; ".join(gaps) or "no gaps"))
     print(f"\nlargest difference from the printed values: {worst:.2e} (the paper prints 4 decimals)")
     if not args.no_figures:
-        from .figures import plot_paper_case
+        from .figures import plot_paper_case, plot_separation
 
         os.makedirs(args.out_dir, exist_ok=True)
         for c in CASES:
             out = os.path.join(args.out_dir, f"paper_case_{c}.png")
             plot_paper_case(c, out)
             print(f"wrote {out} (elongated paths solid, shortest paths dashed)")
+        out = os.path.join(args.out_dir, "separation_case_B.png")
+        blind, kept = plot_separation("B", out)
+        print(f"wrote {out} (case B planned alone, closest approach {blind:.4f}, and kept 0.55 apart, {kept:.4f})")
     return 0 if worst <= 5e-5 else 1
 
 

@@ -18,6 +18,7 @@ def test_paper_reproduces_table4_and_writes_figures(capsys, tmp_path):
     assert "2.7219 | 2.7219" in out and "7.8609 | 7.8609" in out
     for case in "ABC":
         assert (tmp_path / f"paper_case_{case}.png").read_bytes()[:4] == b"\x89PNG"
+    assert (tmp_path / "separation_case_B.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def test_evaluate_json(capsys):

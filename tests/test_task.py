@@ -264,7 +264,7 @@ def test_arrival_times_are_checked_by_one_rule_in_every_env():
     import gymnasium as gym
 
     for bad in (True, "3", "gap", -1.0, float("nan"), [1.0]):
-        with pytest.raises(ValueError, match="arrival_time must be 'min' or a positive finite number"):
+        with pytest.raises(ValueError, match="arrival_time must be 'min' or 'separated' or a positive finite number"):
             formation_v0.parallel_env(arrival_time=bad)
     for bad in (True, "3", "soon", 0.0, float("inf")):
         with pytest.raises(ValueError, match="arrival_time must be 'random' or 'min' or 'gap' or a positive"):
