@@ -31,6 +31,10 @@ at ``T``.
 | ``"sparse"`` (default) | 0 | ``-(e_i / r_i + w h_i)``, ``e_i`` the vehicle's distance to its slot, ``h_i`` its heading error in ``[0, pi]`` radians, ``w`` = ``heading_weight`` (default 1) |
 | ``"shaped"`` | ``gamma * Phi(s') - Phi(s)`` with ``Phi = -dist(v_i (T - t), F_i) / r_i`` | the same ``-(e_i / r_i + w h_i)``; ``Phi`` of the terminal state is 0 |
 
+With ``collision_penalty`` ``c > 0`` every vehicle also gets ``-c`` in the step where a
+contact it is in begins (with another vehicle or an obstacle); the default 0 leaves the
+rewards as above.
+
 ``F_i`` is the feasible set of lengths from the vehicle's current pose to its slot and
 ``dist`` the distance of the remaining flight length to it: 0 while the vehicle can still
 arrive exactly on time, positive when it is too close (shorter than ``lm``) or in a gap.
@@ -96,8 +100,8 @@ time to go are ``>= 0``. ``env(...)`` (AEC) has the same ``state()`` and ``state
 | ``scenario`` | ``"random"`` | ``"random"``, ``"paper-A"``, ``"paper-B"``, ``"paper-C"`` |
 | ``dt`` | 0.05 | step duration |
 | ``speed``, ``radius`` | 1.0, 1.0 | per-vehicle speed and minimum turning radius (number or sequence of N) |
-| ``arrival_time`` | ``"min"`` | ``"min"`` or a number (solvable or not) |
-| ``arrival_slack`` | 0.0 | with ``"min"``: ``T`` = earliest common feasible time ``>= (1 + slack) T_min`` |
+| ``arrival_time`` | ``"min"`` | ``"min"``, ``"separated"`` (the earliest ``T`` of a plan that keeps every two vehicles ``2 collision_radius + 0.05`` apart, :func:`planners.schedule_arrival` with ``separation``; its best attempt's ``T`` when none is found; ``"min"`` without collisions), or a number (solvable or not) |
+| ``arrival_slack`` | 0.0 | with ``"min"`` or ``"separated"``: ``T`` >= ``(1 + slack) T_min`` (the earliest common feasible time, or separated plan, from there) |
 | ``max_cycles`` | None | truncate after this many steps |
 | ``action_type`` | ``"continuous"`` | or ``"discrete"`` |
 | ``reward`` | ``"sparse"`` | or ``"shaped"`` (``shaping_gamma`` 1.0) |
@@ -106,15 +110,18 @@ time to go are ``>= 0``. ``env(...)`` (AEC) has the same ``state()`` and ``state
 | ``feasibility_features`` | False | append lm, l1, l2 of the remaining problem |
 | ``pos_tol``, ``heading_tol`` | 0.1, 0.1 | arrival tolerances (distance, radians) |
 | ``collision_radius`` | 0.25 | vehicle disc radius in pymunk (0 disables collisions) |
+| ``collision_penalty`` | 0.0 | reward each vehicle gets taken off per contact it begins |
 | ``obstacles`` | () | static polygons, each an ``(M, 2)`` array |
 | ``on_collision`` | ``"count"`` | or ``"terminate"`` |
 | ``start_region``, ``min_separation`` | ``(-5, 5, -5, 5)``, 1.0 | random starts |
 | ``formation_spacing``, ``formation_heading`` | 2.0, 0.0 | slot spacing and heading |
-| ``assignment`` | ``"fixed"`` | vehicle ``i`` takes slot ``i``; ``"optimal"``: the assignment with the smallest common arrival time (:func:`planners.assign_slots`) |
+| ``assignment`` | ``"fixed"`` | vehicle ``i`` takes slot ``i``; ``"optimal"``: the assignment with the smallest common arrival time (:func:`planners.assign_slots`; with ``arrival_time="separated"``, the smallest separated one) |
 | ``render_mode`` | None | ``"human"`` or ``"rgb_array"`` |
 
 The unwrapped env exposes read-only arrays for baselines and tests: ``poses`` (N, 3),
-``slots`` (N, 3), ``speeds``, ``radii``, and ``dt``, ``time``, ``arrival_time``; and
+``slots`` (N, 3), ``speeds``, ``radii``, and ``dt``, ``time``, ``arrival_time``;
+``separated_plan`` (the :class:`planners.Schedule` of ``arrival_time="separated"``, else
+None); and
 ``np_random``, the generator of the random starts (seeded by ``reset(seed=...)``; SuperSuit's
 ``frame_skip_v0`` draws from it).
 """

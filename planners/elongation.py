@@ -477,8 +477,9 @@ def elongations(start: Sequence[float], goal: Sequence[float], length: float, ra
 
     The others are where the extra length can also go: the semicircle that is stretched at
     the start, middle or end of its arc; the detour at either end of its straight, or to
-    its other side; a full loop, either way round, at the start or at the end; and every
-    path of the arc families that crosses the length on their grid. Each one is checked
+    its other side; a full loop, either way round, at the start; every path of the arc
+    families that crosses the length on their grid; and last a full loop at the end (such
+    a path passes its goal pose one loop before it ends). Each one is checked
     like :func:`elongate`'s (its length to 1e-12, its end on the goal by
     :func:`planners.verify_path`). A cooperative planner picks among them the ones that
     keep a fleet apart. Raises as :func:`elongate` does.
@@ -497,12 +498,16 @@ def elongations(start: Sequence[float], goal: Sequence[float], length: float, ra
             p2 = _realising_l2(fs, s, r, problem.candidates, shortest, want)
             if p2 is not None:
                 options += [stretch(p2, max(want - p2.length, 0.0), where) for where in (0.0, 1.0)]
-        if want >= fs.lm + TWO_PI * r - tol:
+        loops = want >= fs.lm + TWO_PI * r - tol
+        # a loop at the end passes the goal before it ends (an early arrival): such paths come last
+        for at_end in (False, True) if loops else ():
+            if at_end:
+                options += _arc_family_roots(s, Pose(*canonical_goal(s, g, r)), r, want, tol)
             for kind in "LR":
-                for at_end in (False, True):
-                    looped = _with_loop(s, r, shortest, kind, at_end)
-                    options += [stretch(looped, max(want - looped.length, 0.0), where) for where in (0.0, 0.5, 1.0)]
-        options += _arc_family_roots(s, Pose(*canonical_goal(s, g, r)), r, want, tol)
+                looped = _with_loop(s, r, shortest, kind, at_end)
+                options += [stretch(looped, max(want - looped.length, 0.0), where) for where in (0.0, 0.5, 1.0)]
+        if not loops:
+            options += _arc_family_roots(s, Pose(*canonical_goal(s, g, r)), r, want, tol)
     out, seen = [], set()
     for path in options:
         key = tuple((seg.kind, round(seg.length / r, 9)) for seg in path.simplified().segments)
