@@ -33,6 +33,9 @@ vehicle), finite, with a boolean ``_key`` mask as Gymnasium's vector envs use th
     obs, rew, term, trunc, info = envs.step(envs.action_space.sample())
 
 Every keyword of ``formation_v0`` works here (``formation``, ``scenario``, ``dt``, ``reward``, ...).
+With ``arrival_time="separated"`` every reset of an env plans its separated paths (about
+0.1 s for 6 vehicles, 0.3 s for 12; ``benchmarks/bench_separation.py``); the batched
+stepping is unchanged.
 """
 
 from __future__ import annotations

@@ -24,7 +24,9 @@ from typing import Any, Dict, Optional
 import numpy as np
 
 from planners import InfeasibleLengthError, Path, batch, elongate, schedule_at, shortest_path
+from planners.elongation import elongations
 from planners.pose import is_real
+from planners.separation import flights, pair_minima
 
 from .control import shoot, turn_command
 from .scenarios import SEPARATION_MARGIN, planned_separation
@@ -132,9 +134,10 @@ class OraclePolicy(_PerEnv):
     therefore corrected jointly (:func:`shoot`) to end on the slot at ``T``. Each step the
     vehicle takes the first command and keeps the rest for the next step (closed loop: the
     correction is re-solved from the current pose). If the miss grows, the path is
-    re-elongated from the current pose with the remaining time, falling back to the nearest
-    feasible length when drift has put that length outside the feasible set; ``fallbacks``
-    counts those. ``plans`` holds the paths planned at reset (``env.set_planned_paths(plans)``
+    re-elongated from the current pose with the remaining time (``replans`` counts those),
+    falling back to the nearest feasible length when drift has put that length outside the
+    feasible set (``fallbacks``); a deconflicting oracle takes, among the paths of that
+    length, the one farthest from the rest of the others' paths. ``plans`` holds the paths planned at reset (``env.set_planned_paths(plans)``
     draws them).
 
     **Deconfliction.** With collisions on (``collision_radius > 0``) and ``deconflict=True``
@@ -214,8 +217,33 @@ class OraclePolicy(_PerEnv):
         return durations
 
     def _start(self, env, plans: Dict[int, Path]) -> dict:
+        """Per vehicle: its commands, their miss, and the path it flies with the time it began it."""
         durations = env.remaining_durations()
-        return {i: self._commands(env, i, durations, p) for i, p in plans.items()}
+        return {i: (*self._commands(env, i, durations, p), p, env.time) for i, p in plans.items()}
+
+    def _replan(self, env, i: int, state: dict) -> Path:
+        """A new path for vehicle ``i`` from where it is, with the time left: when the oracle
+        deconflicts, the one of :func:`~planners.elongation.elongations` that keeps farthest
+        from the rest of the paths the others fly (not a path planned alone)."""
+        if self.separation(env) == 0.0:
+            return self.plan(env, i)
+        t, T = env.time, env.arrival_time
+        pose, slot, r, v = env.poses[i], env.slots[i], float(env.radii[i]), float(env.speeds[i])
+        budget = v * (T - t)
+        try:
+            options = elongations(pose, slot, budget, r)
+        except InfeasibleLengthError as err:  # it names the nearest feasible lengths
+            self.fallbacks += 1
+            below, above = err.below, err.above
+            options = elongations(pose, slot, above if below is None or above - budget < budget - below else below, r)
+        others = [j for j in state if j != i]
+        if len(options) == 1 or not others:
+            return options[0]
+        tails = [state[j][2].tail(min(float(env.speeds[j]) * (t - state[j][3]), state[j][2].length)) for j in others]
+        speeds = [v] * len(options) + [float(env.speeds[j]) for j in others]
+        pairs = [(a, len(options) + b) for a in range(len(options)) for b in range(len(others))]
+        distance, _ = pair_minima(flights(options + tails, speeds), pairs, T - t)
+        return options[int(np.argmax(distance.reshape(len(options), len(others)).min(axis=1)))]
 
     def _reset_one(self, env) -> None:
         self.fallbacks = self.replans = 0
@@ -257,13 +285,14 @@ class OraclePolicy(_PerEnv):
         if not len(durations):  # the episode is over (a vector env resets it at the next step)
             return 0.0
         v, r = float(env.speeds[i]), float(env.radii[i])
-        commands, miss = state[i]
+        commands, miss, path, began = state[i]
         commands = commands[1:] if len(commands) == len(durations) + 1 else np.resize(commands, len(durations))
         commands, now = shoot(env.poses[i], env.slots[i], v, r, durations, commands, iterations=3)
         if now > 10.0 * miss + 1e-9 * max(1.0, r):
             self.replans += 1
-            commands, now = self._commands(env, i, durations, self.plan(env, i))
-        state[i] = (commands, now)
+            path, began = self._replan(env, i, state), env.time
+            commands, now = self._commands(env, i, durations, path)
+        state[i] = (commands, now, path, began)
         return float(commands[0])
 
 

@@ -41,3 +41,14 @@ def test_the_assignment_hands_on_the_chosen_pairs_feasible_sets():
         assert len(fs.intervals) == len(exact.intervals)
         for got, want in zip(fs.intervals, exact.intervals):
             assert got == pytest.approx(want, rel=1e-12)
+
+
+def test_a_separated_assignment_that_cannot_keep_apart_returns_its_best_attempt(monkeypatch):
+    import planners.schedule
+
+    monkeypatch.setattr(planners.schedule, "SEPARATION_HORIZON", 1.03)  # keeps the test short
+    starts, slots = [(0.0, 0.0, 0.0), (0.0, 5.0, 0.0)], [(6.0, 0.0, 0.0), (6.0, 1.0, 0.0)]
+    got = assign_slots(starts, slots, separation=1.5)  # slots 1 apart are never 1.5 apart
+    assert got.arrival_time >= assign_slots(starts, slots).arrival_time
+    late = assign_slots(starts, slots, lower=8.0, separation=0.5)  # from a window's start on
+    assert late.arrival_time >= 8.0

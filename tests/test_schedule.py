@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from planners import InfeasibleLengthError, elongate, feasible_lengths, schedule_arrival, verify_path
+from planners import InfeasibleLengthError, elongate, feasible_lengths, schedule_arrival, schedule_at, verify_path
 from planners.paper import CASES, MIN_COMMON, goals
 
 
@@ -136,3 +136,34 @@ def test_a_separation_no_plan_can_keep_names_the_best_and_the_conflict(monkeypat
 def test_bad_separations_are_refused(bad):
     with pytest.raises(ValueError, match="separation"):
         schedule_arrival(CASES["B"], goals(), separation=bad)
+
+
+def test_the_separated_search_doubles_then_bisects_to_the_earliest_success_on_its_grid():
+    from planners.schedule import _Search
+
+    class Threshold(_Search):  # succeeds from t = 1.365 on: the grid is 1 + k / 100
+        def __init__(self):
+            self.tried = []
+
+        def attempt(self, t):
+            self.tried.append(round(t, 9))
+            return (t, (), None) if t >= 1.365 else None
+
+    search = Threshold()
+    found = search.earliest(((0.5, math.inf),), 1.0, 2.0, 0.01)
+    assert found[0] == pytest.approx(1.37)
+    # 0, then strides 1, 2, 4, ..., 64 (success), then bisected back between 32 and 64
+    assert search.tried[:8] == [1.0, 1.01, 1.02, 1.04, 1.08, 1.16, 1.32, 1.64]
+    assert len(search.tried) == len(set(search.tried)) <= 14
+    assert Threshold().earliest(((0.5, math.inf),), 1.0, 1.3, 0.01) is None  # none up to the horizon
+
+
+def test_schedule_at_without_separation_is_the_elongated_plan():
+    t = schedule_arrival(CASES["B"], goals()).arrival_time
+    plan = schedule_at(CASES["B"], goals(), t)
+    assert plan.separation == 0.0
+    for s, g, path in zip(CASES["B"], goals(), plan.paths):
+        assert path == elongate(s, g, t)
+    for bad in (-1.0, math.nan):
+        with pytest.raises(ValueError, match="separation"):
+            schedule_at(CASES["B"], goals(), t, separation=bad)

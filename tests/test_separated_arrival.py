@@ -151,3 +151,13 @@ def test_the_deconflicted_oracle_keeps_its_planned_distance_in_flight():
         closest = min(closest, float(d.min()))
     assert closest >= 0.5 and oracle.min_separation >= 0.55 - 1e-12
     assert run_episode(env, oracle, seed=0)["collisions"] == 0
+
+
+def test_a_replanned_vehicle_keeps_away_from_the_others():
+    # this 12-vehicle episode re-plans three times mid-flight; a vehicle re-planned alone
+    # ran into another (1 contact), the one kept farthest from the others' paths does not
+    env = formation_v0.parallel_env(n_agents=12, formation="wedge", arrival_time="separated")
+    oracle = OraclePolicy()
+    info = run_episode(env, oracle, seed=89)
+    assert oracle.replans >= 1 and oracle.min_separation >= 0.55
+    assert info["collisions"] == 0 and info["formation_error"] <= 1e-3
