@@ -45,6 +45,7 @@ class Collider:
     def __init__(self, n_agents: int, collision_radius: float, obstacles: Sequence[np.ndarray] = ()):
         if not collision_radius > 0.0:
             raise ValueError(f"collision_radius must be > 0 for a collision world; got {collision_radius!r}")
+        self.radius = float(collision_radius)
         self.space = pymunk.Space()
         self.bodies: List[pymunk.Body] = []
         self.shapes: List[pymunk.Shape] = []
@@ -71,20 +72,32 @@ class Collider:
         self.touching = set()
 
     def narrow_phase(self, positions: np.ndarray, candidates: Sequence[Contact]) -> Set[Contact]:
-        """The candidate pairs that pymunk finds in contact, vehicles at ``positions`` (N, 2)."""
-        partners: dict = {}
-        for i, j in candidates:
-            partners.setdefault(i, set()).add(j)
-        for k in set(partners).union(j for i, j in candidates if j >= 0):
-            self.bodies[k].position = (float(positions[k, 0]), float(positions[k, 1]))
-            self.space.reindex_shapes_for_body(self.bodies[k])
+        """The candidate pairs in contact, vehicles at ``positions`` (N, 2).
+
+        Two discs touch when their squared distance is below ``(2 r)**2``, computed as
+        pymunk's circle test computes it (``dx*dx + dy*dy < (r + r)**2`` on the same
+        doubles), so numpy decides vehicle pairs exactly as pymunk would, all at once;
+        vehicles near an obstacle are asked of pymunk."""
         found: Set[Contact] = set()
-        for i, wanted in partners.items():
+        pairs = np.array([c for c in candidates if c[1] >= 0], dtype=np.int64).reshape(-1, 2)
+        if len(pairs):
+            d = positions[pairs[:, 1]] - positions[pairs[:, 0]]
+            mindist = self.radius + self.radius
+            touch = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] < mindist * mindist
+            found.update(map(tuple, pairs[touch].tolist()))
+        near = [(i, j) for i, j in candidates if j < 0]
+        for i in {i for i, _ in near}:
+            self.bodies[i].position = (float(positions[i, 0]), float(positions[i, 1]))
+            self.space.reindex_shapes_for_body(self.bodies[i])
+        wanted: dict = {}
+        for i, j in near:
+            wanted.setdefault(i, set()).add(j)
+        for i, hits in wanted.items():
             # Space.shape_query reports only shapes that really touch (Shape.shapes_collide
-            # fails on a near miss); bodies not moved this step are filtered out by ``wanted``
+            # fails on a near miss); discs not moved this step are filtered out by ``hits``
             for hit in self.space.shape_query(self.shapes[i]):
                 j = self._ids.get(hit.shape)
-                if j in wanted:
+                if j in hits:
                     found.add((i, j))
         return found
 

@@ -34,12 +34,70 @@ def test_obstacles_are_collisions_too():
     assert infos["vehicle_0"]["collisions"] == 1
 
 
+class PymunkReference:
+    """Asks pymunk about every pair and every obstacle: the contacts as pymunk sees them."""
+
+    def __init__(self, n, radius, obstacles):
+        import pymunk
+
+        self.space = pymunk.Space()
+        self.bodies, self.shapes = [], []
+        for k in range(n):
+            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            body.position = (10.0 * k, 1e9)
+            shape = pymunk.Circle(body, radius)
+            self.space.add(body, shape)
+            self.bodies.append(body)
+            self.shapes.append(shape)
+        self.ids = {shape: k for k, shape in enumerate(self.shapes)}
+        for k, poly in enumerate(obstacles):
+            shape = pymunk.Poly(self.space.static_body, [tuple(v) for v in poly])
+            self.space.add(shape)
+            self.ids[shape] = -1 - k
+        self.touching = set()
+
+    def contacts(self, positions):
+        for body, (x, y) in zip(self.bodies, positions):
+            body.position = (float(x), float(y))
+            self.space.reindex_shapes_for_body(body)
+        found = set()
+        for i, shape in enumerate(self.shapes):
+            for hit in self.space.shape_query(shape):
+                j = self.ids[hit.shape]
+                if j < 0 or j > i:
+                    found.add((i, j))
+        return found
+
+    def update(self, positions):
+        now = self.contacts(positions)
+        began, self.touching = len(now - self.touching), now
+        return began
+
+
+def test_disc_contacts_are_decided_as_pymunk_decides_them_to_the_last_bit():
+    # pairs at two radii and a few ulps either side, in every direction and at large
+    # coordinates: numpy's test is pymunk's circle test on the same doubles
+    from dubins_env.collisions import Collider
+
+    rng = np.random.default_rng(0)
+    for radius in (0.25, 0.3, 1.0 / 3.0, 7.1):
+        n = 40
+        centre = rng.uniform(-1e3, 1e3, (n // 2, 2))
+        angle = rng.uniform(0, 2 * np.pi, n // 2)
+        gap = 2 * radius * (1 + rng.integers(-4, 5, n // 2) * 2.0**-52)
+        other = centre + gap[:, None] * np.column_stack([np.cos(angle), np.sin(angle)])
+        positions = np.empty((n, 2))
+        positions[0::2], positions[1::2] = centre, other
+        pairs = [(2 * k, 2 * k + 1) for k in range(n // 2)]
+        ours = Collider(n, radius).narrow_phase(positions, pairs)
+        theirs = {p for p in PymunkReference(n, radius, []).contacts(positions) if p in pairs}
+        assert ours == theirs and 0 < len(ours) < n // 2
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_skipped_collision_checks_never_miss_a_contact(seed):
     # conservative advancement skips the broad phase while no pair can have closed its gap;
     # the reference asks pymunk about every pair and every obstacle after every step
-    from dubins_env.collisions import Collider
-
     box = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]) * 0.7 + 2.0
     n, radius = 12, 0.3
     speeds = np.linspace(0.5, 2.0, n)
@@ -48,16 +106,15 @@ def test_skipped_collision_checks_never_miss_a_contact(seed):
                                     min_separation=0.65, arrival_time=40.0)
     rng = np.random.default_rng(seed)
     env.reset(seed=seed)
-    everything = [(i, j) for i in range(n) for j in range(i + 1, n)] + [(i, -1) for i in range(n)]
-    reference = Collider(n, radius, [box])
-    reference.update(env.poses[:, :2], everything)  # contacts at the start do not count
+    reference = PymunkReference(n, radius, [box])
+    reference.update(env.poses[:, :2])  # contacts at the start do not count
     counted = began = 0
     skipped = 0
     while env.agents:
         before = env.task.contacts.clearance[0] - env.task.contacts.closing_speed[0] * 0.1
         _, _, _, _, infos = env.step({a: rng.uniform(-1, 1, 1) for a in env.agents})
         skipped += before > 0 and not env.task.contacts.touching[0]
-        began += reference.update(env.poses[:, :2], everything)
+        began += reference.update(env.poses[:, :2])
         counted = infos["vehicle_0"]["collisions"]
         assert counted == began
     assert began >= 3 and skipped > 50  # contacts happened, and many steps were skipped
