@@ -98,3 +98,14 @@ def test_render_png_frames_are_written_one_by_one(tmp_path, capsys):
     frames = sorted(tmp_path.glob("frames_*.png"))
     assert len(frames) == 1 + 4 and frames[0].read_bytes()[:4] == b"\x89PNG"  # 10 steps: 0, 3, 6, 9 and the last
     assert "wrote 5 frames" in capsys.readouterr().out
+
+
+def test_evaluate_reports_safety_and_takes_the_separated_arrival_time(capsys):
+    assert main(["evaluate", "--policy", "oracle", "--scenario", "random", "--episodes", "2", "--arrival-time",
+                 "separated", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["collision_free_rate"] == result["safe_success_rate"] == 1.0 and result["collisions"] == 0
+    assert result["arrival_time"] >= result["min_common_time"]
+    assert main(["evaluate", "--policy", "shortest", "--scenario", "paper-B", "--episodes", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "collision_free_rate" in out and "safe_success_rate" in out
