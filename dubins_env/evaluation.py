@@ -72,8 +72,11 @@ def evaluate(
     ``spread`` entry with mean/std/min/max of each score, and ``per_episode`` (the scores
     of every episode).
     """
-    if not isinstance(episodes, int) or episodes < 1:
+    if isinstance(episodes, (bool, np.bool_)) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
         raise ValueError(f"episodes must be a positive integer; got {episodes!r}")
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0 (episode k is reset with seed + k); got {seed!r}")
+    episodes, seed = int(episodes), int(seed)
     name = policy if isinstance(policy, str) else getattr(policy, "name", type(policy).__name__)
     if isinstance(policy, str):
         policy = make_policy(policy, seed=seed)

@@ -25,7 +25,7 @@ import numpy as np
 
 from planners import InfeasibleLengthError, Path, batch, elongate, schedule_at, shortest_path
 from planners.elongation import elongations
-from planners.pose import is_real
+from planners.pose import MAX_COORD, is_real
 from planners.separation import flights, pair_minima
 
 from .control import shoot, turn_command
@@ -160,8 +160,8 @@ class OraclePolicy(_PerEnv):
     def __init__(self, deconflict: bool = True, margin: float = SEPARATION_MARGIN) -> None:
         if not isinstance(deconflict, (bool, np.bool_)):
             raise ValueError(f"deconflict must be True or False; got {deconflict!r}")
-        if not (is_real(margin) and math.isfinite(float(margin)) and float(margin) >= 0.0):
-            raise ValueError(f"margin must be a finite distance >= 0; got {margin!r}")
+        if not (is_real(margin) and 0.0 <= float(margin) <= MAX_COORD):
+            raise ValueError(f"margin must be a distance in [0, {MAX_COORD:.0e}]; got {margin!r}")
         self.deconflict, self.margin = bool(deconflict), float(margin)
         self.fallbacks = 0
         self.replans = 0

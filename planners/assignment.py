@@ -22,8 +22,8 @@ from .batch import FeasibleBatch
 from .errors import InfeasibleLengthError
 from .feasible import feasible_lengths
 from .intervals import earliest_common, scale
-from .pose import is_real, real
-from .schedule import as_fleet, schedule_arrival
+from .pose import is_real
+from .schedule import as_fleet, check_separation, schedule_arrival
 from .separation import min_separation
 
 _TOL = 1e-12  # relative, on times: membership of a candidate time in a pair's set
@@ -33,11 +33,14 @@ _TOL = 1e-12  # relative, on times: membership of a candidate time in a pair's s
 class Assignment:
     """``slot_of[i]`` is the slot of vehicle ``i``; ``arrival_time`` the common time it allows;
     ``feasible`` the feasible sets of lengths of the chosen pairs (vehicle ``i`` to slot
-    ``slot_of[i]``, in vehicle order), batched, for a caller that needs them again."""
+    ``slot_of[i]``, in vehicle order), batched, for a caller that needs them again;
+    ``min_separation``, for an assignment chosen with ``separation``, the closest approach of
+    its plan (below ``separation`` when no assignment tried keeps the fleet apart), else None."""
 
     slot_of: Tuple[int, ...]
     arrival_time: float
     feasible: Optional[batch.FeasibleBatch] = field(default=None, compare=False, repr=False)
+    min_separation: Optional[float] = field(default=None, compare=False)
 
 
 def _hopcroft_karp(adj: List[List[int]], n: int, match_l: List[int], match_r: List[int]) -> int:
@@ -124,9 +127,7 @@ def assign_slots(
     if not is_real(lower) or not (math.isfinite(float(lower)) and float(lower) >= 0):
         raise ValueError(f"lower must be a finite time >= 0; got {lower!r}")
     lower = float(lower)
-    separation = real(separation, "separation")
-    if not (math.isfinite(separation) and separation >= 0.0):
-        raise ValueError(f"separation must be a finite distance >= 0; got {separation!r}")
+    separation = check_separation(separation)
     blind = _blind(starts, slots, v, r, lower)
     if separation == 0.0 or len(starts) < 2:
         return blind
@@ -146,13 +147,18 @@ def _separated(starts, slots, v, r, lower: float, separation: float, blind: Assi
             if err.plan is None:
                 raise
             plan = err.plan
+        except ValueError:  # a flight too long to plan apart (see planners.deconflict): never this one
+            return (True, math.inf, 0.0), None
         apart = plan.min_separation >= separation
         return (not apart, plan.arrival_time, -plan.min_separation), plan
 
     best_of, (best_key, plan) = blind.slot_of, judge(blind.slot_of)
-    for _ in range(SWAP_ROUNDS):
-        if best_key[1] <= blind.arrival_time * (1.0 + _TOL) and not best_key[0]:
-            break  # kept apart at the blind optimum: nothing to gain
+    if plan is None:
+        raise ValueError(f"the fleet's flights are too long to plan {separation:.6g} apart (see planners.deconflict)")
+    crowded = any(np.hypot(a[0] - b[0], a[1] - b[1]) < separation for k, a in enumerate(slots) for b in slots[k + 1:])
+    for _ in range(0 if crowded else SWAP_ROUNDS):  # slots closer than that: no assignment can help
+        if best_key[1] <= blind.arrival_time * (1.0 + 1e-9) and not best_key[0]:
+            break  # kept apart at the blind optimum (the same time, computed twice): nothing to gain
         conflicts = _conflicting_pairs(plan, separation)
         improved = False
         for i, j in conflicts:
@@ -163,7 +169,7 @@ def _separated(starts, slots, v, r, lower: float, separation: float, blind: Assi
                 best_of, best_key, plan, improved = tuple(slot_of), key, candidate, True
         if not improved:
             break
-    return Assignment(tuple(best_of), plan.arrival_time, FeasibleBatch.of(plan.feasible))
+    return Assignment(tuple(best_of), plan.arrival_time, FeasibleBatch.of(plan.feasible), plan.min_separation)
 
 
 def _conflicting_pairs(plan, separation: float) -> List[Tuple[int, int]]:

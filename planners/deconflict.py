@@ -29,6 +29,8 @@ from .separation import flights, pair_minima, positions
 
 BAND = 0.2  # sampled distances within this fraction of the separation above it are computed exactly
 NODES = 20_000  # choices the search may try at one arrival time before it gives up
+MAX_SAMPLES = 20_000  # samples of a flight: T * 2 v_max / (BAND * separation) at most (memory)
+_BLOCK = 1 << 21  # differences held at once when two vehicles' options are compared (32 MiB)
 
 
 class Compatibility:
@@ -45,8 +47,13 @@ class Compatibility:
         self.sizes = [len(o) for o in options]
         moves = [flights(o, [float(v)] * len(o)) for o, v in zip(options, speeds)]
         band = BAND * separation
-        h = band / (2.0 * max(float(np.max(speeds)), 1e-300))
-        times = np.linspace(0.0, horizon, max(2, int(math.ceil(horizon / h)) + 1))
+        h = band / (2.0 * float(np.max(speeds)))
+        samples = horizon / h
+        if not samples <= MAX_SAMPLES:
+            raise ValueError(f"a flight of T = {horizon:.6g} kept {separation:.6g} apart would be sampled {samples:.3g} "
+                             f"times (every {h:.3g}); at most {MAX_SAMPLES:,} are supported: shorten the flight or "
+                             f"raise the separation")
+        times = np.linspace(0.0, horizon, max(2, int(math.ceil(samples)) + 1))
         where = [positions(m, times) for m in moves]
         low = [w.reshape(-1, 2).min(axis=0) for w in where]
         high = [w.reshape(-1, 2).max(axis=0) for w in where]
@@ -62,8 +69,7 @@ class Compatibility:
                 if math.hypot(*gap) >= separation + band and not parting[i, j]:
                     d = np.full((self.sizes[i], self.sizes[j]), math.inf)
                 else:
-                    diff = where[i][:, None, :, :] - where[j][None, :, :, :]
-                    d = np.sqrt(np.min(np.einsum("abkc,abkc->abk", diff, diff), axis=2))
+                    d = np.sqrt(_closest_samples(where[i], where[j]))
                     unsure = ((d >= separation) & (d < separation + band)) | bool(parting[i, j])
                     for a, b in zip(*np.nonzero(unsure)):
                         exact_pairs.append((first[i] + a, first[j] + b))
@@ -77,6 +83,17 @@ class Compatibility:
         for i, j in list(self.distance):
             self.distance[j, i] = self.distance[i, j].T
         self.apart = {key: d >= separation for key, d in self.distance.items()}
+
+
+def _closest_samples(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest squared distance over the samples of every option of ``a`` (na, K, 2)
+    and every option of ``b`` (nb, K, 2), a block of samples at a time: (na, nb)."""
+    step = max(1, _BLOCK // (2 * len(a) * len(b)))
+    out = np.full((len(a), len(b)), np.inf)
+    for k in range(0, a.shape[1], step):
+        diff = a[:, None, k:k + step, :] - b[None, :, k:k + step, :]
+        np.minimum(out, np.einsum("abkc,abkc->abk", diff, diff).min(axis=2), out=out)
+    return out
 
 
 def choose(fit: Compatibility, nodes: int = NODES, apart: Optional[dict] = None) -> Optional[List[int]]:

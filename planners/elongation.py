@@ -62,7 +62,7 @@ def stretch(path: Path, extra: float, where: float = 0.5) -> Path:
     for i, seg in enumerate(path.segments):
         angle = _arc_angle(seg)
         if angle >= math.pi - SNAP:
-            half_turn = min(math.pi, angle) * seg.radius
+            half_turn = min(math.pi * seg.radius, seg.length)  # an arc short of pi by < SNAP is the semicircle
             side = where * (seg.length - half_turn)
             half = 0.5 * extra
             middle = (
@@ -70,7 +70,7 @@ def stretch(path: Path, extra: float, where: float = 0.5) -> Path:
                 Segment("S", half, math.inf),
                 Segment(seg.kind, half_turn, seg.radius),
                 Segment("S", half, math.inf),
-                Segment(seg.kind, seg.length - side - half_turn, seg.radius),
+                Segment(seg.kind, max(seg.length - side - half_turn, 0.0), seg.radius),  # not -1 ulp
             )
             segs = path.segments[:i] + middle + path.segments[i + 1 :]
             return Path(path.start, path.radius, segs).simplified()
@@ -248,7 +248,7 @@ def _arc_family_roots(start: Pose, goal: Pose, r: float, length: float, tol: flo
             tpq = np.stack(tpq)
             value = t + tpq.sum(axis=0) - target
             linked = np.all(np.abs(np.diff(tpq, axis=1)) < math.pi, axis=0)  # False across NaN too
-            cells = np.flatnonzero(linked & ((value[:-1] == 0.0) | (value[:-1] * value[1:] < 0.0)))
+            cells = np.flatnonzero(linked & ((value[:-1] == 0.0) | (np.sign(value[:-1]) * np.sign(value[1:]) < 0.0)))
             for k in cells:
                 path = _false_position(fam, label, float(t[k]), float(t[k + 1]), target, tol)
                 if path is not None:

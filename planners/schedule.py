@@ -22,7 +22,7 @@ from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, feasible_lengths
 from .intervals import Intervals, earliest_common, intersect, intersect_all, scale
 from .path import Path
-from .pose import as_pose, per_vehicle, real
+from .pose import MAX_COORD, as_pose, per_vehicle, real
 from .separation import Separation, flights, pair_minima
 
 SEPARATION_HORIZON = 2.0  # a separated plan is looked for up to T = 2 t_m (or the window's end)
@@ -135,9 +135,7 @@ def schedule_arrival(
     and the pairs in conflict, and carries that plan as ``plan``. ``separation=0`` plans
     exactly as without it.
     """
-    separation = real(separation, "separation")
-    if not (math.isfinite(separation) and separation >= 0.0):
-        raise ValueError(f"separation must be a finite distance >= 0; got {separation!r}")
+    separation = check_separation(separation)
     starts, goals, v, r = as_fleet(starts, goals, speeds, radii)
     sets, times = feasible_times(starts, goals, v, r)
     common = intersect_all(times)
@@ -152,8 +150,17 @@ def schedule_arrival(
 
     if separation == 0.0:
         return plan(t, (elongate(s, g, vi * t, ri) for s, g, vi, ri in zip(starts, goals, v, r)))
-    t_end = SEPARATION_HORIZON * t if window is None else min(float(window[1]), SEPARATION_HORIZON * t)
     search = _Search(starts, goals, v, r, separation)
+    crowded = _crowded(goals, separation)
+    if crowded:  # every plan ends with these vehicles on their goals at T, closer than that
+        found = search.attempt(t)
+        _, paths, approach = found if found is not None else search.best
+        raise InfeasibleLengthError(
+            f"no plan keeps the vehicles {separation:.6g} apart: the goals of vehicles {crowded} are closer than that; "
+            f"the plan at T = {t:.6g} that keeps them farthest apart comes to {approach.distance:.6g}",
+            time=t, feasible=common, plan=plan(t, paths, approach),
+        )
+    t_end = SEPARATION_HORIZON * t if window is None else min(float(window[1]), SEPARATION_HORIZON * t)
     found = search.earliest(common, t, t_end, SEPARATION_STEP * t_min)
     if found is not None:
         return plan(*found)
@@ -181,9 +188,7 @@ def schedule_at(
     for it). Every ``v_i T`` must be feasible (within the membership tolerance of
     :func:`~planners.feasible_lengths`): :class:`InfeasibleLengthError` otherwise. This is
     the planner of a flight whose ``T`` is already fixed, as the oracle's is."""
-    separation = real(separation, "separation")
-    if not (math.isfinite(separation) and separation >= 0.0):
-        raise ValueError(f"separation must be a finite distance >= 0; got {separation!r}")
+    separation = check_separation(separation)
     t = real(arrival_time, "arrival_time")
     if not (math.isfinite(t) and t > 0.0):
         raise ValueError(f"arrival_time must be a finite time > 0; got {arrival_time!r}")
@@ -198,6 +203,21 @@ def schedule_at(
         _, paths, approach = found if found is not None else search.best
     return Schedule(float(t), float(common[0][0]), tuple(float(vi * t) for vi in v), tuple(sets), tuple(times), common,
                     tuple(paths), tuple(map(float, v)), tuple(map(float, r)), separation, approach)
+
+
+def check_separation(separation) -> float:
+    """``separation`` as a float distance in ``[0, MAX_COORD]``, else ``ValueError``."""
+    separation = real(separation, "separation")
+    if not (math.isfinite(separation) and 0.0 <= separation <= MAX_COORD):
+        raise ValueError(f"separation must be a finite distance in [0, {MAX_COORD:.0e}]; got {separation!r}")
+    return separation
+
+
+def _crowded(goals, separation: float) -> list:
+    """The pairs of goals closer than ``separation``."""
+    xy = np.array([g[:2] for g in goals])
+    gap = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    return [(int(i), int(j)) for i, j in zip(*np.nonzero(gap < separation)) if i < j]
 
 
 def _parting(starts, separation: float) -> np.ndarray:
@@ -279,9 +299,9 @@ def _fleet_minima(paths, v, t: float, parting: np.ndarray):
 
 def _in_window(window, common: Intervals, times) -> float:
     try:
-        t_lo, t_hi = (float(w) for w in window)
+        t_lo, t_hi = (real(w, "window") for w in window)
     except (TypeError, ValueError):
-        raise ValueError(f"window must be (t_lo, t_hi); got {window!r}") from None
+        raise ValueError(f"window must be (t_lo, t_hi), two real numbers; got {window!r}") from None
     if not (math.isfinite(t_lo) and t_lo >= 0 and t_hi >= t_lo) or math.isnan(t_hi):
         raise ValueError(f"window must satisfy 0 <= t_lo <= t_hi (t_hi may be inf); got {window!r}")
     for lo, hi in common:

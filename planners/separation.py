@@ -113,7 +113,10 @@ def min_separation(
     when the last vehicle has finished, after which nothing moves) bounds the times looked
     at, ``[0, horizon]``. Needs two paths or more; raises ``ValueError`` for bad input.
     """
-    paths = list(paths)
+    try:
+        paths = list(paths)
+    except TypeError:
+        raise ValueError(f"paths must be a sequence of planners.Path; got {paths!r}") from None
     if len(paths) < 2 or not all(isinstance(p, Path) for p in paths):
         raise ValueError(f"paths must be two or more planners.Path; got {len(paths)} item(s)")
     n = len(paths)
@@ -122,8 +125,9 @@ def min_separation(
     t_start = np.full(n, float(t_start)) if t_start.ndim == 0 else t_start
     if t_start.shape != (n,) or not np.all(np.isfinite(t_start)) or np.any(t_start < 0):
         raise ValueError(f"start_times must be one time >= 0 or one per path ({n}); got {start_times!r}")
-    motions = [_pieces(p, float(vi), float(ti)) for p, vi, ti in zip(paths, v, t_start)]
-    end = max(_end_time(m) for m in motions)
+    shift = float(t_start.min())  # times from the first start: precision does not depend on the clock
+    motions = [_pieces(p, float(vi), float(ti) - shift) for p, vi, ti in zip(paths, v, t_start)]
+    end = max(_end_time(m) for m in motions) + shift
     if horizon is None:
         horizon = end
     else:
@@ -131,9 +135,9 @@ def min_separation(
         if not (math.isfinite(horizon) and horizon >= 0):
             raise ValueError(f"horizon must be a finite time >= 0; got {horizon!r}")
     pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
-    distance, time = pair_minima(motions, pairs, horizon)
+    distance, time = pair_minima(motions, pairs, max(horizon - shift, 0.0))
     k = int(np.argmin(distance))
-    return Separation(float(distance[k]), float(time[k]), pairs[k])
+    return Separation(float(distance[k]), float(time[k]) + shift, pairs[k])
 
 
 def flights(paths: Sequence[Path], speeds: Sequence[float]) -> list:
@@ -157,20 +161,33 @@ def pair_minima(moves: list, pairs: Sequence[Tuple[int, int]], horizon: float, l
 
     ``leave`` (one distance per pair, 0 for none) starts a pair's look only once its
     distance has first reached that much: for vehicles that start in contact, what counts
-    is touching again after they have parted (``inf`` when they never part by the horizon)."""
+    is touching again after they have parted (as with the envs' contacts at the start). A
+    pair that never parts by the horizon gets its smallest distance over the whole of it."""
     table = _Pieces(*(np.concatenate(col) for col in zip(*moves)))
     first = np.cumsum([0] + [len(m.t0) for m in moves])
     cuts = [_cuts(moves[i], moves[j], first[i], first[j], horizon) for i, j in pairs]
     owner = np.repeat(np.arange(len(pairs)), [len(c[0]) for c in cuts])
     t_lo, t_hi, ka, kb = (np.concatenate(col) for col in zip(*cuts))
-    if leave is not None and np.any(np.asarray(leave) > 0.0):
-        t_lo, keep = _after_parting(table, ka, kb, t_lo, t_hi, owner, np.asarray(leave, dtype=float) ** 2)
-        t_lo, t_hi, ka, kb, owner = t_lo[keep], t_hi[keep], ka[keep], kb[keep], owner[keep]
+    if leave is None or not np.any(np.asarray(leave) > 0.0):
+        return _per_pair(table, ka, kb, t_lo, t_hi, owner, len(pairs))
+    parted_lo, keep = _after_parting(table, ka, kb, t_lo, t_hi, owner, np.asarray(leave, dtype=float) ** 2)
+    distance, when = _per_pair(table, ka[keep], kb[keep], parted_lo[keep], t_hi[keep], owner[keep], len(pairs))
+    never = np.isin(owner, np.flatnonzero(~np.isin(np.arange(len(pairs)), owner[keep])))
+    if never.any():  # closer than ``leave`` all along: their closest approach over the whole horizon
+        d, w = _per_pair(table, ka[never], kb[never], t_lo[never], t_hi[never], owner[never], len(pairs))
+        hit = np.isfinite(d)
+        distance[hit], when[hit] = d[hit], w[hit]
+    return distance, when
+
+
+def _per_pair(table: _Pieces, ka, kb, t_lo, t_hi, owner, n: int):
+    """The smallest distance of each of ``n`` pairs over its cuts, and when (``inf`` for a
+    pair with no cut)."""
     f, t = _closest(table, ka, kb, t_lo, t_hi)
-    best = np.full(len(pairs), np.inf)
+    best = np.full(n, np.inf)
     np.minimum.at(best, owner, f)
     pick = np.flatnonzero(f == best[owner])
-    when = np.zeros(len(pairs))
+    when = np.zeros(n)
     when[owner[pick][::-1]] = t[pick][::-1]  # the earliest cut reaching the minimum
     return np.sqrt(np.maximum(best, 0.0)), when
 

@@ -52,3 +52,15 @@ def test_a_separated_assignment_that_cannot_keep_apart_returns_its_best_attempt(
     assert got.arrival_time >= assign_slots(starts, slots).arrival_time
     late = assign_slots(starts, slots, lower=8.0, separation=0.5)  # from a window's start on
     assert late.arrival_time >= 8.0
+
+
+def test_slots_closer_than_the_separation_are_said_at_once():
+    import time
+
+    starts = [(0.0, 0.0, 0.0), (0.0, 5.0, 0.0), (3.0, 8.0, 1.0), (-4.0, 2.0, 2.0)]
+    slots = [(6.0, 0.0, 0.0), (6.0, 1.0, 0.0), (8.0, 0.0, 0.0), (8.0, 1.0, 0.0)]
+    began = time.perf_counter()
+    got = assign_slots(starts, slots, separation=1.5)  # no assignment keeps slots 1 apart 1.5 apart
+    assert time.perf_counter() - began < 5.0  # no search over swaps (it took 12 s)
+    assert got.min_separation < 1.5 and got.slot_of == assign_slots(starts, slots).slot_of
+    assert assign_slots(starts, slots).min_separation is None

@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from planners import InfeasibleLengthError, elongate, feasible_lengths, schedule_arrival, schedule_at, verify_path
+from planners import (InfeasibleLengthError, elongate, feasible_lengths, min_separation, schedule_arrival, schedule_at,
+                      verify_path)
 from planners.paper import CASES, MIN_COMMON, goals
 
 
@@ -119,17 +120,38 @@ def test_separation_zero_plans_as_before():
 
 
 def test_a_separation_no_plan_can_keep_names_the_best_and_the_conflict(monkeypatch):
-    # slots 1 apart can never be 1.5 apart: every T up to the horizon (cut to 3% above
-    # t_m here, to keep the test short) is tried, then the error says what was best
+    # two vehicles 1.5 apart head on: turning away at once, they still come to 0.5; every
+    # T up to the horizon (cut to 10% above t_m here, to keep the test short) is tried,
+    # then the error says what was best and carries that plan
     import planners.schedule
 
-    monkeypatch.setattr(planners.schedule, "SEPARATION_HORIZON", 1.03)
+    monkeypatch.setattr(planners.schedule, "SEPARATION_HORIZON", 1.1)
+    starts, goals_ = [(0.0, 0.0, 0.0), (1.5, 0.0, math.pi)], [(6.0, -3.0, 0.0), (6.0, 3.0, 0.0)]
     with pytest.raises(InfeasibleLengthError, match=r"best.*apart; the pairs in conflict there: \[\(0, 1\)\]") as err:
-        schedule_arrival([(0.0, 0.0, 0.0), (0.0, 5.0, 0.0)], [(6.0, 0.0, 0.0), (6.0, 1.0, 0.0)], separation=1.5)
-    assert err.value.quantity == "time" and err.value.time >= 6.0
+        schedule_arrival(starts, goals_, separation=1.0)
+    assert err.value.quantity == "time"
     best = err.value.plan  # the best plan found comes with the error
     assert best.arrival_time == err.value.time and best.closest_approach.pair == (0, 1)
-    assert 1.0 - 1e-9 <= best.min_separation < 1.5
+    assert 0.4 < best.min_separation < 1.0
+
+
+def test_goals_closer_than_the_separation_are_refused_at_once_with_the_farthest_plan():
+    # slots 1 apart can never be 1.5 apart: said at once, not after a search up to the horizon
+    with pytest.raises(InfeasibleLengthError, match=r"goals of vehicles \[\(0, 1\)\] are closer") as err:
+        schedule_arrival([(0.0, 0.0, 0.0), (0.0, 5.0, 0.0)], [(6.0, 0.0, 0.0), (6.0, 1.0, 0.0)], separation=1.5)
+    assert 1.0 - 1e-9 <= err.value.plan.min_separation < 1.5
+
+
+def test_a_pair_that_never_parts_is_not_kept_apart():
+    # 3 apart, both goals 3 apart: a separation of 3.1 is never reached, so the pair counts
+    # from t = 0 (it used to count as never close: inf)
+    starts, goals_ = [(0.0, 0.0, 0.0), (0.0, 3.0, 0.0)], [(6.0, 3.0, 0.0), (6.0, 0.0, 0.0)]
+    t = schedule_arrival(starts, goals_).arrival_time
+    plan = schedule_at(starts, goals_, t, separation=3.1)
+    assert plan.min_separation < 3.1
+    assert plan.min_separation == pytest.approx(min_separation(plan.paths).distance, abs=1e-12)
+    same = schedule_at([(0.0, 0.0, 0.0)] * 2, [(5.0, 0.0, 0.0)] * 2, 5.0, separation=0.5)
+    assert same.min_separation == 0.0  # one on top of the other all the way
 
 
 @pytest.mark.parametrize("bad", [-1.0, math.nan, math.inf, "far", None, True])
@@ -167,3 +189,24 @@ def test_schedule_at_without_separation_is_the_elongated_plan():
     for bad in (-1.0, math.nan):
         with pytest.raises(ValueError, match="separation"):
             schedule_at(CASES["B"], goals(), t, separation=bad)
+
+
+def test_flights_too_long_to_sample_and_absurd_separations_are_refused():
+    starts, goals_ = [(0.0, 0.0, 0.0), (0.0, 3.0, 0.0)], [(6.0, 0.0, 0.0), (6.0, 3.0, 0.0)]
+    for call in (lambda: schedule_at(starts, goals_, 1e6, separation=0.5),
+                 lambda: schedule_arrival(starts, goals_, window=(1e5, math.inf), separation=0.5),
+                 lambda: schedule_arrival(starts, goals_, separation=1e-6)):
+        with pytest.raises(ValueError, match="sampled .* at most 20,000"):
+            call()
+    with pytest.raises(ValueError, match="separation must be a finite distance in"):
+        schedule_arrival(starts, goals_, separation=1e300)
+    with pytest.raises(ValueError, match="window"):
+        schedule_arrival(starts, goals_, window=(True, 10.0))
+
+
+def test_a_separated_plan_with_other_radii_stretches_without_rounding_below_zero():
+    # a stretched semicircle at the end of an arc of exactly pi r left a last piece of -4e-16
+    s0, g0 = (9.176922571709127, 6.89630155447081, 0.002239520368934933), (5.5, 8.5, 1.7257656569619844)
+    plan = schedule_at([s0, (100.0, 100.0, 0.0)], [g0, (130.0, 100.0, 0.0)], 31.0,
+                       radii=[0.8924917760125824, 1.0], separation=0.55)
+    assert plan.min_separation >= 0.55

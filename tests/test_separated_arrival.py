@@ -131,9 +131,16 @@ def test_the_collision_penalty_costs_each_vehicle_of_a_contact_that_begins():
 def test_oracle_arguments_are_checked():
     with pytest.raises(ValueError, match="deconflict"):
         OraclePolicy(deconflict="yes")
-    for bad in (-0.1, math.nan, "far"):
+    for bad in (-0.1, math.nan, "far", 1e300):
         with pytest.raises(ValueError, match="margin"):
             OraclePolicy(margin=bad)
+    for bad in (True, 1.5, "2"):
+        with pytest.raises(ValueError, match="episodes"):
+            evaluate("random", episodes=bad)
+    for bad in (None, "a", -1, True):
+        with pytest.raises(ValueError, match="seed"):
+            evaluate("random", episodes=1, seed=bad)
+    assert evaluate("random", episodes=np.int64(1), seed=np.int64(3), n_agents=2, formation="line")["episodes"] == 1
 
 
 def test_the_deconflicted_oracle_keeps_its_planned_distance_in_flight():

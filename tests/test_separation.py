@@ -90,10 +90,10 @@ def test_bad_input_is_refused(kw, match):
 def test_a_pair_that_starts_in_contact_counts_only_once_it_has_parted():
     from planners.separation import flights, pair_minima
 
-    # side by side 0.2 apart, both straight on: they never part, so nothing counts
+    # side by side 0.2 apart, both straight on: they never part, so the whole flight counts
     a, b = straight((0.0, 0.0, 0.0), 5.0), straight((0.0, 0.2, 0.0), 5.0)
     distance, _ = pair_minima(flights([a, b], [1.0, 1.0]), [(0, 1)], 5.0, [0.5])
-    assert distance[0] == math.inf
+    assert distance[0] == pytest.approx(0.2, abs=1e-15)
     # b veers away on a left arc and comes back across a's line: it parts at 0.5, and its
     # closest approach after that is what counts (0 where it crosses a's path, if a is there)
     c = Path((0.0, 0.2, 0.0), 1.0, (Segment("L", math.pi, 1.0), Segment("S", 3.0, INF)))
@@ -105,3 +105,13 @@ def test_a_pair_that_starts_in_contact_counts_only_once_it_has_parted():
     d = np.hypot(*(a.pose_at(np.clip(ts, 0, a.length))[:, :2] - c.pose_at(np.clip(ts, 0, c.length))[:, :2]).T)
     after = d[np.flatnonzero(d >= 0.5)[0]:]
     assert parted[0] == pytest.approx(after.min(), abs=1e-4)  # a sample step of 2.5e-5 at relative speed <= 2
+
+
+def test_a_late_clock_does_not_cost_precision_and_bad_paths_are_refused():
+    a, b = straight((0.0, 0.0, 0.0), 4.0), straight((2.5, -2.0, math.pi / 2), 4.0)
+    now = min_separation([a, b])
+    late = min_separation([a, b], start_times=1e9)
+    assert late.distance == pytest.approx(now.distance, abs=1e-12) and late.time == pytest.approx(now.time + 1e9)
+    for bad in (None, 3, [a]):
+        with pytest.raises(ValueError, match="paths"):
+            min_separation(bad)
