@@ -12,6 +12,10 @@ vehicles by pair of vehicles and option by option:
   from the moment they part), get the exact closest approach of
   :func:`~planners.separation.pair_minima`.
 
+Memory is bounded: a flight is sampled at most ``MAX_SAMPLES`` times (a longer one is
+refused with ``ValueError``) and two vehicles' options are compared a block of samples at
+a time.
+
 A backtracking search with forward checking (the vehicle with the fewest options left
 first, each vehicle's options in order, :func:`~planners.elongate`'s own first) then
 picks one option per vehicle with every pair apart. A fleet whose first options are all

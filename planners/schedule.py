@@ -132,8 +132,12 @@ def schedule_arrival(
     then back by bisection to the earliest success within one grid step, up to
     ``SEPARATION_HORIZON`` (2) times the earliest common time (or the window's end, if
     sooner). Past that, :class:`InfeasibleLengthError` names the best separation found
-    and the pairs in conflict, and carries that plan as ``plan``. ``separation=0`` plans
-    exactly as without it.
+    and the pairs in conflict, and carries that plan as ``plan``; goals closer than
+    ``separation`` raise it at once (with the plan at the first time that keeps the fleet
+    farthest apart). A pair that starts closer than ``separation`` is not constrained
+    before it first parts, and one that never parts counts over the whole flight. A
+    flight longer than ``MAX_SAMPLES`` samples (:mod:`planners.deconflict`) is refused
+    with ``ValueError``. ``separation=0`` plans exactly as without it.
     """
     separation = check_separation(separation)
     starts, goals, v, r = as_fleet(starts, goals, speeds, radii)
