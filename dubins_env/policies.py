@@ -18,7 +18,6 @@ samples the action spaces. A learned policy only needs ``act`` (``reset`` may do
 
 from __future__ import annotations
 
-import math
 from typing import Any, Dict, Optional
 
 import numpy as np
@@ -190,15 +189,21 @@ class OraclePolicy(_PerEnv):
 
     def plan(self, env, i: int) -> Path:
         """A path from vehicle ``i``'s pose to its slot of (the nearest feasible to) the remaining length."""
+        return self._remaining(env, i, elongate)
+
+    def _remaining(self, env, i: int, planner):
+        """``planner(pose, slot, length, radius)`` for vehicle ``i`` with the remaining
+        length, or, when drift has put that outside the feasible set, the nearest feasible
+        one (counted in ``fallbacks``)."""
         pose, slot, r = env.poses[i], env.slots[i], float(env.radii[i])
         budget = float(env.speeds[i]) * (env.arrival_time - env.time)
         try:
-            return elongate(pose, slot, budget, r)
+            return planner(pose, slot, budget, r)
         except InfeasibleLengthError as err:  # it names the nearest feasible lengths
             self.fallbacks += 1
             below, above = err.below, err.above
             nearest = above if below is None or above - budget < budget - below else below
-            return elongate(pose, slot, nearest, r)
+            return planner(pose, slot, nearest, r)
 
     def _commands(self, env, i: int, durations: np.ndarray, path: Path) -> tuple:
         v, r = float(env.speeds[i]), float(env.radii[i])
@@ -227,15 +232,8 @@ class OraclePolicy(_PerEnv):
         from the rest of the paths the others fly (not a path planned alone)."""
         if self.separation(env) == 0.0:
             return self.plan(env, i)
-        t, T = env.time, env.arrival_time
-        pose, slot, r, v = env.poses[i], env.slots[i], float(env.radii[i]), float(env.speeds[i])
-        budget = v * (T - t)
-        try:
-            options = elongations(pose, slot, budget, r)
-        except InfeasibleLengthError as err:  # it names the nearest feasible lengths
-            self.fallbacks += 1
-            below, above = err.below, err.above
-            options = elongations(pose, slot, above if below is None or above - budget < budget - below else below, r)
+        t, T, v = env.time, env.arrival_time, float(env.speeds[i])
+        options = self._remaining(env, i, elongations)
         others = [j for j in state if j != i]
         if len(options) == 1 or not others:
             return options[0]

@@ -12,10 +12,10 @@ from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from planners import InfeasibleLengthError, schedule_arrival
 from planners.intervals import earliest_common, scale
 from planners.paper import CASES
 from planners.pose import is_real
+from planners.schedule import schedule_apart
 
 PAPER_SCENARIOS = {"paper-A": "A", "paper-B": "B", "paper-C": "C"}
 SCENARIOS = ("random",) + tuple(PAPER_SCENARIOS)
@@ -91,12 +91,7 @@ def separated_plan(starts, slots, speeds, radii, separation: float, lower: Optio
     when no plan up to its horizon keeps the fleet apart, the best one found (its
     ``min_separation`` then falls short of ``separation``)."""
     window = None if lower is None else (float(lower), math.inf)
-    try:
-        return schedule_arrival(starts, slots, speeds, radii, window=window, separation=separation)
-    except InfeasibleLengthError as err:
-        if err.plan is None:
-            raise
-        return err.plan
+    return schedule_apart(starts, slots, speeds, radii, window=window, separation=separation)
 
 
 def check_arrival_time(spec, modes: Sequence[str] = FLEET_ARRIVAL_MODES) -> Union[str, float]:

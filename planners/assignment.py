@@ -19,12 +19,10 @@ import numpy as np
 
 from . import batch
 from .batch import FeasibleBatch
-from .errors import InfeasibleLengthError
 from .feasible import feasible_lengths
 from .intervals import earliest_common, scale
 from .pose import is_real
-from .schedule import as_fleet, check_separation, schedule_arrival
-from .separation import min_separation
+from .schedule import _crowded, as_fleet, check_separation, schedule_apart
 
 _TOL = 1e-12  # relative, on times: membership of a candidate time in a pair's set
 
@@ -142,11 +140,7 @@ def _separated(starts, slots, v, r, lower: float, separation: float, blind: Assi
         goals = [slots[j] for j in slot_of]
         window = None if lower == 0.0 else (lower, math.inf)
         try:
-            plan = schedule_arrival(starts, goals, v, r, window=window, separation=separation)
-        except InfeasibleLengthError as err:
-            if err.plan is None:
-                raise
-            plan = err.plan
+            plan = schedule_apart(starts, goals, v, r, window=window, separation=separation)
         except ValueError:  # a flight too long to plan apart (see planners.deconflict): never this one
             return (True, math.inf, 0.0), None
         apart = plan.min_separation >= separation
@@ -155,13 +149,11 @@ def _separated(starts, slots, v, r, lower: float, separation: float, blind: Assi
     best_of, (best_key, plan) = blind.slot_of, judge(blind.slot_of)
     if plan is None:
         raise ValueError(f"the fleet's flights are too long to plan {separation:.6g} apart (see planners.deconflict)")
-    crowded = any(np.hypot(a[0] - b[0], a[1] - b[1]) < separation for k, a in enumerate(slots) for b in slots[k + 1:])
-    for _ in range(0 if crowded else SWAP_ROUNDS):  # slots closer than that: no assignment can help
+    for _ in range(0 if _crowded(slots, separation) else SWAP_ROUNDS):  # slots closer than that: no assignment helps
         if best_key[1] <= blind.arrival_time * (1.0 + 1e-9) and not best_key[0]:
             break  # kept apart at the blind optimum (the same time, computed twice): nothing to gain
-        conflicts = _conflicting_pairs(plan, separation)
         improved = False
-        for i, j in conflicts:
+        for i, j in plan.conflicts or [plan.closest_approach.pair]:  # none: the closest pair made T later
             slot_of = list(best_of)
             slot_of[i], slot_of[j] = slot_of[j], slot_of[i]
             key, candidate = judge(slot_of)
@@ -170,18 +162,6 @@ def _separated(starts, slots, v, r, lower: float, separation: float, blind: Assi
         if not improved:
             break
     return Assignment(tuple(best_of), plan.arrival_time, FeasibleBatch.of(plan.feasible), plan.min_separation)
-
-
-def _conflicting_pairs(plan, separation: float) -> List[Tuple[int, int]]:
-    """The pairs of ``plan`` that come closer than ``separation`` (its closest pair when
-    none does: the one that made its ``T`` later), closest first."""
-    paths = plan.paths
-    distance = [(min_separation([paths[i], paths[j]], [plan.speeds[i], plan.speeds[j]],
-                                horizon=plan.arrival_time).distance, (i, j))
-                for i in range(len(paths)) for j in range(i + 1, len(paths))]
-    distance.sort()
-    close = [pair for d, pair in distance if d < separation]
-    return close or [distance[0][1]]
 
 
 def _blind(starts, slots, v, r, lower: float) -> Assignment:

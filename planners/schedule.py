@@ -69,8 +69,10 @@ class Schedule:
     ``closest_approach`` (:class:`~planners.Separation`) is where the fleet, flying the paths
     from ``t = 0``, comes closest over ``[0, T]`` (:func:`~planners.min_separation`, exact to
     1e-9 of the scale; pairs that start closer than ``separation`` count from the moment
-    they part); ``min_separation`` is its distance (``inf`` for one vehicle); ``delay`` is
-    ``T - t_m``, what keeping apart (or a window) cost.
+    they part); ``min_separation`` is its distance (``inf`` for one vehicle); ``conflicts``
+    the pairs closer than ``separation``, closest first; ``delay`` is ``T - t_m``, what
+    keeping apart (or a window) cost. ``pair_minima`` holds every pair's closest approach
+    (pairs, distances, times) when the planner measured them, else it is measured on demand.
     """
 
     arrival_time: float
@@ -83,23 +85,28 @@ class Schedule:
     speeds: Tuple[float, ...]
     radii: Tuple[float, ...]
     separation: float = 0.0
-    approach: Optional[Separation] = field(default=None, repr=False, compare=False)
+    pair_minima: Optional[tuple] = field(default=None, repr=False, compare=False)
 
     @functools.cached_property
+    def _minima(self) -> tuple:
+        if self.pair_minima is not None:
+            return self.pair_minima
+        return _fleet_minima(self.paths, self.speeds, self.arrival_time, self.separation)
+
+    @property
     def closest_approach(self) -> Separation:
-        if self.approach is not None:
-            return self.approach
-        if len(self.paths) < 2:
-            return Separation(math.inf, 0.0, (0, 0))
-        starts = [p.start for p in self.paths]
-        pairs, distance, when = _fleet_minima(self.paths, self.speeds, self.arrival_time,
-                                              _parting(starts, self.separation))
+        pairs, distance, when = self._minima
         k = int(np.argmin(distance))
         return Separation(float(distance[k]), float(when[k]), pairs[k])
 
     @property
     def min_separation(self) -> float:
         return self.closest_approach.distance
+
+    @property
+    def conflicts(self) -> list:
+        pairs, distance, _ = self._minima
+        return [pairs[k] for k in np.argsort(distance, kind="stable") if distance[k] < self.separation]
 
     @property
     def delay(self) -> float:
@@ -140,41 +147,28 @@ def schedule_arrival(
     with ``ValueError``. ``separation=0`` plans exactly as without it.
     """
     separation = check_separation(separation)
-    starts, goals, v, r = as_fleet(starts, goals, speeds, radii)
-    sets, times = feasible_times(starts, goals, v, r)
-    common = intersect_all(times)
-    if not common:  # cannot happen (every set ends in [l, inf)), kept as a guard against bad sets
-        raise InfeasibleLengthError("the vehicles have no common feasible arrival time", feasible=common)
-    t_min = common[0][0]
-    t = t_min if window is None else _in_window(window, common, times)
-
-    def plan(t: float, paths, approach=None) -> Schedule:
-        return Schedule(float(t), float(t_min), tuple(float(vi * t) for vi in v), tuple(sets), tuple(times), common,
-                        tuple(paths), tuple(map(float, v)), tuple(map(float, r)), separation, approach)
-
+    fleet = _Fleet(starts, goals, speeds, radii, separation)
+    t = fleet.t_min if window is None else _in_window(window, fleet.common, fleet.times)
     if separation == 0.0:
-        return plan(t, (elongate(s, g, vi * t, ri) for s, g, vi, ri in zip(starts, goals, v, r)))
-    search = _Search(starts, goals, v, r, separation)
-    crowded = _crowded(goals, separation)
+        return fleet.elongated(t)
+    crowded = _crowded(fleet.goals, separation)
     if crowded:  # every plan ends with these vehicles on their goals at T, closer than that
-        found = search.attempt(t)
-        _, paths, approach = found if found is not None else search.best
+        best = fleet.farthest(t)
         raise InfeasibleLengthError(
             f"no plan keeps the vehicles {separation:.6g} apart: the goals of vehicles {crowded} are closer than that; "
-            f"the plan at T = {t:.6g} that keeps them farthest apart comes to {approach.distance:.6g}",
-            time=t, feasible=common, plan=plan(t, paths, approach),
+            f"the plan at T = {t:.6g} that keeps them farthest apart comes to {best.min_separation:.6g}",
+            time=t, feasible=fleet.common, plan=best,
         )
     t_end = SEPARATION_HORIZON * t if window is None else min(float(window[1]), SEPARATION_HORIZON * t)
-    found = search.earliest(common, t, t_end, SEPARATION_STEP * t_min)
+    found = fleet.earliest(t, t_end, SEPARATION_STEP * fleet.t_min)
     if found is not None:
-        return plan(*found)
-    t_best, paths, approach = search.best
-    pairs, distance, _ = _fleet_minima(paths, v, t_best, search.parting)
-    close = [pair for pair, d in zip(pairs, distance) if d < separation]
+        return found
+    best = fleet.best
     raise InfeasibleLengthError(
         f"no plan keeps the vehicles {separation:.6g} apart for an arrival time up to {t_end:.6g}: the best, at "
-        f"T = {t_best:.6g}, keeps them {approach.distance:.6g} apart; the pairs in conflict there: {close}",
-        time=t_best, feasible=common, plan=plan(t_best, paths, approach),
+        f"T = {best.arrival_time:.6g}, keeps them {best.min_separation:.6g} apart; the pairs in conflict there: "
+        f"{sorted(best.conflicts)}",
+        time=best.arrival_time, feasible=fleet.common, plan=best,
     )
 
 
@@ -196,17 +190,21 @@ def schedule_at(
     t = real(arrival_time, "arrival_time")
     if not (math.isfinite(t) and t > 0.0):
         raise ValueError(f"arrival_time must be a finite time > 0; got {arrival_time!r}")
-    starts, goals, v, r = as_fleet(starts, goals, speeds, radii)
-    sets, times = feasible_times(starts, goals, v, r)
-    common = intersect_all(times)
-    if separation == 0.0 or len(starts) < 2:
-        paths, approach = tuple(elongate(s, g, vi * t, ri) for s, g, vi, ri in zip(starts, goals, v, r)), None
-    else:
-        search = _Search(starts, goals, v, r, separation)
-        found = search.attempt(t)
-        _, paths, approach = found if found is not None else search.best
-    return Schedule(float(t), float(common[0][0]), tuple(float(vi * t) for vi in v), tuple(sets), tuple(times), common,
-                    tuple(paths), tuple(map(float, v)), tuple(map(float, r)), separation, approach)
+    fleet = _Fleet(starts, goals, speeds, radii, separation)
+    return fleet.elongated(t) if separation == 0.0 or len(fleet.starts) < 2 else fleet.farthest(t)
+
+
+def schedule_apart(starts, goals, speeds=1.0, radii=1.0, window: Optional[Tuple[float, float]] = None,
+                   separation: float = 0.0) -> Schedule:
+    """:func:`schedule_arrival` with ``separation``, except that when no plan keeps the fleet
+    apart it returns the best one found (its ``min_separation`` short of ``separation``,
+    its ``conflicts`` the pairs) instead of raising; every other error is raised."""
+    try:
+        return schedule_arrival(starts, goals, speeds, radii, window=window, separation=separation)
+    except InfeasibleLengthError as err:
+        if err.plan is None:
+            raise
+        return err.plan
 
 
 def check_separation(separation) -> float:
@@ -217,55 +215,76 @@ def check_separation(separation) -> float:
     return separation
 
 
+def _gaps(poses) -> np.ndarray:
+    """The distances (N, N) between the positions of ``poses``."""
+    xy = np.array([p[:2] for p in poses], dtype=float)
+    return np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+
+
 def _crowded(goals, separation: float) -> list:
     """The pairs of goals closer than ``separation``."""
-    xy = np.array([g[:2] for g in goals])
-    gap = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
-    return [(int(i), int(j)) for i, j in zip(*np.nonzero(gap < separation)) if i < j]
+    return [(int(i), int(j)) for i, j in zip(*np.nonzero(_gaps(goals) < separation)) if i < j]
 
 
 def _parting(starts, separation: float) -> np.ndarray:
     """Per pair (N, N), ``separation`` where the two start closer than that, else 0: a
     contact at the start cannot be planned away, so such a pair must keep ``separation``
     only from the moment it first reaches it (see :func:`~planners.separation.pair_minima`)."""
-    xy = np.array([s[:2] for s in starts])
-    start_gap = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
-    return np.where(start_gap < separation, separation, 0.0)
+    return np.where(_gaps(starts) < separation, separation, 0.0)
 
 
-class _Search:
-    """Separated plans of a fleet, arrival time by arrival time; ``best`` is the attempt
-    that came closest, ``(T, paths, closest approach)``."""
+class _Fleet:
+    """A checked fleet, its feasible sets and common times, and its plans: elongated alone,
+    or kept ``separation`` apart arrival time by arrival time (``best`` is the attempt that
+    came closest)."""
 
-    def __init__(self, starts, goals, v, r, separation: float):
-        self.starts, self.goals, self.v, self.r, self.separation = starts, goals, v, r, separation
-        self.parting = _parting(starts, separation)
-        self.best = None
+    def __init__(self, starts, goals, speeds, radii, separation: float):
+        self.starts, self.goals, self.v, self.r = as_fleet(starts, goals, speeds, radii)
+        self.sets, self.times = feasible_times(self.starts, self.goals, self.v, self.r)
+        self.common = intersect_all(self.times)
+        if not self.common:  # cannot happen (every set ends in [l, inf)), kept as a guard against bad sets
+            raise InfeasibleLengthError("the vehicles have no common feasible arrival time", feasible=self.common)
+        self.t_min = self.common[0][0]
+        self.separation = separation
+        self.parting = _parting(self.starts, separation)
+        self.best: Optional[Schedule] = None
 
-    def attempt(self, t: float):
-        """``(t, paths, closest approach)`` when paths of exactly ``v_i t`` keep the fleet
-        apart, else None (and ``best`` is updated)."""
+    def plan(self, t: float, paths, minima=None) -> Schedule:
+        return Schedule(float(t), float(self.t_min), tuple(float(vi * t) for vi in self.v), tuple(self.sets),
+                        tuple(self.times), self.common, tuple(paths), tuple(map(float, self.v)),
+                        tuple(map(float, self.r)), self.separation, minima)
+
+    def elongated(self, t: float) -> Schedule:
+        """Every vehicle's :func:`~planners.elongate` path of ``v_i t``, each planned alone."""
+        return self.plan(t, (elongate(s, g, vi * t, ri) for s, g, vi, ri in zip(self.starts, self.goals, self.v, self.r)))
+
+    def attempt(self, t: float) -> Optional[Schedule]:
+        """The plan at ``t`` when paths of exactly ``v_i t`` keep the fleet apart, else None
+        (and ``best`` is updated)."""
         options = [elongations(s, g, vi * t, ri) for s, g, vi, ri in zip(self.starts, self.goals, self.v, self.r)]
         fit = Compatibility(options, self.v, t, self.separation, self.parting)
         choice = choose(fit)
         paths = tuple(o[k] for o, k in zip(options, widest(fit, self.separation) if choice is None else choice))
-        pairs, distance, when = _fleet_minima(paths, self.v, t, self.parting)
-        k = int(np.argmin(distance))
-        found = (t, paths, Separation(float(distance[k]), float(when[k]), pairs[k]))
-        if found[2].distance >= self.separation:
+        found = self.plan(t, paths, _fleet_minima(paths, self.v, t, self.separation))
+        if found.min_separation >= self.separation:
             return found
-        if self.best is None or found[2].distance > self.best[2].distance:
+        if self.best is None or found.min_separation > self.best.min_separation:
             self.best = found
         return None
 
-    def earliest(self, common: Intervals, t0: float, t_end: float, step: float):
+    def farthest(self, t: float) -> Schedule:
+        """The plan at ``t`` kept apart, or the one that keeps the fleet farthest apart."""
+        found = self.attempt(t)
+        return found if found is not None else self.best
+
+    def earliest(self, t0: float, t_end: float, step: float) -> Optional[Schedule]:
         """The first success on the grid ``t0 + k step`` (each moved up to the next common
         time, none past ``t_end``), ``k`` doubling from 1, then bisected back to the earliest
         success after the last failure; None when none up to ``t_end``."""
         tried: dict = {}
 
         def at(k: int):
-            t = t0 if k == 0 else min(earliest_common([common], lower=t0 + k * step), t_end)
+            t = t0 if k == 0 else min(earliest_common([self.common], lower=t0 + k * step), t_end)
             if t not in tried:
                 tried[t] = self.attempt(t)
             return t, tried[t]
@@ -291,12 +310,14 @@ class _Search:
         return found
 
 
-def _fleet_minima(paths, v, t: float, parting: np.ndarray):
-    """Every pair of the fleet, its closest approach over ``[0, t]`` once parted, and when
-    (a fleet of one: the single non-pair ``(0, 0)``, never closer than inf)."""
+def _fleet_minima(paths, v, t: float, separation: float):
+    """Every pair of the fleet, its closest approach over ``[0, t]`` (once parted, for pairs
+    that start closer than ``separation``), and when (a fleet of one: the single non-pair
+    ``(0, 0)``, never closer than inf)."""
     pairs = [(i, j) for i in range(len(paths)) for j in range(i + 1, len(paths))]
     if not pairs:
         return [(0, 0)], np.array([math.inf]), np.zeros(1)
+    parting = _parting([p.start for p in paths], separation)
     distance, when = pair_minima(flights(paths, v), pairs, t, [parting[p] for p in pairs])
     return pairs, distance, when
 

@@ -161,23 +161,23 @@ def test_bad_separations_are_refused(bad):
 
 
 def test_the_separated_search_doubles_then_bisects_to_the_earliest_success_on_its_grid():
-    from planners.schedule import _Search
+    from planners.schedule import _Fleet
 
-    class Threshold(_Search):  # succeeds from t = 1.365 on: the grid is 1 + k / 100
+    class Threshold(_Fleet):  # succeeds from t = 1.365 on: the grid is 1 + k / 100
         def __init__(self):
-            self.tried = []
+            self.tried, self.common = [], ((0.5, math.inf),)
 
         def attempt(self, t):
             self.tried.append(round(t, 9))
-            return (t, (), None) if t >= 1.365 else None
+            return t if t >= 1.365 else None
 
     search = Threshold()
-    found = search.earliest(((0.5, math.inf),), 1.0, 2.0, 0.01)
-    assert found[0] == pytest.approx(1.37)
+    found = search.earliest(1.0, 2.0, 0.01)
+    assert found == pytest.approx(1.37)
     # 0, then strides 1, 2, 4, ..., 64 (success), then bisected back between 32 and 64
     assert search.tried[:8] == [1.0, 1.01, 1.02, 1.04, 1.08, 1.16, 1.32, 1.64]
     assert len(search.tried) == len(set(search.tried)) <= 14
-    assert Threshold().earliest(((0.5, math.inf),), 1.0, 1.3, 0.01) is None  # none up to the horizon
+    assert Threshold().earliest(1.0, 1.3, 0.01) is None  # none up to the horizon
 
 
 def test_schedule_at_without_separation_is_the_elongated_plan():
