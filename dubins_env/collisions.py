@@ -1,21 +1,25 @@
-"""Collision geometry in pymunk: vehicles as circles, obstacles as static polygons.
+"""Collision geometry: vehicles as discs, obstacles as static pymunk polygons.
 
 Contacts are checked at the end of every step (poses at step boundaries). A collision is
 counted when a contact *begins*: a pair that stays in contact over several steps counts
 once, and counts again only after it has separated.
+
+Two discs touch when their squared distance is below ``(2 r)**2``, computed as pymunk's
+circle test computes it (``dx*dx + dy*dy < (r + r)**2`` on the same doubles), so numpy
+decides every vehicle pair of every env at once, exactly as pymunk would. Pymunk is asked
+only about vehicles near an obstacle (a disc against a polygon), in one space holding the
+obstacles, which every env shares.
 """
 
 from __future__ import annotations
 
 import functools
-from typing import List, Optional, Sequence, Set, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 import pymunk
 
 from planners.pose import real_array
-
-Contact = Tuple[int, int]  # (vehicle i, vehicle j > i), or (vehicle i, -1 - obstacle k)
 
 
 def check_obstacles(obstacles) -> List[np.ndarray]:
@@ -36,77 +40,47 @@ def check_obstacles(obstacles) -> List[np.ndarray]:
     return out
 
 
-PARKING_Y = -1e12  # where discs wait until a step first moves them
+def disc_contacts(positions: np.ndarray, pairs: np.ndarray, radius: float) -> np.ndarray:
+    """Which of ``pairs`` (M, 3) = (env, i, j) touch, discs of ``radius`` at ``positions``
+    (E, N, 2): a bool (M,), pymunk's circle test on the same doubles."""
+    e, i, j = pairs.T
+    dx = positions[e, j, 0] - positions[e, i, 0]
+    dy = positions[e, j, 1] - positions[e, i, 1]
+    mindist = radius + radius
+    return dx * dx + dy * dy < mindist * mindist
 
 
-class Collider:
-    """One environment's collision world; :func:`broad_phase` picks what it must check."""
+class ObstacleWorld:
+    """The obstacles in one pymunk space, and a probe disc to ask it about one vehicle at a time."""
 
-    def __init__(self, n_agents: int, collision_radius: float, obstacles: Sequence[np.ndarray] = ()):
-        if not collision_radius > 0.0:
-            raise ValueError(f"collision_radius must be > 0 for a collision world; got {collision_radius!r}")
-        self.radius = float(collision_radius)
+    def __init__(self, radius: float, obstacles: Sequence[np.ndarray]):
         self.space = pymunk.Space()
-        self.bodies: List[pymunk.Body] = []
-        self.shapes: List[pymunk.Shape] = []
-        self.obstacles: List[pymunk.Shape] = []
-        for k in range(n_agents):
-            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-            # parked apart, far away, until first moved: discs added on top of each other
-            # make pymunk's tree keep every overlapping pair (N**2 / 2 of them; 10 GB
-            # for 20,000 vehicles). Parked discs are never reported (see narrow_phase).
-            body.position = (k * (4.0 * collision_radius + 1.0), PARKING_Y)
-            shape = pymunk.Circle(body, collision_radius)
-            self.space.add(body, shape)
-            self.bodies.append(body)
-            self.shapes.append(shape)
-        for poly in obstacles:
+        self.ids = {}
+        for k, poly in enumerate(obstacles):
             shape = pymunk.Poly(self.space.static_body, [tuple(v) for v in poly])
             self.space.add(shape)
-            self.obstacles.append(shape)
-        self._ids = {shape: k for k, shape in enumerate(self.shapes)}
-        self._ids.update({shape: -1 - k for k, shape in enumerate(self.obstacles)})
-        self.touching: Set[Contact] = set()
+            self.ids[shape] = k
+        # the probe is not in the space: shape_query places it by its body's transform
+        self.probe_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self.probe = pymunk.Circle(self.probe_body, radius)
 
-    def reset(self) -> None:
-        self.touching = set()
+    def touching(self, position) -> List[int]:
+        """The obstacles a disc at ``position`` (x, y) touches (shape_query reports only
+        shapes that really touch: Shape.shapes_collide fails on a near miss)."""
+        self.probe_body.position = (float(position[0]), float(position[1]))
+        return [self.ids[hit.shape] for hit in self.space.shape_query(self.probe)]
 
-    def narrow_phase(self, positions: np.ndarray, candidates: Sequence[Contact]) -> Set[Contact]:
-        """The candidate pairs in contact, vehicles at ``positions`` (N, 2).
-
-        Two discs touch when their squared distance is below ``(2 r)**2``, computed as
-        pymunk's circle test computes it (``dx*dx + dy*dy < (r + r)**2`` on the same
-        doubles), so numpy decides vehicle pairs exactly as pymunk would, all at once;
-        vehicles near an obstacle are asked of pymunk."""
-        found: Set[Contact] = set()
-        pairs = np.array([c for c in candidates if c[1] >= 0], dtype=np.int64).reshape(-1, 2)
-        if len(pairs):
-            d = positions[pairs[:, 1]] - positions[pairs[:, 0]]
-            mindist = self.radius + self.radius
-            touch = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] < mindist * mindist
-            found.update(map(tuple, pairs[touch].tolist()))
-        near = [(i, j) for i, j in candidates if j < 0]
-        for i in {i for i, _ in near}:
-            self.bodies[i].position = (float(positions[i, 0]), float(positions[i, 1]))
-            self.space.reindex_shapes_for_body(self.bodies[i])
-        wanted: dict = {}
-        for i, j in near:
-            wanted.setdefault(i, set()).add(j)
-        for i, hits in wanted.items():
-            # Space.shape_query reports only shapes that really touch (Shape.shapes_collide
-            # fails on a near miss); discs not moved this step are filtered out by ``hits``
-            for hit in self.space.shape_query(self.shapes[i]):
-                j = self._ids.get(hit.shape)
-                if j in hits:
-                    found.add((i, j))
+    def contacts(self, positions: np.ndarray, near: np.ndarray) -> np.ndarray:
+        """Which of ``near`` (K, 3) = (env, vehicle, obstacle) touch: a bool (K,)."""
+        found = np.zeros(len(near), dtype=bool)
+        rows = {}
+        for m, (e, i, k) in enumerate(near.tolist()):
+            rows.setdefault((e, i), []).append((m, k))
+        for (e, i), wanted in rows.items():
+            hits = set(self.touching(positions[e, i]))
+            for m, k in wanted:
+                found[m] = k in hits
         return found
-
-    def update(self, positions: np.ndarray, candidates: Sequence[Contact]) -> int:
-        """Contacts now (from the candidates); returns how many began since the last update."""
-        now = self.narrow_phase(positions, candidates)
-        self.began = now - self.touching
-        self.touching = now
-        return len(self.began)
 
 
 class Collisions:
@@ -116,26 +90,39 @@ class Collisions:
     (``closing_speed``), so an env whose clearance at its last check (the smallest gap of
     any pair, or vehicle and obstacle, less a margin for rounding) is not yet used up by the
     flight since has no candidate and is skipped. Envs with a contact in progress are
-    checked every step, to see it end. Candidates come from :func:`broad_phase` (numpy),
-    contacts from pymunk (:class:`Collider`). A ``collision_radius`` of 0 turns it off.
+    checked every step, to see it end. Candidates come from :func:`broad_phase`, contacts
+    from :func:`disc_contacts` and the :class:`ObstacleWorld`, for every checked env at once.
+    The contacts in progress are kept as one sorted array of keys, ``(env * N + i) * (N + K)
+    + j`` for vehicles ``i < j`` and ``... + N + k`` for obstacle ``k``. A
+    ``collision_radius`` of 0 turns it off.
     """
 
     def __init__(self, num_envs: int, n_agents: int, collision_radius: float, obstacles: Sequence[np.ndarray],
                  top_speeds: np.ndarray):
         self.radius = float(collision_radius)
         self.on = self.radius > 0.0
-        self.colliders = [Collider(n_agents, self.radius, obstacles) for _ in range(num_envs)] if self.on else []
+        self.n_agents = int(n_agents)
+        self.world = ObstacleWorld(self.radius, obstacles) if self.on and len(obstacles) else None
         self.boxes = obstacle_boxes(obstacles)
+        self.width = self.n_agents + len(self.boxes)  # keys per vehicle
+        self.stride = self.n_agents * self.width  # keys per env
+        self.keys = np.zeros(0, dtype=np.int64)  # the contacts in progress, sorted
         self.clearance = np.full(num_envs, -np.inf)
         self.closing_speed = 2.0 * np.asarray(top_speeds, dtype=float)
         self.touching = np.zeros(num_envs, dtype=bool)
 
     def reset(self, env: int) -> None:
         """A new episode in ``env``: nothing touching, and a check due."""
-        if self.on:
-            self.colliders[env].reset()
+        if self.touching[env]:
+            self.keys = self.keys[self.keys // self.stride != env]
         self.touching[env] = False
         self.clearance[env] = -np.inf
+
+    def contacts(self, env: int) -> List[Tuple[int, int]]:
+        """The contacts in progress in ``env``: ``(i, j)`` for vehicles, ``(i, -1 - k)`` for obstacle ``k``."""
+        mine = self.keys[self.keys // self.stride == env] % self.stride
+        i, j = np.divmod(mine, self.width)
+        return [(a, b if b < self.n_agents else self.n_agents - 1 - b) for a, b in zip(i.tolist(), j.tolist())]
 
     def due(self, envs: np.ndarray, durations: Optional[np.ndarray]) -> np.ndarray:
         """Which of ``envs`` must be checked after flying ``durations`` (None: all of them)."""
@@ -160,19 +147,36 @@ class Collisions:
         rows = np.flatnonzero(due)
         checked = envs[rows]
         where = positions[checked]
-        candidates, clearance = broad_phase(where, self.radius, self.boxes)
+        pairs, near, clearance = broad_phase(where, self.radius, self.boxes)
         # a relative margin for the rounding of distances and of the running subtraction
         self.clearance[checked] = clearance * (1.0 - 1e-9) - 1e-9
-        for j, (row, e) in enumerate(zip(rows.tolist(), checked.tolist())):
-            collider = self.colliders[e]
-            if candidates[j] or collider.touching:  # nothing near and nothing touching: no change
-                out[row] = collider.update(where[j], candidates[j])
-                self.touching[e] = bool(collider.touching)
-                if hits is not None:
-                    for a, b in collider.began:
-                        hits[row, a] += 1
-                        if b >= 0:
-                            hits[row, b] += 1
+        if not (len(pairs) or len(near) or np.count_nonzero(self.touching[checked])):
+            return out  # nothing near and nothing touching: no change
+        pairs = pairs[disc_contacts(where, pairs, self.radius)]
+        if len(near):
+            near = near[self.world.contacts(where, near)]
+        n, width = self.n_agents, self.width
+        base = (checked[np.concatenate([pairs[:, 0], near[:, 0]])] * n
+                + np.concatenate([pairs[:, 1], near[:, 1]])) * width
+        now = np.sort(base + np.concatenate([pairs[:, 2], n + near[:, 2]]))
+        checked_env = np.zeros(len(self.clearance), dtype=bool)
+        checked_env[checked] = True
+        was = checked_env[self.keys // self.stride]  # the old contacts of the checked envs
+        new = now[~np.isin(now, self.keys[was], assume_unique=True)]
+        self.keys = np.sort(np.concatenate([self.keys[~was], now]))
+        self.touching[checked] = False
+        self.touching[now // self.stride] = True
+        if len(new):
+            row_of = np.empty(len(self.clearance), dtype=np.int64)
+            row_of[envs] = np.arange(len(envs))
+            env, rest = np.divmod(new, self.stride)
+            row = row_of[env]
+            np.add.at(out, row, 1)
+            if hits is not None:
+                i, j = np.divmod(rest, width)
+                np.add.at(hits, (row, i), 1)
+                vehicle = j < n
+                np.add.at(hits, (row[vehicle], j[vehicle]), 1)
         return out
 
 
@@ -184,6 +188,7 @@ def obstacle_boxes(obstacles: Sequence[np.ndarray]) -> np.ndarray:
 
 
 SWEEP_FROM = 100  # fleets larger than this use the sweep instead of the full square
+NO_PAIRS = np.zeros((0, 3), dtype=np.int64)
 
 
 @functools.lru_cache(maxsize=64)
@@ -192,7 +197,7 @@ def _upper(n: int) -> np.ndarray:
 
 
 def _square(positions: np.ndarray, reach: float):
-    """Every pair: ``(clearance (E,), close pairs [(e, i, j), ...] with i < j)``."""
+    """Every pair: ``(clearance (E,), close pairs (M, 3) = (e, i, j) with i < j, sorted)``."""
     e_count, n = positions.shape[:2]
     x, y = positions[..., 0], positions[..., 1]
     dx = x[:, :, None] - x[:, None, :]  # the full N x N square: broadcasting beats gathering pairs
@@ -201,8 +206,10 @@ def _square(positions: np.ndarray, reach: float):
     d2.reshape(e_count, n * n)[:, ::n + 1] = np.inf  # a vehicle and itself
     clearance = np.sqrt(d2.min(axis=(1, 2))) - reach
     close = d2 < reach * reach
+    if not np.count_nonzero(close):
+        return clearance, NO_PAIRS
     close &= _upper(n)
-    return clearance, (np.argwhere(close).tolist() if np.count_nonzero(close) else [])
+    return clearance, np.argwhere(close).astype(np.int64)
 
 
 def _sweep(positions: np.ndarray, reach: float):
@@ -231,38 +238,40 @@ def _sweep(positions: np.ndarray, reach: float):
         db = b[:, o:] - b[:, :-o]
         d2 = np.where(near, da * da + db * db, np.inf)
         np.minimum(nearest, d2.min(axis=1), out=nearest)
-        for e, k in np.argwhere(d2 < reach * reach).tolist():
-            i, j = int(order[e, k]), int(order[e, k + o])
-            found.append((e, min(i, j), max(i, j)))
-    return np.sqrt(nearest) - reach, sorted(found)
+        e, k = np.nonzero(d2 < reach * reach)
+        if len(e):
+            i, j = order[e, k], order[e, k + o]
+            found.append(np.column_stack([e, np.minimum(i, j), np.maximum(i, j)]))
+    if not found:
+        return np.sqrt(nearest) - reach, NO_PAIRS
+    pairs = np.concatenate(found).astype(np.int64)
+    return np.sqrt(nearest) - reach, pairs[np.lexsort(pairs.T[::-1])]
 
 
-def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> Tuple[List[List[Contact]], np.ndarray]:
-    """Candidate contacts per env for positions (E, N, 2), and each env's clearance.
+def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Candidate contacts for positions (E, N, 2), and each env's clearance.
 
-    Candidates are vehicle pairs closer than ``2 radius`` (plus a margin of 1e-9) and
-    vehicle/obstacle pairs whose bounding boxes overlap: exact for the narrow phase, no
-    contact pymunk would report is left out. The clearance (E,) is a lower bound on how
-    much closer any pair, or any vehicle and obstacle box (in the max-norm), must come
-    before it becomes a candidate: exact with up to ``SWEEP_FROM`` vehicles, capped at the
-    pair reach above that (see :func:`_sweep`); ``inf`` with nothing to collide with,
-    <= 0 when there are candidates.
+    Returns ``(pairs, near, clearance)``: ``pairs`` (M, 3) = (env, i, j), vehicle pairs
+    ``i < j`` closer than ``2 radius`` (plus a margin of 1e-9), sorted; ``near`` (K, 3) =
+    (env, vehicle, obstacle), the vehicle/obstacle pairs whose bounding boxes overlap:
+    exact for the narrow phase, no contact pymunk would report is left out. The clearance
+    (E,) is a lower bound on how much closer any pair, or any vehicle and obstacle box (in
+    the max-norm), must come before it becomes a candidate: exact with up to ``SWEEP_FROM``
+    vehicles, capped at the pair reach above that (see :func:`_sweep`); ``inf`` with
+    nothing to collide with, <= 0 when there are candidates.
     """
     e_count, n = positions.shape[:2]
-    out: List[List[Contact]] = [[] for _ in range(e_count)]
+    pairs, near = NO_PAIRS, NO_PAIRS
     clearance = np.full(e_count, np.inf)
     if radius <= 0.0:
-        return out, clearance
+        return pairs, near, clearance
     reach = 2.0 * radius * (1.0 + 1e-9) + 1e-12
     if n > 1:
-        clearance, close = (_square if n <= SWEEP_FROM else _sweep)(positions, reach)
-        for e, i, j in close:
-            out[e].append((i, j))
+        clearance, pairs = (_square if n <= SWEEP_FROM else _sweep)(positions, reach)
     if len(boxes):
         x, y = positions[..., 0, None], positions[..., 1, None]
         # max-norm distance to each box; the box is hit once it is <= radius
         gap = np.maximum(np.maximum(boxes[:, 0] - x, x - boxes[:, 2]), np.maximum(boxes[:, 1] - y, y - boxes[:, 3]))
         np.minimum(clearance, gap.min(axis=(1, 2)) - radius, out=clearance)
-        for e, i, k in np.argwhere(gap <= radius).tolist():
-            out[e].append((i, -1 - k))
-    return out, clearance
+        near = np.argwhere(gap <= radius).astype(np.int64)
+    return pairs, near, clearance

@@ -77,7 +77,7 @@ class PymunkReference:
 def test_disc_contacts_are_decided_as_pymunk_decides_them_to_the_last_bit():
     # pairs at two radii and a few ulps either side, in every direction and at large
     # coordinates: numpy's test is pymunk's circle test on the same doubles
-    from dubins_env.collisions import Collider
+    from dubins_env.collisions import disc_contacts
 
     rng = np.random.default_rng(0)
     for radius in (0.25, 0.3, 1.0 / 3.0, 7.1):
@@ -89,7 +89,8 @@ def test_disc_contacts_are_decided_as_pymunk_decides_them_to_the_last_bit():
         positions = np.empty((n, 2))
         positions[0::2], positions[1::2] = centre, other
         pairs = [(2 * k, 2 * k + 1) for k in range(n // 2)]
-        ours = Collider(n, radius).narrow_phase(positions, pairs)
+        touch = disc_contacts(positions[None], np.array([(0, i, j) for i, j in pairs]), radius)
+        ours = {p for p, t in zip(pairs, touch) if t}
         theirs = {p for p in PymunkReference(n, radius, []).contacts(positions) if p in pairs}
         assert ours == theirs and 0 < len(ours) < n // 2
 
@@ -140,25 +141,69 @@ def test_sort_and_sweep_finds_the_pairs_of_the_full_square():
 def test_near_misses_among_the_candidates_are_not_contacts():
     # candidates the broad phase lets through that do not touch: a disc by a box corner
     # (bounding boxes overlap) and a pair a hair further apart than two radii
-    from dubins_env.collisions import Collider, broad_phase, obstacle_boxes
+    from dubins_env.collisions import Collisions, broad_phase, obstacle_boxes
 
     box = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    collider = Collider(3, 0.25, [box])
     positions = np.array([[-0.2, -0.2], [5.0, 5.0], [5.5 + 1e-12, 5.0]])
-    candidates, clearance = broad_phase(positions[None], 0.25, obstacle_boxes([box]))
-    assert set(candidates[0]) == {(0, -1), (1, 2)} and clearance[0] <= 0
-    assert collider.update(positions, candidates[0]) == 0 and collider.touching == set()
+    pairs, near, clearance = broad_phase(positions[None], 0.25, obstacle_boxes([box]))
+    assert pairs.tolist() == [[0, 1, 2]] and near.tolist() == [[0, 0, 0]] and clearance[0] <= 0
+    contacts = Collisions(1, 3, 0.25, [box], np.array([1.0]))
+    contacts.reset(0)
+    assert list(contacts.began(positions[None], np.array([0]))) == [0] and contacts.contacts(0) == []
     positions[0] = (-0.1, 0.5)  # now it touches the box's left side
-    assert collider.update(positions, broad_phase(positions[None], 0.25, obstacle_boxes([box]))[0][0]) == 1
+    assert list(contacts.began(positions[None], np.array([0]))) == [1] and contacts.contacts(0) == [(0, -1)]
 
 
-def test_collision_discs_do_not_start_on_top_of_each_other():
-    # pymunk's tree keeps every overlapping pair of shapes: 20,000 discs added at one point
-    # took 10 GB. Until a step moves them, discs are parked apart.
-    from dubins_env.collisions import Collider
-    collider = Collider(2000, 0.25)
-    for shape in collider.shapes[::97]:
-        assert [hit.shape for hit in collider.space.shape_query(shape)] == []
+def test_the_obstacle_world_holds_only_the_obstacles():
+    # pymunk's tree keeps every overlapping pair of shapes (20,000 discs at one point took
+    # 10 GB): vehicles are not in the space; one probe disc is placed for each query
+    from dubins_env.collisions import Collisions
+
+    box = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    contacts = Collisions(4, 20_000, 0.25, [box, box + 3.0], np.ones(4))
+    assert len(contacts.world.space.shapes) == 2
+    assert contacts.world.touching((1.2, 0.5)) == [0] and contacts.world.touching((1.3, 0.5)) == []
+    assert Collisions(4, 6, 0.25, [], np.ones(4)).world is None
+
+
+def test_vector_env_contacts_match_pymunk_in_every_env_across_resets():
+    # all envs' contacts in one array of keys, autoresets, an obstacle and the per-vehicle
+    # hits of collision_penalty, against pymunk asked about every pair of every env
+    from dubins_env.formation_vector import FormationVectorEnv
+
+    box = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]) * 0.5 + 1.0
+    num_envs, n, radius, penalty = 8, 6, 0.35, 2.0
+    envs = FormationVectorEnv(num_envs, n, collision_radius=radius, obstacles=[box], start_region=(-3, 3, -3, 3),
+                              min_separation=0.75, collision_penalty=penalty, max_cycles=40)
+    envs.reset(seed=3)
+    references = [PymunkReference(n, radius, [box]) for _ in range(num_envs)]
+    counted = np.zeros(num_envs, dtype=int)
+    for e, ref in enumerate(references):
+        ref.update(envs.poses[e, :, :2])  # contacts at the start do not count
+    rng = np.random.default_rng(3)
+    ended = np.zeros(num_envs, dtype=bool)
+    contacts = resets = 0
+    for _ in range(300):
+        _, _, term, trunc, info = envs.step(rng.uniform(-1, 1, (num_envs, n)).astype(np.float32))
+        for e, ref in enumerate(references):
+            if ended[e]:  # NEXT_STEP autoreset: this step started a new episode
+                ref.touching, counted[e] = set(), 0
+                ref.update(envs.poses[e, :, :2])
+                resets += 1
+            else:
+                now = ref.contacts(envs.poses[e, :, :2])
+                began, ref.touching = now - ref.touching, now
+                counted[e] += len(began)
+                contacts += len(began)
+                hits = np.zeros(n)
+                for a, b in began:
+                    hits[a] += 1
+                    hits[b] += b >= 0
+                if not term[e]:  # sparse reward: the penalty is all there is before the end
+                    assert np.array_equal(info["agent_rewards"][e], -penalty * hits)
+            assert info["collisions"][e] == counted[e]
+        ended = term | trunc
+    assert contacts >= 20 and resets >= 40
 
 
 def test_the_collisions_object_counts_contacts_as_they_begin_and_skips_what_cannot_touch():
@@ -183,4 +228,4 @@ def test_the_collisions_object_counts_contacts_as_they_begin_and_skips_what_cann
     contacts.began(positions, np.array([1]), np.array([0.01]))
     assert not contacts.touching[1]
     off = Collisions(1, 2, 0.0, [], np.array([1.0]))
-    assert list(off.began(positions[:1], np.array([0]))) == [0] and not off.colliders
+    assert list(off.began(positions[:1], np.array([0]))) == [0] and off.world is None
