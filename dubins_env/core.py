@@ -20,28 +20,48 @@ NOT_YET = -1.0  # arrival times and spreads that are not defined (yet): a time n
 PAIR_BLOCK = 1 << 21  # distances held at once by nearest(): 32 MiB, so memory stays linear in N
 
 
+def _smallest(d: np.ndarray, k: int) -> np.ndarray:
+    """Rows (k, m) of the ``k`` smallest entries of each column of ``d`` (n, m), smallest
+    first, ties by row (as a stable sort would give them); ``d`` is spoiled.
+
+    Each round is a few passes along contiguous rows (min, compare, max), which numpy runs
+    as vector code; sorting each column instead costs a call per column."""
+    n, m = d.shape
+    out = np.empty((k, m), dtype=np.intp)
+    rank = np.arange(n, 0, -1, dtype=np.uint16 if n < 1 << 16 else np.int64)[:, None]  # n - row
+    flat = d.reshape(-1)
+    cols = np.arange(m)
+    for s in range(k):
+        out[s] = n - ((d == d.min(axis=0)) * rank).max(axis=0)  # the first row holding the minimum
+        if s + 1 < k:
+            flat[out[s] * m + cols] = np.inf
+    return out
+
+
+def _nearest_dense(z: np.ndarray, k: int, block: int) -> np.ndarray:
+    """:func:`nearest` by every pair, as (k, E, N); ``block // (E N)`` rows of distances at a time."""
+    e, n = z.shape
+    order = np.empty((k, e, n), dtype=np.intp)
+    zt = np.ascontiguousarray(z.T)  # (N, E): distances are laid out [j, env, i]
+    rows = max(1, block // max(e * n, 1))
+    for a in range(0, n, rows):
+        b = min(n, a + rows)
+        dist = np.abs(zt[:, :, None] - z[None, :, a:b])  # [j, e, i - a]: |z_j - z_i|
+        dist[np.arange(a, b), :, np.arange(b - a)] = np.inf  # not oneself
+        order[:, :, a:b] = _smallest(dist.reshape(n, -1), k).reshape(k, e, b - a)
+    return order
+
+
 def nearest(z: np.ndarray, k: int, block: int = PAIR_BLOCK) -> np.ndarray:
     """Indices (E, N, k) of the ``k`` vehicles nearest to each of the positions ``z`` (E, N,
-    complex), nearest first, oneself left out.
+    complex), nearest first, ties by index, oneself left out; distances are ``np.abs`` of
+    the complex differences.
 
     Rows are taken ``block // (E N)`` at a time, so memory is linear in N (a fleet of 10,000
     holds 200 rows of 10,000 distances, not 10,000 of them); each row is computed exactly
     as in one pass, so the answer does not depend on ``block``.
     """
-    e, n = z.shape
-    order = np.empty((e, n, k), dtype=np.intp)
-    rows = max(1, block // max(e * n, 1))
-    for a in range(0, n, rows):
-        b = min(n, a + rows)
-        dist = np.abs(z[:, None, :] - z[:, a:b, None])  # [e, i - a, j]: |z_j - z_i|
-        dist[:, np.arange(b - a), np.arange(a, b)] = np.inf  # not oneself
-        if 4 * k < n:  # partial selection, then order the chosen few
-            part = np.argpartition(dist, k - 1, axis=2)[:, :, :k]
-            order[:, a:b] = np.take_along_axis(
-                part, np.take_along_axis(dist, part, axis=2).argsort(axis=2, kind="stable"), axis=2)
-        else:
-            order[:, a:b] = dist.argsort(axis=2, kind="stable")[:, :, :k]
-    return order
+    return np.moveaxis(_nearest_dense(z, k, block), 0, -1)
 
 
 def wrap(theta: np.ndarray) -> np.ndarray:
@@ -77,7 +97,7 @@ class Fleet:
         self.first_arrival = np.full(shape, NOT_YET)
         self._full_steps = np.full(self.num_envs, self.dt)
         self._half_rate = 0.5 * self.speeds / self.radii  # half the top turn rate
-        self._env_offsets = (np.arange(self.num_envs) * self.n_agents).reshape(-1, 1, 1)
+        self._env_offsets = (np.arange(self.num_envs) * self.n_agents).reshape(-1, 1)
         # the slots as complex numbers, for frame_features (kept in step by place_slots)
         self._slot_z = np.zeros(shape, dtype=complex)
         self._slot_ih = np.full(shape, 1j)
@@ -201,8 +221,9 @@ class Fleet:
         np.multiply(self._slot_z - z, back, out=out[:, :, 0, 0])
         np.multiply(self._slot_ih, heads, out=out[:, :, 0, 1])
         if k:
-            order = nearest(z, k)
-            order += self._env_offsets  # [e, i, :] indexes vehicle e * n + j of the flattened fleet
-            np.multiply(z.reshape(-1)[order] - z[..., None], back[..., None], out=out[:, :, 1:, 0])
-            np.multiply(1j * back.reshape(-1)[order], heads[..., None], out=out[:, :, 1:, 1])  # i conj(h_j conj(h_i))
+            order = _nearest_dense(z, k, PAIR_BLOCK)  # (k, E, N)
+            order += self._env_offsets  # [:, e, i] indexes vehicle e * n + j of the flattened fleet
+            seen = out[:, :, 1:].transpose(2, 0, 1, 3)  # (k, E, N, 2), a view
+            np.multiply(z.reshape(-1)[order] - z, back, out=seen[..., 0])
+            np.multiply(1j * back.reshape(-1)[order], heads, out=seen[..., 1])  # i conj(h_j conj(h_i))
         return out.view(np.float64).reshape(e, n, 4 * (k + 1))
