@@ -102,15 +102,17 @@ class Fleet:
         self._slot_z = np.zeros(shape, dtype=complex)
         self._slot_ih = np.full(shape, 1j)
 
-    def place_slots(self, env: int, slots: np.ndarray) -> None:
-        """Give env ``env`` its slots (N, 3) for the episode."""
+    def place_slots(self, env, slots: np.ndarray) -> None:
+        """Give env ``env`` its slots (N, 3) for the episode (or envs ``env``, an index
+        array, theirs, (len(env), N, 3))."""
         self.slots[env] = slots
         s = self.slots[env]
-        self._slot_z[env] = s[:, 0] + 1j * s[:, 1]
-        self._slot_ih[env] = 1j * np.exp(-1j * s[:, 2])
+        self._slot_z[env] = s[..., 0] + 1j * s[..., 1]
+        self._slot_ih[env] = 1j * np.exp(-1j * s[..., 2])
 
-    def start_episode(self, env: int, arrival_time: float, total_steps: int) -> None:
-        """Time 0 of an episode of ``total_steps`` (``step_count(arrival_time, dt)``) steps."""
+    def start_episode(self, env, arrival_time, total_steps) -> None:
+        """Time 0 of an episode of ``total_steps`` (``step_count(arrival_time, dt)``) steps
+        (``env`` an index, or an index array with arrays of the other two)."""
         self.arrival_time[env] = arrival_time
         self.total_steps[env] = total_steps
         self.steps[env] = 0
@@ -164,7 +166,7 @@ class Fleet:
             self.first_arrival[envs] = first
             self.arrived[envs] = self.arrived[envs] | new
 
-    def reset_arrivals(self, env: int) -> None:
+    def reset_arrivals(self, env) -> None:
         self.arrived[env] = False
         self.first_arrival[env] = NOT_YET
 

@@ -134,10 +134,11 @@ class FormationVectorEnv(VectorEnv):
                              f"at least one True; got {mask!r}")
         if isinstance(seed, (int, np.integer)):
             self.action_space.seed(int(seed))
-        for e in np.flatnonzero(mask):
+        chosen = np.flatnonzero(mask)
+        for e in chosen:
             if seeds[e] is not None:
                 self._rngs[e] = np.random.default_rng(seeds[e])
-            self.task.reset(e, self._rngs[e])
+        self._reset_envs(chosen)
         self._needs_reset[mask] = False
         final = np.zeros(self.num_envs, dtype=bool)
         only = None if mask is self._ones else mask  # as Gymnasium: a masked reset informs of the reset envs
@@ -158,8 +159,7 @@ class FormationVectorEnv(VectorEnv):
         truncated = np.zeros(self.num_envs, dtype=bool)
         live = np.flatnonzero(~self._needs_reset)  # NEXT_STEP: the others reset now, their actions ignored
         if mode == AutoresetMode.NEXT_STEP:
-            for e in np.flatnonzero(self._needs_reset):
-                self.task.reset(e, self._rngs[e])
+            self._reset_envs(np.flatnonzero(self._needs_reset))
         if live.size:
             r, te, tr = self.task.step(actions[live], envs=live)
             rewards[live], terminated[live], truncated[live] = r, te, tr
@@ -184,10 +184,13 @@ class FormationVectorEnv(VectorEnv):
     def reset_finished(self) -> np.ndarray:
         """Reset now the envs whose episodes ended in the last step (rather than at the next
         step, for libraries that expect same-step autoreset); returns the observations."""
-        for e in np.flatnonzero(self._needs_reset):
-            self.task.reset(e, self._rngs[e])
+        self._reset_envs(np.flatnonzero(self._needs_reset))
         self._needs_reset[:] = False
         return self._observe()
+
+    def _reset_envs(self, envs: np.ndarray) -> None:
+        if len(envs):
+            self.task.reset_many(envs, [self._rngs[e] for e in envs])
 
     def _observe(self) -> np.ndarray:
         obs = self.task.observe()

@@ -26,6 +26,7 @@ def paper_starts(scenario: str) -> np.ndarray:
     return np.array(CASES[PAPER_SCENARIOS[scenario]], dtype=float)
 
 
+SMALL_FLEET = 32  # placed vehicles up to which random_starts compares in Python floats
 JAMMING = 0.547  # the densest cover random sequential placement of discs reaches (Feder 1980)
 
 
@@ -62,13 +63,21 @@ def random_starts(
     out = np.empty((n, 3))
     placed = 0
     sep2 = min_separation * min_separation
+    uniform = rng.uniform
+    points = []  # the first SMALL_FLEET positions again, as Python floats
     for _ in range(max_tries * n + 1000):
-        x, y = rng.uniform(xmin, xmax), rng.uniform(ymin, ymax)
+        x, y = uniform(xmin, xmax), uniform(ymin, ymax)
         if placed:
-            dx, dy = out[:placed, 0] - x, out[:placed, 1] - y
-            if np.min(dx * dx + dy * dy) < sep2:
-                continue
-        out[placed] = (x, y, rng.uniform(0.0, 2 * math.pi))
+            if placed <= SMALL_FLEET:  # Python floats: faster than numpy calls on a handful
+                if any((px - x) * (px - x) + (py - y) * (py - y) < sep2 for px, py in points):
+                    continue
+            else:
+                dx, dy = out[:placed, 0] - x, out[:placed, 1] - y
+                if np.min(dx * dx + dy * dy) < sep2:
+                    continue
+        out[placed] = (x, y, uniform(0.0, 2 * math.pi))
+        if placed < SMALL_FLEET:
+            points.append((x, y))
         placed += 1
         if placed == n:
             return out

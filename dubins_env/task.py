@@ -226,6 +226,18 @@ class TaskConfig:
         return STATE_PER_VEHICLE * self.n_agents + 1
 
 
+class _Episode(NamedTuple):
+    """What :meth:`FormationTask.reset` starts in an env."""
+
+    starts: np.ndarray
+    slots: np.ndarray
+    arrival_time: float
+    min_common_time: float
+    total_steps: int
+    plan: Any
+    feasible: FeasibleBatch
+
+
 class FormationTask:
     """``num_envs`` formation episodes stepped as one array program."""
 
@@ -263,23 +275,61 @@ class FormationTask:
         caller has them (Arrival-v0 draws its problem from them), not computed again.
         Everything is checked before anything changes: a call that raises leaves the env,
         and ``rng``, as they were."""
-        cfg, f = self.config, self.fleet
+        cfg = self.config
         n = cfg.n_agents
         starts = None if starts is None else pose_array(starts, n, "starts")
         slots = cfg.slots if slots is None else pose_array(slots, n, "slots")
         spec = cfg.arrival_time if arrival_time is None else check_arrival_time(arrival_time)
+        self._begin(np.array([env]), [self._episode(env, rng, starts, slots, spec, sets)])
+
+    def reset_many(self, envs: Sequence[int], rngs: Sequence[np.random.Generator]) -> None:
+        """``reset(e, rng)`` for every ``e`` of ``envs`` with its ``rng`` of ``rngs``, batched:
+        the same episodes to the bit, with the feasible sets of every fleet from one call (with
+        ``assignment="fixed"``). A call that raises leaves every env and generator as they were."""
+        cfg = self.config
+        envs = np.asarray(envs, dtype=np.intp)
+        saved = [rng.bit_generator.state for rng in rngs]
+        try:
+            feasible = [None] * len(envs)
+            if cfg.assignment == "fixed" and cfg.arrival_time != "separated" and len(envs) > 1:
+                n = cfg.n_agents
+                starts = [self._starts(rng) for rng in rngs]
+                fb = batch.feasible_lengths(np.concatenate(starts), np.tile(cfg.slots, (len(envs), 1)),
+                                            self.fleet.radii[envs].reshape(-1))
+                feasible = [FeasibleBatch(*(x[m * n:(m + 1) * n] for x in fb)) for m in range(len(envs))]
+            else:
+                starts = [None] * len(envs)
+            episodes = [self._episode(e, rng, s, cfg.slots, cfg.arrival_time, None, fm)
+                        for e, rng, s, fm in zip(envs.tolist(), rngs, starts, feasible)]
+        except BaseException:
+            for rng, state in zip(rngs, saved):
+                rng.bit_generator.state = state
+            raise
+        self._begin(envs, episodes, fb if feasible[0] is not None else None)
+
+    def _starts(self, rng: np.random.Generator) -> np.ndarray:
+        cfg = self.config
+        if cfg.scenario == "random":
+            return random_starts(rng, cfg.n_agents, cfg.start_region, cfg.min_separation)
+        return paper_starts(cfg.scenario)
+
+    def _episode(self, env: int, rng: np.random.Generator, starts, slots, spec, sets,
+                 feasible: Optional[FeasibleBatch] = None) -> "_Episode":
+        """The episode ``env`` would start (checked arguments; ``feasible``, the sets of
+        ``starts`` to ``slots`` when the caller has them); nothing changes but ``rng``,
+        which is restored when this raises."""
+        cfg, f = self.config, self.fleet
         saved = rng.bit_generator.state
         try:
             if starts is None:
-                starts = (random_starts(rng, n, cfg.start_region, cfg.min_separation) if cfg.scenario == "random"
-                          else paper_starts(cfg.scenario))
+                starts = self._starts(rng)
             speeds, radii = f.speeds[env], f.radii[env]
             separation = planned_separation(cfg.collision_radius) if spec == "separated" else 0.0
             # one feasible set per vehicle, computed once: for T and for the features
             if cfg.assignment == "optimal":  # vehicle i takes the slot that minimises the common time
                 chosen = assign_slots(starts, slots, speeds, radii, separation=separation)
                 slots, feasible, sets = slots[list(chosen.slot_of)], chosen.feasible, None
-            else:
+            elif feasible is None:
                 feasible = batch.feasible_lengths(starts, slots, radii) if sets is None else FeasibleBatch.of(sets)
             t, t_min = resolve_arrival_time(spec, cfg.arrival_slack, feasible.sets() if sets is None else sets, speeds)
             plan = None
@@ -294,19 +344,28 @@ class FormationTask:
         except BaseException:
             rng.bit_generator.state = saved
             raise
-        f.poses[env] = starts
-        f.place_slots(env, slots)
-        f.start_episode(env, t, total)
-        f.reset_arrivals(env)
-        self.min_common_time[env] = t_min
-        self.plans[env] = plan
-        self.collisions[env] = 0
-        self.cycles[env] = 0
-        self.done[env] = False
-        self.contacts.reset(env)
-        self._collide(np.array([env]))  # contacts at the start do not count
-        f.record_arrivals(np.array([env]))
-        self._refresh(np.array([env]), feasible)
+        return _Episode(starts, slots, t, t_min, total, plan, feasible)
+
+    def _begin(self, envs: np.ndarray, episodes: list, feasible: Optional[FeasibleBatch] = None) -> None:
+        """Start ``episodes`` in ``envs`` (``feasible``: all their sets in one batch, if at hand)."""
+        f = self.fleet
+        f.poses[envs] = [ep.starts for ep in episodes]
+        f.place_slots(envs, np.array([ep.slots for ep in episodes]))
+        f.start_episode(envs, np.array([ep.arrival_time for ep in episodes]), np.array([ep.total_steps for ep in episodes]))
+        f.reset_arrivals(envs)
+        self.min_common_time[envs] = [ep.min_common_time for ep in episodes]
+        for e, ep in zip(envs.tolist(), episodes):
+            self.plans[e] = ep.plan
+            self.contacts.reset(e)
+        self.collisions[envs] = 0
+        self.cycles[envs] = 0
+        self.done[envs] = False
+        self._collide(envs)  # contacts at the start do not count
+        f.record_arrivals(envs)
+        if self.config.feasibility_features or self.config.reward == "shaped":
+            if feasible is None:
+                feasible = FeasibleBatch(*(np.concatenate(x) for x in zip(*(ep.feasible for ep in episodes))))
+            self._refresh(envs, feasible)
 
     def _collide(self, envs: np.ndarray, durations: Optional[np.ndarray] = None, hits=None) -> np.ndarray:
         """Contacts that began in each of ``envs`` (see :class:`~dubins_env.collisions.Collisions`)."""

@@ -116,3 +116,28 @@ def test_baselines_drive_the_vector_env_as_they_drive_one_env(name):
             if seen.all():
                 break
         assert seen.all()
+
+
+@pytest.mark.parametrize("kw", [{}, {"reward": "shaped", "feasibility_features": True, "speed": [1.0, 1.5, 0.5, 1, 1, 2]},
+                                {"scenario": "paper-B"}, {"assignment": "optimal", "n_agents": 4}])
+def test_batched_resets_start_the_same_episodes_as_one_at_a_time(kw):
+    # reset_many draws every fleet, then asks for all their feasible sets in one call
+    from dubins_env.task import FormationTask, TaskConfig
+
+    config = TaskConfig(**kw)
+    batched, single = FormationTask(config, num_envs=9), FormationTask(config, num_envs=9)
+    envs = [1, 2, 4, 5, 8]
+    batched.reset_many(envs, [np.random.default_rng(s) for s in envs])
+    for e in envs:
+        single.reset(e, np.random.default_rng(e))
+    for name in ("poses", "slots", "arrival_time", "total_steps", "steps", "arrived", "first_arrival"):
+        assert np.array_equal(getattr(batched.fleet, name), getattr(single.fleet, name)), name
+    assert np.array_equal(batched.observe(), single.observe()) and np.array_equal(batched.state(), single.state())
+    assert np.array_equal(batched.potential, single.potential)
+    assert np.array_equal(batched.min_common_time, single.min_common_time)
+    rngs = [np.random.default_rng(0), np.random.default_rng(1), None]  # the last one fails
+    states = [r.bit_generator.state for r in rngs[:2]]
+    before = batched.fleet.poses.copy()
+    with pytest.raises(AttributeError):
+        batched.reset_many([0, 3, 6], rngs)
+    assert [r.bit_generator.state for r in rngs[:2]] == states and np.array_equal(batched.fleet.poses, before)
