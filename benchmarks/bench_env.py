@@ -1,14 +1,22 @@
-"""Environment throughput, side by side with PettingZoo-MPE2's simple_spread_v3 (6 agents).
+"""Environment throughput, side by side with the peers: MPE2, JaxMARL and VMAS.
 
     python benchmarks/bench_env.py [--seconds 3] [--plot FILE]
 
-Rows, all in this one process with random actions (collisions on: pymunk narrow phase
-behind a numpy broad phase with conservative advancement): MPE2 ``simple_spread_v3.parallel_env(N=6)`` when ``mpe2`` is installed
-(``pip install '.[bench]'``), ``formation_v0.parallel_env(n_agents=6)``, and
-``FormationVectorEnv(num_envs, 6)`` for several ``num_envs``; then the time per step of one
-env against the number of vehicles (6 to 1000), and the state memory per vehicle. MPE2 and
-``formation_v0`` are timed in alternating rounds, so that both see the same machine noise,
-and their medians are compared.
+Every row runs in this one process with random actions (a bank of 64 random action
+batches drawn before timing, cycled) and collisions on (numpy decides disc contacts,
+pymunk only discs against obstacles), in alternating rounds so that each pair sees the
+same machine noise; medians are compared.
+
+1. ``formation_v0.parallel_env(n_agents=6)`` against MPE2 ``simple_spread_v3.parallel_env(N=6)``.
+2. ``FormationVectorEnv(1024, 6)``, its autoresets included (about 4 envs start a new
+   episode each step), against JaxMARL ``MPE_simple_spread_v3`` with 6 agents
+   (``jax.jit(jax.vmap(env.step_env))`` over 1024 envs, on the CPU, timed after compilation;
+   ``step_env`` does not reset) and VMAS ``simple_spread`` with 6 agents (1024 envs, torch CPU).
+3. ``FormationVectorEnv(num_envs, 6)`` for several ``num_envs``; the time per step of one env
+   against the number of vehicles (6 to 1000); the state memory per vehicle.
+
+A peer that is not installed is named with how to install it (``pip install torch==2.13.0``,
+the CPU build, then ``pip install '.[bench]'``).
 """
 
 from __future__ import annotations
@@ -33,28 +41,111 @@ def timed(step, seconds: float) -> float:
     return n / (time.perf_counter() - t0)
 
 
-def mpe2_stepper():
+def mpe2_module():
+    """MPE2's simple_spread (``simple_spread_v4`` from mpe2 1.2, ``simple_spread_v3`` before), or None."""
     try:
-        from mpe2 import simple_spread_v3
+        from mpe2 import simple_spread_v4 as module
+    except ImportError:
+        try:
+            from mpe2 import simple_spread_v3 as module
+        except ImportError:
+            return None
+    return module
+
+
+def mpe2_stepper():
+    module = mpe2_module()
+    if module is None:
+        return None
+    env = module.parallel_env(N=6, max_cycles=10**9, continuous_actions=True)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    bank = [{a: rng.uniform(0, 1, env.action_space(a).shape).astype(np.float32) for a in env.agents}
+            for _ in range(64)]
+    box = {"t": 0}
+
+    def go():
+        env.step(bank[box["t"] % 64])
+        box["t"] += 1
+
+    return go
+
+
+def jaxmarl_stepper(num_envs: int = 1024, n_agents: int = 6):
+    """JaxMARL's simple_spread with ``n_agents``: its step, jit-compiled and vmapped over envs."""
+    try:
+        import jax
+        from jaxmarl import make
     except ImportError:
         return None
-    env = simple_spread_v3.parallel_env(N=6, max_cycles=10**9, continuous_actions=True)
+    env = make("MPE_simple_spread_v3", num_agents=n_agents, num_landmarks=n_agents)
+    keys = jax.random.split(jax.random.PRNGKey(0), num_envs)
+    _, state = jax.vmap(env.reset)(keys)
+    step = jax.jit(jax.vmap(env.step_env))
+    rng = np.random.default_rng(0)
+    n_actions = env.action_space(env.agents[0]).n
+    bank = [{a: jax.numpy.asarray(rng.integers(0, n_actions, num_envs), dtype=jax.numpy.int32) for a in env.agents}
+            for _ in range(64)]
+    box = {"state": state, "t": 0}
+
+    def go():
+        _, box["state"], reward, _, _ = step(keys, box["state"], bank[box["t"] % 64])
+        box["t"] += 1
+        jax.block_until_ready(reward)
+
+    go()  # compile before timing
+    return go
+
+
+def vmas_stepper(num_envs: int = 1024, n_agents: int = 6):
+    """VMAS simple_spread with ``n_agents`` on torch's CPU device."""
+    try:
+        import torch
+        import vmas
+    except ImportError:
+        return None
+    env = vmas.make_env("simple_spread", num_envs=num_envs, device="cpu", continuous_actions=True, n_agents=n_agents,
+                        seed=0)
+    env.reset()
+    torch.set_flush_denormal(True)  # its best case: tiny velocities otherwise slow it down up to 5x
+    gen = torch.Generator().manual_seed(0)
+    bank = [[torch.rand((num_envs, 2), generator=gen) * 2 - 1 for _ in env.agents] for _ in range(64)]
+    box = {"t": 0}
+
+    def go():
+        env.step(bank[box["t"] % 64])
+        box["t"] += 1
+
+    return go
+
+
+def vector_stepper(num_envs: int = 1024, n_agents: int = 6):
+    """``FormationVectorEnv`` with random actions; its NEXT_STEP autoresets run inside the steps."""
+    env = FormationVectorEnv(num_envs=num_envs, n_agents=n_agents)
     env.reset(seed=0)
-    actions = {a: env.action_space(a).sample() for a in env.agents}
-    return lambda: env.step(actions)
+    bank = np.random.default_rng(0).uniform(-1, 1, (64, num_envs, n_agents)).astype(np.float32)
+    box = {"t": 0}
+
+    def go():
+        env.step(bank[box["t"] % 64])
+        box["t"] += 1
+
+    return go
 
 
 def parallel_stepper(n_agents: int = 6, formation: str = "triangle"):
     env = formation_v0.parallel_env(n_agents=n_agents, formation=formation,
                                     start_region=(-3 * n_agents**0.5 - 5, 3 * n_agents**0.5 + 5) * 2)
     env.reset(seed=0)
-    rng = np.random.default_rng(0)
-    actions = {a: rng.uniform(-1, 1, 1).astype(np.float32) for a in env.possible_agents}
+    bank = np.random.default_rng(0).uniform(-1, 1, (64, n_agents, 1)).astype(np.float32)
+    box = {"t": 0}
 
     def step():
         if not env.agents:
             env.reset()
-        env.step({a: actions[a] for a in env.agents})
+        actions = bank[box["t"] % 64]
+        env.step({a: actions[k] for k, a in enumerate(env.agents)})
+        box["t"] += 1
 
     return step
 
@@ -63,23 +154,18 @@ def parallel_rate(seconds: float, n_agents: int = 6, formation: str = "triangle"
     return timed(parallel_stepper(n_agents, formation), seconds)
 
 
-def side_by_side(seconds: float, rounds: int = 5):
-    """MPE2 and formation_v0 timed in alternating rounds (so that both see the same machine
-    noise); returns the median rates ``(mpe2 or None, ours)``."""
-    peer, ours = mpe2_stepper(), parallel_stepper()
-    peer_rates, our_rates = [], []
+def side_by_side(steppers: dict, seconds: float, rounds: int = 5) -> dict:
+    """Steps per second of each stepper (None: not installed), timed in alternating rounds so
+    that all see the same machine noise; the medians, None for the missing ones."""
+    rates = {name: [] for name, step in steppers.items() if step is not None}
     for _ in range(rounds):
-        if peer:
-            peer_rates.append(timed(peer, seconds / rounds))
-        our_rates.append(timed(ours, seconds / rounds))
-    return (float(np.median(peer_rates)) if peer else None), float(np.median(our_rates))
+        for name in rates:
+            rates[name].append(timed(steppers[name], seconds / rounds))
+    return {name: float(np.median(rates[name])) if name in rates else None for name in steppers}
 
 
 def vector_rate(num_envs: int, seconds: float) -> float:
-    env = FormationVectorEnv(num_envs=num_envs, n_agents=6)
-    env.reset(seed=0)
-    actions = env.action_space.sample()
-    return timed(lambda: env.step(actions), seconds)
+    return timed(vector_stepper(num_envs), seconds)
 
 
 def state_bytes_per_vehicle(num_envs: int = 1024) -> float:
@@ -96,23 +182,35 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=3.0)
     parser.add_argument("--plot", help="save the scaling curves (needs matplotlib)")
     args = parser.parse_args()
-    peer, ours = side_by_side(2 * args.seconds)
-    print(f"{'environment':<46}{'env steps/s':>14}{'agent steps/s':>16}{'vs MPE2':>10}")
+    single = side_by_side({"mpe2": mpe2_stepper(), "ours": parallel_stepper()}, 2 * args.seconds)
+    peer, ours = single["mpe2"], single["ours"]
+    print(f"{'environment':<58}{'env steps/s':>14}{'agent steps/s':>16}{'ours / peer':>12}")
+    print(f"{'formation_v0.parallel_env (6 vehicles)':<58}{ours:>14,.0f}{6 * ours:>16,.0f}{'':>12}")
     if peer:
-        print(f"{'mpe2 simple_spread_v3 (6 agents)':<46}{peer:>14,.0f}{6 * peer:>16,.0f}{1.0:>9.1f}x")
+        label = f"  mpe2 {mpe2_module().__name__.split('.')[-1]}.parallel_env (6 agents)"
+        print(f"{label:<58}{peer:>14,.0f}{6 * peer:>16,.0f}"
+              f"{ours / peer:>11.1f}x")
     else:
-        print("(mpe2 not installed: pip install '.[bench]' for the peer row)")
-
-    def ratio(agent_steps):
-        return f"{agent_steps / (6 * peer):>9.1f}x" if peer else "       n/a"
-
-    print(f"{'formation_v0.parallel_env (6 vehicles)':<46}{ours:>14,.0f}{6 * ours:>16,.0f}{ratio(6 * ours)}")
+        print("  (mpe2 not installed: pip install '.[bench]')")
+    e = 1024
+    batched = side_by_side({"ours": vector_stepper(e), "jaxmarl": jaxmarl_stepper(e), "vmas": vmas_stepper(e)},
+                           3 * args.seconds)
+    mine = batched["ours"] * e
+    print(f"{f'FormationVectorEnv({e}, 6), autoresets included':<58}{mine:>14,.0f}{6 * mine:>16,.0f}{'':>12}")
+    names = {"jaxmarl": f"  JaxMARL MPE_simple_spread_v3, 6 agents, jit(vmap) x {e}, CPU",
+             "vmas": f"  VMAS simple_spread, 6 agents, {e} envs, torch CPU"}
+    for key, label in names.items():
+        if batched[key]:
+            rate = batched[key] * e
+            print(f"{label:<58}{rate:>14,.0f}{6 * rate:>16,.0f}{mine / rate:>11.1f}x")
+        else:
+            print(f"  ({key} not installed: pip install torch==2.13.0, then pip install '.[bench]')")
     curve_envs = []
     for num_envs in (1, 16, 64, 256, 1024):
         rate = vector_rate(num_envs, args.seconds)
         curve_envs.append((num_envs, rate * num_envs * 6))
         name = f"FormationVectorEnv({num_envs}, 6)"
-        print(f"{name:<46}{rate * num_envs:>14,.0f}{rate * num_envs * 6:>16,.0f}{ratio(rate * num_envs * 6)}")
+        print(f"{name:<58}{rate * num_envs:>14,.0f}{rate * num_envs * 6:>16,.0f}{'':>12}")
     print("\none formation_v0 env, line formation, time per step against the number of vehicles:")
     curve_n = []
     for n in (6, 30, 100, 300, 1000):
@@ -128,8 +226,9 @@ def main() -> None:
 
         fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
         a.loglog([c[0] for c in curve_envs], [c[1] for c in curve_envs], "o-", label="FormationVectorEnv, 6 vehicles")
-        if peer:
-            a.axhline(6 * peer, color="k", ls="--", label="MPE2 simple_spread_v3, 6 agents")
+        for key, style in (("jaxmarl", "--"), ("vmas", ":")):
+            if batched[key]:
+                a.axhline(6 * e * batched[key], color="k", ls=style, label=names[key].strip())
         a.set_xlabel("num_envs")
         a.set_ylabel("agent steps / s")
         a.legend(fontsize=8)

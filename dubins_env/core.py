@@ -17,6 +17,7 @@ from planners.constants import TWO_PI
 from planners.kinematics import arc_step, last_duration, step_durations
 
 NOT_YET = -1.0  # arrival times and spreads that are not defined (yet): a time no episode has
+FEW_PAIRS = 2048  # distances up to which a stable sort picks the nearest
 PAIR_BLOCK = 1 << 21  # distances held at once by nearest(): 32 MiB, so memory stays linear in N
 
 
@@ -46,9 +47,14 @@ def _nearest_dense(z: np.ndarray, k: int, block: int) -> np.ndarray:
     rows = max(1, block // max(e * n, 1))
     for a in range(0, n, rows):
         b = min(n, a + rows)
-        dist = np.abs(zt[:, :, None] - z[None, :, a:b])  # [j, e, i - a]: |z_j - z_i|
-        dist[np.arange(a, b), :, np.arange(b - a)] = np.inf  # not oneself
-        order[:, :, a:b] = _smallest(dist.reshape(n, -1), k).reshape(k, e, b - a)
+        if k > 4 or e * (b - a) * n <= FEW_PAIRS:  # one sort call beats many rounds, or rounds on a few pairs
+            dist = np.abs(z[:, None, :] - z[:, a:b, None])  # [e, i - a, j]: |z_j - z_i|
+            dist[:, np.arange(b - a), np.arange(a, b)] = np.inf  # not oneself
+            order[:, :, a:b] = np.moveaxis(dist.argsort(axis=2, kind="stable")[:, :, :k], 2, 0)
+        else:
+            dist = np.abs(zt[:, :, None] - z[None, :, a:b])  # [j, e, i - a]: |z_j - z_i|
+            dist[np.arange(a, b), :, np.arange(b - a)] = np.inf
+            order[:, :, a:b] = _smallest(dist.reshape(n, -1), k).reshape(k, e, b - a)
     return order
 
 
