@@ -18,6 +18,10 @@ from planners.kinematics import arc_step, last_duration, step_durations
 
 NOT_YET = -1.0  # arrival times and spreads that are not defined (yet): a time no episode has
 FEW_PAIRS = 2048  # distances up to which a stable sort picks the nearest
+NONE = np.iinfo(np.intp).max  # no vehicle
+GRID_CHUNK = 2048  # vehicles whose candidates are gathered at once
+CROWDED_RUN = 64  # vehicles in three grid cells beyond which the grid gives way to every pair
+GRID_FROM = 200  # fleets from this size find their neighbours on a grid
 PAIR_BLOCK = 1 << 21  # distances held at once by nearest(): 32 MiB, so memory stays linear in N
 
 
@@ -58,16 +62,103 @@ def _nearest_dense(z: np.ndarray, k: int, block: int) -> np.ndarray:
     return order
 
 
+def _smallest_by_index(dist: np.ndarray, cand: np.ndarray, k: int) -> np.ndarray:
+    """For each column of ``dist`` (c, m), the ``cand`` entries (vehicle indices, distinct
+    in a column) of its ``k`` smallest distances, ties by vehicle index; ``NONE`` where a
+    column has fewer than ``k`` finite distances. ``dist`` and ``cand`` are spoiled."""
+    out = np.empty((k, dist.shape[1]), dtype=np.intp)
+    for s in range(k):
+        least = dist.min(axis=0)
+        out[s] = np.where(dist == least, cand, NONE).min(axis=0)
+        out[s][np.isinf(least)] = NONE
+        if s + 1 < k:
+            taken = cand == out[s]
+            dist[taken] = np.inf
+            cand[taken] = NONE
+    return out
+
+
+def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
+    """:func:`nearest` of one env's positions ``z`` (N,) as (k, N), in about N log N.
+
+    Vehicles are binned in square cells of side ``s``, about ``4 k / pi`` vehicles a cell,
+    and each looks at the 3 x 3 cells around its own (three runs of three consecutive
+    cells in the sorted order): every vehicle outside them is at
+    least ``s`` away, so when the k-th nearest found is closer than ``s`` (less a margin for
+    the rounding of the binning) the answer is exact; the few vehicles for which it is not
+    are answered from every pair (:func:`_nearest_dense` on their rows)."""
+    n = len(z)
+    x, y = z.real, z.imag
+    x0, y0 = x.min(), y.min()
+    w, h = x.max() - x0, y.max() - y0
+    per_cell = 4.0 * k / math.pi  # 4 k vehicles expected within s: the k-th is farther for 1 in 2000
+    side = max(math.sqrt(w * h * per_cell / n), max(w, h) * per_cell / n)
+    if not side > 0.0:  # every vehicle on one point
+        return _nearest_dense(z[None], k, block)[:, 0]
+    cx = np.floor((x - x0) / side).astype(np.int64) + 1  # a ring of empty cells around the fleet
+    cy = np.floor((y - y0) / side).astype(np.int64) + 1
+    rows = int(cy.max()) + 2
+    key = cx * rows + cy  # at most about 7 N / per_cell cells (side is chosen so)
+    order = np.argsort(key, kind="stable")
+    starts = np.zeros((int(cx.max()) + 2) * rows + 1, dtype=np.int64)
+    np.cumsum(np.bincount(key, minlength=len(starts) - 1), out=starts[1:])  # cell c holds order[starts[c]:starts[c + 1]]
+    # the cells (cx + dx, cy - 1 .. cy + 1) are consecutive keys: one run of order each
+    first = key[None, :] + (np.arange(-1, 2) * rows - 1)[:, None]  # (3, N)
+    found = np.empty((k, n), dtype=np.intp)
+    for a in range(0, n, GRID_CHUNK):  # vehicles in cell order: their runs lie close together
+        mine = order[a:a + GRID_CHUNK]
+        lo, hi = starts[first[:, mine]], starts[first[:, mine] + 3]
+        most = int((hi - lo).max())
+        if most > CROWDED_RUN:  # a crowd on a few cells: it would be compared with itself anyway
+            found[:, mine] = _nearest_of_rows(z, mine, k, block)
+            continue
+        slot = lo[:, None, :] + np.arange(most)[None, :, None]  # (3, most, len(mine))
+        inside = (slot < hi[:, None, :]).reshape(-1, len(mine))
+        cand = order[np.minimum(slot, n - 1)].reshape(-1, len(mine))
+        dist = np.abs(z[cand] - z[mine])  # [c, i]: |z_j - z_i|, j = cand[c, i]
+        dist[~inside | (cand == mine)] = np.inf
+        found[:, mine] = _smallest_by_index(dist, np.where(inside, cand, NONE), k)
+    kth = np.abs(z[np.minimum(found[-1], n - 1)] - z)
+    # binning rounds positions by a few ulps of the fleet's extent; distances by a few ulps
+    margin = 1e-12 * (w + h + side)
+    unsure = np.flatnonzero((found[-1] == NONE) | ~(kth * (1.0 + 1e-12) < side - margin))
+    if len(unsure):
+        found[:, unsure] = _nearest_of_rows(z, unsure, k, block)
+    return found
+
+
+def _nearest_of_rows(z: np.ndarray, rows: np.ndarray, k: int, block: int) -> np.ndarray:
+    """The ``k`` nearest (k, len(rows)) to the vehicles ``rows`` of one env (``z`` (N,)), from every pair."""
+    n = len(z)
+    out = np.empty((k, len(rows)), dtype=np.intp)
+    step = max(1, block // n)
+    for a in range(0, len(rows), step):
+        r = rows[a:a + step]
+        dist = np.abs(z[:, None] - z[None, r])  # [j, i]: |z_j - z_i|
+        dist[r, np.arange(len(r))] = np.inf
+        out[:, a:a + step] = _smallest(dist, k)
+    return out
+
+
 def nearest(z: np.ndarray, k: int, block: int = PAIR_BLOCK) -> np.ndarray:
     """Indices (E, N, k) of the ``k`` vehicles nearest to each of the positions ``z`` (E, N,
     complex), nearest first, ties by index, oneself left out; distances are ``np.abs`` of
     the complex differences.
 
-    Rows are taken ``block // (E N)`` at a time, so memory is linear in N (a fleet of 10,000
-    holds 200 rows of 10,000 distances, not 10,000 of them); each row is computed exactly
-    as in one pass, so the answer does not depend on ``block``.
+    Fleets of fewer than ``GRID_FROM`` vehicles compare every pair, ``block // (E N)`` rows
+    at a time, so memory stays linear in N; larger ones search a grid (about N log N, see
+    :func:`_nearest_grid`), with every pair only for the vehicles the grid cannot vouch for.
+    Each row is exact either way, so the answer depends neither on ``block`` nor on the path.
     """
-    return np.moveaxis(_nearest_dense(z, k, block), 0, -1)
+    return np.moveaxis(_nearest(z, k, block), 0, -1)
+
+
+def _nearest(z: np.ndarray, k: int, block: int = PAIR_BLOCK) -> np.ndarray:
+    """:func:`nearest` as (k, E, N): every pair for small fleets, a grid for large ones."""
+    e, n = z.shape
+    if n < GRID_FROM or k == 0:
+        return _nearest_dense(z, k, block)
+    return np.stack([_nearest_grid(z[env], k, block) for env in range(e)], axis=1)
 
 
 def wrap(theta: np.ndarray) -> np.ndarray:
@@ -229,7 +320,7 @@ class Fleet:
         np.multiply(self._slot_z - z, back, out=out[:, :, 0, 0])
         np.multiply(self._slot_ih, heads, out=out[:, :, 0, 1])
         if k:
-            order = _nearest_dense(z, k, PAIR_BLOCK)  # (k, E, N)
+            order = _nearest(z, k)  # (k, E, N)
             order += self._env_offsets  # [:, e, i] indexes vehicle e * n + j of the flattened fleet
             seen = out[:, :, 1:].transpose(2, 0, 1, 3)  # (k, E, N, 2), a view
             np.multiply(z.reshape(-1)[order] - z, back, out=seen[..., 0])

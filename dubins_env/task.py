@@ -73,7 +73,7 @@ RESULTS = {"formation_error": NOT_YET, "heading_rmse": NOT_YET, "shape_error": N
            "position_errors": NOT_YET, "heading_errors": NOT_YET}
 PER_VEHICLE = ("position_errors", "heading_errors")
 MAX_MAGNITUDE = 1e9  # lengths, speeds and times an argument may have (float32 observations keep 7 digits)
-MAX_AGENTS = 10_000  # vehicles in one env (observations compare every pair: memory N**2)
+MAX_AGENTS = 10_000  # vehicles in one env
 MAX_VEHICLES = 10_000_000  # vehicles in one core (num_envs * n_agents): about 1.1 kB of state each
 STATE_PER_VEHICLE = 10  # x, y, sin, cos of the pose; x, y, sin, cos of the slot; speed; radius
 

@@ -482,3 +482,37 @@ def test_observation_layout():
 def test_bad_arguments_raise_value_error(kw, match):
     with pytest.raises(ValueError, match=match):
         formation_v0.parallel_env(**kw)
+
+
+def _nearest_by_sorting(z, k):
+    """The reference: every pair, sorted by (np.abs distance, index)."""
+    e, n = z.shape
+    d = np.abs(z[:, None, :] - z[:, :, None])
+    d[:, np.arange(n), np.arange(n)] = np.inf
+    return np.argsort(d, axis=2, kind="stable")[:, :, :k]
+
+
+@pytest.mark.parametrize("layout", ["uniform", "lattice", "line", "crowd", "far", "coincident"])
+def test_the_neighbour_grid_of_large_fleets_is_exact_ties_included(layout):
+    # fleets from GRID_FROM vehicles look for neighbours on a grid (about N log N); the answer
+    # is the one of every pair, nearest first and ties by index, whatever the layout
+    from dubins_env.core import GRID_FROM, nearest
+
+    rng = np.random.default_rng(7)
+    n = 3 * GRID_FROM
+    if layout == "uniform":
+        z = rng.uniform(-20, 20, n) + 1j * rng.uniform(-20, 20, n)
+    elif layout == "lattice":  # exact ties everywhere
+        z = 2.0 * (np.arange(n) % 25 + 1j * (np.arange(n) // 25))
+    elif layout == "line":  # a formation line: one cell high
+        z = 2.0 * np.arange(n) + 1j * rng.normal(0, 1e-3, n)
+    elif layout == "crowd":  # half the fleet within 0.01: the crowded cells are answered from every pair
+        z = np.where(np.arange(n) < n // 2, rng.normal(0, 0.01, n), rng.uniform(-50, 50, n)) + 1j * rng.uniform(-1, 1, n)
+    elif layout == "far":  # a few vehicles far from the rest: their k-th nearest is beyond the grid's reach
+        z = rng.uniform(-10, 10, n) + 1j * rng.uniform(-10, 10, n)
+        z[:3] = [30.0, 37.0, 44.0]
+    else:
+        z = np.zeros(n, complex)
+        z[::2] = 1 + 1j
+    for k in (1, 3, 5):
+        assert np.array_equal(nearest(z[None], k), _nearest_by_sorting(z[None], k)), k
