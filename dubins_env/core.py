@@ -86,7 +86,7 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
     cells in the sorted order): every vehicle outside them is at
     least ``s`` away, so when the k-th nearest found is closer than ``s`` (less a margin for
     the rounding of the binning) the answer is exact; the few vehicles for which it is not
-    are answered from every pair (:func:`_nearest_dense` on their rows)."""
+    are answered from every pair (:func:`_nearest_of_rows`)."""
     n = len(z)
     x, y = z.real, z.imag
     x0, y0 = x.min(), y.min()
