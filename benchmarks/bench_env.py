@@ -41,6 +41,17 @@ def timed(step, seconds: float) -> float:
     return n / (time.perf_counter() - t0)
 
 
+def cycling(step, bank: list):
+    """A stepper that calls ``step`` with the actions of ``bank``, one after the other, round and round."""
+    box = {"t": 0}
+
+    def go():
+        step(bank[box["t"] % len(bank)])
+        box["t"] += 1
+
+    return go
+
+
 def mpe2_module():
     """MPE2's simple_spread (``simple_spread_v4`` from mpe2 1.2, ``simple_spread_v3`` before), or None."""
     try:
@@ -62,13 +73,7 @@ def mpe2_stepper():
     rng = np.random.default_rng(0)
     bank = [{a: rng.uniform(0, 1, env.action_space(a).shape).astype(np.float32) for a in env.agents}
             for _ in range(64)]
-    box = {"t": 0}
-
-    def go():
-        env.step(bank[box["t"] % 64])
-        box["t"] += 1
-
-    return go
+    return cycling(env.step, bank)
 
 
 def jaxmarl_stepper(num_envs: int = 1024, n_agents: int = 6):
@@ -110,13 +115,7 @@ def vmas_stepper(num_envs: int = 1024, n_agents: int = 6):
     torch.set_flush_denormal(True)  # its best case: tiny velocities otherwise slow it down up to 5x
     gen = torch.Generator().manual_seed(0)
     bank = [[torch.rand((num_envs, 2), generator=gen) * 2 - 1 for _ in env.agents] for _ in range(64)]
-    box = {"t": 0}
-
-    def go():
-        env.step(bank[box["t"] % 64])
-        box["t"] += 1
-
-    return go
+    return cycling(env.step, bank)
 
 
 def vector_stepper(num_envs: int = 1024, n_agents: int = 6):
@@ -124,13 +123,7 @@ def vector_stepper(num_envs: int = 1024, n_agents: int = 6):
     env = FormationVectorEnv(num_envs=num_envs, n_agents=n_agents)
     env.reset(seed=0)
     bank = np.random.default_rng(0).uniform(-1, 1, (64, num_envs, n_agents)).astype(np.float32)
-    box = {"t": 0}
-
-    def go():
-        env.step(bank[box["t"] % 64])
-        box["t"] += 1
-
-    return go
+    return cycling(env.step, bank)
 
 
 def parallel_stepper(n_agents: int = 6, formation: str = "triangle"):
