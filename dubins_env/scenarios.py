@@ -142,6 +142,34 @@ def resolve_arrival_time(spec: Union[str, float], slack: float, sets: Sequence, 
     return t, t_min
 
 
+def _earliest_in_all(low: np.ndarray, high: np.ndarray, second: np.ndarray, lower: np.ndarray) -> np.ndarray:
+    """Per fleet (rows), the smallest time ``>= lower`` in every vehicle's set of times
+    ``[low, high] U [second, inf)`` (arrays (E, N); ``high = inf`` for one interval): the
+    smallest of ``lower`` and the vehicles' lower bounds above it that lies in every set,
+    which is what :func:`planners.intervals.earliest_common` finds by intersecting."""
+    cands = np.concatenate([lower[:, None], low, second], axis=1)  # (E, 2 N + 1)
+    c = cands[:, :, None]
+    inside = (((c >= low[:, None, :]) & (c <= high[:, None, :])) | (c >= second[:, None, :])).all(axis=2)
+    return np.where(inside & (cands >= lower[:, None]), cands, np.inf).min(axis=1)
+
+
+def resolve_arrival_times(spec: Union[str, float], slack: float, feasible, speeds: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """:func:`resolve_arrival_time` for E fleets at once, the same times to the bit:
+    ``feasible`` is a :class:`planners.batch.FeasibleBatch` of E * N sets (fleet by fleet),
+    ``speeds`` (E, N). Returns ``(T, T_min)``, each (E,)."""
+    e, n = speeds.shape
+    factor = 1.0 / speeds  # lengths to times, as scale() does it
+    low, high, second = (np.reshape(x, (e, n)) * factor for x in (feasible.lm, feasible.first_hi, feasible.second_lo))
+    t_min = _earliest_in_all(low, high, second, np.zeros(e))
+    if isinstance(spec, str):
+        t = _earliest_in_all(low, high, second, (1.0 + slack) * t_min) if slack else t_min
+    else:
+        t = np.full(e, float(spec))
+    if not np.all(t > 0):
+        raise ValueError("every vehicle already sits on its slot: the arrival time would be 0")
+    return t, t_min
+
+
 def draw_length(mode: str, fs, rng: np.random.Generator, max_extra: float) -> Optional[float]:
     """The length Arrival-v0 flies for ``mode`` and the pair's feasible set ``fs``: ``"min"``
     its ``lm``; ``"random"`` uniform over the feasible lengths in ``[lm, lm + max_extra]``;

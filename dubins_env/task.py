@@ -23,7 +23,7 @@ from .collisions import Collisions, check_obstacles
 from .core import NOT_YET, Fleet
 from .formations import formation_slots
 from .scenarios import (SCENARIOS, check_arrival_time, paper_starts, planned_separation, random_starts,
-                        resolve_arrival_time, separated_plan)
+                        resolve_arrival_time, resolve_arrival_times, separated_plan)
 
 FEATURE_CAP = 100.0  # feasibility features are clipped to +-100 turning radii (+100 stands for +inf)
 
@@ -226,6 +226,14 @@ class TaskConfig:
         return STATE_PER_VEHICLE * self.n_agents + 1
 
 
+def _check_scale(starts: np.ndarray, slots: np.ndarray, flight: float) -> None:
+    """Refuse episodes whose poses (any shape (..., 3)) or longest flight exceed ``MAX_MAGNITUDE``."""
+    reach = max(float(np.abs(starts[..., :2]).max()), float(np.abs(slots[..., :2]).max()))
+    if not (reach <= MAX_MAGNITUDE and flight <= MAX_MAGNITUDE):
+        raise ValueError(f"the episode reaches beyond the supported scale ({MAX_MAGNITUDE:.0e}): poses up to "
+                         f"{reach:.3g} from the origin, flights of {flight:.3g}")
+
+
 class _Episode(NamedTuple):
     """What :meth:`FormationTask.reset` starts in an env."""
 
@@ -290,22 +298,30 @@ class FormationTask:
         envs = np.asarray(envs, dtype=np.intp)
         saved = [rng.bit_generator.state for rng in rngs]
         try:
-            feasible = [None] * len(envs)
             if cfg.assignment == "fixed" and cfg.arrival_time != "separated" and len(envs) > 1:
-                n = cfg.n_agents
-                starts = [self._starts(rng) for rng in rngs]
-                fb = batch.feasible_lengths(np.concatenate(starts), np.tile(cfg.slots, (len(envs), 1)),
-                                            self.fleet.radii[envs].reshape(-1))
-                feasible = [FeasibleBatch(*(x[m * n:(m + 1) * n] for x in fb)) for m in range(len(envs))]
+                episodes, fb = self._fixed_episodes(envs, rngs)
             else:
-                starts = [None] * len(envs)
-            episodes = [self._episode(e, rng, s, cfg.slots, cfg.arrival_time, None, fm)
-                        for e, rng, s, fm in zip(envs.tolist(), rngs, starts, feasible)]
+                episodes, fb = [self._episode(e, rng, None, cfg.slots, cfg.arrival_time, None)
+                                for e, rng in zip(envs.tolist(), rngs)], None
         except BaseException:
             for rng, state in zip(rngs, saved):
                 rng.bit_generator.state = state
             raise
-        self._begin(envs, episodes, fb if feasible[0] is not None else None)
+        self._begin(envs, episodes, fb)
+
+    def _fixed_episodes(self, envs: np.ndarray, rngs: Sequence[np.random.Generator]):
+        """The episodes of ``envs`` with the config's slots, each fleet drawn from its
+        generator, all their feasible sets from one call and their times from
+        :func:`~dubins_env.scenarios.resolve_arrival_times`; returns them and the sets."""
+        cfg, f = self.config, self.fleet
+        m = len(envs)
+        starts = np.array([self._starts(rng) for rng in rngs])  # (m, N, 3)
+        fb = batch.feasible_lengths(starts.reshape(-1, 3), np.tile(cfg.slots, (m, 1)), f.radii[envs].reshape(-1))
+        speeds = f.speeds[envs]
+        t, t_min = resolve_arrival_times(cfg.arrival_time, cfg.arrival_slack, fb, speeds)
+        _check_scale(starts, cfg.slots, float((t * speeds.max(axis=1)).max()))
+        return [_Episode(starts[k], cfg.slots, tk, tm, step_count(tk, cfg.dt), None, None)
+                for k, (tk, tm) in enumerate(zip(t.tolist(), t_min.tolist()))], fb
 
     def _starts(self, rng: np.random.Generator) -> np.ndarray:
         cfg = self.config
@@ -336,10 +352,7 @@ class FormationTask:
             if separation > 0.0:  # the earliest T of a plan that keeps the fleet apart
                 plan = separated_plan(starts, slots, speeds, radii, separation, t if cfg.arrival_slack else None)
                 t = plan.arrival_time
-            reach = max(float(np.abs(starts[:, :2]).max()), float(np.abs(slots[:, :2]).max()))
-            if not (reach <= MAX_MAGNITUDE and t * speeds.max() <= MAX_MAGNITUDE):
-                raise ValueError(f"the episode reaches beyond the supported scale ({MAX_MAGNITUDE:.0e}): poses up to "
-                                 f"{reach:.3g} from the origin, flights of {t * speeds.max():.3g}")
+            _check_scale(starts, slots, t * speeds.max())
             total = step_count(t, cfg.dt)
         except BaseException:
             rng.bit_generator.state = saved

@@ -119,9 +119,11 @@ def test_baselines_drive_the_vector_env_as_they_drive_one_env(name):
 
 
 @pytest.mark.parametrize("kw", [{}, {"reward": "shaped", "feasibility_features": True, "speed": [1.0, 1.5, 0.5, 1, 1, 2]},
-                                {"scenario": "paper-B"}, {"assignment": "optimal", "n_agents": 4}])
+                                {"scenario": "paper-B"}, {"assignment": "optimal", "n_agents": 4},
+                                {"arrival_slack": 0.3, "radius": [1.0, 0.5, 2.0, 1, 1, 1]}, {"arrival_time": 9.0}])
 def test_batched_resets_start_the_same_episodes_as_one_at_a_time(kw):
-    # reset_many draws every fleet, then asks for all their feasible sets in one call
+    # reset_many draws every fleet, then asks for all their feasible sets in one call and
+    # finds their arrival times in numpy (resolve_arrival_times)
     from dubins_env.task import FormationTask, TaskConfig
 
     config = TaskConfig(**kw)
