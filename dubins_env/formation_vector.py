@@ -32,6 +32,11 @@ vehicle), finite, with a boolean ``_key`` mask as Gymnasium's vector envs use th
     obs, info = envs.reset(seed=0)               # obs: (1024, 6, D)
     obs, rew, term, trunc, info = envs.step(envs.action_space.sample())
 
+Resets are batched: when an env needs a new episode and has none ready, the next episodes of
+up to ``PREPARE_AHEAD`` envs (those that end soonest) are drawn from their own generators
+together, with one feasible-set call for all their fleets; each env still gets exactly the
+episodes it would get reset by reset (a test replays them against ``formation_v0``).
+
 Every keyword of ``formation_v0`` works here (``formation``, ``scenario``, ``dt``, ``reward``, ...).
 With ``arrival_time="separated"`` every reset of an env plans its separated paths (about
 0.1 s for 6 vehicles, 0.3 s for 12; ``benchmarks/bench_separation.py``); the batched
@@ -51,6 +56,7 @@ from .adapter import readonly
 from .task import FormationTask, TaskConfig
 
 OBSERVATION_LAYOUTS = ("per_vehicle", "joint")
+PREPARE_AHEAD = 64  # envs whose next episodes are prepared together (see FormationVectorEnv._reset_envs)
 # episode results (and, as before, the arrival time): their ``_key`` mask is True only where
 # the episode ended in this step
 MASKED_BY_FINAL = ("formation_error", "heading_rmse", "shape_error", "success", "position_errors", "heading_errors",
@@ -106,6 +112,7 @@ class FormationVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._rngs = [np.random.default_rng() for _ in range(self.num_envs)]
+        self._ahead: Dict[int, Any] = {}  # env -> its next episode, prepared from its generator
         self._needs_reset = np.ones(self.num_envs, dtype=bool)
         self._ones = np.ones(self.num_envs, dtype=bool)
         self.render_mode = None
@@ -138,6 +145,7 @@ class FormationVectorEnv(VectorEnv):
         for e in chosen:
             if seeds[e] is not None:
                 self._rngs[e] = np.random.default_rng(seeds[e])
+                self._ahead.pop(int(e), None)  # drawn from the generator it replaces
         self._reset_envs(chosen)
         self._needs_reset[mask] = False
         final = np.zeros(self.num_envs, dtype=bool)
@@ -189,8 +197,37 @@ class FormationVectorEnv(VectorEnv):
         return self._observe()
 
     def _reset_envs(self, envs: np.ndarray) -> None:
-        if len(envs):
-            self.task.reset_many(envs, [self._rngs[e] for e in envs])
+        """Start new episodes in ``envs``, from episodes prepared ahead where there are some.
+
+        An env's generator serves only its own resets, so an episode drawn from it early is
+        the episode its next reset would draw. When some env has none ready, the next episodes
+        of up to ``PREPARE_AHEAD`` envs (those whose episodes end soonest) are prepared
+        together, one feasible-set call for all of them."""
+        if not len(envs):
+            return
+        task = self.task
+        if not task.prepares_in_batches:
+            task.reset_many(envs, [self._rngs[e] for e in envs])
+            return
+        missing = [int(e) for e in envs if e not in self._ahead]
+        if missing:
+            f = task.fleet
+            left = f.total_steps - f.steps
+            if self.config.max_cycles is not None:
+                left = np.minimum(left, self.config.max_cycles - task.cycles)
+            taken = np.zeros(self.num_envs, dtype=bool)
+            taken[list(self._ahead)] = True
+            taken[envs] = True
+            others = np.flatnonzero(~taken)
+            soon = others[np.argsort(left[others], kind="stable")[:max(0, PREPARE_AHEAD - len(missing))]].tolist()
+            try:
+                chosen = missing + soon
+                episodes = task.prepare(chosen, [self._rngs[e] for e in chosen])
+            except ValueError:  # let only an env being reset now raise, and at its own reset
+                chosen = missing
+                episodes = task.prepare(chosen, [self._rngs[e] for e in chosen])
+            self._ahead.update(zip(chosen, episodes))
+        task.begin(envs, [self._ahead.pop(int(e)) for e in envs])
 
     def _observe(self) -> np.ndarray:
         obs = self.task.observe()

@@ -288,40 +288,50 @@ class FormationTask:
         starts = None if starts is None else pose_array(starts, n, "starts")
         slots = cfg.slots if slots is None else pose_array(slots, n, "slots")
         spec = cfg.arrival_time if arrival_time is None else check_arrival_time(arrival_time)
-        self._begin(np.array([env]), [self._episode(env, rng, starts, slots, spec, sets)])
+        self.begin([env], [self._episode(env, rng, starts, slots, spec, sets)])
 
     def reset_many(self, envs: Sequence[int], rngs: Sequence[np.random.Generator]) -> None:
         """``reset(e, rng)`` for every ``e`` of ``envs`` with its ``rng`` of ``rngs``, batched:
-        the same episodes to the bit, with the feasible sets of every fleet from one call (with
-        ``assignment="fixed"``). A call that raises leaves every env and generator as they were."""
+        the same episodes to the bit (:meth:`prepare`, then :meth:`begin`). A call that
+        raises leaves every env and generator as they were."""
+        self.begin(envs, self.prepare(envs, rngs))
+
+    @property
+    def prepares_in_batches(self) -> bool:
+        """Whether :meth:`prepare` computes many episodes at once (``assignment="fixed"`` and
+        no separated planning): then preparing episodes ahead saves time."""
+        return self.config.assignment == "fixed" and self.config.arrival_time != "separated"
+
+    def prepare(self, envs: Sequence[int], rngs: Sequence[np.random.Generator]) -> list:
+        """The episodes ``reset(e, rng)`` would start for each ``e`` of ``envs``, drawn from
+        its ``rng`` of ``rngs`` (the generators advance; nothing else changes): with
+        :attr:`prepares_in_batches`, every fleet's feasible sets from one call and their times
+        from :func:`~dubins_env.scenarios.resolve_arrival_times`. Start them with
+        :meth:`begin`. A call that raises leaves every generator as it was."""
         cfg = self.config
         envs = np.asarray(envs, dtype=np.intp)
         saved = [rng.bit_generator.state for rng in rngs]
         try:
-            if cfg.assignment == "fixed" and cfg.arrival_time != "separated" and len(envs) > 1:
-                episodes, fb = self._fixed_episodes(envs, rngs)
-            else:
-                episodes, fb = [self._episode(e, rng, None, cfg.slots, cfg.arrival_time, None)
-                                for e, rng in zip(envs.tolist(), rngs)], None
+            if self.prepares_in_batches and len(envs) > 1:
+                return self._fixed_episodes(envs, rngs)
+            return [self._episode(e, rng, None, cfg.slots, cfg.arrival_time, None) for e, rng in zip(envs.tolist(), rngs)]
         except BaseException:
             for rng, state in zip(rngs, saved):
                 rng.bit_generator.state = state
             raise
-        self._begin(envs, episodes, fb)
 
-    def _fixed_episodes(self, envs: np.ndarray, rngs: Sequence[np.random.Generator]):
-        """The episodes of ``envs`` with the config's slots, each fleet drawn from its
-        generator, all their feasible sets from one call and their times from
-        :func:`~dubins_env.scenarios.resolve_arrival_times`; returns them and the sets."""
+    def _fixed_episodes(self, envs: np.ndarray, rngs: Sequence[np.random.Generator]) -> list:
         cfg, f = self.config, self.fleet
-        m = len(envs)
+        m, n = len(envs), cfg.n_agents
         starts = np.array([self._starts(rng) for rng in rngs])  # (m, N, 3)
         fb = batch.feasible_lengths(starts.reshape(-1, 3), np.tile(cfg.slots, (m, 1)), f.radii[envs].reshape(-1))
         speeds = f.speeds[envs]
         t, t_min = resolve_arrival_times(cfg.arrival_time, cfg.arrival_slack, fb, speeds)
         _check_scale(starts, cfg.slots, float((t * speeds.max(axis=1)).max()))
-        return [_Episode(starts[k], cfg.slots, tk, tm, step_count(tk, cfg.dt), None, None)
-                for k, (tk, tm) in enumerate(zip(t.tolist(), t_min.tolist()))], fb
+        keep = cfg.feasibility_features or cfg.reward == "shaped"  # the sets seed the features
+        return [_Episode(starts[k], cfg.slots, tk, tm, step_count(tk, cfg.dt), None,
+                         FeasibleBatch(*(x[k * n:(k + 1) * n] for x in fb)) if keep else None)
+                for k, (tk, tm) in enumerate(zip(t.tolist(), t_min.tolist()))]
 
     def _starts(self, rng: np.random.Generator) -> np.ndarray:
         cfg = self.config
@@ -359,8 +369,9 @@ class FormationTask:
             raise
         return _Episode(starts, slots, t, t_min, total, plan, feasible)
 
-    def _begin(self, envs: np.ndarray, episodes: list, feasible: Optional[FeasibleBatch] = None) -> None:
-        """Start ``episodes`` in ``envs`` (``feasible``: all their sets in one batch, if at hand)."""
+    def begin(self, envs: Sequence[int], episodes: list) -> None:
+        """Start ``episodes`` (from :meth:`prepare`) in ``envs``."""
+        envs = np.asarray(envs, dtype=np.intp)
         f = self.fleet
         f.poses[envs] = [ep.starts for ep in episodes]
         f.place_slots(envs, np.array([ep.slots for ep in episodes]))
@@ -376,9 +387,7 @@ class FormationTask:
         self._collide(envs)  # contacts at the start do not count
         f.record_arrivals(envs)
         if self.config.feasibility_features or self.config.reward == "shaped":
-            if feasible is None:
-                feasible = FeasibleBatch(*(np.concatenate(x) for x in zip(*(ep.feasible for ep in episodes))))
-            self._refresh(envs, feasible)
+            self._refresh(envs, FeasibleBatch(*(np.concatenate(x) for x in zip(*(ep.feasible for ep in episodes)))))
 
     def _collide(self, envs: np.ndarray, durations: Optional[np.ndarray] = None, hits=None) -> np.ndarray:
         """Contacts that began in each of ``envs`` (see :class:`~dubins_env.collisions.Collisions`)."""

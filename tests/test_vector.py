@@ -143,3 +143,45 @@ def test_batched_resets_start_the_same_episodes_as_one_at_a_time(kw):
     with pytest.raises(AttributeError):
         batched.reset_many([0, 3, 6], rngs)
     assert [r.bit_generator.state for r in rngs[:2]] == states and np.array_equal(batched.fleet.poses, before)
+
+
+def test_episodes_prepared_ahead_are_the_episodes_each_env_would_draw():
+    # the vector env prepares the next episodes of the envs that end soonest, PREPARE_AHEAD at a
+    # time, from their own generators: every env must still replay one env reset by reset,
+    # through autoresets, a masked reset that keeps the generators and one that reseeds
+    from dubins_env import formation_vector
+
+    num, cycles = 5, 7
+    envs = FormationVectorEnv(num_envs=num, n_agents=6, max_cycles=cycles, reward="shaped")
+    obs, _ = envs.reset(seed=20)
+    singles = [formation_v0.parallel_env(max_cycles=cycles, reward="shaped") for _ in range(num)]
+    for i, env in enumerate(singles):
+        env.np_random = np.random.default_rng(20 + i)
+        env.reset()
+    rng = np.random.default_rng(1)
+    ended = np.zeros(num, dtype=bool)
+    prepared, reseeded = 0, False
+    for t in range(60):
+        reseed = t >= 30 and not reseeded and bool(envs._ahead)  # an env with an episode ready
+        if t == 20 or reseed:  # env 1 restarts from its generator; later one is reseeded
+            e = min(envs._ahead) if reseed else 1
+            mask = np.zeros(num, dtype=bool)
+            mask[e] = True
+            seed = [99 if i == e else None for i in range(num)] if reseed else None
+            obs, _ = envs.reset(seed=seed, options={"reset_mask": mask})
+            if reseed:
+                singles[e].np_random = np.random.default_rng(99)
+                reseeded = True
+            singles[e].reset()
+            ended[e] = False
+        prepared = max(prepared, len(envs._ahead))
+        actions = rng.uniform(-1, 1, (num, 6)).astype(np.float32)
+        obs, rew, term, trunc, info = envs.step(actions)
+        for i, env in enumerate(singles):
+            if ended[i]:  # NEXT_STEP: this step reset env i
+                o, _ = env.reset()
+            else:
+                o, *_ = env.step({a: actions[i, k:k + 1] for k, a in enumerate(env.possible_agents)})
+            assert np.array_equal(np.stack([o[a] for a in env.possible_agents]), obs[i]), (t, i)
+        ended = term | trunc
+    assert reseeded and formation_vector.PREPARE_AHEAD >= num and prepared == num - 1  # all others were ready
