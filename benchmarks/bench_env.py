@@ -2,10 +2,11 @@
 
     python benchmarks/bench_env.py [--seconds 3] [--plot FILE]
 
-Every row runs in this one process with random actions (a bank of 64 random action
-batches drawn before timing, cycled) and collisions on (numpy decides disc contacts,
-pymunk only discs against obstacles), in alternating rounds so that each pair sees the
-same machine noise; medians are compared.
+Every row uses random actions (a bank of 64 random action batches drawn before timing,
+cycled) with collisions on (numpy decides disc contacts, pymunk only discs against
+obstacles). The compared rows run in one worker process each, built once and timed one at a
+time in five alternating rounds, so that all see the same machine noise; medians are
+compared.
 
 1. ``formation_v0.parallel_env(n_agents=6)`` against MPE2 ``simple_spread_v3.parallel_env(N=6)``.
 2. ``FormationVectorEnv(1024, 6)``, its autoresets included (about 4 envs start a new
@@ -22,6 +23,7 @@ the CPU build, then ``pip install '.[bench]'``).
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import time
 
 import numpy as np
@@ -147,13 +149,38 @@ def parallel_rate(seconds: float, n_agents: int = 6, formation: str = "triangle"
     return timed(parallel_stepper(n_agents, formation), seconds)
 
 
+def _serve(conn, factory: str, args: tuple) -> None:
+    """A worker process: build one stepper, then time it for as long as it is asked."""
+    stepper = globals()[factory](*args)
+    conn.send(stepper is not None)
+    while (seconds := conn.recv()) is not None:
+        conn.send(timed(stepper, seconds))
+
+
 def side_by_side(steppers: dict, seconds: float, rounds: int = 5) -> dict:
-    """Steps per second of each stepper (None: not installed), timed in alternating rounds so
-    that all see the same machine noise; the medians, None for the missing ones."""
-    rates = {name: [] for name, step in steppers.items() if step is not None}
+    """Steps per second of each stepper, given as ``name: (factory, args)``, each in its own
+    process (one runtime's threads and caches cannot slow another down: after JAX has run in
+    a process, numpy in it was up to a quarter slower) and timed one at a time in alternating
+    rounds, so that all see the same machine noise; the medians, None for a peer not installed."""
+    context = multiprocessing.get_context("spawn")
+    workers = {}
+    for name, (factory, args) in steppers.items():
+        mine, theirs = context.Pipe()
+        process = context.Process(target=_serve, args=(theirs, factory, args), daemon=True)
+        process.start()
+        if mine.recv():
+            workers[name] = (mine, process)
+        else:
+            mine.send(None)
+            process.join()
+    rates = {name: [] for name in workers}
     for _ in range(rounds):
-        for name in rates:
-            rates[name].append(timed(steppers[name], seconds / rounds))
+        for name, (conn, _) in workers.items():
+            conn.send(seconds / rounds)
+            rates[name].append(conn.recv())
+    for conn, process in workers.values():
+        conn.send(None)
+        process.join()
     return {name: float(np.median(rates[name])) if name in rates else None for name in steppers}
 
 
@@ -175,7 +202,7 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=3.0)
     parser.add_argument("--plot", help="save the scaling curves (needs matplotlib)")
     args = parser.parse_args()
-    single = side_by_side({"mpe2": mpe2_stepper(), "ours": parallel_stepper()}, 2 * args.seconds)
+    single = side_by_side({"mpe2": ("mpe2_stepper", ()), "ours": ("parallel_stepper", ())}, 2 * args.seconds)
     peer, ours = single["mpe2"], single["ours"]
     print(f"{'environment':<58}{'env steps/s':>14}{'agent steps/s':>16}{'ours / peer':>12}")
     print(f"{'formation_v0.parallel_env (6 vehicles)':<58}{ours:>14,.0f}{6 * ours:>16,.0f}{'':>12}")
@@ -186,7 +213,8 @@ def main() -> None:
     else:
         print("  (mpe2 not installed: pip install '.[bench]')")
     e = 1024
-    batched = side_by_side({"ours": vector_stepper(e), "jaxmarl": jaxmarl_stepper(e), "vmas": vmas_stepper(e)},
+    batched = side_by_side({"ours": ("vector_stepper", (e,)), "jaxmarl": ("jaxmarl_stepper", (e,)),
+                            "vmas": ("vmas_stepper", (e,))},
                            3 * args.seconds)
     mine = batched["ours"] * e
     print(f"{f'FormationVectorEnv({e}, 6), autoresets included':<58}{mine:>14,.0f}{6 * mine:>16,.0f}{'':>12}")

@@ -67,14 +67,18 @@ def random_starts(
     points = []  # the first SMALL_FLEET positions again, as Python floats
     for _ in range(max_tries * n + 1000):
         x, y = uniform(xmin, xmax), uniform(ymin, ymax)
-        if placed:
-            if placed <= SMALL_FLEET:  # Python floats: faster than numpy calls on a handful
-                if any((px - x) * (px - x) + (py - y) * (py - y) < sep2 for px, py in points):
-                    continue
-            else:
-                dx, dy = out[:placed, 0] - x, out[:placed, 1] - y
-                if np.min(dx * dx + dy * dy) < sep2:
-                    continue
+        if placed <= SMALL_FLEET:  # Python floats: faster than numpy calls on a handful
+            close = False
+            for px, py in points:
+                if (px - x) * (px - x) + (py - y) * (py - y) < sep2:
+                    close = True
+                    break
+            if close:
+                continue
+        else:
+            dx, dy = out[:placed, 0] - x, out[:placed, 1] - y
+            if np.min(dx * dx + dy * dy) < sep2:
+                continue
         out[placed] = (x, y, uniform(0.0, 2 * math.pi))
         if placed < SMALL_FLEET:
             points.append((x, y))

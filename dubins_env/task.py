@@ -466,9 +466,9 @@ class FormationTask:
             rewards = np.zeros((len(envs), cfg.n_agents))
         if np.count_nonzero(terminated):
             # the slot is a pose: miss it in position (in turning radii) or in heading (radians)
-            pos, head = f.slot_errors()
             ended = envs[terminated]
-            rewards[terminated] -= pos[ended] / f.radii[ended] + cfg.heading_weight * head[ended]
+            pos, head = f.slot_errors(ended)
+            rewards[terminated] -= pos / f.radii[ended] + cfg.heading_weight * head
         if hits is not None:
             rewards -= cfg.collision_penalty * hits
         self.done[sel] = terminated | truncated
