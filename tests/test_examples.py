@@ -17,3 +17,14 @@ def test_bench_planners_runs_on_a_small_budget():
     proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_planners.py"), "--queries", "200", "--batch", "2000"],
                           check=True, cwd=ROOT, capture_output=True, text=True)
     assert "planners.shortest_path" in proc.stdout and "queries/s" in proc.stdout
+
+
+def test_bench_env_runs_on_a_small_budget():
+    # every row runs (the peers that are not installed are named with their install command),
+    # each compared stepper in its own worker process
+    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_env.py"), "--seconds", "0.05"],
+                          check=True, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    out = proc.stdout
+    assert "FormationVectorEnv(1024, 6), autoresets included" in out and "1000 vehicles" in out
+    for peer in ("mpe2", "jaxmarl", "vmas"):
+        assert peer in out.lower()
