@@ -5,6 +5,13 @@ The same closed forms and tolerances as the scalar API (:mod:`planners.words`,
 queries. ``starts`` and ``goals`` are ``(M, 3)`` arrays of poses ``(x, y, theta)``;
 ``radius`` is a number or an ``(M,)`` array. Answers agree with the scalar functions to
 1e-12 (the tests check random and degenerate inputs).
+
+How it is fast: the words are computed four (CSC) or two (CCC solutions) at a time in
+``(k, M)`` arrays, mostly in place; each sine and cosine is taken once (numpy's float64
+``sin`` and ``cos`` cost ten times an ``arctan2`` here); what is rare is done only on the
+queries it concerns (snapping, goals straight ahead, ties, the gaps of nabla-O); and
+masks that select many scattered queries are replaced by arithmetic, which numpy runs
+without a branch per element. Large batches are split into a few blocks on a thread pool.
 """
 
 from __future__ import annotations
@@ -30,8 +37,9 @@ _WORKERS = max(1, min(4, os.cpu_count() or 1))
 _pool = None
 
 
-def _map_chunks(func, s, g, r) -> list:
-    """``func`` over blocks of the queries, on a thread pool (numpy releases the GIL).
+def _map_chunks(func, s, g, r, outs) -> None:
+    """``func(s, g, r, outs)`` over blocks of the queries, each writing its slice of the
+    output arrays ``outs``, on a thread pool (numpy releases the GIL).
 
     Blocks are large (one per worker, within ``_CHUNK .. _MAX_CHUNK``): each array call
     releases and retakes the GIL, and with small blocks the threads queue for it instead of
@@ -40,11 +48,17 @@ def _map_chunks(func, s, g, r) -> list:
     global _pool
     m = s.shape[0]
     if m <= 2 * _CHUNK:
-        return [func(s, g, r)]
+        func(s, g, r, outs)
+        return
     if _pool is None:
         _pool = ThreadPoolExecutor(max_workers=_WORKERS)
     size = min(max(_CHUNK, -(-m // _WORKERS)), _MAX_CHUNK)
-    return list(_pool.map(lambda k: func(s[k:k + size], g[k:k + size], r[k:k + size]), range(0, m, size)))
+
+    def block(k):
+        part = slice(k, k + size)
+        func(s[part], g[part], r[part], [out[part] for out in outs])
+
+    list(_pool.map(block, range(0, m, size)))
 
 
 def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -80,42 +94,144 @@ def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]
 _INV_2PI = 1.0 / TWO_PI
 
 
-def _norm(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    # sqrt(x^2 + y^2): np.hypot is ten times slower here, and within 1 ulp of it
-    return np.sqrt(x * x + y * y)
+def _snap_bounds() -> Tuple[float, float]:
+    """``(lo, hi)`` such that ``abs(a - pi) > pi - SNAP`` exactly when ``a <= lo`` or
+    ``a >= hi``: the rounded ``a - pi`` grows with ``a``, so each side of the test is one
+    comparison of ``a`` (found by bisection over the doubles, the test evaluated as numpy
+    evaluates it)."""
+    limit = math.pi - SNAP
+
+    def first(pred, lo, hi):  # the least double in (lo, hi] where pred holds (it holds at hi, not at lo)
+        a, b = (int(n) for n in np.array([lo, hi]).view(np.int64))  # non-negative doubles sort as their bits
+        while b - a > 1:
+            mid = (a + b) // 2
+            a, b = (a, mid) if pred(float(np.int64(mid).view(np.float64))) else (mid, b)
+        return float(np.int64(b).view(np.float64))
+
+    above = first(lambda a: a - math.pi > limit, TWO_PI - 1e-9, TWO_PI)
+    below = math.nextafter(first(lambda a: not (a - math.pi < -limit), 0.0, 1e-9), 0.0)
+    return below, above
 
 
-def _mod(a: np.ndarray) -> np.ndarray:
-    # a - 2 pi floor(a / 2 pi) is np.mod without its sign fix-ups; a result that rounds to
-    # 2 pi is snapped to 0 with the rest
-    a = a - TWO_PI * np.floor(a * _INV_2PI)
-    a[np.abs(a - np.pi) > np.pi - SNAP] = 0.0
-    return a
+_MOD_LO, _MOD_HI = _snap_bounds()
+
+
+def _mod(a: np.ndarray, out=None) -> np.ndarray:
+    """``a`` modulo 2 pi (``a - 2 pi floor(a / 2 pi)``: np.mod without its sign fix-ups),
+    snapped to 0 within SNAP of 0 or 2 pi; a result that rounds to 2 pi is snapped with
+    the rest. ``out`` may be ``a``."""
+    k = a * _INV_2PI
+    np.floor(k, out=k)
+    k *= TWO_PI
+    out = np.subtract(a, k, out=out)
+    snap = out <= _MOD_LO  # abs(out - pi) > pi - SNAP, two comparisons cheaper
+    snap |= out >= _MOD_HI
+    np.copyto(out, 0.0, where=snap)  # rare, so the masked copy is cheap
+    return out
 
 
 def _mod_middle(a: np.ndarray) -> np.ndarray:
-    a = a - TWO_PI * np.floor(a * _INV_2PI)
+    """A CCC middle arc modulo 2 pi: a near-loop is real, so only snapped at 0 (in place)."""
+    k = a * _INV_2PI
+    np.floor(k, out=k)
+    k *= TWO_PI
+    a -= k
     a[(a < SNAP) | (a >= TWO_PI)] = 0.0
     return a
+
+
+class _Frame(NamedTuple):
+    """The goals in the starts' frames at unit radius, as the words see them.
+
+    ``X, Y, b``: :func:`relative`'s answer. ``dl``, ``dr``: the distances of the left
+    centres and of the right centres of start and goal (the regions O4, O5). ``wb`` and
+    the centre offsets ``vx, vy`` with their lengths ``d`` (``(4, M)``, rows in the order
+    of :data:`_OFFSETS`) are the words' own: a goal straight ahead has its ``Y`` and
+    heading set to 0 for them (:func:`_ahead`)."""
+
+    X: np.ndarray
+    Y: np.ndarray
+    b: np.ndarray
+    dl: np.ndarray
+    dr: np.ndarray
+    wb: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    d: np.ndarray
+
+
+# the goal's turning centre minus the start's, for the CSC words in LABELS order: LL (LSL,
+# and LRL), RR (RSR, and RLR), LR (LSR), RL (RSL)
+_OFFSETS = ("LL", "RR", "LR", "RL")
+
+
+def _offsets(X, Y, sb, cb):
+    """The centre offsets ``vx, vy`` (4, M) of :data:`_OFFSETS` and their lengths ``d``,
+    with the roundings of :func:`planners.words._centre_offset`."""
+    m = len(X)
+    vx, vy = np.empty((4, m)), np.empty((4, m))
+    np.subtract(X, sb, out=vx[0])
+    np.add(X, sb, out=vx[1])
+    vx[2], vx[3] = vx[1], vx[0]
+    left, right = Y + cb, Y - cb  # the goal's left and right centres, y
+    np.subtract(left, 1.0, out=vy[0])
+    np.add(right, 1.0, out=vy[1])
+    np.subtract(right, 1.0, out=vy[2])
+    np.add(left, 1.0, out=vy[3])
+    d = vx * vx
+    d += vy * vy
+    np.sqrt(d, out=d)  # np.hypot is ten times slower here, and within 1 ulp of it
+    return vx, vy, d
+
+
+def _frame(starts: np.ndarray, goals: np.ndarray, r: np.ndarray) -> _Frame:
+    """:func:`relative` and the words' centre offsets, each sine and cosine taken once."""
+    dx = goals[:, 0] - starts[:, 0]
+    dx /= r
+    dy = goals[:, 1] - starts[:, 1]
+    dy /= r
+    theta = np.ascontiguousarray(starts[:, 2])  # trig on a strided column is several times slower
+    c, s = np.cos(theta), np.sin(theta)
+    X = c * dx
+    X += s * dy
+    Y = c * dy
+    Y -= s * dx  # -s dx + c dy, rounded the same
+    b = goals[:, 2] - starts[:, 2]
+    k = b * _INV_2PI
+    np.round(k, out=k)
+    k *= TWO_PI
+    b -= k  # in [-pi, pi], small ones keep their precision
+    b[np.abs(b) < SNAP] = 0.0
+    b += TWO_PI * (b < 0.0)  # arithmetic, not a mask: half the queries are negative
+    np.multiply(X, X, out=k)
+    k += Y * Y
+    at = k < SNAP * SNAP
+    X[at] = 0.0
+    Y[at] = 0.0
+    sb, cb = np.sin(b), np.cos(b)
+    vx, vy, d = _offsets(X, Y, sb, cb)
+    _snap_centres(X, Y, b, sb, cb, vx, vy, d, at)
+    dl, dr, wb = d[0], d[1], b
+    ahead = _ahead(X, Y, b)
+    if ahead.size:  # the words see Y = 0 and heading 0, the regions the goal as it is
+        dl, dr, wb = dl.copy(), dr.copy(), b.copy()
+        wb[ahead] = 0.0
+        zero = np.zeros(len(ahead))
+        vx[:, ahead], vy[:, ahead], d[:, ahead] = _offsets(X[ahead], zero, zero, zero + 1.0)
+    return _Frame(X, Y, b, dl, dr, wb, vx, vy, d)
 
 
 def relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray):
     """Goals in the starts' frames at unit radius: ``(X, Y, b)`` arrays, b in [0, 2 pi),
     canonical within SNAP as in :func:`planners.words.relative`."""
-    dx = (goals[:, 0] - starts[:, 0]) / r
-    dy = (goals[:, 1] - starts[:, 1]) / r
-    theta = np.ascontiguousarray(starts[:, 2])  # trig on a strided column is several times slower
-    c, s = np.cos(theta), np.sin(theta)
-    X, Y = c * dx + s * dy, -s * dx + c * dy
-    diff = goals[:, 2] - starts[:, 2]
-    b = diff - TWO_PI * np.round(diff * _INV_2PI)  # in [-pi, pi], small ones keep their precision
-    b[np.abs(b) < SNAP] = 0.0
-    b += TWO_PI * (b < 0.0)
-    at = X * X + Y * Y < SNAP * SNAP
-    X[at] = 0.0
-    Y[at] = 0.0
-    _snap_centres(X, Y, b, ~at)
-    return X, Y, b
+    return _frame(starts, goals, r)[:3]
+
+
+def _ahead(X, Y, b) -> np.ndarray:
+    """The queries whose goal is straight ahead (as in :func:`planners.words.word_params`)."""
+    rows = np.flatnonzero((b < SNAP) | (b > TWO_PI - SNAP))
+    x = X[rows]
+    return rows[(x > 0.0) & (np.abs(Y[rows]) <= STRAIGHT_SNAP * np.maximum(1.0, x))]
 
 
 def _undone(X, Y, sb, cb) -> np.ndarray:
@@ -134,150 +250,193 @@ def _undone(X, Y, sb, cb) -> np.ndarray:
     return (near >= 2) & ~coincident & inexact
 
 
-def _snap_centres(X, Y, b, where) -> None:
-    """:func:`planners.words.snap_centres`, in place, on the queries ``where``."""
-    sb, cb = np.sin(b), np.cos(b)
-    X0, Y0 = X.copy(), Y.copy()
-    moved = np.zeros(len(X), dtype=bool)
+def _norm(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    return np.sqrt(x * x + y * y)
+
+
+def _snap_centres(X, Y, b, sb, cb, vx, vy, d, at) -> None:
+    """:func:`planners.words.snap_centres`, in place, on the queries not ``at`` the start;
+    the offsets ``vx, vy, d`` of the queries it moves are computed again.
+
+    Only a query with a centre distance within ``_CENTRE_WINDOW`` of 0, 2 or 4 can move (the
+    first move needs one, in the distances as they are), so only those few are projected."""
+    near = np.abs(d - 2.0)
+    near[:2] -= 2.0  # LL and RR are near 0 or 4: both 2 from 2
+    np.abs(near[:2], out=near[:2])
+    rows = np.flatnonzero(near.min(axis=0) <= 2.0 * _CENTRE_WINDOW)
+    rows = rows[~at[rows]]
+    if not rows.size:
+        return
+    x, y, sb, cb = X[rows], Y[rows], sb[rows], cb[rows]
+    x0, y0 = x.copy(), y.copy()
+    moved = np.zeros(len(x), dtype=bool)
     for start_side, goal_side, distance in CENTRE_SNAPS:
-        vx, vy = _centre_offset(X, Y, sb, cb, start_side, goal_side)
-        d = _norm(vx, vy)
-        near = where & (np.abs(d - distance) <= _CENTRE_WINDOW) & (d != distance)
+        ox, oy = _centre_offset(x, y, sb, cb, start_side, goal_side)
+        dist = _norm(ox, oy)
+        close = (np.abs(dist - distance) <= _CENTRE_WINDOW) & (dist != distance)
         if (start_side, goal_side, distance) == ("L", "L", 0.0):  # words._right_is_nearer
-            right = _norm(*_centre_offset(X, Y, sb, cb, "R", "R"))
-            near &= ~((right < d) | ((right == d) & (sb < 0.0)))
-        if near.any():
-            idx = np.flatnonzero(near)
-            k = -1.0 if distance == 0.0 else (distance - d[idx]) / d[idx]
-            X[idx] += k * vx[idx]
-            Y[idx] += k * vy[idx]
-            moved[idx] = True
+            right = _norm(*_centre_offset(x, y, sb, cb, "R", "R"))
+            close &= ~((right < dist) | ((right == dist) & (sb < 0.0)))
+        k = -1.0 if distance == 0.0 else (distance - dist[close]) / dist[close]
+        x[close] += k * ox[close]
+        y[close] += k * oy[close]
+        moved |= close
     # the rare queries whose projections undid each other: the scalar code, query by query
-    rows = np.flatnonzero(moved)
-    for i in rows[_undone(X[rows], Y[rows], sb[rows], cb[rows])]:
-        X[i], Y[i] = snap_centres(float(X0[i]), float(Y0[i]), float(b[i]))
+    for i in np.flatnonzero(moved)[_undone(x[moved], y[moved], sb[moved], cb[moved])]:
+        x[i], y[i] = snap_centres(float(x0[i]), float(y0[i]), float(b[rows[i]]))
+    X[rows], Y[rows] = x, y
+    vx[:, rows], vy[:, rows], d[:, rows] = _offsets(x, y, sb, cb)
 
 
-def _csc_same(vx, vy, b, left):
-    d = _norm(vx, vy)
-    same = d < SNAP
-    psi = np.arctan2(vy, vx)
-    if left:
-        t, q = _mod(psi), _mod(b - psi)
-        t[same] = _mod(b[same])
-    else:
-        t, q = _mod(-psi), _mod(psi - b)
-        t[same] = _mod(-b[same])
-    q[same] = 0.0
-    return t, np.where(same, 0.0, d), q
+def _csc(f: _Frame, t, p, q) -> None:
+    """The four CSC words of :data:`_OFFSETS` into ``t, p, q`` (4, M): arc, straight, arc
+    (NaN where LSR or RSL does not exist)."""
+    vx, vy, d, b = f.vx, f.vy, f.d, f.wb
+    psi = np.empty_like(t)
+    np.arctan2(vy[:2], vx[:2], out=psi[:2])
+    # LSR, RSL: psi = atan2(vy, vx) +- atan2(2, p), as one atan2 of the product (or
+    # quotient) of the two vectors. The straight p is NaN where the circles overlap (no
+    # word: the NaN runs through to t and q), 0 within SNAP of tangency (sqrt would turn
+    # the rounding of d into a straight of ~1e-8 and an arbitrary extra segment)
+    cross = p[2:]
+    with np.errstate(invalid="ignore"):
+        np.multiply(d[2:], d[2:], out=cross)
+        cross -= 4.0
+        np.sqrt(cross, out=cross)
+    tangent = (d[2:] >= 2.0 - SNAP) & (d[2:] < 2.0 + SNAP)
+    cross[tangent] = 0.0
+    y2, x2 = vy[2:] * cross, vx[2:] * cross
+    y2[0] += 2.0 * vx[2]
+    y2[1] -= 2.0 * vx[3]
+    x2[0] -= 2.0 * vy[2]
+    x2[1] += 2.0 * vy[3]
+    np.arctan2(y2, x2, out=psi[2:])
+    # the first arc turns by psi (L) or -psi (R); the last by b - psi (LSL, RSL) or psi - b
+    np.negative(psi[1::2], out=t[1::2])
+    t[::2] = psi[::2]
+    _mod(t, out=t)
+    np.subtract(b, psi[0], out=q[0])
+    np.subtract(psi[1:3], b, out=q[1:3])
+    np.subtract(b, psi[3], out=q[3])
+    _mod(q, out=q)
+    p[:2] = d[:2]
+    for k, sign in ((0, 1.0), (1, -1.0)):  # LSL, RSR: goal on the start's turning circle, a pure arc
+        same = np.flatnonzero(d[k] < SNAP)
+        if same.size:
+            t[k, same] = _mod(sign * b[same])
+            p[k, same] = 0.0
+            q[k, same] = 0.0
 
 
-def _csc_cross(vx, vy, b, left_first):
-    d = _norm(vx, vy)
-    p = np.where(d < 2.0 + SNAP, 0.0, np.sqrt(np.maximum(d * d - 4.0, 0.0)))
-    # psi = atan2(vy, vx) +- atan2(2, p), as one atan2 of the product (or quotient) of the two vectors
-    if left_first:
-        psi = np.arctan2(vy * p + 2.0 * vx, vx * p - 2.0 * vy)
-        t, q = _mod(psi), _mod(psi - b)
-    else:
-        psi = np.arctan2(vy * p - 2.0 * vx, vx * p + 2.0 * vy)
-        t, q = _mod(-psi), _mod(b - psi)
-    missing = d < 2.0 - SNAP
-    for arr in (t, p, q):
-        arr[missing] = np.nan
-    return t, p, q
+def _ccc(f: _Frame, left: bool):
+    """Both solutions (rows: sign +1 and -1 of the middle circle's offset) of LRL (``left``)
+    or RLR, for the queries ``idx`` whose outer centres are within 4r: ``idx, t, p, q``.
 
-
-def _ccc(c1y: float, c2x, c2y, b, left_outer, compact: bool = False):
-    """Both solutions. The middle circle's centre is at 2r from both outer centres, at angle
-    ``theta_v +- alpha`` from the first (``alpha = acos(D / 4)``) and ``theta_v + pi -+ alpha``
-    from the second, so one atan2 and one acos give every arc. Only queries whose centres
-    are within 4r are computed; the others are NaN, or with ``compact`` left out: then the
-    result is ``(idx, solutions)``, the solutions of the queries ``idx`` only."""
-    vx, vy = c2x, c2y - c1y
-    d = _norm(vx, vy)
-    idx = np.flatnonzero(d <= 4.0 + SNAP)
-    m = len(d)
-    out = []
-    if len(idx) < m:
-        vx, vy, d, b = vx[idx], vy[idx], d[idx], b[idx]
-    same = d < SNAP
+    The middle circle's centre is at 2r from both outer centres, at angle ``theta_v +-
+    alpha`` from the first (``alpha = acos(D / 4)``) and ``theta_v + pi -+ alpha`` from
+    the second, so one atan2 and one acos give every arc."""
+    row = 0 if left else 1
+    idx = np.flatnonzero(f.d[row] <= 4.0 + SNAP)
+    vx, vy, d, b = f.vx[row, idx], f.vy[row, idx], f.d[row, idx], f.wb[idx]
     theta_v = np.arctan2(vy, vx)
     alpha = np.arccos(np.minimum(0.25 * d, 1.0))
-    for sign in (1.0, -1.0):
-        to_mid = theta_v + sign * alpha  # direction from the first centre to the middle one
-        from_second = theta_v + np.pi - sign * alpha  # from the second centre to the middle one
-        if left_outer:
-            psi1, psi2 = to_mid + 0.5 * np.pi, from_second + 0.5 * np.pi
-            t, p, q = _mod(psi1), _mod_middle(psi1 - psi2), _mod(b - psi2)
-            t[same] = _mod(b[same])
-        else:
-            psi1, psi2 = to_mid - 0.5 * np.pi, from_second - 0.5 * np.pi
-            t, p, q = _mod(-psi1), _mod_middle(psi2 - psi1), _mod(psi2 - b)
-            t[same] = _mod(-b[same])
-        p[same] = 0.0 if sign > 0 else TWO_PI
-        q[same] = 0.0
-        if len(idx) < m and not compact:
-            full = []
-            for arr in (t, p, q):
-                spread = np.full(m, np.nan)
-                spread[idx] = arr
-                full.append(spread)
-            t, p, q = full
-        out.append((t, p, q))
-    return (idx, out) if compact else out
+    psi1 = np.empty((2, len(idx)))  # direction from the first centre to the middle one
+    np.add(theta_v, alpha, out=psi1[0])
+    np.subtract(theta_v, alpha, out=psi1[1])
+    theta_v += np.pi
+    psi2 = np.empty_like(psi1)  # from the second centre to the middle one
+    np.subtract(theta_v, alpha, out=psi2[0])
+    np.add(theta_v, alpha, out=psi2[1])
+    quarter = 0.5 * np.pi if left else -0.5 * np.pi
+    psi1 += quarter
+    psi2 += quarter
+    if left:
+        t, p, q = _mod(psi1), _mod_middle(psi1 - psi2), _mod(b - psi2)
+    else:
+        t, p, q = _mod(-psi1), _mod_middle(psi2 - psi1), _mod(psi2 - b)
+    same = np.flatnonzero(d < SNAP)  # coincident outer circles: pure arc, or arc plus a loop of the middle circle
+    if same.size:
+        t[:, same] = _mod(b[same] if left else -b[same])
+        p[0, same], p[1, same] = 0.0, TWO_PI
+        q[:, same] = 0.0
+    return idx, t, p, q
 
 
-def _words(X: np.ndarray, Y: np.ndarray, b: np.ndarray, compact: bool = False) -> list:
-    """The eight candidates as a list of ``(t, p, q)`` arrays, NaN where a word does not exist.
+def _all_words(f: _Frame):
+    """The eight candidates of LABELS as ``t, p, q`` and their lengths ``L``, (8, M) arrays,
+    NaN where a word does not exist."""
+    m = len(f.X)
+    t, p, q, lengths = np.empty((4, 8, m))
+    _csc(f, t[:4], p[:4], q[:4])
+    t[4:], p[4:], q[4:] = np.nan, np.nan, np.nan
+    for row, left in ((4, True), (6, False)):
+        idx, ti, pi, qi = _ccc(f, left)
+        for k in range(2):
+            t[row + k, idx], p[row + k, idx], q[row + k, idx] = ti[k], pi[k], qi[k]
+    np.add(t, p, out=lengths)
+    lengths += q
+    return t, p, q, lengths
 
-    With ``compact`` the CCC words come as ``(idx, (t, p, q))``: computed for the queries
-    ``idx`` only, whose outer centres are close enough for one."""
-    ahead = (X > 0.0) & (np.abs(Y) <= STRAIGHT_SNAP * np.maximum(1.0, X)) & ((b < SNAP) | (b > TWO_PI - SNAP))
-    if ahead.any():
-        Y, b = Y.copy(), b.copy()
-        Y[ahead] = 0.0
-        b[ahead] = 0.0
+
+def _words(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> list:
+    """The eight candidates for goals ``(X, Y, b)`` (as :func:`relative` gives them) as a
+    list of ``(t, p, q)`` arrays, NaN where a word does not exist."""
     sb, cb = np.sin(b), np.cos(b)
-    glx, gly = X - sb, Y + cb
-    grx, gry = X + sb, Y - cb
-    lrl = _ccc(1.0, glx, gly, b, True, compact)
-    rlr = _ccc(-1.0, grx, gry, b, False, compact)
-    csc = [
-        _csc_same(glx, gly - 1.0, b, True),
-        _csc_same(grx, gry + 1.0, b, False),
-        _csc_cross(grx, gry - 1.0, b, True),
-        _csc_cross(glx, gly + 1.0, b, False),
-    ]
-    if compact:
-        return csc + [(lrl[0], w) for w in lrl[1]] + [(rlr[0], w) for w in rlr[1]]
-    return csc + [lrl[0], lrl[1], rlr[0], rlr[1]]
+    vx, vy, d = _offsets(X, Y, sb, cb)
+    ahead = _ahead(X, Y, b)
+    wb = b
+    if ahead.size:
+        wb = b.copy()
+        wb[ahead] = 0.0
+        zero = np.zeros(len(ahead))
+        vx[:, ahead], vy[:, ahead], d[:, ahead] = _offsets(X[ahead], zero, zero, zero + 1.0)
+    t, p, q, _ = _all_words(_Frame(X, Y, b, d[0], d[1], wb, vx, vy, d))
+    for a in (t, p, q):  # numpy's own NaN, not the one arithmetic made of a missing straight
+        a[np.isnan(a)] = np.nan
+    return [(t[k], p[k], q[k]) for k in range(8)]
 
 
-def _lengths(words: list) -> np.ndarray:
-    out = np.empty((8, len(words[0][0])))
-    for k, (t, p, q) in enumerate(words):
-        np.add(t, p, out=out[k])
-        out[k] += q
-    return out
+def _major(lengths: np.ndarray, p: np.ndarray, out=None) -> np.ndarray:
+    """CCC ``lengths`` with the words of a minor middle arc ``p`` left out (inf or NaN;
+    see planners.dubins.can_be_shortest): divided by ``p > pi``, which is 1 or 0, since a
+    mask that picks a third of the queries at random costs more than the division."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.divide(lengths, p > np.pi, out=out)
 
 
-def _contenders(words: list, lengths: np.ndarray) -> np.ndarray:
-    """Lengths with CCC words of a minor middle arc left out (see planners.dubins.can_be_shortest)."""
-    out = lengths.copy()
-    for k in range(4, 8):
-        out[k][~(words[k][1] > np.pi)] = np.nan
-    return out
+# the index of the one set bit of a byte, -1 where several are set
+_ONE_BIT = np.full(256, -1, dtype=np.intp)
+_ONE_BIT[1 << np.arange(8)] = np.arange(8)
 
 
-def _best(words: list, lengths: np.ndarray):
-    """Index (M,) of the shortest candidate with the scalar tie-break, and its length."""
-    lengths = _contenders(words, lengths)
-    lmin = np.nanmin(lengths, axis=0)
+def _best(t, p, q, lengths):
+    """Index (M,) of the shortest candidate with the scalar tie-break, and its length.
+
+    The tie-break (fewest non-zero segments, then LABELS order) only matters where two
+    candidates are within SHORTEST_TIE: elsewhere the index is that of the one candidate
+    in reach, read from a byte of flags."""
+    lengths = lengths.copy()
+    _major(lengths[4:], p[4:], out=lengths[4:])
+    lmin = np.fmin.reduce(lengths, axis=0)
     tie = SHORTEST_TIE * (1.0 + lmin)
-    nonzero = np.array([(t > 0.0).astype(np.int8) + (p > 0.0) + (q > 0.0) for t, p, q in words])
-    key = np.where(lengths <= lmin + tie, nonzero * 8 + np.arange(8)[:, None], 10**6)
-    return np.argmin(key, axis=0), lmin
+    within = lengths <= lmin + tie
+    flags = np.zeros(len(lmin), dtype=np.uint8)
+    for k in range(8):
+        flags |= within[k].view(np.uint8) << np.uint8(k)
+    idx = _ONE_BIT[flags]
+    tied = np.flatnonzero(idx < 0)
+    if tied.size:
+        tp, pp, qp = t[:, tied], p[:, tied], q[:, tied]
+        nonzero = (tp > 0.0).astype(np.int8) + (pp > 0.0) + (qp > 0.0)
+        key = np.where(within[:, tied], nonzero * 8 + np.arange(8)[:, None], 10**6)
+        idx[tied] = np.argmin(key, axis=0)
+    return idx, lmin
+
+
+def _pick(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """``a[idx[i], i]`` for an (8, M) array."""
+    m = a.shape[1]
+    return a.ravel().take(idx * m + np.arange(m))
 
 
 def shortest_lengths(starts, goals, radius=1.0, words: bool = False):
@@ -285,49 +444,57 @@ def shortest_lengths(starts, goals, radius=1.0, words: bool = False):
     labels (M,) of the shortest paths (``"LSL"``, ..., ``"RLR-"``; the segments may include
     zero-length ones, as in :func:`planners.dubins_paths`)."""
     s, g, r = _queries(starts, goals, radius)
-    parts = _map_chunks(lambda a, b_, c: _shortest_chunk(a, b_, c, words), s, g, r)
+    lengths = np.empty(len(r))
     if not words:
-        return np.concatenate(parts)
-    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+        _map_chunks(_shortest_chunk, s, g, r, [lengths])
+        return lengths
+    labels = np.empty(len(r), dtype=np.asarray(LABELS).dtype)
+    _map_chunks(_shortest_words_chunk, s, g, r, [lengths, labels])
+    return lengths, labels
 
 
-def _shortest_chunk(s, g, r, words):
-    if words:
-        cands = _words(*relative(s, g, r))
-        idx, lmin = _best(cands, _lengths(cands))
-        return r * lmin, np.asarray(LABELS)[idx]
-    cands = _words(*relative(s, g, r), compact=True)
-    best = None
-    for t, p, q in cands[:4]:
-        total = t + p
-        total += q
-        best = total if best is None else np.fmin(best, total, out=best)
-    for idx, (t, p, q) in cands[4:]:  # CCC, only where it exists; a minor middle arc never wins
-        total = t + p
-        total += q
-        total[~(p > np.pi)] = np.nan
-        best[idx] = np.fmin(best[idx], total)
-    return r * best
+def _shortest_words_chunk(s, g, r, out) -> None:
+    t, p, q, lengths = _all_words(_frame(s, g, r))
+    idx, lmin = _best(t, p, q, lengths)
+    np.multiply(r, lmin, out=out[0])
+    out[1][:] = np.asarray(LABELS)[idx]
 
 
-def _ccc_short_long(cands, lengths, lm, tie):
+def _shortest_chunk(s, g, r, out) -> None:
+    """The shortest lengths alone: no tie-break, and CCC only where it exists."""
+    f = _frame(s, g, r)
+    t, p, q = np.empty((3, 4, len(r)))
+    _csc(f, t, p, q)
+    t += p
+    t += q
+    best = np.fmin.reduce(t, axis=0)  # LSL and RSR always exist: never NaN
+    for left in (True, False):
+        idx, t, p, q = _ccc(f, left)
+        t += p
+        t += q
+        _major(t, p, out=t)
+        best[idx] = np.fmin(best[idx], np.fmin(t[0], t[1]))
+    np.multiply(r, best, out=out[0])
+
+
+def _nan_inf(a: np.ndarray) -> np.ndarray:
+    return np.where(np.isnan(a), np.inf, a)
+
+
+def _ccc_short_long(t, p, q, lengths, lm, tie):
     """Each CCC word's short and long lengths (NaN where it does not exist), with the
     scalar rule for the shortest path plus a loop (``ccc`` in ``planners.feasible._analyse``)."""
     loop = lm + TWO_PI
     short, long_ = {}, {}
     for w, (i, j) in _CCC.items():
         a, b = lengths[i], lengths[j]
-        loop_a, loop_b = ((np.fmin(np.fmin(cands[k][0], cands[k][1]), cands[k][2]) <= LOOP_ARC)
-                          & (np.abs(lengths[k] - loop) <= tie) for k in (i, j))
+        loop_a, loop_b = ((np.fmin(np.fmin(t[k], p[k]), q[k]) <= LOOP_ARC) & (np.abs(lengths[k] - loop) <= tie)
+                          for k in (i, j))
         genuine = np.fmax(np.where(loop_a | (a <= lm + tie), np.nan, a), np.where(loop_b | (b <= lm + tie), np.nan, b))
         either = loop_a | loop_b
         short[w] = np.where(either, lm, np.fmin(a, b))
         long_[w] = np.where(either, np.where(np.isnan(genuine), loop, genuine), np.fmax(a, b))
     return short, long_
-
-
-def _nan_inf(a: np.ndarray) -> np.ndarray:
-    return np.where(np.isnan(a), np.inf, a)
 
 
 class FeasibleBatch(NamedTuple):
@@ -379,45 +546,58 @@ class FeasibleBatch(NamedTuple):
 def feasible_lengths(starts, goals, radius=1.0) -> FeasibleBatch:
     """Feasible length sets of M queries (see :func:`planners.feasible_lengths` for the theory)."""
     s, g, r = _queries(starts, goals, radius)
-    parts = _map_chunks(_feasible_chunk, s, g, r)
-    return FeasibleBatch(*(np.concatenate(field) for field in zip(*parts)))
+    m = len(r)
+    out = FeasibleBatch(*(np.empty(m) for _ in range(3)), np.empty(m, dtype=np.int8), np.empty(m), np.empty(m), r.copy())
+    _map_chunks(_feasible_chunk, s, g, r, out[:6])
+    return out
 
 
-def _feasible_chunk(s, g, r) -> FeasibleBatch:
-    X, Y, b = relative(s, g, r)
-    cands = _words(X, Y, b)
-    lengths = _lengths(cands)
-    idx, lm = _best(cands, lengths)
-    t, d, q = (np.choose(idx, [w[k] for w in cands]) for k in range(3))
-    sb, cb = np.sin(b), np.cos(b)
-    dr = _norm(X + sb, Y - cb + 1.0)
-    dl = _norm(X - sb, Y + cb - 1.0)
-    region = np.full(len(lm), 6, dtype=np.int8)
-    for code, cond in reversed(list(enumerate([
-        idx >= 4, t >= np.pi - SNAP, q >= np.pi - SNAP, d >= 4.0 - SNAP, dr >= 4.0 - SNAP, dl >= 4.0 - SNAP,
-    ]))):
-        region[cond] = code
+def _region(f: _Frame, idx, t, d, q) -> np.ndarray:
+    """The first of CCC, O1..O5 that holds (codes into REGIONS), else nablaO (6).
+
+    As ``min(code if cond else 6)`` in int8 arithmetic: the conditions pick queries at
+    random, where masked assignments cost several times more."""
+    region = np.full(len(idx), 6, dtype=np.int8)
+    conds = (idx >= 4, t >= np.pi - SNAP, q >= np.pi - SNAP, d >= 4.0 - SNAP, f.dr >= 4.0 - SNAP, f.dl >= 4.0 - SNAP)
+    for code, cond in enumerate(conds):
+        np.minimum(region, 6 - (6 - code) * cond.view(np.int8), out=region)
+    return region
+
+
+def _feasible_chunk(s, g, r, out) -> None:
+    f = _frame(s, g, r)
+    t, p, q, lengths = _all_words(f)
+    idx, lm = _best(t, p, q, lengths)
+    tb, db, qb = _pick(t, idx), _pick(p, idx), _pick(q, idx)
+    region = _region(f, idx, tb, db, qb)
+    lm_out, l1_out, l2_out, region_out, hi_out, lo_out = out
+    np.multiply(r, lm, out=lm_out)
+    region_out[:] = region
+    for o in (l1_out, l2_out, hi_out, lo_out):
+        o.fill(np.inf)
+    # the gap of nabla-O, on its queries only (a few per cent of random ones)
+    n = np.flatnonzero(region == 6)
+    if not n.size:
+        return
+    lm, rn = lm[n], r[n]
+    t, p, q, lengths = t[:, n], p[:, n], q[:, n], lengths[:, n]
     with np.errstate(invalid="ignore"):
         tie = TWIN_TIE * (1.0 + lm)
-        short, long_ = _ccc_short_long(cands, lengths, lm, tie)
+        short, long_ = _ccc_short_long(t, p, q, lengths, lm, tie)
         l1 = np.maximum(np.fmax(_nan_inf(short["LRL"]), _nan_inf(short["RLR"])), lm)
         csc = lengths[:4]
         others = np.where(csc > lm + tie, csc, np.inf)
         others = _nan_inf(others).min(axis=0)
         l2 = np.minimum.reduce([lm + TWO_PI, _nan_inf(long_["LRL"]), _nan_inf(long_["RLR"]), others])
-    nabla = region == 6
     coincident = lm == 0.0
     l1 = np.where(coincident, 0.0, l1)
     l2 = np.where(coincident, TWO_PI, l2)
     inf = np.full(len(lm), np.inf)
-    parallel = (idx <= 1) & (t + q >= np.pi - SNAP)  # LSL/RSR turning through pi: the scalar rule
+    parallel = (idx[n] <= 1) & (tb[n] + qb[n] >= np.pi - SNAP)  # LSL/RSR turning through pi: the scalar rule
     first_hi = np.where(~parallel & (l1 < l2 - tie), l1, inf)
     first_hi = np.where(coincident, 0.0, first_hi)
     second_lo = np.where(np.isinf(first_hi), inf, l2)
-    first_hi = np.where(nabla, first_hi, inf)
-    second_lo = np.where(nabla, second_lo, inf)
-    return FeasibleBatch(r * lm, np.where(nabla, r * l1, inf), np.where(nabla, r * l2, inf), region,
-                         r * first_hi, r * second_lo, r)
+    l1_out[n], l2_out[n], hi_out[n], lo_out[n] = rn * l1, rn * l2, rn * first_hi, rn * second_lo
 
 
 def elongate(starts, goals, lengths, radius=1.0) -> list:
@@ -448,9 +628,9 @@ def elongate(starts, goals, lengths, radius=1.0) -> list:
         err = InfeasibleLengthError.for_length(float(want[i]), feasible_one(s[i], g[i], r[i]))
         raise InfeasibleLengthError(f"query {i}: {err}", length=err.length, below=err.below, above=err.above,
                                     feasible=err.feasible)
-    cands = _words(*relative(s, g, r))
-    idx, lm = _best(cands, _lengths(cands))
-    t, p, q = (np.choose(idx, [w[k] for w in cands]) for k in range(3))
+    t, p, q, lengths = _all_words(_frame(s, g, r))
+    idx, lm = _best(t, p, q, lengths)
+    t, p, q = _pick(t, idx), _pick(p, idx), _pick(q, idx)
     tol = LENGTH_TOL * np.maximum(want, r)
     exact = np.abs(want - r * lm) <= tol
     major = np.where(idx < 4, np.maximum(t, q), np.maximum(np.maximum(t, q), p)) >= np.pi - SNAP
