@@ -123,11 +123,16 @@ def _mod(a: np.ndarray, out=None) -> np.ndarray:
     k = a * _INV_2PI
     np.floor(k, out=k)
     k *= TWO_PI
-    out = np.subtract(a, k, out=out)
-    snap = out <= _MOD_LO  # abs(out - pi) > pi - SNAP, two comparisons cheaper
-    snap |= out >= _MOD_HI
-    np.copyto(out, 0.0, where=snap)  # rare, so the masked copy is cheap
-    return out
+    return _snap(np.subtract(a, k, out=out))
+
+
+def _snap(a: np.ndarray) -> np.ndarray:
+    """``a`` (in [0, 2 pi] up to rounding) with the values within SNAP of 0 or 2 pi set to
+    0, in place: ``abs(a - pi) > pi - SNAP``, two comparisons cheaper."""
+    snap = a <= _MOD_LO
+    snap |= a >= _MOD_HI
+    np.copyto(a, 0.0, where=snap)  # rare, so the masked copy is cheap
+    return a
 
 
 def _mod_middle(a: np.ndarray) -> np.ndarray:
@@ -144,10 +149,12 @@ class _Frame(NamedTuple):
     """The goals in the starts' frames at unit radius, as the words see them.
 
     ``X, Y, b``: :func:`relative`'s answer. ``dl``, ``dr``: the distances of the left
-    centres and of the right centres of start and goal (the regions O4, O5). ``wb`` and
-    the centre offsets ``vx, vy`` with their lengths ``d`` (``(4, M)``, rows in the order
-    of :data:`_OFFSETS`) are the words' own: a goal straight ahead has its ``Y`` and
-    heading set to 0 for them (:func:`_ahead`)."""
+    centres and of the right centres of start and goal (the regions O4, O5). ``wb``, and
+    the centre offsets ``vx`` (2, M), ``vy`` (4, M) with their lengths ``d`` (4, M) (see
+    :func:`_offsets`), are the words' own: a goal straight ahead has its ``Y`` and heading
+    set to 0 for them (:func:`_ahead`). ``rare`` (sorted indices) holds every query with a
+    centre distance within SNAP of 0 or 2 (and more): the words' degenerate cases (a pure
+    arc, tangent circles) are looked for among those only."""
 
     X: np.ndarray
     Y: np.ndarray
@@ -158,28 +165,45 @@ class _Frame(NamedTuple):
     vx: np.ndarray
     vy: np.ndarray
     d: np.ndarray
+    rare: np.ndarray
+
+    def at(self, rows: np.ndarray) -> "_Frame":
+        """The frame of the queries ``rows`` (sorted) only."""
+        pos = np.searchsorted(rows, self.rare)
+        pos = pos[rows[np.minimum(pos, len(rows) - 1)] == self.rare] if len(rows) else pos[:0]
+        return _Frame(*(a[..., rows] for a in self[:-1]), pos)
 
 
-# the goal's turning centre minus the start's, for the CSC words in LABELS order: LL (LSL,
-# and LRL), RR (RSR, and RLR), LR (LSR), RL (RSL)
-_OFFSETS = ("LL", "RR", "LR", "RL")
+def _near_centres(d: np.ndarray) -> np.ndarray:
+    """The queries (sorted) with a centre distance ``d`` (4, M) within twice
+    ``_CENTRE_WINDOW`` of where words are born or die: LR and RL 2 apart, LL and RR 0 or 4."""
+    near = np.abs(d - 2.0)
+    near[:2] -= 2.0  # LL and RR are near 0 or 4: both 2 from 2
+    np.abs(near[:2], out=near[:2])
+    return np.flatnonzero(near.min(axis=0) <= 2.0 * _CENTRE_WINDOW)
 
 
 def _offsets(X, Y, sb, cb):
-    """The centre offsets ``vx, vy`` (4, M) of :data:`_OFFSETS` and their lengths ``d``,
-    with the roundings of :func:`planners.words._centre_offset`."""
+    """The goal's turning centre minus the start's, with the roundings of
+    :func:`planners.words._centre_offset`, for the CSC words in LABELS order: LL (LSL;
+    also LRL), RR (RSR; RLR), LR (LSR), RL (RSL). Returns ``vx`` (2, M), the goal's left
+    and right centre (the start's are on the y axis), ``vy`` (4, M) and the distances ``d``
+    (4, M)."""
     m = len(X)
-    vx, vy = np.empty((4, m)), np.empty((4, m))
+    vx = np.empty((2, m))
+    vy, d = np.empty((2, 4, m))
     np.subtract(X, sb, out=vx[0])
     np.add(X, sb, out=vx[1])
-    vx[2], vx[3] = vx[1], vx[0]
-    left, right = Y + cb, Y - cb  # the goal's left and right centres, y
-    np.subtract(left, 1.0, out=vy[0])
-    np.add(right, 1.0, out=vy[1])
-    np.subtract(right, 1.0, out=vy[2])
-    np.add(left, 1.0, out=vy[3])
-    d = vx * vx
-    d += vy * vy
+    np.add(Y, cb, out=vy[0])  # the goal's left centre, y
+    np.subtract(Y, cb, out=vy[1])  # and its right one
+    np.add(vy[0], 1.0, out=vy[3])
+    np.subtract(vy[1], 1.0, out=vy[2])
+    vy[0] -= 1.0
+    vy[1] += 1.0
+    sq = vx * vx
+    np.multiply(vy, vy, out=d)
+    d[:2] += sq
+    d[2:] += sq[::-1]
     np.sqrt(d, out=d)  # np.hypot is ten times slower here, and within 1 ulp of it
     return vx, vy, d
 
@@ -203,14 +227,15 @@ def _frame(starts: np.ndarray, goals: np.ndarray, r: np.ndarray) -> _Frame:
     b -= k  # in [-pi, pi], small ones keep their precision
     b[np.abs(b) < SNAP] = 0.0
     b += TWO_PI * (b < 0.0)  # arithmetic, not a mask: half the queries are negative
-    np.multiply(X, X, out=k)
-    k += Y * Y
-    at = k < SNAP * SNAP
+    at = np.flatnonzero(np.abs(X) < SNAP)  # the goal at the start: among these
+    x, y = X[at], Y[at]
+    at = at[x * x + y * y < SNAP * SNAP]
     X[at] = 0.0
     Y[at] = 0.0
     sb, cb = np.sin(b), np.cos(b)
     vx, vy, d = _offsets(X, Y, sb, cb)
-    _snap_centres(X, Y, b, sb, cb, vx, vy, d, at)
+    near = _near_centres(d)
+    _snap_centres(X, Y, b, sb, cb, vx, vy, d, np.setdiff1d(near, at, assume_unique=True))
     dl, dr, wb = d[0], d[1], b
     ahead = _ahead(X, Y, b)
     if ahead.size:  # the words see Y = 0 and heading 0, the regions the goal as it is
@@ -218,7 +243,8 @@ def _frame(starts: np.ndarray, goals: np.ndarray, r: np.ndarray) -> _Frame:
         wb[ahead] = 0.0
         zero = np.zeros(len(ahead))
         vx[:, ahead], vy[:, ahead], d[:, ahead] = _offsets(X[ahead], zero, zero, zero + 1.0)
-    return _Frame(X, Y, b, dl, dr, wb, vx, vy, d)
+        near = np.union1d(near, ahead)
+    return _Frame(X, Y, b, dl, dr, wb, vx, vy, d, near)
 
 
 def relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray):
@@ -254,17 +280,13 @@ def _norm(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.sqrt(x * x + y * y)
 
 
-def _snap_centres(X, Y, b, sb, cb, vx, vy, d, at) -> None:
-    """:func:`planners.words.snap_centres`, in place, on the queries not ``at`` the start;
-    the offsets ``vx, vy, d`` of the queries it moves are computed again.
+def _snap_centres(X, Y, b, sb, cb, vx, vy, d, rows) -> None:
+    """:func:`planners.words.snap_centres`, in place, on the queries ``rows``; the offsets
+    ``vx, vy, d`` of those queries are computed again.
 
     Only a query with a centre distance within ``_CENTRE_WINDOW`` of 0, 2 or 4 can move (the
-    first move needs one, in the distances as they are), so only those few are projected."""
-    near = np.abs(d - 2.0)
-    near[:2] -= 2.0  # LL and RR are near 0 or 4: both 2 from 2
-    np.abs(near[:2], out=near[:2])
-    rows = np.flatnonzero(near.min(axis=0) <= 2.0 * _CENTRE_WINDOW)
-    rows = rows[~at[rows]]
+    first move needs one, in the distances as they are): ``rows`` are those (and more, see
+    :func:`_near_centres`), but for goals at the start."""
     if not rows.size:
         return
     x, y, sb, cb = X[rows], Y[rows], sb[rows], cb[rows]
@@ -289,57 +311,73 @@ def _snap_centres(X, Y, b, sb, cb, vx, vy, d, at) -> None:
 
 
 def _csc(f: _Frame, t, p, q) -> None:
-    """The four CSC words of :data:`_OFFSETS` into ``t, p, q`` (4, M): arc, straight, arc
-    (NaN where LSR or RSL does not exist)."""
+    """The four CSC words into ``t, p, q`` (4, M): arc, straight, arc. Where LSR or RSL
+    does not exist (its circles overlap) its straight ``p`` is NaN, and so its length;
+    its ``t`` and ``q`` are then meaningless."""
     vx, vy, d, b = f.vx, f.vy, f.d, f.wb
-    psi = np.empty_like(t)
-    np.arctan2(vy[:2], vx[:2], out=psi[:2])
+    psi = q  # q is computed from psi, in place
+    np.arctan2(vy[:2], vx, out=psi[:2])
     # LSR, RSL: psi = atan2(vy, vx) +- atan2(2, p), as one atan2 of the product (or
-    # quotient) of the two vectors. The straight p is NaN where the circles overlap (no
-    # word: the NaN runs through to t and q), 0 within SNAP of tangency (sqrt would turn
-    # the rounding of d into a straight of ~1e-8 and an arbitrary extra segment)
+    # quotient) of the two vectors; p is 0 within SNAP of tangency (sqrt would turn the
+    # rounding of d into a straight of ~1e-8 and an arbitrary extra segment)
     cross = p[2:]
     with np.errstate(invalid="ignore"):
         np.multiply(d[2:], d[2:], out=cross)
         cross -= 4.0
         np.sqrt(cross, out=cross)
-    tangent = (d[2:] >= 2.0 - SNAP) & (d[2:] < 2.0 + SNAP)
-    cross[tangent] = 0.0
-    y2, x2 = vy[2:] * cross, vx[2:] * cross
-    y2[0] += 2.0 * vx[2]
-    y2[1] -= 2.0 * vx[3]
+    for k in (0, 1):
+        dr = d[2 + k, f.rare]
+        cross[k, f.rare[(dr >= 2.0 - SNAP) & (dr < 2.0 + SNAP)]] = 0.0
+    # atan2 of NaN leaves numpy's vector loop for a slow path: give it the 0 that
+    # sqrt(max(., 0)) gives, and keep the NaN in p
+    straight = np.fmax(cross, 0.0)
+    across = vx[::-1]  # the goal's right centre for LSR, its left one for RSL
+    y2, x2 = t[2:], psi[2:]
+    np.multiply(vy[2:], straight, out=y2)
+    np.multiply(across, straight, out=x2)
+    y2[0] += 2.0 * across[0]
+    y2[1] -= 2.0 * across[1]
     x2[0] -= 2.0 * vy[2]
     x2[1] += 2.0 * vy[3]
     np.arctan2(y2, x2, out=psi[2:])
-    # the first arc turns by psi (L) or -psi (R); the last by b - psi (LSL, RSL) or psi - b
-    np.negative(psi[1::2], out=t[1::2])
-    t[::2] = psi[::2]
-    _mod(t, out=t)
+    # the first arc turns by psi (L) or -psi (R), modulo 2 pi: psi is in [-pi, pi], where
+    # that is adding 2 pi to the negative ones (to the bit, and a comparison cheaper)
+    np.multiply(psi[::2] < 0.0, TWO_PI, out=t[::2])
+    t[::2] += psi[::2]
+    np.multiply(psi[1::2] > 0.0, TWO_PI, out=t[1::2])
+    t[1::2] -= psi[1::2]
+    _snap(t)
+    # the last arc turns by b - psi (LSL, RSL) or psi - b
     np.subtract(b, psi[0], out=q[0])
     np.subtract(psi[1:3], b, out=q[1:3])
     np.subtract(b, psi[3], out=q[3])
     _mod(q, out=q)
     p[:2] = d[:2]
     for k, sign in ((0, 1.0), (1, -1.0)):  # LSL, RSR: goal on the start's turning circle, a pure arc
-        same = np.flatnonzero(d[k] < SNAP)
+        same = f.rare[d[k, f.rare] < SNAP]
         if same.size:
             t[k, same] = _mod(sign * b[same])
             p[k, same] = 0.0
             q[k, same] = 0.0
 
 
-def _ccc(f: _Frame, left: bool):
+def _ccc(f: _Frame, left: bool, below=None):
     """Both solutions (rows: sign +1 and -1 of the middle circle's offset) of LRL (``left``)
     or RLR, for the queries ``idx`` whose outer centres are within 4r: ``idx, t, p, q``.
+    With ``below`` (M,), only for the queries where a solution with a major middle arc can
+    be shorter than ``below`` (see :func:`_ccc_floor`).
 
     The middle circle's centre is at 2r from both outer centres, at angle ``theta_v +-
     alpha`` from the first (``alpha = acos(D / 4)``) and ``theta_v + pi -+ alpha`` from
     the second, so one atan2 and one acos give every arc."""
     row = 0 if left else 1
     idx = np.flatnonzero(f.d[row] <= 4.0 + SNAP)
-    vx, vy, d, b = f.vx[row, idx], f.vy[row, idx], f.d[row, idx], f.wb[idx]
-    theta_v = np.arctan2(vy, vx)
+    d, b = f.d[row, idx], f.wb[idx]
     alpha = np.arccos(np.minimum(0.25 * d, 1.0))
+    if below is not None:
+        keep = np.flatnonzero(below[idx] > _ccc_floor(alpha, b, left))
+        idx, d, b, alpha = idx[keep], d[keep], b[keep], alpha[keep]
+    theta_v = np.arctan2(f.vy[row, idx], f.vx[row, idx])
     psi1 = np.empty((2, len(idx)))  # direction from the first centre to the middle one
     np.add(theta_v, alpha, out=psi1[0])
     np.subtract(theta_v, alpha, out=psi1[1])
@@ -354,7 +392,10 @@ def _ccc(f: _Frame, left: bool):
         t, p, q = _mod(psi1), _mod_middle(psi1 - psi2), _mod(b - psi2)
     else:
         t, p, q = _mod(-psi1), _mod_middle(psi2 - psi1), _mod(psi2 - b)
-    same = np.flatnonzero(d < SNAP)  # coincident outer circles: pure arc, or arc plus a loop of the middle circle
+    # coincident outer circles: pure arc, or arc plus a loop of the middle circle
+    same = np.searchsorted(idx, f.rare[f.d[row, f.rare] < SNAP])
+    same = same[same < len(idx)]
+    same = same[d[same] < SNAP]  # of the rare ones, those still in idx
     if same.size:
         t[:, same] = _mod(b[same] if left else -b[same])
         p[0, same], p[1, same] = 0.0, TWO_PI
@@ -362,17 +403,41 @@ def _ccc(f: _Frame, left: bool):
     return idx, t, p, q
 
 
+_FLOOR_SLACK = 1e-6  # radians: far above the rounding and snapping of the arcs, far below any length gap that matters
+
+
+def _ccc_floor(alpha, b, left: bool):
+    """A lower bound, by ``_FLOOR_SLACK``, on the length of a CCC solution with a major
+    middle arc (the only ones that can be shortest): the middle arc is pi + 2 alpha, and the
+    outer arcs turn by ``t + q = b + p`` (LRL) or ``p - b`` (RLR) modulo 2 pi, so at least
+    that modulo 2 pi (or nothing, where it is a hair below 2 pi)."""
+    p = np.pi + 2.0 * alpha
+    turn = b + p if left else p - b
+    turn -= TWO_PI * np.floor(turn * _INV_2PI)
+    turn[turn > TWO_PI - _FLOOR_SLACK] = 0.0
+    turn += p
+    turn -= _FLOOR_SLACK
+    return turn
+
+
+def _major(lengths: np.ndarray, p: np.ndarray, out=None) -> np.ndarray:
+    """CCC ``lengths`` with the words of a minor middle arc ``p`` left out (inf or NaN;
+    see planners.dubins.can_be_shortest): divided by ``p > pi``, which is 1 or 0, since a
+    mask that picks a third of the queries at random costs more than the division."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.divide(lengths, p > np.pi, out=out)
+
+
 def _all_words(f: _Frame):
-    """The eight candidates of LABELS as ``t, p, q`` and their lengths ``L``, (8, M) arrays,
-    NaN where a word does not exist."""
+    """The eight candidates of LABELS as ``t, p, q`` and their lengths, (8, M) arrays, NaN
+    where a word does not exist (``t`` and ``q`` of a missing CSC word are meaningless)."""
     m = len(f.X)
     t, p, q, lengths = np.empty((4, 8, m))
     _csc(f, t[:4], p[:4], q[:4])
     t[4:], p[4:], q[4:] = np.nan, np.nan, np.nan
     for row, left in ((4, True), (6, False)):
         idx, ti, pi, qi = _ccc(f, left)
-        for k in range(2):
-            t[row + k, idx], p[row + k, idx], q[row + k, idx] = ti[k], pi[k], qi[k]
+        t[row:row + 2, idx], p[row:row + 2, idx], q[row:row + 2, idx] = ti, pi, qi
     np.add(t, p, out=lengths)
     lengths += q
     return t, p, q, lengths
@@ -390,51 +455,64 @@ def _words(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> list:
         wb[ahead] = 0.0
         zero = np.zeros(len(ahead))
         vx[:, ahead], vy[:, ahead], d[:, ahead] = _offsets(X[ahead], zero, zero, zero + 1.0)
-    t, p, q, _ = _all_words(_Frame(X, Y, b, d[0], d[1], wb, vx, vy, d))
-    for a in (t, p, q):  # numpy's own NaN, not the one arithmetic made of a missing straight
-        a[np.isnan(a)] = np.nan
+    t, p, q, _ = _all_words(_Frame(X, Y, b, d[0], d[1], wb, vx, vy, d, np.union1d(_near_centres(d), ahead)))
+    missing = np.isnan(p)
+    for a in (t, p, q):  # numpy's own NaN (arithmetic made the straight's)
+        a[missing] = np.nan
     return [(t[k], p[k], q[k]) for k in range(8)]
 
 
-def _major(lengths: np.ndarray, p: np.ndarray, out=None) -> np.ndarray:
-    """CCC ``lengths`` with the words of a minor middle arc ``p`` left out (inf or NaN;
-    see planners.dubins.can_be_shortest): divided by ``p > pi``, which is 1 or 0, since a
-    mask that picks a third of the queries at random costs more than the division."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.divide(lengths, p > np.pi, out=out)
+def _shortest(f: _Frame):
+    """The CSC words (``t, p, q``, (4, M)) and the contenders' lengths (8, M): CSC, and
+    CCC with a major middle arc (others inf or NaN). CCC arcs are not kept: where they are
+    needed (ties, nabla-O, a few queries) they are computed again on those queries."""
+    m = len(f.X)
+    words = np.empty((5, 4, m))  # one block: t, p, q, and the lengths (8, M)
+    t, p, q = words[:3]
+    lengths = words[3:].reshape(8, m)
+    _csc(f, t, p, q)
+    np.add(t, p, out=lengths[:4])
+    lengths[:4] += q
+    lengths[4:] = np.nan
+    below = np.fmin.reduce(lengths[:4], axis=0)  # a CCC word can only be shortest (or tie) below that
+    for row, left in ((4, True), (6, False)):
+        idx, ti, pi, qi = _ccc(f, left, below)
+        ti += pi
+        ti += qi
+        lengths[row:row + 2, idx] = _major(ti, pi)
+    return t, p, q, lengths
 
 
 # the index of the one set bit of a byte, -1 where several are set
 _ONE_BIT = np.full(256, -1, dtype=np.intp)
 _ONE_BIT[1 << np.arange(8)] = np.arange(8)
+_BITS = (1 << np.arange(8, dtype=np.uint8))[:, None]
 
 
-def _best(t, p, q, lengths):
-    """Index (M,) of the shortest candidate with the scalar tie-break, and its length.
+def _best(f: _Frame, lengths: np.ndarray):
+    """Index (M,) of the shortest of the contenders' ``lengths`` (8, M) with the scalar
+    tie-break, and its length.
 
     The tie-break (fewest non-zero segments, then LABELS order) only matters where two
     candidates are within SHORTEST_TIE: elsewhere the index is that of the one candidate
-    in reach, read from a byte of flags."""
-    lengths = lengths.copy()
-    _major(lengths[4:], p[4:], out=lengths[4:])
+    in reach, read from a byte of flags; the queries with a tie have their words computed
+    again for it."""
     lmin = np.fmin.reduce(lengths, axis=0)
     tie = SHORTEST_TIE * (1.0 + lmin)
     within = lengths <= lmin + tie
-    flags = np.zeros(len(lmin), dtype=np.uint8)
-    for k in range(8):
-        flags |= within[k].view(np.uint8) << np.uint8(k)
+    flags = np.bitwise_or.reduce(within.view(np.uint8) * _BITS, axis=0)
     idx = _ONE_BIT[flags]
     tied = np.flatnonzero(idx < 0)
     if tied.size:
-        tp, pp, qp = t[:, tied], p[:, tied], q[:, tied]
-        nonzero = (tp > 0.0).astype(np.int8) + (pp > 0.0) + (qp > 0.0)
+        t, p, q, _ = _all_words(f.at(tied))
+        nonzero = (t > 0.0).astype(np.int8) + (p > 0.0) + (q > 0.0)
         key = np.where(within[:, tied], nonzero * 8 + np.arange(8)[:, None], 10**6)
         idx[tied] = np.argmin(key, axis=0)
     return idx, lmin
 
 
 def _pick(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    """``a[idx[i], i]`` for an (8, M) array."""
+    """``a[idx[i], i]``."""
     m = a.shape[1]
     return a.ravel().take(idx * m + np.arange(m))
 
@@ -454,8 +532,8 @@ def shortest_lengths(starts, goals, radius=1.0, words: bool = False):
 
 
 def _shortest_words_chunk(s, g, r, out) -> None:
-    t, p, q, lengths = _all_words(_frame(s, g, r))
-    idx, lmin = _best(t, p, q, lengths)
+    f = _frame(s, g, r)
+    idx, lmin = _best(f, _shortest(f)[3])
     np.multiply(r, lmin, out=out[0])
     out[1][:] = np.asarray(LABELS)[idx]
 
@@ -469,7 +547,7 @@ def _shortest_chunk(s, g, r, out) -> None:
     t += q
     best = np.fmin.reduce(t, axis=0)  # LSL and RSR always exist: never NaN
     for left in (True, False):
-        idx, t, p, q = _ccc(f, left)
+        idx, t, p, q = _ccc(f, left, best)
         t += p
         t += q
         _major(t, p, out=t)
@@ -566,9 +644,11 @@ def _region(f: _Frame, idx, t, d, q) -> np.ndarray:
 
 def _feasible_chunk(s, g, r, out) -> None:
     f = _frame(s, g, r)
-    t, p, q, lengths = _all_words(f)
-    idx, lm = _best(t, p, q, lengths)
-    tb, db, qb = _pick(t, idx), _pick(p, idx), _pick(q, idx)
+    t, p, q, lengths = _shortest(f)
+    idx, lm = _best(f, lengths)
+    # the shortest word's arcs and straight; a CCC one is region CCC whatever they are
+    csc = np.minimum(idx, 3)
+    tb, db, qb = _pick(t, csc), _pick(p, csc), _pick(q, csc)
     region = _region(f, idx, tb, db, qb)
     lm_out, l1_out, l2_out, region_out, hi_out, lo_out = out
     np.multiply(r, lm, out=lm_out)
@@ -580,7 +660,7 @@ def _feasible_chunk(s, g, r, out) -> None:
     if not n.size:
         return
     lm, rn = lm[n], r[n]
-    t, p, q, lengths = t[:, n], p[:, n], q[:, n], lengths[:, n]
+    t, p, q, lengths = _all_words(f.at(n))
     with np.errstate(invalid="ignore"):
         tie = TWIN_TIE * (1.0 + lm)
         short, long_ = _ccc_short_long(t, p, q, lengths, lm, tie)
@@ -628,8 +708,10 @@ def elongate(starts, goals, lengths, radius=1.0) -> list:
         err = InfeasibleLengthError.for_length(float(want[i]), feasible_one(s[i], g[i], r[i]))
         raise InfeasibleLengthError(f"query {i}: {err}", length=err.length, below=err.below, above=err.above,
                                     feasible=err.feasible)
-    t, p, q, lengths = _all_words(_frame(s, g, r))
-    idx, lm = _best(t, p, q, lengths)
+    f = _frame(s, g, r)
+    t, p, q, contenders = _all_words(f)
+    _major(contenders[4:], p[4:], out=contenders[4:])
+    idx, lm = _best(f, contenders)
     t, p, q = _pick(t, idx), _pick(p, idx), _pick(q, idx)
     tol = LENGTH_TOL * np.maximum(want, r)
     exact = np.abs(want - r * lm) <= tol
