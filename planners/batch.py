@@ -6,12 +6,14 @@ queries. ``starts`` and ``goals`` are ``(M, 3)`` arrays of poses ``(x, y, theta)
 ``radius`` is a number or an ``(M,)`` array. Answers agree with the scalar functions to
 1e-12 (the tests check random and degenerate inputs).
 
-How it is fast: the words are computed four (CSC) or two (CCC solutions) at a time in
-``(k, M)`` arrays, mostly in place; each sine and cosine is taken once (numpy's float64
-``sin`` and ``cos`` cost ten times an ``arctan2`` here); what is rare is done only on the
-queries it concerns (snapping, goals straight ahead, ties, the gaps of nabla-O); and
-masks that select many scattered queries are replaced by arithmetic, which numpy runs
-without a branch per element. Large batches are split into a few blocks on a thread pool.
+How it is fast, with every answer the same to the bit: the words are computed four
+(CSC) or two (CCC solutions) at a time in ``(k, M)`` arrays, mostly in place; each sine
+and cosine is taken once (numpy's float64 ``sin`` and ``cos`` cost ten times an
+``arctan2`` here); CCC words only where a floor on their length is below the shortest CSC
+one; what is rare is done only on the queries it concerns (snapping, degenerate words,
+goals straight ahead, ties, the gaps of nabla-O); and masks that would select many
+scattered queries are replaced by arithmetic, which numpy runs without a branch per
+element. Large batches are split into a few blocks on a thread pool.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ _CCC = {"LRL": (4, 5), "RLR": (6, 7)}  # indices of the two solutions in LABELS
 
 
 _CHUNK = 16384  # the smallest block worth a thread
-_MAX_CHUNK = 131072  # the largest: beyond it the temporaries fall out of cache
+_MAX_CHUNK = 65536  # the largest
 _WORKERS = max(1, min(4, os.cpu_count() or 1))
 _pool = None
 
@@ -41,9 +43,10 @@ def _map_chunks(func, s, g, r, outs) -> None:
     """``func(s, g, r, outs)`` over blocks of the queries, each writing its slice of the
     output arrays ``outs``, on a thread pool (numpy releases the GIL).
 
-    Blocks are large (one per worker, within ``_CHUNK .. _MAX_CHUNK``): each array call
-    releases and retakes the GIL, and with small blocks the threads queue for it instead of
-    computing side by side.
+    Blocks are equal and large: ``_CHUNK`` to ``_MAX_CHUNK`` queries, as many as a multiple
+    of ``_WORKERS`` allows. Each array call releases and retakes the GIL, and with small
+    blocks the threads queue for it instead of computing side by side; larger blocks are
+    slower again (their working arrays leave the caches).
     """
     global _pool
     m = s.shape[0]
@@ -52,7 +55,8 @@ def _map_chunks(func, s, g, r, outs) -> None:
         return
     if _pool is None:
         _pool = ThreadPoolExecutor(max_workers=_WORKERS)
-    size = min(max(_CHUNK, -(-m // _WORKERS)), _MAX_CHUNK)
+    blocks = min(m // _CHUNK, _WORKERS * -(-m // (_WORKERS * _MAX_CHUNK)))
+    size = -(-m // blocks)
 
     def block(k):
         part = slice(k, k + size)
@@ -116,11 +120,11 @@ def _snap_bounds() -> Tuple[float, float]:
 _MOD_LO, _MOD_HI = _snap_bounds()
 
 
-def _mod(a: np.ndarray, out=None) -> np.ndarray:
+def _mod(a: np.ndarray, out=None, work=None) -> np.ndarray:
     """``a`` modulo 2 pi (``a - 2 pi floor(a / 2 pi)``: np.mod without its sign fix-ups),
     snapped to 0 within SNAP of 0 or 2 pi; a result that rounds to 2 pi is snapped with
-    the rest. ``out`` may be ``a``."""
-    k = a * _INV_2PI
+    the rest. ``out`` may be ``a``; ``work``, an array of a's shape for the multiples."""
+    k = np.multiply(a, _INV_2PI, out=work)
     np.floor(k, out=k)
     k *= TWO_PI
     return _snap(np.subtract(a, k, out=out))
@@ -148,17 +152,14 @@ def _mod_middle(a: np.ndarray) -> np.ndarray:
 class _Frame(NamedTuple):
     """The goals in the starts' frames at unit radius, as the words see them.
 
-    ``X, Y, b``: :func:`relative`'s answer. ``dl``, ``dr``: the distances of the left
-    centres and of the right centres of start and goal (the regions O4, O5). ``wb``, and
-    the centre offsets ``vx`` (2, M), ``vy`` (4, M) with their lengths ``d`` (4, M) (see
-    :func:`_offsets`), are the words' own: a goal straight ahead has its ``Y`` and heading
-    set to 0 for them (:func:`_ahead`). ``rare`` (sorted indices) holds every query with a
-    centre distance within SNAP of 0 or 2 (and more): the words' degenerate cases (a pure
-    arc, tangent circles) are looked for among those only."""
+    ``dl``, ``dr``: the distances of the left centres and of the right centres of start
+    and goal (the regions O4, O5). ``wb``, and the centre offsets ``vx`` (2, M), ``vy``
+    (4, M) with their lengths ``d`` (4, M) (see :func:`_offsets`), are the words' own: a
+    goal straight ahead has its ``Y`` and heading set to 0 for them (:func:`_ahead`).
+    ``rare`` (sorted indices) holds every query with a centre distance within SNAP of 0 or
+    2 (and more): the words' degenerate cases (a pure arc, tangent circles) are looked for
+    among those only."""
 
-    X: np.ndarray
-    Y: np.ndarray
-    b: np.ndarray
     dl: np.ndarray
     dr: np.ndarray
     wb: np.ndarray
@@ -169,9 +170,15 @@ class _Frame(NamedTuple):
 
     def at(self, rows: np.ndarray) -> "_Frame":
         """The frame of the queries ``rows`` (sorted) only."""
-        pos = np.searchsorted(rows, self.rare)
-        pos = pos[rows[np.minimum(pos, len(rows) - 1)] == self.rare] if len(rows) else pos[:0]
-        return _Frame(*(a[..., rows] for a in self[:-1]), pos)
+        return _Frame(*(a[..., rows] for a in self[:-1]), _positions(rows, self.rare))
+
+
+def _positions(rows: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """The positions in ``rows`` (sorted) of those ``values`` it holds."""
+    pos = np.searchsorted(rows, values)
+    hit = pos < len(rows)
+    hit[hit] = rows[pos[hit]] == values[hit]
+    return pos[hit]
 
 
 def _near_centres(d: np.ndarray) -> np.ndarray:
@@ -209,7 +216,12 @@ def _offsets(X, Y, sb, cb):
 
 
 def _frame(starts: np.ndarray, goals: np.ndarray, r: np.ndarray) -> _Frame:
-    """:func:`relative` and the words' centre offsets, each sine and cosine taken once."""
+    """The words' frame of the queries (:func:`relative`'s goals need not be kept)."""
+    return _relative(starts, goals, r)[3]
+
+
+def _relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray):
+    """:func:`relative` and the words' frame, each sine and cosine taken once."""
     dx = goals[:, 0] - starts[:, 0]
     dx /= r
     dy = goals[:, 1] - starts[:, 1]
@@ -225,9 +237,10 @@ def _frame(starts: np.ndarray, goals: np.ndarray, r: np.ndarray) -> _Frame:
     np.round(k, out=k)
     k *= TWO_PI
     b -= k  # in [-pi, pi], small ones keep their precision
-    b[np.abs(b) < SNAP] = 0.0
+    level = np.flatnonzero(np.abs(b) < 2.0 * SNAP)  # a heading difference near 0 (or 2 pi, once shifted)
+    b[level[np.abs(b[level]) < SNAP]] = 0.0
     b += TWO_PI * (b < 0.0)  # arithmetic, not a mask: half the queries are negative
-    at = np.flatnonzero(np.abs(X) < SNAP)  # the goal at the start: among these
+    at = np.flatnonzero(np.abs(X) < SNAP)  # goals at the start (|X, Y| < SNAP) are among these
     x, y = X[at], Y[at]
     at = at[x * x + y * y < SNAP * SNAP]
     X[at] = 0.0
@@ -237,25 +250,30 @@ def _frame(starts: np.ndarray, goals: np.ndarray, r: np.ndarray) -> _Frame:
     near = _near_centres(d)
     _snap_centres(X, Y, b, sb, cb, vx, vy, d, np.setdiff1d(near, at, assume_unique=True))
     dl, dr, wb = d[0], d[1], b
-    ahead = _ahead(X, Y, b)
+    ahead = _ahead(X, Y, b, level)
     if ahead.size:  # the words see Y = 0 and heading 0, the regions the goal as it is
         dl, dr, wb = dl.copy(), dr.copy(), b.copy()
         wb[ahead] = 0.0
         zero = np.zeros(len(ahead))
         vx[:, ahead], vy[:, ahead], d[:, ahead] = _offsets(X[ahead], zero, zero, zero + 1.0)
         near = np.union1d(near, ahead)
-    return _Frame(X, Y, b, dl, dr, wb, vx, vy, d, near)
+    return X, Y, b, _Frame(dl, dr, wb, vx, vy, d, near)
 
 
 def relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray):
     """Goals in the starts' frames at unit radius: ``(X, Y, b)`` arrays, b in [0, 2 pi),
     canonical within SNAP as in :func:`planners.words.relative`."""
-    return _frame(starts, goals, r)[:3]
+    return _relative(starts, goals, r)[:3]
 
 
-def _ahead(X, Y, b) -> np.ndarray:
-    """The queries whose goal is straight ahead (as in :func:`planners.words.word_params`)."""
-    rows = np.flatnonzero((b < SNAP) | (b > TWO_PI - SNAP))
+def _ahead(X, Y, b, rows=None) -> np.ndarray:
+    """The queries whose goal is straight ahead (as in :func:`planners.words.word_params`),
+    looked for among ``rows`` if given (they must hold every heading within SNAP of 0 or
+    2 pi)."""
+    if rows is None:
+        rows = np.flatnonzero((b < SNAP) | (b > TWO_PI - SNAP))
+    else:
+        rows = rows[(b[rows] < SNAP) | (b[rows] > TWO_PI - SNAP)]
     x = X[rows]
     return rows[(x > 0.0) & (np.abs(Y[rows]) <= STRAIGHT_SNAP * np.maximum(1.0, x))]
 
@@ -310,10 +328,10 @@ def _snap_centres(X, Y, b, sb, cb, vx, vy, d, rows) -> None:
     vx[:, rows], vy[:, rows], d[:, rows] = _offsets(x, y, sb, cb)
 
 
-def _csc(f: _Frame, t, p, q) -> None:
-    """The four CSC words into ``t, p, q`` (4, M): arc, straight, arc. Where LSR or RSL
-    does not exist (its circles overlap) its straight ``p`` is NaN, and so its length;
-    its ``t`` and ``q`` are then meaningless."""
+def _csc(f: _Frame, t, p, q, work) -> None:
+    """The four CSC words into ``t, p, q`` (4, M): arc, straight, arc (``work``, (4, M),
+    is scratch). Where LSR or RSL does not exist (its circles overlap) its straight ``p`` is
+    NaN, and so its length; its ``t`` and ``q`` are then meaningless."""
     vx, vy, d, b = f.vx, f.vy, f.d, f.wb
     psi = q  # q is computed from psi, in place
     np.arctan2(vy[:2], vx, out=psi[:2])
@@ -330,7 +348,7 @@ def _csc(f: _Frame, t, p, q) -> None:
         cross[k, f.rare[(dr >= 2.0 - SNAP) & (dr < 2.0 + SNAP)]] = 0.0
     # atan2 of NaN leaves numpy's vector loop for a slow path: give it the 0 that
     # sqrt(max(., 0)) gives, and keep the NaN in p
-    straight = np.fmax(cross, 0.0)
+    straight = np.fmax(cross, 0.0, out=work[:2])
     across = vx[::-1]  # the goal's right centre for LSR, its left one for RSL
     y2, x2 = t[2:], psi[2:]
     np.multiply(vy[2:], straight, out=y2)
@@ -351,7 +369,7 @@ def _csc(f: _Frame, t, p, q) -> None:
     np.subtract(b, psi[0], out=q[0])
     np.subtract(psi[1:3], b, out=q[1:3])
     np.subtract(b, psi[3], out=q[3])
-    _mod(q, out=q)
+    _mod(q, out=q, work=work)
     p[:2] = d[:2]
     for k, sign in ((0, 1.0), (1, -1.0)):  # LSL, RSR: goal on the start's turning circle, a pure arc
         same = f.rare[d[k, f.rare] < SNAP]
@@ -393,9 +411,7 @@ def _ccc(f: _Frame, left: bool, below=None):
     else:
         t, p, q = _mod(-psi1), _mod_middle(psi2 - psi1), _mod(psi2 - b)
     # coincident outer circles: pure arc, or arc plus a loop of the middle circle
-    same = np.searchsorted(idx, f.rare[f.d[row, f.rare] < SNAP])
-    same = same[same < len(idx)]
-    same = same[d[same] < SNAP]  # of the rare ones, those still in idx
+    same = _positions(idx, f.rare[f.d[row, f.rare] < SNAP])
     if same.size:
         t[:, same] = _mod(b[same] if left else -b[same])
         p[0, same], p[1, same] = 0.0, TWO_PI
@@ -403,7 +419,7 @@ def _ccc(f: _Frame, left: bool, below=None):
     return idx, t, p, q
 
 
-_FLOOR_SLACK = 1e-6  # radians: far above the rounding and snapping of the arcs, far below any length gap that matters
+_FLOOR_SLACK = 1e-6  # radii: the arcs' rounding and snapping (SNAP) keep every length far closer to its floor
 
 
 def _ccc_floor(alpha, b, left: bool):
@@ -431,9 +447,9 @@ def _major(lengths: np.ndarray, p: np.ndarray, out=None) -> np.ndarray:
 def _all_words(f: _Frame):
     """The eight candidates of LABELS as ``t, p, q`` and their lengths, (8, M) arrays, NaN
     where a word does not exist (``t`` and ``q`` of a missing CSC word are meaningless)."""
-    m = len(f.X)
+    m = len(f.wb)
     t, p, q, lengths = np.empty((4, 8, m))
-    _csc(f, t[:4], p[:4], q[:4])
+    _csc(f, t[:4], p[:4], q[:4], lengths[:4])
     t[4:], p[4:], q[4:] = np.nan, np.nan, np.nan
     for row, left in ((4, True), (6, False)):
         idx, ti, pi, qi = _ccc(f, left)
@@ -455,9 +471,9 @@ def _words(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> list:
         wb[ahead] = 0.0
         zero = np.zeros(len(ahead))
         vx[:, ahead], vy[:, ahead], d[:, ahead] = _offsets(X[ahead], zero, zero, zero + 1.0)
-    t, p, q, _ = _all_words(_Frame(X, Y, b, d[0], d[1], wb, vx, vy, d, np.union1d(_near_centres(d), ahead)))
+    t, p, q, _ = _all_words(_Frame(d[0], d[1], wb, vx, vy, d, np.union1d(_near_centres(d), ahead)))
     missing = np.isnan(p)
-    for a in (t, p, q):  # numpy's own NaN (arithmetic made the straight's)
+    for a in (t, p, q):  # np.nan: the NaN that sqrt made has another sign bit
         a[missing] = np.nan
     return [(t[k], p[k], q[k]) for k in range(8)]
 
@@ -466,11 +482,11 @@ def _shortest(f: _Frame):
     """The CSC words (``t, p, q``, (4, M)) and the contenders' lengths (8, M): CSC, and
     CCC with a major middle arc (others inf or NaN). CCC arcs are not kept: where they are
     needed (ties, nabla-O, a few queries) they are computed again on those queries."""
-    m = len(f.X)
-    words = np.empty((5, 4, m))  # one block: t, p, q, and the lengths (8, M)
+    m = len(f.wb)
+    words = np.empty((5, 4, m))  # one block (see _shortest_chunk): t, p, q, and the lengths (8, M)
     t, p, q = words[:3]
     lengths = words[3:].reshape(8, m)
-    _csc(f, t, p, q)
+    _csc(f, t, p, q, lengths[:4])
     np.add(t, p, out=lengths[:4])
     lengths[:4] += q
     lengths[4:] = np.nan
@@ -498,8 +514,9 @@ def _best(f: _Frame, lengths: np.ndarray):
     in reach, read from a byte of flags; the queries with a tie have their words computed
     again for it."""
     lmin = np.fmin.reduce(lengths, axis=0)
-    tie = SHORTEST_TIE * (1.0 + lmin)
-    within = lengths <= lmin + tie
+    reach = SHORTEST_TIE * (1.0 + lmin)  # the tie
+    reach += lmin
+    within = lengths <= reach
     flags = np.bitwise_or.reduce(within.view(np.uint8) * _BITS, axis=0)
     idx = _ONE_BIT[flags]
     tied = np.flatnonzero(idx < 0)
@@ -511,10 +528,12 @@ def _best(f: _Frame, lengths: np.ndarray):
     return idx, lmin
 
 
-def _pick(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    """``a[idx[i], i]``."""
-    m = a.shape[1]
-    return a.ravel().take(idx * m + np.arange(m))
+def _pick(idx: np.ndarray, *arrays: np.ndarray) -> list:
+    """``a[idx[i], i]`` of each (k, M) array ``a``."""
+    m = len(idx)
+    flat = idx * m
+    flat += np.arange(m)
+    return [a.ravel().take(flat) for a in arrays]
 
 
 def shortest_lengths(starts, goals, radius=1.0, words: bool = False):
@@ -532,6 +551,7 @@ def shortest_lengths(starts, goals, radius=1.0, words: bool = False):
 
 
 def _shortest_words_chunk(s, g, r, out) -> None:
+    """The shortest lengths and, with the scalar tie-break, their words."""
     f = _frame(s, g, r)
     idx, lmin = _best(f, _shortest(f)[3])
     np.multiply(r, lmin, out=out[0])
@@ -539,10 +559,13 @@ def _shortest_words_chunk(s, g, r, out) -> None:
 
 
 def _shortest_chunk(s, g, r, out) -> None:
-    """The shortest lengths alone: no tie-break, and CCC only where it exists."""
+    """The shortest lengths alone: no tie-break, and CCC only where it can be shorter."""
     f = _frame(s, g, r)
-    t, p, q = np.empty((3, 4, len(r)))
-    _csc(f, t, p, q)
+    # the words and their scratch in one block: glibc keeps up to twice the largest block a
+    # call freed for the next call instead of returning it to the system (fresh pages
+    # cost a fault each, about what the arithmetic on them costs)
+    t, p, q, work = np.empty((4, 4, len(r)))
+    _csc(f, t, p, q, work)
     t += p
     t += q
     best = np.fmin.reduce(t, axis=0)  # LSL and RSR always exist: never NaN
@@ -643,12 +666,13 @@ def _region(f: _Frame, idx, t, d, q) -> np.ndarray:
 
 
 def _feasible_chunk(s, g, r, out) -> None:
+    """The fields of FeasibleBatch (but the radius) into ``out``."""
     f = _frame(s, g, r)
     t, p, q, lengths = _shortest(f)
     idx, lm = _best(f, lengths)
     # the shortest word's arcs and straight; a CCC one is region CCC whatever they are
     csc = np.minimum(idx, 3)
-    tb, db, qb = _pick(t, csc), _pick(p, csc), _pick(q, csc)
+    tb, db, qb = _pick(csc, t, p, q)
     region = _region(f, idx, tb, db, qb)
     lm_out, l1_out, l2_out, region_out, hi_out, lo_out = out
     np.multiply(r, lm, out=lm_out)
@@ -712,7 +736,7 @@ def elongate(starts, goals, lengths, radius=1.0) -> list:
     t, p, q, contenders = _all_words(f)
     _major(contenders[4:], p[4:], out=contenders[4:])
     idx, lm = _best(f, contenders)
-    t, p, q = _pick(t, idx), _pick(p, idx), _pick(q, idx)
+    t, p, q = _pick(idx, t, p, q)
     tol = LENGTH_TOL * np.maximum(want, r)
     exact = np.abs(want - r * lm) <= tol
     major = np.where(idx < 4, np.maximum(t, q), np.maximum(np.maximum(t, q), p)) >= np.pi - SNAP

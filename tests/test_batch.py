@@ -124,3 +124,95 @@ def test_batch_refuses_what_numpy_would_cast_or_broadcast():
         batch.shortest_lengths(starts, goals, radius=np.ones(3))
     with pytest.raises(ValueError, match="lengths"):
         batch.elongate(starts, goals, np.full((4, 1), 9.0))
+
+
+def _crafted_queries():
+    """Goals on and around every snapping threshold, pure arcs, coincident and CCC-shortest
+    pairs, from starts anywhere, at several radii."""
+    import random
+
+    from .test_snapping import KINDS, OFFSETS, threshold_goal
+
+    rng = random.Random(11)
+    starts, goals, radii = [], [], []
+    for kind in KINDS:
+        for offset in OFFSETS:
+            gx, gy, gth = threshold_goal(kind, rng, offset)
+            for r in (1.0, 1e-3, 250.0):
+                sx, sy, sth = rng.uniform(-3, 3) * r, rng.uniform(-3, 3) * r, rng.choice([0.0, math.pi, -math.pi, 2.5])
+                c, s = math.cos(sth), math.sin(sth)
+                starts.append((sx, sy, sth))
+                goals.append((sx + r * (c * gx - s * gy), sy + r * (s * gx + c * gy), sth + gth))
+                radii.append(r)
+    for th in (0.0, math.pi, -math.pi, 2 * math.pi):
+        s = (0.5, -1.0, th)
+        for a in (0.0, 1e-11, 1.0, math.pi, 2 * math.pi - 1e-11, 2 * math.pi):
+            starts += [s, s]
+            goals += [left_arc_goal(s, a), right_arc_goal(s, a)]
+            radii += [1.0, 1.0]
+        for goal in ((0.5, -1.0, th), (0.5, -0.5, th + math.pi), (0.9, -1.2, th + 3.0), (0.5, -1.0 + 1e-11, th)):
+            starts.append(s)
+            goals.append(goal)
+            radii.append(1.0)
+    return np.array(starts), np.array(goals), np.array(radii)
+
+
+def test_the_fast_paths_give_the_same_lengths_to_the_bit():
+    # shortest_lengths skips the tie-break and the CCC words whose floor is above the
+    # shortest CSC length; the words' own path (every CCC word, as planners.elongation uses
+    # it) and feasible_lengths must give the very same doubles
+    starts, goals, radii = _crafted_queries()
+    rng = np.random.default_rng(5)
+    m = 4000
+    near = np.column_stack([rng.uniform(-3, 3, m), rng.uniform(-3, 3, m), rng.uniform(-7, 7, m)])
+    starts = np.vstack([starts, near])
+    goals = np.vstack([goals, near + np.column_stack([rng.uniform(-2.5, 2.5, (m, 2)), rng.uniform(-7, 7, m)])])
+    radii = np.concatenate([radii, np.ones(m)])
+    lengths = batch.shortest_lengths(starts, goals, radii)
+    words_lengths, _ = batch.shortest_lengths(starts, goals, radii, words=True)
+    assert np.array_equal(lengths, words_lengths)
+    assert np.array_equal(lengths, batch.feasible_lengths(starts, goals, radii).lm)
+    words = batch._words(*batch.relative(starts, goals, radii))
+    candidates = [t + p + q if k < 4 else np.where(p > np.pi, t + p + q, np.nan) for k, (t, p, q) in enumerate(words)]
+    assert np.array_equal(lengths, radii * np.nanmin(candidates, axis=0))
+
+
+def test_the_ccc_floor_is_below_every_major_solution():
+    starts, goals, radii = _crafted_queries()
+    frame = batch._frame(starts, goals, radii)
+    for row, left in ((0, True), (1, False)):
+        idx, t, p, q = batch._ccc(frame, left)
+        alpha = np.arccos(np.minimum(0.25 * frame.d[row, idx], 1.0))
+        floor = batch._ccc_floor(alpha, frame.wb[idx], left)
+        major = p > np.pi
+        assert major.any()
+        assert np.all(((t + p + q) - floor)[major] >= 0.5 * batch._FLOOR_SLACK)
+
+
+def test_the_mod_shortcuts_agree_to_the_bit_with_the_general_rule():
+    # the snap to 0 near 0 and 2 pi is two comparisons with bounds found by bisection, and
+    # an atan2 in [-pi, pi] is taken modulo 2 pi by adding 2 pi to the negative ones
+    from planners.words import SNAP
+
+    def general(a):
+        a = a - 2 * np.pi * np.floor(a * batch._INV_2PI)
+        a[np.abs(a - np.pi) > np.pi - SNAP] = 0.0
+        return a
+
+    edges = []
+    for x in (batch._MOD_LO, batch._MOD_HI, SNAP, 2 * np.pi - SNAP, 0.0, 2 * np.pi, np.pi):
+        edges += [x, -x]
+        for direction in (-np.inf, np.inf):
+            y = x
+            for _ in range(40):
+                y = np.nextafter(y, direction)
+                edges += [y, -y]
+    rng = np.random.default_rng(0)
+    a = np.concatenate([edges, [5e-324, -5e-324, 1e-300, -1e-300], rng.uniform(-np.pi, np.pi, 10000)])
+    a = np.clip(a, -np.pi, np.pi)
+    wide = np.concatenate([a, rng.uniform(-7, 14, 10000), np.array(edges) + 2 * np.pi])
+    snapped = batch._snap(wide - 2 * np.pi * np.floor(wide * batch._INV_2PI))
+    assert np.array_equal(snapped, general(wide))
+    assert np.array_equal(batch._mod(wide), general(wide))
+    assert np.array_equal(batch._snap((a < 0) * (2 * np.pi) + a), general(a))
+    assert np.array_equal(batch._snap((a > 0) * (2 * np.pi) - a), general(-a))
