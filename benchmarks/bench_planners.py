@@ -5,10 +5,16 @@
 Scalar rows use ``--queries`` random pairs, batched rows ``--batch`` (one call each);
 ``--plot`` also saves the batched throughput against the number of queries.
 
-OMPL's ``DubinsStateSpace.distance`` is called from Python the way a user would: set the
-two states, then ask for the distance. Every row runs in this one process on the same
-random queries; OMPL and the batched rows are timed in five alternating rounds and the
-best of each is reported, so that the ratios hold on a noisy machine.
+OMPL's ``DubinsStateSpace.distance`` is timed two ways on the ``--batch`` queries:
+
+- per query from Python, the way a user with poses in hand would call it: set the six
+  coordinates of two states, then ask for the distance;
+- best case: every state allocated and set before timing, only the ``distance`` calls
+  timed. This is OMPL's own speed as far as Python can reach it, and the fair anchor.
+
+Each row gets its ratio against both. Every row runs in this one process; both OMPL
+timings and the batched rows are taken in five alternating rounds and the best of each is
+reported, so that the ratios hold on a noisy machine.
 """
 
 from __future__ import annotations
@@ -34,12 +40,16 @@ def rate(func, items, repeat: int = 3) -> float:
     return len(items) / best
 
 
-def ompl_distance():
+def ompl_space():
     try:
         from ompl import base as ob
     except ImportError:
         return None
-    space = ob.DubinsStateSpace(1.0)
+    return ob.DubinsStateSpace(1.0)
+
+
+def ompl_distance(space):
+    """OMPL per query from Python: the two states set from the poses, then the distance."""
     a, b = space.allocState(), space.allocState()
 
     def distance(s, g):
@@ -48,6 +58,25 @@ def ompl_distance():
         return space.distance(a, b)
 
     return distance
+
+
+def ompl_states(space, poses):
+    """One OMPL state per pose, allocated and set (before any timing)."""
+    states = []
+    for x, y, yaw in poses.tolist():
+        state = space.allocState()
+        state.setX(x); state.setY(y); state.setYaw(yaw)  # noqa: E702
+        states.append(state)
+    return states
+
+
+def rate_distance_only(space, pairs) -> float:
+    """OMPL's best case, in calls per second: only ``space.distance`` in the timed loop."""
+    distance = space.distance
+    t0 = time.perf_counter()
+    for a, b in pairs:
+        distance(a, b)
+    return len(pairs) / (time.perf_counter() - t0)
 
 
 def main() -> None:
@@ -70,7 +99,8 @@ def main() -> None:
         lo, hi = fs.intervals[rng.randrange(len(fs.intervals))]
         with_length.append((s, g, lo + rng.random() * (min(hi, lo + 10.0) - lo)))
 
-    ompl = ompl_distance()
+    space = ompl_space()
+    ompl = ompl_distance(space) if space is not None else None
     if ompl is not None:  # the two must agree before their speeds mean anything
         worst = max(abs(ompl(s, g) - shortest_length(s, g)) for s, g in pairs[:2000])
         assert worst < 1e-9, f"OMPL and planners disagree by {worst}"
@@ -85,13 +115,21 @@ def main() -> None:
     brng = np.random.default_rng(args.seed)
     bs = np.column_stack([brng.uniform(-5, 5, nb), brng.uniform(-5, 5, nb), brng.uniform(-np.pi, np.pi, nb)])
     bg = np.column_stack([brng.uniform(-5, 5, nb), brng.uniform(-5, 5, nb), brng.uniform(-np.pi, np.pi, nb)])
-    # the batched rows and the peer in alternating rounds, best of each: both see the same machine
     batched = {"batch.shortest_lengths": batch.shortest_lengths, "batch.feasible_lengths": batch.feasible_lengths}
     best = dict.fromkeys(batched, 0.0)
-    peer = 0.0 if ompl is not None else None
+    peer = {}  # OMPL's two timings, on the batched queries
+    if ompl is not None:
+        batch_pairs = list(zip(bs.tolist(), bg.tolist()))
+        state_pairs = list(zip(ompl_states(space, bs), ompl_states(space, bg)))
+        check = np.array([space.distance(a, b) for a, b in state_pairs[:2000]])
+        worst = np.abs(check - batch.shortest_lengths(bs[:2000], bg[:2000])).max()
+        assert worst < 1e-9, f"OMPL and planners.batch disagree by {worst}"
+        peer = {"best case": 0.0, "per query": 0.0}
+    # the batched rows and both OMPL timings in alternating rounds, best of each: all see the same machine
     for _ in range(5):
-        if ompl is not None:
-            peer = max(peer, rate(ompl, pairs, repeat=1))
+        if peer:
+            peer["best case"] = max(peer["best case"], rate_distance_only(space, state_pairs))
+            peer["per query"] = max(peer["per query"], rate(ompl, batch_pairs, repeat=1))
         for name, func in batched.items():
             best[name] = max(best[name], rate(lambda a, b: func(a, b), [(bs, bg)], repeat=1) * nb)
     rows += list(best.items())
@@ -111,14 +149,20 @@ def main() -> None:
         slow = ne / (time.perf_counter() - t0)
         print(f"batch.elongate, {ne} pairs, {name}: {fast:,.0f} paths/s (scalar loop {slow:,.0f} paths/s)")
     print(f"{len(pairs)} random scalar queries (elongate: {len(with_length)}), {nb} batched, poses in [-5, 5]^2, radius 1")
-    print(f"{'function':<34}{'queries/s':>12}{'vs OMPL':>10}")
-    for name, value in rows:
-        ratio = f"{value / peer:>9.3f}x" if peer else "       n/a"
-        print(f"{'planners.' + name:<34}{value:>12,.0f}{ratio}")
     if peer:
-        print(f"{'ompl DubinsStateSpace.distance':<34}{peer:>12,.0f}{1.0:>9.3f}x")
+        print("OMPL DubinsStateSpace.distance, timed two ways on the batched queries:")
+        print("  best case: states allocated and set before timing, only distance(a, b) timed (the fair anchor)")
+        print("  per query: the six coordinates set from Python before each distance(a, b)")
+    print(f"{'function':<40}{'queries/s':>12}{'vs OMPL best case':>19}{'vs OMPL per query':>19}")
+    for name, value in rows:
+        ratios = "".join(f"{value / peer[k]:>18.3f}x" for k in ("best case", "per query")) if peer else f"{'n/a':>19}{'n/a':>19}"
+        print(f"{'planners.' + name:<40}{value:>12,.0f}{ratios}")
+    if peer:
+        for k, label in (("best case", "OMPL distance, best case"), ("per query", "OMPL distance, per query")):
+            ratios = "".join(f"{peer[k] / peer[j]:>18.3f}x" for j in ("best case", "per query"))
+            print(f"{label:<40}{peer[k]:>12,.0f}{ratios}")
     else:
-        print("(OMPL not installed: pip install '.[bench]' for the peer column)")
+        print("(OMPL not installed: pip install '.[bench]' for the peer columns)")
     for n in (100, 1000):
         starts = np.column_stack([brng.uniform(-50, 50, n), brng.uniform(-50, 50, n), brng.uniform(0, 2 * np.pi, n)])
         slots = np.column_stack([brng.uniform(-20, 20, n), brng.uniform(-20, 20, n), np.zeros(n)])
@@ -147,7 +191,8 @@ def main() -> None:
         ax.loglog([c[0] for c in curve], [c[2] for c in curve], "o-", label="batch.shortest_lengths")
         ax.loglog([c[0] for c in curve], [c[1] for c in curve], "s-", label="batch.feasible_lengths")
         if peer:
-            ax.axhline(peer, color="k", ls="--", label="OMPL distance, per query from Python")
+            ax.axhline(peer["best case"], color="k", ls="-", label="OMPL distance, best case (states set before)")
+            ax.axhline(peer["per query"], color="k", ls="--", label="OMPL distance, per query from Python")
         ax.set_xlabel("queries per call")
         ax.set_ylabel("queries / s")
         ax.grid(alpha=0.3, which="both")
