@@ -344,8 +344,8 @@ def _csc(f: _Frame, t, p, q, work) -> None:
         cross -= 4.0
         np.sqrt(cross, out=cross)
     for k in (0, 1):
-        dr = d[2 + k, f.rare]
-        cross[k, f.rare[(dr >= 2.0 - SNAP) & (dr < 2.0 + SNAP)]] = 0.0
+        dk = d[2 + k, f.rare]
+        cross[k, f.rare[(dk >= 2.0 - SNAP) & (dk < 2.0 + SNAP)]] = 0.0
     # atan2 of NaN leaves numpy's vector loop for a slow path: give it the 0 that
     # sqrt(max(., 0)) gives, and keep the NaN in p
     straight = np.fmax(cross, 0.0, out=work[:2])
@@ -359,7 +359,7 @@ def _csc(f: _Frame, t, p, q, work) -> None:
     x2[1] += 2.0 * vy[3]
     np.arctan2(y2, x2, out=psi[2:])
     # the first arc turns by psi (L) or -psi (R), modulo 2 pi: psi is in [-pi, pi], where
-    # that is adding 2 pi to the negative ones (to the bit, and a comparison cheaper)
+    # that is adding 2 pi to the negative ones (the same doubles as _mod, one pass fewer)
     np.multiply(psi[::2] < 0.0, TWO_PI, out=t[::2])
     t[::2] += psi[::2]
     np.multiply(psi[1::2] > 0.0, TWO_PI, out=t[1::2])
