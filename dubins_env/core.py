@@ -46,15 +46,20 @@ def _smallest(d: np.ndarray, k: int) -> np.ndarray:
 def _nearest_dense(z: np.ndarray, k: int, block: int) -> np.ndarray:
     """:func:`nearest` by every pair, as (k, E, N); ``block // (E N)`` rows of distances at a time."""
     e, n = z.shape
+    # one sort call beats many rounds of passes, and rounds on a few pairs
+    if (k > 4 or e * n * n <= FEW_PAIRS) and e * n * n <= block:
+        dist = np.abs(z[:, None, :] - z[:, :, None])  # [e, i, j]: |z_j - z_i|
+        dist.reshape(e, n * n)[:, ::n + 1] = np.inf  # not oneself
+        return dist.argsort(axis=2, kind="stable")[:, :, :k].transpose(2, 0, 1)
     order = np.empty((k, e, n), dtype=np.intp)
     zt = np.ascontiguousarray(z.T)  # (N, E): distances are laid out [j, env, i]
     rows = max(1, block // max(e * n, 1))
     for a in range(0, n, rows):
         b = min(n, a + rows)
-        if k > 4 or e * (b - a) * n <= FEW_PAIRS:  # one sort call beats many rounds, or rounds on a few pairs
+        if k > 4:
             dist = np.abs(z[:, None, :] - z[:, a:b, None])  # [e, i - a, j]: |z_j - z_i|
             dist[:, np.arange(b - a), np.arange(a, b)] = np.inf  # not oneself
-            order[:, :, a:b] = np.moveaxis(dist.argsort(axis=2, kind="stable")[:, :, :k], 2, 0)
+            order[:, :, a:b] = dist.argsort(axis=2, kind="stable")[:, :, :k].transpose(2, 0, 1)
         else:
             dist = np.abs(zt[:, :, None] - z[None, :, a:b])  # [j, e, i - a]: |z_j - z_i|
             dist[np.arange(a, b), :, np.arange(b - a)] = np.inf
