@@ -492,7 +492,7 @@ def _nearest_by_sorting(z, k):
     return np.argsort(d, axis=2, kind="stable")[:, :, :k]
 
 
-@pytest.mark.parametrize("layout", ["uniform", "lattice", "line", "crowd", "far", "coincident"])
+@pytest.mark.parametrize("layout", ["uniform", "lattice", "line", "crowd", "far", "coincident", "offset"])
 def test_the_neighbour_grid_of_large_fleets_is_exact_ties_included(layout):
     # fleets from GRID_FROM vehicles look for neighbours on a grid (about N log N); the answer
     # is the one of every pair, nearest first and ties by index, whatever the layout
@@ -511,6 +511,8 @@ def test_the_neighbour_grid_of_large_fleets_is_exact_ties_included(layout):
     elif layout == "far":  # a few vehicles far from the rest: their k-th nearest is beyond the grid's reach
         z = rng.uniform(-10, 10, n) + 1j * rng.uniform(-10, 10, n)
         z[:3] = [30.0, 37.0, 44.0]
+    elif layout == "offset":  # far from the origin: binning must not round a vehicle into the wrong cell
+        z = 1e7 * (1 + 1j) + rng.uniform(-20, 20, n) + 1j * rng.uniform(-20, 20, n)
     else:
         z = np.zeros(n, complex)
         z[::2] = 1 + 1j
