@@ -21,7 +21,8 @@ Protocol (the constants below are the protocol; change them and it is another be
   12-vehicle fleets; every suite with ``dt = 0.1``, ``n_neighbours = 2`` (so one policy
   sees the same observation layout for any N) and ``arrival_time = "min"``.
 - Metrics: formation error (RMS distance to the slots at T, in turning radii since r = 1),
-  heading RMSE (radians), success rate (every vehicle within 0.1 and 0.1 rad at T),
+  heading RMSE (radians), success rate (every vehicle within 0.1 and 0.1 rad at T), graded
+  success (the same at 0.5, 0.25 and 0.1 turning radii and radians; PPO cells give the mean over seeds),
   arrival spread (when all arrived), collisions per episode, collision-free rate (episodes
   without a contact) and safe success rate (success without a contact). The oracle
   deconflicts (``OraclePolicy()``: at ``T = t_m`` it flies the paths farthest apart). PPO
@@ -65,8 +66,8 @@ VARIANTS = {
     "sparse+feat": dict(reward="sparse", feasibility_features=True),
     "shaped+feat": dict(reward="shaped", feasibility_features=True),
 }
-METRICS = ("formation_error", "heading_rmse", "success_rate", "arrival_spread", "collisions", "collision_free_rate",
-           "safe_success_rate")
+METRICS = ("formation_error", "heading_rmse", "success_rate", "success_rates", "arrival_spread", "collisions",
+           "collision_free_rate", "safe_success_rate")
 
 
 def score(policy, features: bool = False, episodes: int = EPISODES) -> dict:
@@ -137,14 +138,20 @@ def _cell(values, digits: int = 3) -> str:
 
 
 def table(results: dict) -> str:
-    """One markdown table per metric group: rows are policies, columns suites."""
+    """One markdown table per metric group: rows are policies, columns suites; graded success
+    gives the rates at 0.5, 0.25 and 0.1 (turning radii and radians) in one cell."""
     lines = []
-    for metric, digits in (("formation_error", 3), ("success_rate", 2), ("heading_rmse", 2), ("collisions", 2),
-                           ("collision_free_rate", 2), ("safe_success_rate", 2)):
-        lines += [f"**{metric}**", "", "| policy | " + " | ".join(SUITES) + " |",
+    for metric, digits in (("formation_error", 3), ("success_rate", 2), ("success_rates", 2), ("heading_rmse", 2),
+                           ("collisions", 2), ("collision_free_rate", 2), ("safe_success_rate", 2)):
+        title = "success_rates (at 0.5 / 0.25 / 0.1)" if metric == "success_rates" else metric
+        lines += [f"**{title}**", "", "| policy | " + " | ".join(SUITES) + " |",
                   "| --- |" + " --- |" * len(SUITES)]
         for row, runs in results.items():
-            cells = [_cell([run[suite].get(metric) for run in runs], digits) for suite in SUITES]
+            if metric == "success_rates":
+                cells = [" / ".join(f"{np.mean([run[suite][metric][tol] for run in runs]):.{digits}f}"
+                                    for tol in runs[0][suite][metric]) for suite in SUITES]
+            else:
+                cells = [_cell([run[suite].get(metric) for run in runs], digits) for suite in SUITES]
             lines.append(f"| {row} | " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)

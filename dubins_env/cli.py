@@ -110,6 +110,8 @@ def _table(result: dict) -> str:
         lines.append(f"{key:<18}" + "".join(f"{c:>12}" for c in cells))
     for key in ("success_rate", "collision_free_rate", "safe_success_rate"):
         lines.append(f"{key:<18}{result[key]:>12.3f}")
+    graded = "  ".join(f"{tol}: {rate:.3f}" for tol, rate in result["success_rates"].items())
+    lines.append(f"success within tol turning radii and tol rad, by tol: {graded}")
     return "\n".join(lines)
 
 

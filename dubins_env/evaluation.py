@@ -22,6 +22,16 @@ from . import formation_v0
 from .policies import Policy, make_policy
 
 SCORES = ("formation_error", "heading_rmse", "shape_error", "arrival_spread")
+SUCCESS_TOLERANCES = (0.5, 0.25, 0.1)  # graded success: position in turning radii, heading in radians
+
+
+def graded_success(info: Dict[str, Any], radii: np.ndarray) -> Dict[str, bool]:
+    """Whether an episode (its final ``info``) succeeded at each of ``SUCCESS_TOLERANCES``:
+    every vehicle ``i`` within ``tol * radii[i]`` of its slot and ``tol`` radians of its
+    heading at ``T``. Keys are the tolerances as text (``"0.5"``, ``"0.25"``, ``"0.1"``)."""
+    pos = np.asarray(info["position_errors"], dtype=float)
+    head = np.asarray(info["heading_errors"], dtype=float)
+    return {str(tol): bool(np.all(pos <= tol * radii) and np.all(head <= tol)) for tol in SUCCESS_TOLERANCES}
 
 
 def run_episode(env, policy, seed: Optional[int] = None) -> Dict[str, Any]:
@@ -95,6 +105,7 @@ def evaluate(
             # the env says -1.0 (with all_arrived False) where the spread is not defined
             "arrival_spread": info["arrival_spread"] if info["all_arrived"] else math.nan,
             "success": bool(info["success"]),
+            "success_at": graded_success(info, env.config.radii),
             "collisions": int(info["collisions"]),
         })
         if report:
@@ -112,6 +123,8 @@ def evaluate(
         "min_common_time": float(np.mean([row["min_common_time"] for row in rows])),
         **{key: spread[key]["mean"] for key in SCORES},
         "success_rate": float(np.mean([row["success"] for row in rows])),
+        "success_rates": {key: float(np.mean([row["success_at"][key] for row in rows]))
+                          for key in rows[0]["success_at"]},
         "collisions": float(np.mean([row["collisions"] for row in rows])),
         "collision_free_rate": float(np.mean([row["collisions"] == 0 for row in rows])),
         "safe_success_rate": float(np.mean([row["success"] and row["collisions"] == 0 for row in rows])),

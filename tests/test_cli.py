@@ -8,7 +8,7 @@ import pytest
 from dubins_env.cli import main
 
 REQUIRED = {"policy", "scenario", "episodes", "dt", "arrival_time", "min_common_time", "formation_error",
-            "heading_rmse", "arrival_spread", "success_rate", "collisions"}
+            "heading_rmse", "arrival_spread", "success_rate", "success_rates", "collisions"}
 
 
 def test_paper_reproduces_table4_and_writes_figures(capsys, tmp_path):
@@ -27,6 +27,7 @@ def test_evaluate_json(capsys):
     assert REQUIRED <= set(result)
     assert result["policy"] == "oracle" and result["episodes"] == 1 and result["formation_error"] < 1e-3
     assert result["min_common_time"] == pytest.approx(8.0845, abs=5e-5)
+    assert result["success_rates"] == {"0.5": 1.0, "0.25": 1.0, "0.1": 1.0}
 
 
 def test_evaluate_table_and_random_scenario(capsys):
@@ -34,6 +35,7 @@ def test_evaluate_table_and_random_scenario(capsys):
                  "--formation", "line"]) == 0
     out = capsys.readouterr().out
     assert "formation_error" in out and "success_rate" in out and "2 episodes" in out
+    assert "by tol: 0.5: 0.000  0.25: 0.000  0.1: 0.000" in out
 
 
 def test_plan_and_feasible(capsys, tmp_path):
