@@ -26,7 +26,8 @@ def check_obstacles(obstacles) -> List[np.ndarray]:
     """Validate obstacles: a sequence of polygons, each an (M >= 3, 2) array of finite vertices."""
     if obstacles is None:
         return []
-    if isinstance(obstacles, (str, bytes, dict, set)) or not hasattr(obstacles, "__iter__") or np.ndim(obstacles) == 0:
+    if (isinstance(obstacles, (str, bytes, dict, set)) or not hasattr(obstacles, "__iter__")
+            or (isinstance(obstacles, np.ndarray) and obstacles.ndim == 0)):
         raise ValueError(f"obstacles must be a sequence of polygons, each an (M >= 3, 2) array; got {obstacles!r}")
     out = []
     for k, poly in enumerate(obstacles):
@@ -111,10 +112,11 @@ class Collisions:
         self.closing_speed = 2.0 * np.asarray(top_speeds, dtype=float)
         self.touching = np.zeros(num_envs, dtype=bool)
 
-    def reset(self, env: int) -> None:
-        """A new episode in ``env``: nothing touching, and a check due."""
-        if self.touching[env]:
-            self.keys = self.keys[self.keys // self.stride != env]
+    def reset(self, env) -> None:
+        """A new episode in ``env`` (an index, or an index array of envs): nothing touching,
+        and a check due."""
+        if np.count_nonzero(self.touching[env]):
+            self.keys = self.keys[~np.isin(self.keys // self.stride, env)]
         self.touching[env] = False
         self.clearance[env] = -np.inf
 

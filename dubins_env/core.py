@@ -17,6 +17,7 @@ from planners.constants import TWO_PI
 from planners.kinematics import arc_step, last_duration, step_durations
 
 NOT_YET = -1.0  # arrival times and spreads that are not defined (yet): a time no episode has
+FEW_ROUNDS = 4  # neighbours up to which rounds of vector passes pick them (beyond: a partial selection)
 FEW_PAIRS = 2048  # distances up to which a stable sort picks the nearest
 NONE = np.iinfo(np.intp).max  # no vehicle
 GRID_CHUNK = 2048  # vehicles whose candidates are gathered at once
@@ -43,11 +44,23 @@ def _smallest(d: np.ndarray, k: int) -> np.ndarray:
     return out
 
 
+def _select_rows(dist: np.ndarray, k: int) -> np.ndarray:
+    """Columns (r, k) of the ``k`` smallest entries of each row of ``dist`` (r, n), smallest
+    first, ties by column: a partial selection, then a stable sort of the chosen (in column
+    order); rows where the k-th value is tied beyond the chosen are sorted whole."""
+    part = np.sort(np.argpartition(dist, k - 1, axis=1)[:, :k], axis=1)
+    chosen = np.take_along_axis(dist, part, axis=1)
+    order = np.take_along_axis(part, chosen.argsort(axis=1, kind="stable"), axis=1)
+    tied = np.count_nonzero(dist <= chosen.max(axis=1, keepdims=True), axis=1) > k
+    if np.count_nonzero(tied):
+        order[tied] = dist[tied].argsort(axis=1, kind="stable")[:, :k]
+    return order
+
+
 def _nearest_dense(z: np.ndarray, k: int, block: int) -> np.ndarray:
     """:func:`nearest` by every pair, as (k, E, N); ``block // (E N)`` rows of distances at a time."""
     e, n = z.shape
-    # one sort call beats many rounds of passes, and rounds on a few pairs
-    if (k > 4 or e * n * n <= FEW_PAIRS) and e * n * n <= block:
+    if e * n * n <= FEW_PAIRS:  # one sort call beats rounds of passes on a few pairs
         dist = np.abs(z[:, None, :] - z[:, :, None])  # [e, i, j]: |z_j - z_i|
         dist.reshape(e, n * n)[:, ::n + 1] = np.inf  # not oneself
         return dist.argsort(axis=2, kind="stable")[:, :, :k].transpose(2, 0, 1)
@@ -56,10 +69,10 @@ def _nearest_dense(z: np.ndarray, k: int, block: int) -> np.ndarray:
     rows = max(1, block // max(e * n, 1))
     for a in range(0, n, rows):
         b = min(n, a + rows)
-        if k > 4:
+        if k > FEW_ROUNDS:  # many neighbours: a partial selection per row
             dist = np.abs(z[:, None, :] - z[:, a:b, None])  # [e, i - a, j]: |z_j - z_i|
             dist[:, np.arange(b - a), np.arange(a, b)] = np.inf  # not oneself
-            order[:, :, a:b] = dist.argsort(axis=2, kind="stable")[:, :, :k].transpose(2, 0, 1)
+            order[:, :, a:b] = _select_rows(dist.reshape(-1, n), k).reshape(e, b - a, k).transpose(2, 0, 1)
         else:
             dist = np.abs(zt[:, :, None] - z[None, :, a:b])  # [j, e, i - a]: |z_j - z_i|
             dist[np.arange(a, b), :, np.arange(b - a)] = np.inf
@@ -139,9 +152,14 @@ def _nearest_of_rows(z: np.ndarray, rows: np.ndarray, k: int, block: int) -> np.
     step = max(1, block // n)
     for a in range(0, len(rows), step):
         r = rows[a:a + step]
-        dist = np.abs(z[:, None] - z[None, r])  # [j, i]: |z_j - z_i|
-        dist[r, np.arange(len(r))] = np.inf
-        out[:, a:a + step] = _smallest(dist, k)
+        if k > FEW_ROUNDS:
+            dist = np.abs(z[None, :] - z[r, None])  # [i, j]: |z_j - z_i|
+            dist[np.arange(len(r)), r] = np.inf
+            out[:, a:a + step] = _select_rows(dist, k).T
+        else:
+            dist = np.abs(z[:, None] - z[None, r])  # [j, i]: |z_j - z_i|
+            dist[r, np.arange(len(r))] = np.inf
+            out[:, a:a + step] = _smallest(dist, k)
     return out
 
 
@@ -161,7 +179,7 @@ def nearest(z: np.ndarray, k: int, block: int = PAIR_BLOCK) -> np.ndarray:
 def _nearest(z: np.ndarray, k: int, block: int = PAIR_BLOCK) -> np.ndarray:
     """:func:`nearest` as (k, E, N): every pair for small fleets, a grid for large ones."""
     e, n = z.shape
-    if n < GRID_FROM or k == 0:
+    if n < GRID_FROM or k == 0 or k > FEW_ROUNDS:  # the grid is for the few nearest of many
         return _nearest_dense(z, k, block)
     return np.stack([_nearest_grid(z[env], k, block) for env in range(e)], axis=1)
 

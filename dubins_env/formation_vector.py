@@ -142,11 +142,11 @@ class FormationVectorEnv(VectorEnv):
         if isinstance(seed, (int, np.integer)):
             self.action_space.seed(int(seed))
         chosen = np.flatnonzero(mask)
-        for e in chosen:
-            if seeds[e] is not None:
-                self._rngs[e] = np.random.default_rng(seeds[e])
-                self._ahead.pop(int(e), None)  # drawn from the generator it replaces
-        self._reset_envs(chosen)
+        # the new generators take over only once every reset has succeeded
+        fresh = {int(e): np.random.default_rng(seeds[e]) for e in chosen if seeds[e] is not None}
+        self._reset_envs(chosen, fresh)
+        for e, rng in fresh.items():
+            self._rngs[e] = rng
         self._needs_reset[mask] = False
         final = np.zeros(self.num_envs, dtype=bool)
         only = None if mask is self._ones else mask  # as Gymnasium: a masked reset informs of the reset envs
@@ -196,20 +196,25 @@ class FormationVectorEnv(VectorEnv):
         self._needs_reset[:] = False
         return self._observe()
 
-    def _reset_envs(self, envs: np.ndarray) -> None:
+    def _reset_envs(self, envs: np.ndarray, fresh: Optional[Dict[int, np.random.Generator]] = None) -> None:
         """Start new episodes in ``envs``, from episodes prepared ahead where there are some.
 
         An env's generator serves only its own resets, so an episode drawn from it early is
         the episode its next reset would draw. When some env has none ready, the next episodes
         of up to ``PREPARE_AHEAD`` envs (those whose episodes end soonest) are prepared
-        together, one feasible-set call for all of them."""
+        together, one feasible-set call for all of them. ``fresh`` gives new generators to
+        some of ``envs`` (a reseed): their episodes come from those, none prepared before is
+        used, and nothing is prepared ahead from them. A call that raises changes no env,
+        no generator and nothing prepared."""
         if not len(envs):
             return
+        fresh = fresh or {}
         task = self.task
+        rngs = [fresh.get(int(e), self._rngs[e]) for e in envs]
         if not task.prepares_in_batches:
-            task.reset_many(envs, [self._rngs[e] for e in envs])
+            task.reset_many(envs, rngs)
             return
-        missing = [int(e) for e in envs if e not in self._ahead]
+        missing = [int(e) for e in envs if e in fresh or e not in self._ahead]
         if missing:
             f = task.fleet
             left = f.total_steps - f.steps
@@ -220,14 +225,21 @@ class FormationVectorEnv(VectorEnv):
             taken[envs] = True
             others = np.flatnonzero(~taken)
             soon = others[np.argsort(left[others], kind="stable")[:max(0, PREPARE_AHEAD - len(missing))]].tolist()
+            mine = [fresh.get(e, self._rngs[e]) for e in missing]
             try:
                 chosen = missing + soon
-                episodes = task.prepare(chosen, [self._rngs[e] for e in chosen])
+                episodes = task.prepare(chosen, mine + [self._rngs[e] for e in soon])
             except ValueError:  # let only an env being reset now raise, and at its own reset
                 chosen = missing
-                episodes = task.prepare(chosen, [self._rngs[e] for e in chosen])
-            self._ahead.update(zip(chosen, episodes))
-        task.begin(envs, [self._ahead.pop(int(e)) for e in envs])
+                episodes = task.prepare(chosen, mine)
+            ready = dict(zip(chosen, episodes))
+        else:
+            ready = {}
+        started = envs.tolist()
+        task.begin(envs, [ready[e] if e in ready else self._ahead[e] for e in started])
+        for e in started:  # used up, or drawn from a generator a reseed replaced
+            self._ahead.pop(e, None)
+        self._ahead.update((e, ep) for e, ep in ready.items() if e not in started)
 
     def _observe(self) -> np.ndarray:
         obs = self.task.observe()

@@ -380,7 +380,7 @@ class FormationTask:
         self.min_common_time[envs] = [ep.min_common_time for ep in episodes]
         for e, ep in zip(envs.tolist(), episodes):
             self.plans[e] = ep.plan
-            self.contacts.reset(e)
+        self.contacts.reset(envs)
         self.collisions[envs] = 0
         self.cycles[envs] = 0
         self.done[envs] = False

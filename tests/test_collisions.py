@@ -229,3 +229,14 @@ def test_the_collisions_object_counts_contacts_as_they_begin_and_skips_what_cann
     assert not contacts.touching[1]
     off = Collisions(1, 2, 0.0, [], np.array([1.0]))
     assert list(off.began(positions[:1], np.array([0]))) == [0] and off.world is None
+
+
+def test_obstacles_may_have_different_numbers_of_vertices():
+    triangle = [[2.0, -1.0], [3.0, 0.0], [2.0, 1.0]]
+    square = [[-3.0, -1.0], [-2.0, -1.0], [-2.0, 1.0], [-3.0, 1.0]]
+    env = formation_v0.parallel_env(n_agents=1, formation=np.array([[10.0, 0.0, 0.0]]), obstacles=[triangle, square],
+                                    arrival_time=5.0)
+    env.reset(seed=0, options={"starts": np.array([[0.0, 0.0, 0.0]])})
+    while env.agents:
+        _, _, _, _, infos = env.step({a: np.zeros(1) for a in env.agents})
+    assert infos["vehicle_0"]["collisions"] == 1  # through the triangle

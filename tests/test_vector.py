@@ -185,3 +185,36 @@ def test_episodes_prepared_ahead_are_the_episodes_each_env_would_draw():
             assert np.array_equal(np.stack([o[a] for a in env.possible_agents]), obs[i]), (t, i)
         ended = term | trunc
     assert reseeded and formation_vector.PREPARE_AHEAD >= num and prepared == num - 1  # all others were ready
+
+
+def test_a_reset_that_raises_changes_no_env_and_no_generator():
+    # env 1's seeded episode would take more than 1e9 steps: the whole reset is refused, the
+    # other envs are not reset and nobody's generator is replaced, so what follows is what
+    # would have followed without the call
+    kw = dict(n_agents=1, start_region=(0, 1.2e8, 0, 1.2e8), dt=0.1)
+    envs, twin = FormationVectorEnv(3, **kw), FormationVectorEnv(3, **kw)
+    envs.reset(seed=[0, 0, 2])
+    twin.reset(seed=[0, 0, 2])
+    states = [r.bit_generator.state for r in envs._rngs]
+    poses = envs.poses.copy()
+    with pytest.raises(ValueError, match="would take"):
+        envs.reset(seed=[5, 1, 7])
+    assert [r.bit_generator.state for r in envs._rngs] == states and np.array_equal(envs.poses, poses)
+    mask = np.array([True, False, True])
+    a, _ = envs.reset(options={"reset_mask": mask})
+    b, _ = twin.reset(options={"reset_mask": mask})
+    assert np.array_equal(a, b)
+
+
+def test_autoresets_of_many_touching_envs_drop_their_contacts_at_once():
+    # every env resets while in contact: the contacts of all of them go in one pass (one
+    # filter of the key array per env made this quadratic in the number of envs)
+    envs = FormationVectorEnv(2000, 6, start_region=(-1, 1, -1, 1), min_separation=0.0, collision_radius=3.0,
+                              max_cycles=1, n_neighbours=0)
+    envs.reset(seed=0)
+    zeros = np.zeros((2000, 6))
+    envs.step(zeros)
+    assert envs.task.contacts.touching.all()
+    envs.step(zeros)  # autoresets every env
+    keys = envs.task.contacts.keys
+    assert np.array_equal(np.unique(keys // envs.task.contacts.stride), np.arange(2000))  # only the new contacts
