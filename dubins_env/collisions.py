@@ -120,11 +120,16 @@ class Collisions:
         self.touching[env] = False
         self.clearance[env] = -np.inf
 
+    def _split(self, keys: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(env, i, j)`` of contact keys; ``j >= N`` is obstacle ``j - N``."""
+        env, rest = np.divmod(keys, self.stride)
+        return (env, *np.divmod(rest, self.width))
+
     def contacts(self, env: int) -> List[Tuple[int, int]]:
         """The contacts in progress in ``env``: ``(i, j)`` for vehicles, ``(i, -1 - k)`` for obstacle ``k``."""
-        mine = self.keys[self.keys // self.stride == env] % self.stride
-        i, j = np.divmod(mine, self.width)
-        return [(a, b if b < self.n_agents else self.n_agents - 1 - b) for a, b in zip(i.tolist(), j.tolist())]
+        owner, i, j = self._split(self.keys)
+        mine = owner == env
+        return [(a, b if b < self.n_agents else self.n_agents - 1 - b) for a, b in zip(i[mine].tolist(), j[mine].tolist())]
 
     def due(self, envs: np.ndarray, durations: Optional[np.ndarray]) -> np.ndarray:
         """Which of ``envs`` must be checked after flying ``durations`` (None: all of them)."""
@@ -171,11 +176,10 @@ class Collisions:
         if len(new):
             row_of = np.empty(len(self.clearance), dtype=np.int64)
             row_of[envs] = np.arange(len(envs))
-            env, rest = np.divmod(new, self.stride)
+            env, i, j = self._split(new)
             row = row_of[env]
             np.add.at(out, row, 1)
             if hits is not None:
-                i, j = np.divmod(rest, width)
                 np.add.at(hits, (row, i), 1)
                 vehicle = j < n
                 np.add.at(hits, (row[vehicle], j[vehicle]), 1)

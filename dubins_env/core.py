@@ -58,26 +58,34 @@ def _select_rows(dist: np.ndarray, k: int) -> np.ndarray:
 
 
 def _nearest_dense(z: np.ndarray, k: int, block: int) -> np.ndarray:
-    """:func:`nearest` by every pair, as (k, E, N); ``block // (E N)`` rows of distances at a time."""
+    """:func:`nearest` by every pair, as (k, E, N)."""
     e, n = z.shape
     if e * n * n <= FEW_PAIRS:  # one sort call beats rounds of passes on a few pairs
         dist = np.abs(z[:, None, :] - z[:, :, None])  # [e, i, j]: |z_j - z_i|
         dist.reshape(e, n * n)[:, ::n + 1] = np.inf  # not oneself
         return dist.argsort(axis=2, kind="stable")[:, :, :k].transpose(2, 0, 1)
-    order = np.empty((k, e, n), dtype=np.intp)
-    zt = np.ascontiguousarray(z.T)  # (N, E): distances are laid out [j, env, i]
-    rows = max(1, block // max(e * n, 1))
-    for a in range(0, n, rows):
-        b = min(n, a + rows)
+    return _nearest_of_rows(z, np.arange(n), k, block)
+
+
+def _nearest_of_rows(z: np.ndarray, rows: np.ndarray, k: int, block: int) -> np.ndarray:
+    """The ``k`` nearest (k, E, len(rows)) to the vehicles ``rows`` of every env (``z`` (E, N)),
+    from every pair; ``block // (E N)`` rows of distances at a time, so memory stays linear in N."""
+    e, n = z.shape
+    out = np.empty((k, e, len(rows)), dtype=np.intp)
+    zt = np.ascontiguousarray(z.T) if k <= FEW_ROUNDS else None  # (N, E), for the layout [j, env, i]
+    step = max(1, block // max(e * n, 1))
+    for a in range(0, len(rows), step):
+        r = rows[a:a + step]
+        own = np.arange(len(r))
         if k > FEW_ROUNDS:  # many neighbours: a partial selection per row
-            dist = np.abs(z[:, None, :] - z[:, a:b, None])  # [e, i - a, j]: |z_j - z_i|
-            dist[:, np.arange(b - a), np.arange(a, b)] = np.inf  # not oneself
-            order[:, :, a:b] = _select_rows(dist.reshape(-1, n), k).reshape(e, b - a, k).transpose(2, 0, 1)
+            dist = np.abs(z[:, None, :] - z[:, r, None])  # [e, i, j]: |z_j - z_i|
+            dist[:, own, r] = np.inf  # not oneself
+            out[:, :, a:a + step] = _select_rows(dist.reshape(-1, n), k).reshape(e, len(r), k).transpose(2, 0, 1)
         else:
-            dist = np.abs(zt[:, :, None] - z[None, :, a:b])  # [j, e, i - a]: |z_j - z_i|
-            dist[np.arange(a, b), :, np.arange(b - a)] = np.inf
-            order[:, :, a:b] = _smallest(dist.reshape(n, -1), k).reshape(k, e, b - a)
-    return order
+            dist = np.abs(zt[:, :, None] - z[None, :, r])  # [j, e, i]: |z_j - z_i|
+            dist[r, :, own] = np.inf
+            out[:, :, a:a + step] = _smallest(dist.reshape(n, -1), k).reshape(k, e, len(r))
+    return out
 
 
 def _smallest_by_index(dist: np.ndarray, cand: np.ndarray, k: int) -> np.ndarray:
@@ -128,7 +136,7 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
         lo, hi = starts[first[:, mine]], starts[first[:, mine] + 3]
         most = int((hi - lo).max())
         if most > CROWDED_RUN:  # a crowd on a few cells: it would be compared with itself anyway
-            found[:, mine] = _nearest_of_rows(z, mine, k, block)
+            found[:, mine] = _nearest_of_rows(z[None], mine, k, block)[:, 0]
             continue
         slot = lo[:, None, :] + np.arange(most)[None, :, None]  # (3, most, len(mine))
         inside = (slot < hi[:, None, :]).reshape(-1, len(mine))
@@ -141,26 +149,8 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
     margin = 1e-12 * (w + h + side)
     unsure = np.flatnonzero((found[-1] == NONE) | ~(kth * (1.0 + 1e-12) < side - margin))
     if len(unsure):
-        found[:, unsure] = _nearest_of_rows(z, unsure, k, block)
+        found[:, unsure] = _nearest_of_rows(z[None], unsure, k, block)[:, 0]
     return found
-
-
-def _nearest_of_rows(z: np.ndarray, rows: np.ndarray, k: int, block: int) -> np.ndarray:
-    """The ``k`` nearest (k, len(rows)) to the vehicles ``rows`` of one env (``z`` (N,)), from every pair."""
-    n = len(z)
-    out = np.empty((k, len(rows)), dtype=np.intp)
-    step = max(1, block // n)
-    for a in range(0, len(rows), step):
-        r = rows[a:a + step]
-        if k > FEW_ROUNDS:
-            dist = np.abs(z[None, :] - z[r, None])  # [i, j]: |z_j - z_i|
-            dist[np.arange(len(r)), r] = np.inf
-            out[:, a:a + step] = _select_rows(dist, k).T
-        else:
-            dist = np.abs(z[:, None] - z[None, r])  # [j, i]: |z_j - z_i|
-            dist[r, np.arange(len(r))] = np.inf
-            out[:, a:a + step] = _smallest(dist, k)
-    return out
 
 
 def nearest(z: np.ndarray, k: int, block: int = PAIR_BLOCK) -> np.ndarray:

@@ -210,9 +210,8 @@ class FormationVectorEnv(VectorEnv):
             return
         fresh = fresh or {}
         task = self.task
-        rngs = [fresh.get(int(e), self._rngs[e]) for e in envs]
         if not task.prepares_in_batches:
-            task.reset_many(envs, rngs)
+            task.reset_many(envs, [fresh.get(int(e), self._rngs[e]) for e in envs])
             return
         missing = [int(e) for e in envs if e in fresh or e not in self._ahead]
         if missing:

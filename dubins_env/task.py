@@ -297,6 +297,11 @@ class FormationTask:
         self.begin(envs, self.prepare(envs, rngs))
 
     @property
+    def _tracks_sets(self) -> bool:
+        """Whether the feasible sets of the remaining problems are kept (for the features or the shaping)."""
+        return self.config.feasibility_features or self.config.reward == "shaped"
+
+    @property
     def prepares_in_batches(self) -> bool:
         """Whether :meth:`prepare` computes many episodes at once (``assignment="fixed"`` and
         no separated planning): then preparing episodes ahead saves time."""
@@ -328,9 +333,8 @@ class FormationTask:
         speeds = f.speeds[envs]
         t, t_min = resolve_arrival_times(cfg.arrival_time, cfg.arrival_slack, fb, speeds)
         _check_scale(starts, cfg.slots, float((t * speeds.max(axis=1)).max()))
-        keep = cfg.feasibility_features or cfg.reward == "shaped"  # the sets seed the features
         return [_Episode(starts[k], cfg.slots, tk, tm, step_count(tk, cfg.dt), None,
-                         FeasibleBatch(*(x[k * n:(k + 1) * n] for x in fb)) if keep else None)
+                         FeasibleBatch(*(x[k * n:(k + 1) * n] for x in fb)) if self._tracks_sets else None)
                 for k, (tk, tm) in enumerate(zip(t.tolist(), t_min.tolist()))]
 
     def _starts(self, rng: np.random.Generator) -> np.ndarray:
@@ -339,10 +343,8 @@ class FormationTask:
             return random_starts(rng, cfg.n_agents, cfg.start_region, cfg.min_separation)
         return paper_starts(cfg.scenario)
 
-    def _episode(self, env: int, rng: np.random.Generator, starts, slots, spec, sets,
-                 feasible: Optional[FeasibleBatch] = None) -> "_Episode":
-        """The episode ``env`` would start (checked arguments; ``feasible``, the sets of
-        ``starts`` to ``slots`` when the caller has them); nothing changes but ``rng``,
+    def _episode(self, env: int, rng: np.random.Generator, starts, slots, spec, sets) -> "_Episode":
+        """The episode ``env`` would start (checked arguments); nothing changes but ``rng``,
         which is restored when this raises."""
         cfg, f = self.config, self.fleet
         saved = rng.bit_generator.state
@@ -355,7 +357,7 @@ class FormationTask:
             if cfg.assignment == "optimal":  # vehicle i takes the slot that minimises the common time
                 chosen = assign_slots(starts, slots, speeds, radii, separation=separation)
                 slots, feasible, sets = slots[list(chosen.slot_of)], chosen.feasible, None
-            elif feasible is None:
+            else:
                 feasible = batch.feasible_lengths(starts, slots, radii) if sets is None else FeasibleBatch.of(sets)
             t, t_min = resolve_arrival_time(spec, cfg.arrival_slack, feasible.sets() if sets is None else sets, speeds)
             plan = None
@@ -386,7 +388,7 @@ class FormationTask:
         self.done[envs] = False
         self._collide(envs)  # contacts at the start do not count
         f.record_arrivals(envs)
-        if self.config.feasibility_features or self.config.reward == "shaped":
+        if self._tracks_sets:
             self._refresh(envs, FeasibleBatch(*(np.concatenate(x) for x in zip(*(ep.feasible for ep in episodes)))))
 
     def _collide(self, envs: np.ndarray, durations: Optional[np.ndarray] = None, hits=None) -> np.ndarray:
@@ -397,7 +399,7 @@ class FormationTask:
         """Recompute the feasible sets of the remaining problems (batched; ``fb`` when the
         caller has them for the current poses of ``envs``) and the shaping potential."""
         cfg, f = self.config, self.fleet
-        if not (cfg.feasibility_features or cfg.reward == "shaped") or len(envs) == 0:
+        if not self._tracks_sets or len(envs) == 0:
             return
         n = cfg.n_agents
         if fb is None:
