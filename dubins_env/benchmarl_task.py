@@ -1,0 +1,293 @@
+"""``formation_v0`` as a BenchMARL task family (the ``benchmarl`` extra); the core package never imports it.
+
+    pip install torch==2.13.0 && pip install ".[benchmarl]"    # torch first: the CPU build
+
+- :class:`FormationBenchmarlTask` is a BenchMARL ``Task`` enum with one task per fleet:
+  ``RANDOM_6``, ``RANDOM_12``, ``PAPER_A``, ``PAPER_B``, ``PAPER_C`` (named ``random-6``,
+  ... by :func:`task`). A task's config is the ``formation_v0`` keyword arguments
+  (:data:`TASK_CONFIGS`); ``get_task(config=...)`` takes any others.
+- :class:`FormationTaskClass` builds one batched :class:`~dubins_env.torchrl_env.FormationTorchEnv`
+  for BenchMARL's ``num_envs`` (no ``SerialEnv`` of single envs) and gives BenchMARL the
+  global ``state()`` as its state spec, so MAPPO's and MASAC's centralised critics read it.
+  Continuous and discrete actions are both supported (``action_type``).
+- :func:`register` adds the family to BenchMARL's task registry under ``dubins_formation/<name>``.
+- :class:`BenchMARLPolicy` turns a trained BenchMARL policy into a :mod:`dubins_env.policies`
+  policy, so that :func:`dubins_env.evaluation.evaluate` scores it like the baselines, on
+  fleets of any size when its parameters are shared.
+- :func:`train` runs one BenchMARL experiment (``mappo``, ``ippo`` or ``masac``) and returns
+  the experiment and its policy; ``examples/train_benchmarl.py`` is its command line.
+
+Tested with benchmarl 1.5.2, which needs torchrl 0.11 (``torchrl>=0.10,<0.12``): the
+``benchmarl`` extra pins those, so it does not install alongside the ``clients`` extra
+(torchrl 0.15); give it its own virtual environment.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from typing import Any, Callable, Dict, List, Optional, Sequence
+
+import numpy as np
+
+from benchmarl.environments import Task, TaskClass
+
+from .policies import Policy
+from .torchrl_env import GROUP, FormationTorchEnv
+
+ENV_NAME = "dubins_formation"
+# every task: the RL protocol's observation layout (two neighbours, so one policy fits any N),
+# the best PPO variant's reward and features, and a step cap above any episode's T / dt
+COMMON = dict(dt=0.1, n_neighbours=2, reward="shaped", shaping_gamma=0.995, feasibility_features=True,
+              max_cycles=300)
+TASK_CONFIGS: Dict[str, Dict[str, Any]] = {
+    "random-6": dict(scenario="random", n_agents=6, formation="triangle", **COMMON),
+    "random-12": dict(scenario="random", n_agents=12, formation="wedge", **COMMON),
+    "paper-A": dict(scenario="paper-A", **COMMON),
+    "paper-B": dict(scenario="paper-B", **COMMON),
+    "paper-C": dict(scenario="paper-C", **COMMON),
+}
+ALGORITHMS = ("mappo", "ippo", "masac")
+
+
+class FormationTaskClass(TaskClass):
+    """The BenchMARL task class of ``formation_v0``: ``config`` is the env's keyword arguments."""
+
+    def get_env_fun(self, num_envs: int, continuous_actions: bool, seed: Optional[int],
+                    device: Any) -> Callable[[], FormationTorchEnv]:
+        config = copy.deepcopy(self.config)
+        config["action_type"] = "continuous" if continuous_actions else "discrete"
+        return lambda: FormationTorchEnv(num_envs=num_envs, device=device, seed=seed, **config)
+
+    def supports_continuous_actions(self) -> bool:
+        return True
+
+    def supports_discrete_actions(self) -> bool:
+        return True
+
+    def max_steps(self, env: FormationTorchEnv) -> int:
+        cycles = env.envs.config.max_cycles
+        if cycles is None:
+            raise ValueError("a BenchMARL formation task needs max_cycles in its config (evaluation rollouts "
+                             "run that many steps); set it above the longest episode's T / dt")
+        return int(cycles)
+
+    def has_render(self, env: FormationTorchEnv) -> bool:
+        return False
+
+    def group_map(self, env: FormationTorchEnv) -> Dict[str, List[str]]:
+        return env.group_map
+
+    def observation_spec(self, env: FormationTorchEnv):
+        spec = env.full_observation_spec_unbatched.clone()
+        del spec["state"]
+        del spec[GROUP, "info"]
+        return spec
+
+    def info_spec(self, env: FormationTorchEnv):
+        spec = env.full_observation_spec_unbatched.clone()
+        del spec["state"]
+        del spec[GROUP, "observation"]
+        return spec
+
+    def state_spec(self, env: FormationTorchEnv):
+        from torchrl.data import Composite
+
+        return Composite({"state": env.full_observation_spec_unbatched["state"].clone()})
+
+    def action_spec(self, env: FormationTorchEnv):
+        return env.full_action_spec_unbatched
+
+    def action_mask_spec(self, env: FormationTorchEnv):
+        return None
+
+    @staticmethod
+    def env_name() -> str:
+        return ENV_NAME
+
+    @staticmethod
+    def log_info(batch) -> Dict[str, float]:
+        """Mean formation error, heading RMSE and success of the episodes that ended in ``batch``."""
+        info = batch.get(("next", GROUP, "info"))
+        ended = info.get("episode_end")[..., 0].bool()
+        if not ended.any():
+            return {}
+        return {f"collection/{GROUP}/episode/{k}": float(info.get(k)[..., 0][ended].mean())
+                for k in ("formation_error", "heading_rmse", "success", "collisions")}
+
+
+class FormationBenchmarlTask(Task):
+    """BenchMARL's enum of the formation tasks; ``get_task()`` gives the config of :data:`TASK_CONFIGS`."""
+
+    RANDOM_6 = None
+    RANDOM_12 = None
+    PAPER_A = None
+    PAPER_B = None
+    PAPER_C = None
+
+    @staticmethod
+    def associated_class():
+        return FormationTaskClass
+
+    def get_from_yaml(self, path: Optional[str] = None) -> FormationTaskClass:
+        """The task with its config from :data:`TASK_CONFIGS`, or from the yaml file at ``path``."""
+        if path is None:
+            return self.get_task(config=copy.deepcopy(TASK_CONFIGS[task_name(self)]))
+        from benchmarl.utils import _read_yaml_config
+
+        return self.get_task(config=dict(_read_yaml_config(path)))
+
+
+def task_name(member: FormationBenchmarlTask) -> str:
+    """``FormationBenchmarlTask.RANDOM_6`` -> ``"random-6"``, ``PAPER_A`` -> ``"paper-A"``."""
+    head, tail = member.name.split("_")
+    return f"{head.lower()}-{tail if head == 'PAPER' else tail.lower()}"
+
+
+def task(name: str, **overrides: Any) -> FormationTaskClass:
+    """The BenchMARL task ``name`` (one of :data:`TASK_CONFIGS`), its config updated with ``overrides``."""
+    members = {task_name(m): m for m in FormationBenchmarlTask}
+    if name not in members:
+        raise ValueError(f"unknown formation task {name!r}; the tasks are {sorted(members)}")
+    config = copy.deepcopy(TASK_CONFIGS[name])
+    config.update(overrides)
+    return members[name].get_task(config=config)
+
+
+def register() -> List[str]:
+    """Add the family to BenchMARL's registry (``benchmarl.environments.task_config_registry``,
+    keys ``dubins_formation/random_6`` ...); returns the keys. Safe to call twice."""
+    import benchmarl.environments as registry
+
+    if FormationBenchmarlTask not in registry.tasks:
+        registry.tasks.append(FormationBenchmarlTask)
+    keys = []
+    for member in FormationBenchmarlTask:
+        key = f"{ENV_NAME}/{member.name.lower()}"
+        registry.task_config_registry[key] = member
+        keys.append(key)
+    return keys
+
+
+class BenchMARLPolicy(Policy):
+    """Act with a trained BenchMARL policy (a TensorDict module reading ``("vehicle",
+    "observation")``), its mode (deterministic) by default.
+
+    ``n_agents`` is the fleet size it was trained on. With shared parameters (BenchMARL's
+    default ``share_policy_params``) each vehicle's action depends on its own observation
+    only, so a fleet of any size is acted in blocks of ``n_agents`` (the last block padded);
+    without, the fleet must have exactly ``n_agents`` vehicles.
+    """
+
+    name = "benchmarl"
+
+    def __init__(self, module: Any, n_agents: int, shared: bool = True, discrete: bool = False,
+                 deterministic: bool = True, name: str = "benchmarl"):
+        self.module, self.n_agents, self.shared, self.discrete = module, int(n_agents), bool(shared), bool(discrete)
+        self.deterministic, self.name = deterministic, name
+
+    @classmethod
+    def from_experiment(cls, experiment: Any, name: str = "benchmarl", deterministic: bool = True):
+        """The policy of a BenchMARL ``Experiment`` on a formation task."""
+        env = experiment.test_env
+        while not isinstance(env, FormationTorchEnv):
+            if not hasattr(env, "base_env"):
+                raise ValueError(f"the experiment's env is not a formation task: {type(experiment.test_env).__name__}")
+            env = env.base_env
+        return cls(experiment.policy, n_agents=env.n_agents, shared=experiment.config.share_policy_params,
+                   discrete=env.discrete, deterministic=deterministic, name=name)
+
+    def act(self, env, observations: Dict[str, np.ndarray]) -> Dict[str, Any]:
+        import torch
+        from tensordict import TensorDict
+        from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+        agents = list(observations)
+        n, k = len(agents), self.n_agents
+        if not self.shared and n != k:
+            raise ValueError(f"this policy has one network per vehicle for {k} vehicles; the env has {n} "
+                             "(train with share_policy_params=True to act on fleets of any size)")
+        obs = np.stack([observations[a] for a in agents]).astype(np.float32)
+        blocks = -(-n // k)
+        padded = np.zeros((blocks * k, obs.shape[1]), dtype=np.float32)
+        padded[:n] = obs
+        td = TensorDict({GROUP: TensorDict({"observation": torch.from_numpy(padded).reshape(blocks, k, -1)},
+                                           batch_size=(blocks, k))}, batch_size=(blocks,))
+        mode = ExplorationType.DETERMINISTIC if self.deterministic else ExplorationType.RANDOM
+        with torch.no_grad(), set_exploration_type(mode):
+            out = self.module(td)
+        actions = out.get((GROUP, "action")).reshape(blocks * k, -1)[:n].cpu().numpy()
+        if self.discrete:
+            return {a: int(actions[i, 0]) for i, a in enumerate(agents)}
+        return {a: actions[i].astype(np.float32) for i, a in enumerate(agents)}
+
+
+def _algorithm_config(algorithm: str):
+    from benchmarl.algorithms import IppoConfig, MappoConfig, MasacConfig
+
+    configs = {"mappo": MappoConfig, "ippo": IppoConfig, "masac": MasacConfig}
+    if algorithm not in configs:
+        raise ValueError(f"algorithm must be one of {ALGORITHMS}; got {algorithm!r}")
+    return configs[algorithm].get_from_yaml()
+
+
+def experiment(algorithm: str, task_name_: str = "random-6", seed: int = 0, frames: int = 333_334,
+               out_dir: str = "out/benchmarl", experiment_overrides: Optional[Dict[str, Any]] = None,
+               task_overrides: Optional[Dict[str, Any]] = None, callbacks: Sequence[Any] = (),
+               restore: Optional[str] = None):
+    """A BenchMARL ``Experiment`` of ``algorithm`` (one of :data:`ALGORITHMS`) on the formation
+    task ``task_name_``, for ``frames`` env steps (a frame is one step of one env, all its
+    vehicles: 333,334 frames of 6 vehicles are 2M vehicle-steps).
+
+    BenchMARL's default experiment, algorithm and MLP configs, but the discount is the
+    task's ``shaping_gamma``, only the csv logger runs, nothing is rendered, and the
+    experiment is checkpointed at the end in ``out_dir``; ``experiment_overrides`` sets any
+    other ``ExperimentConfig`` field. ``restore``: a checkpoint file to load (BenchMARL's
+    ``restore_file``), with the algorithm, task and seed it was trained with.
+    """
+    from benchmarl.experiment import Experiment, ExperimentConfig
+    from benchmarl.models.mlp import MlpConfig
+
+    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
+        raise ValueError(f"frames must be a positive integer; got {frames!r}")
+    if restore is not None and not os.path.isfile(restore):
+        raise ValueError(f"restore must be a checkpoint file; {restore!r} is not a file")
+    algorithm_config = _algorithm_config(algorithm)
+    the_task = task(task_name_, **(task_overrides or {}))
+    config = ExperimentConfig.get_from_yaml()
+    config.max_n_frames = int(frames)
+    config.gamma = float(the_task.config.get("shaping_gamma", config.gamma))
+    config.loggers = ["csv"]
+    config.render = False
+    config.checkpoint_at_end = True
+    config.exclude_buffer_from_checkpoint = True  # an off-policy buffer is ~1.5 kB a frame
+    config.save_folder = os.path.abspath(out_dir)
+    config.sampling_device = config.train_device = config.buffer_device = "cpu"
+    for key, value in (experiment_overrides or {}).items():
+        if not hasattr(config, key):
+            raise ValueError(f"ExperimentConfig has no field {key!r}")
+        setattr(config, key, value)
+    config.restore_file = None if restore is None else os.path.abspath(restore)
+    os.makedirs(config.save_folder, exist_ok=True)
+    return Experiment(task=the_task, algorithm_config=algorithm_config, model_config=MlpConfig.get_from_yaml(),
+                      critic_model_config=MlpConfig.get_from_yaml(), seed=int(seed), config=config,
+                      callbacks=list(callbacks))
+
+
+def train(algorithm: str, task_name_: str = "random-6", seed: int = 0, frames: int = 333_334,
+          out_dir: str = "out/benchmarl", **kwargs: Any):
+    """Build :func:`experiment` (same arguments), run it, and return ``(experiment, policy)``
+    with ``policy`` its :class:`BenchMARLPolicy`."""
+    exp = experiment(algorithm, task_name_, seed, frames, out_dir, **kwargs)
+    exp.run()
+    return exp, BenchMARLPolicy.from_experiment(exp, name=algorithm)
+
+
+def checkpoint_of(exp: Any) -> str:
+    """The newest checkpoint file an experiment saved."""
+    folder = os.path.join(str(exp.folder_name), "checkpoints")
+    files = sorted((f for f in os.listdir(folder) if f.endswith(".pt")),
+                   key=lambda f: int("".join(c for c in f if c.isdigit()) or 0))
+    if not files:
+        raise ValueError(f"no checkpoint in {folder}")
+    return os.path.join(folder, files[-1])

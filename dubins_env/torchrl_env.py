@@ -1,0 +1,123 @@
+"""The formation task as a batched TorchRL env (``torchrl`` from the ``clients`` or ``benchmarl`` extra).
+
+:class:`FormationTorchEnv` is a :class:`torchrl.envs.EnvBase` with ``batch_size=(num_envs,)``
+over one :class:`~dubins_env.formation_vector.FormationVectorEnv` (the batched core, stepped
+as one array program, not a loop over env objects), laid out the way TorchRL's multi-agent
+envs (VMAS, PettingZoo) are:
+
+| key | shape | what |
+| --- | --- | --- |
+| ``("vehicle", "observation")`` | (E, N, D) float32 | ``formation_v0``'s per-vehicle observations |
+| ``("vehicle", "action")`` | (E, N, 1) float32 in [-1, 1]; discrete: (E, N) int64 in {0, 1, 2} | turn commands, as ``formation_v0`` |
+| ``("vehicle", "reward")`` | (E, N, 1) float32 | each vehicle's reward |
+| ``("vehicle", "info", k)`` | (E, N) | ``episode_end``, ``formation_error``, ``heading_rmse``, ``success`` (the env's episode result, -1 / 0 before its end) and ``collisions`` |
+| ``"state"`` | (E, 10 N + 1) float32 | ``formation_v0``'s ``state()``, the global view for centralised critics |
+| ``"done"``, ``"terminated"``, ``"truncated"`` | (E, 1) bool | the vehicles of an env finish together |
+
+The group is ``"vehicle"``, as ``PettingZooWrapper`` names ``formation_v0``'s agents. Resets
+follow TorchRL: a ``"_reset"`` mask resets only those envs (the others keep running);
+:meth:`set_seed` reseeds env ``i`` with ``seed + i``. Every keyword of ``formation_v0``
+works (``scenario``, ``n_agents``, ``dt``, ``reward``, ``feasibility_features``, ...);
+``action_type="discrete"`` gives categorical actions.
+
+    from dubins_env.torchrl_env import FormationTorchEnv
+    env = FormationTorchEnv(num_envs=32, scenario="random", dt=0.1)
+    td = env.rollout(200, break_when_any_done=False)   # envs reset as their episodes end
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import numpy as np
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Bounded, Categorical, Composite, Unbounded
+from torchrl.envs import EnvBase
+
+from .formation_vector import FormationVectorEnv
+
+GROUP = "vehicle"
+INFO_KEYS = ("episode_end", "formation_error", "heading_rmse", "success", "collisions")
+
+
+class FormationTorchEnv(EnvBase):
+    """See the module docstring. ``num_envs`` envs of ``formation_v0(**kwargs)`` on ``device``."""
+
+    def __init__(self, num_envs: int = 1, device: Any = "cpu", seed: Optional[int] = None, **kwargs: Any):
+        if "autoreset_mode" in kwargs or "observation_layout" in kwargs:
+            raise ValueError("FormationTorchEnv sets autoreset_mode and observation_layout itself; "
+                             f"got {sorted(k for k in kwargs if k in ('autoreset_mode', 'observation_layout'))}")
+        self.envs = FormationVectorEnv(num_envs, observation_layout="per_vehicle", autoreset_mode="Disabled", **kwargs)
+        super().__init__(device=device, batch_size=torch.Size([self.envs.num_envs]))
+        config = self.envs.config
+        e, n = self.envs.num_envs, config.n_agents
+        self.n_agents = n
+        self.discrete = config.action_type == "discrete"
+        self.group_map = {GROUP: [f"{GROUP}_{i}" for i in range(n)]}
+        info = Composite({k: Unbounded((e, n), dtype=torch.float32, device=self.device) for k in INFO_KEYS},
+                         shape=(e, n), device=self.device)
+        self.observation_spec = Composite({
+            GROUP: Composite({"observation": Unbounded((e, n, config.obs_dim), dtype=torch.float32, device=self.device),
+                              "info": info}, shape=(e, n), device=self.device),
+            "state": Unbounded((e, config.state_dim), dtype=torch.float32, device=self.device),
+        }, shape=(e,), device=self.device)
+        if self.discrete:
+            action = Categorical(3, shape=(e, n), dtype=torch.int64, device=self.device)
+        else:
+            action = Bounded(-1.0, 1.0, shape=(e, n, 1), dtype=torch.float32, device=self.device)
+        self.action_spec = Composite({GROUP: Composite({"action": action}, shape=(e, n), device=self.device)},
+                                     shape=(e,), device=self.device)
+        self.reward_spec = Composite({GROUP: Composite({"reward": Unbounded((e, n, 1), dtype=torch.float32,
+                                                                             device=self.device)},
+                                                       shape=(e, n), device=self.device)},
+                                     shape=(e,), device=self.device)
+        self.done_spec = Composite({k: Categorical(2, shape=(e, 1), dtype=torch.bool, device=self.device)
+                                    for k in ("done", "terminated", "truncated")}, shape=(e,), device=self.device)
+        self._started = False
+        if seed is not None:
+            self.set_seed(seed)
+
+    def _set_seed(self, seed: Optional[int]) -> None:
+        # env i draws its episodes from seed + i (the FormationVectorEnv convention); the
+        # episodes now running are replaced by the first ones of the new generators
+        self.envs.reset(seed=None if seed is None else int(seed))
+        self._started = True
+
+    def _reset(self, tensordict: Optional[TensorDictBase] = None, **kwargs: Any) -> TensorDictBase:
+        mask = None
+        if tensordict is not None and "_reset" in tensordict.keys():
+            mask = tensordict.get("_reset").reshape(self.envs.num_envs).cpu().numpy().astype(bool)
+            if mask.all():
+                mask = None
+        if mask is None:
+            if not self._started:
+                self.envs.reset()
+        elif mask.any():
+            self.envs.reset(options={"reset_mask": mask})
+        self._started = False  # the next full reset draws new episodes
+        zeros = np.zeros(self.envs.num_envs, dtype=bool)
+        return self._out(self.envs.task.infos(zeros), zeros, zeros, rewards=None)
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        action = tensordict.get((GROUP, "action"))
+        action = action.detach().cpu().numpy()
+        if not self.discrete:
+            action = action.reshape(self.envs.num_envs, self.n_agents)
+        _, _, terminated, truncated, info = self.envs.step(action)
+        return self._out(info, terminated, truncated, rewards=info["agent_rewards"])
+
+    def _out(self, info, terminated: np.ndarray, truncated: np.ndarray, rewards: Optional[np.ndarray]):
+        e, n = self.envs.num_envs, self.n_agents
+        per_vehicle = {k: torch.as_tensor(np.broadcast_to(np.asarray(info[k], dtype=np.float32)[:, None], (e, n)).copy(),
+                                          device=self.device) for k in INFO_KEYS}
+        group = {"observation": torch.as_tensor(self.envs.task.observe(), device=self.device),
+                 "info": TensorDict(per_vehicle, batch_size=(e, n), device=self.device)}
+        if rewards is not None:
+            group["reward"] = torch.as_tensor(rewards, dtype=torch.float32, device=self.device).unsqueeze(-1)
+        term = torch.as_tensor(terminated, device=self.device).unsqueeze(-1)
+        trunc = torch.as_tensor(truncated, device=self.device).unsqueeze(-1)
+        return TensorDict({GROUP: TensorDict(group, batch_size=(e, n), device=self.device),
+                           "state": torch.as_tensor(self.envs.state(), device=self.device),
+                           "done": term | trunc, "terminated": term, "truncated": trunc},
+                          batch_size=self.batch_size, device=self.device)
