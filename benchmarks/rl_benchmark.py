@@ -3,7 +3,11 @@
     pip install torch==2.13.0 && pip install ".[rl]"     # torch first: the CPU build
     python benchmarks/rl_benchmark.py --baselines-only                       # random / shortest / oracle rows
     python benchmarks/rl_benchmark.py --variants shaped                      # one PPO row (seeds 0 1 2)
-    python benchmarks/rl_benchmark.py                                        # the whole table (about 30 minutes)
+    python benchmarks/rl_benchmark.py                                        # the whole PPO table (about 30 minutes)
+
+    pip install torch==2.13.0 && pip install ".[rl,benchmarl]"    # BenchMARL rows (their own venv: torchrl 0.11)
+    python benchmarks/rl_benchmark.py --variants --algorithms mappo ippo masac --out-dir out/rl_benchmarl
+    python benchmarks/rl_benchmark.py --baselines-only --include out/rl_benchmark/results.json out/rl_benchmarl/results.json
 
 Protocol (the constants below are the protocol; change them and it is another benchmark):
 
@@ -15,6 +19,14 @@ Protocol (the constants below are the protocol; change them and it is another be
   ``shaped``, with or without ``feasibility_features`` (``+feat``). Every ``EVAL_EVERY``
   steps the policy is scored on ``CURVE_EPISODES`` random-6 episodes: the learning curves
   compare variants on formation error, which returns (shaped or not) cannot.
+- BenchMARL rows (``--algorithms``): MAPPO, IPPO and MASAC from BenchMARL on the same
+  training task (the ``random-6`` task of :mod:`dubins_env.benchmarl_task`: reward
+  ``shaped`` with ``feasibility_features``, as the best PPO variant), the same budget in
+  vehicle-steps (``--timesteps`` / 6 frames) and discount, BenchMARL's default configs but
+  ``BENCHMARL`` below: PPO's rollout (16 envs x 256 steps a batch), SB3's learning rate
+  3e-4 and its 10 epochs for the on-policy pair, 200 optimizer steps of 128 frames a batch
+  for MASAC; observations are not normalised (BenchMARL's default). MAPPO's and MASAC's
+  critics read the env's ``state()``. Curves as for PPO.
 - Evaluation: ``EPISODES`` episodes per suite with reset seeds ``EVAL_SEED + k`` (disjoint
   from training), the same code as ``dubins-env evaluate`` (:func:`dubins_env.evaluation.evaluate`),
   deterministic actions. Suites: the paper's cases A, B, C, and random 3-, 6- and
@@ -60,6 +72,10 @@ SUITES = {
     "random-6": dict(scenario="random", n_agents=6, formation="triangle"),
     "random-12": dict(scenario="random", n_agents=12, formation="wedge"),
 }
+BENCHMARL = dict(on_policy_collected_frames_per_batch=4096, on_policy_n_envs_per_worker=NUM_ENVS,
+                 on_policy_minibatch_size=256, on_policy_n_minibatch_iters=10, lr=3e-4,
+                 off_policy_collected_frames_per_batch=4096, off_policy_n_envs_per_worker=NUM_ENVS,
+                 off_policy_n_optimizer_steps=200, off_policy_train_batch_size=128, evaluation=False)
 VARIANTS = {
     "sparse": dict(reward="sparse", feasibility_features=False),
     "shaped": dict(reward="shaped", feasibility_features=False),
@@ -127,6 +143,57 @@ def train(variant: str, seed: int, timesteps: int, run_dir: str):
     return policy, curve
 
 
+def curve_checkpoints(algorithm: str, n: int, curve: list):
+    """A BenchMARL callback scoring the policy on random-6 every ``EVAL_EVERY`` vehicle-steps into ``curve``."""
+    from benchmarl.experiment.callback import Callback
+
+    from dubins_env.benchmarl_task import BenchMARLPolicy
+
+    global CurveCheckpoints
+
+    class CurveCheckpoints(Callback):  # module level: BenchMARL pickles its callbacks
+        def __init__(self, algorithm: str, n: int, curve: list):
+            super().__init__()
+            self.algorithm, self.n, self.curve = algorithm, n, curve
+
+        def on_batch_collected(self, batch) -> None:
+            steps = self.experiment.total_frames * self.n
+            if steps >= len(self.curve) * EVAL_EVERY:
+                policy = BenchMARLPolicy.from_experiment(self.experiment, name=self.algorithm)
+                r = evaluate(policy, episodes=CURVE_EPISODES, seed=EVAL_SEED, feasibility_features=True, **COMMON,
+                             **SUITES["random-6"])
+                self.curve.append((steps, r["formation_error"], r["heading_rmse"]))
+
+    CurveCheckpoints.__qualname__ = "CurveCheckpoints"
+    return CurveCheckpoints(algorithm, n, curve)
+
+
+def train_benchmarl(algorithm: str, seed: int, timesteps: int, run_dir: str):
+    """Train one BenchMARL run (``mappo``, ``ippo``, ``masac``) on the ``random-6`` task; returns
+    ``(policy, curve)`` as :func:`train` (the experiment's logs and checkpoint in ``run_dir``)."""
+    import torch
+
+    from dubins_env.benchmarl_task import TASK_CONFIGS, train as benchmarl_train
+
+    torch.set_num_threads(1)
+    n = TASK_CONFIGS["random-6"]["n_agents"]
+    if TASK_CONFIGS["random-6"]["shaping_gamma"] != GAMMA or any(
+            TASK_CONFIGS["random-6"][k] != v for k, v in {**TRAIN, **COMMON}.items()):
+        raise ValueError("the random-6 BenchMARL task no longer matches the protocol's training env")
+    curve = []
+
+    checkpoints = curve_checkpoints(algorithm, n, curve)
+    experiment, policy = benchmarl_train(algorithm, "random-6", seed=seed, frames=-(-timesteps // n),
+                                         out_dir=run_dir, experiment_overrides=BENCHMARL, callbacks=[checkpoints])
+    r = evaluate(policy, episodes=CURVE_EPISODES, seed=EVAL_SEED, feasibility_features=True, **COMMON,
+                 **SUITES["random-6"])
+    curve.append((experiment.total_frames * n, r["formation_error"], r["heading_rmse"]))
+    with open(os.path.join(run_dir, "eval_curve.csv"), "w") as fh:
+        fh.write("timesteps,formation_error,heading_rmse\n")
+        fh.writelines(f"{t},{e},{h}\n" for t, e, h in curve)
+    return policy, curve
+
+
 def _cell(values, digits: int = 3) -> str:
     vals = [v for v in values if v is not None]
     if not vals:
@@ -178,7 +245,7 @@ def plot_curves(curves: dict, path: str) -> None:
         ax.set_yscale("log")
         ax.grid(alpha=0.3, which="both")
     axes[0].legend(fontsize=8)
-    fig.suptitle(f"PPO on random 6-vehicle formations, scored every {EVAL_EVERY:,} steps on {CURVE_EPISODES} episodes")
+    fig.suptitle(f"Trained on random 6-vehicle formations, scored every {EVAL_EVERY:,} steps on {CURVE_EPISODES} episodes")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -188,7 +255,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--timesteps", type=int, default=2_000_000, help="vehicle-steps per PPO run")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--variants", nargs="+", choices=tuple(VARIANTS), default=list(VARIANTS))
+    parser.add_argument("--variants", nargs="*", choices=tuple(VARIANTS), default=list(VARIANTS),
+                        help="PPO variants (none: no PPO rows)")
+    parser.add_argument("--algorithms", nargs="*", choices=("mappo", "ippo", "masac"), default=[],
+                        help="BenchMARL rows (the benchmarl extra)")
+    parser.add_argument("--include", nargs="*", default=[],
+                        help="results.json files of earlier runs whose learned rows and curves join the table")
     parser.add_argument("--baselines-only", action="store_true")
     parser.add_argument("--episodes", type=int, default=EPISODES,
                         help=f"episodes per suite (the protocol: {EPISODES}; fewer only for a smoke test)")
@@ -202,7 +274,26 @@ def main() -> None:
     for name in ("random", "shortest", "oracle"):
         results[name] = [score(name, episodes=args.episodes)]
         print(f"{name}: done", file=sys.stderr)
+    for path in args.include:
+        with open(path) as fh:
+            earlier = json.load(fh)
+        if earlier["episodes"] != args.episodes:
+            parser.error(f"{path} scored {earlier['episodes']} episodes per suite, this run {args.episodes}")
+        results.update((row, runs) for row, runs in earlier["results"].items() if row not in results)
+        curves.update(earlier["curves"])
+        timing.update(earlier["train_seconds"])
     if not args.baselines_only:
+        for algorithm in args.algorithms:
+            row = f"{algorithm.upper()} shaped+feat ({args.timesteps // 1000}k)"
+            results[row], curves[algorithm.upper()] = [], []
+            for seed in args.seeds:
+                start = time.perf_counter()
+                policy, curve = train_benchmarl(algorithm, seed, args.timesteps,
+                                                os.path.join(args.out_dir, "runs", f"{algorithm}-{seed}"))
+                timing[f"{algorithm}-{seed}"] = time.perf_counter() - start
+                results[row].append(score(policy, True, args.episodes))
+                curves[algorithm.upper()].append(curve)
+                print(f"{row} seed {seed}: trained in {timing[f'{algorithm}-{seed}']:.0f} s", file=sys.stderr)
         for variant in args.variants:
             row = f"PPO {variant} ({args.timesteps // 1000}k)"
             results[row], curves[variant] = [], []
@@ -213,6 +304,7 @@ def main() -> None:
                 results[row].append(score(policy, VARIANTS[variant]["feasibility_features"], args.episodes))
                 curves[variant].append(curve)
                 print(f"{row} seed {seed}: trained in {timing[f'{variant}-{seed}']:.0f} s", file=sys.stderr)
+    if curves:
         plot_curves(curves, os.path.join(args.out_dir, "learning_curves.png"))
     with open(os.path.join(args.out_dir, "results.json"), "w") as fh:
         json.dump(json_ready({"timesteps": args.timesteps, "seeds": args.seeds, "episodes": args.episodes, "train_seconds": timing,
