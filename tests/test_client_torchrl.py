@@ -65,3 +65,87 @@ def test_gym_wrapper_over_the_vector_env(mode):
     td = env.rollout(60, break_when_any_done=False)
     assert td.shape == (4, 60) and int(td["next", "done"].sum()) >= 8
     assert np.isfinite(td["next", "observation"].numpy()).all()
+
+
+# FormationTorchEnv: the batched core as one TorchRL env (also BenchMARL's env; the benchmarl
+# extra runs these tests at torchrl 0.11, the clients extra at 0.15)
+from dubins_env.formation_vector import FormationVectorEnv  # noqa: E402
+from dubins_env.torchrl_env import FormationTorchEnv  # noqa: E402
+
+
+@pytest.mark.parametrize("kw", [{}, {"action_type": "discrete", "reward": "shaped", "feasibility_features": True,
+                                     "n_agents": 3, "formation": "line"}])
+def test_formation_torch_env_specs_and_whole_episodes(kw):
+    env = FormationTorchEnv(num_envs=4, dt=0.5, seed=0, **kw)
+    check_env_specs(env)
+    n = env.n_agents
+    assert env.batch_size == torch.Size([4]) and env.group_map == {"vehicle": [f"vehicle_{i}" for i in range(n)]}
+    td = env.rollout(70, break_when_any_done=False)  # episodes of about 20 steps: each env resets 3 times
+    done = td["next", "done"].squeeze(-1)
+    assert td.shape == (4, 70) and done.sum(1).min() >= 2
+    info = td["next", "vehicle", "info"]
+    assert torch.equal(info["episode_end"][..., 0].bool(), done)
+    assert torch.all(info["formation_error"][done] >= 0) and torch.all(info["formation_error"][~done] == -1)
+    assert td["next", "state"].shape == (4, 70, 10 * n + 1) and torch.isfinite(td["next", "state"]).all()
+    assert td["next", "vehicle", "reward"].shape == (4, 70, n, 1)
+    assert all(torch.isfinite(v.float()).all() for v in td.values(include_nested=True, leaves_only=True))
+
+
+def test_formation_torch_env_steps_exactly_as_the_vector_env():
+    # same seeds, same actions: every observation, reward, state and end equals FormationVectorEnv's
+    # with same-step autoreset (TorchRL resets an env in the step after it is done; its
+    # "next" observation is the last one of the episode, as SAME_STEP's final_obs)
+    steps, e = 60, 3
+    bank = np.random.default_rng(5).uniform(-1, 1, (steps, e, 6, 1)).astype(np.float32)
+    env = FormationTorchEnv(num_envs=e, dt=0.5, seed=7)
+    k = iter(range(steps))
+
+    def policy(td):
+        td[("vehicle", "action")] = torch.from_numpy(bank[next(k)])
+        return td
+
+    td = env.rollout(steps, policy, break_when_any_done=False)
+    twin = FormationVectorEnv(e, dt=0.5, autoreset_mode="SameStep")
+    obs, _ = twin.reset(seed=7)
+    for t in range(steps):
+        assert np.array_equal(td["vehicle", "observation"][:, t].numpy(), obs)
+        state = twin.state()
+        assert np.array_equal(td["state"][:, t].numpy(), state)
+        obs, _, term, trunc, info = twin.step(bank[t][..., 0])
+        rewards = info["final_info"]["agent_rewards"] if "final_info" in info else info["agent_rewards"]
+        rewards = np.where((term | trunc)[:, None], rewards, info["agent_rewards"])
+        assert np.array_equal(td["next", "vehicle", "reward"][:, t, :, 0].numpy(), rewards.astype(np.float32))
+        assert td["next", "terminated"][:, t, 0].tolist() == term.tolist()
+        assert td["next", "truncated"][:, t, 0].tolist() == trunc.tolist()
+        ended = term | trunc
+        if ended.any():
+            for i in np.flatnonzero(ended):
+                assert np.array_equal(td["next", "vehicle", "observation"][i, t].numpy(), info["final_obs"][i])
+    assert int(td["next", "done"].sum()) >= 6
+
+
+def test_formation_torch_env_partial_reset_and_seeds():
+    env = FormationTorchEnv(num_envs=3, dt=0.5, seed=1)
+    first = env.reset()
+    moved = env.rand_step(first.clone())
+    stepped = env.step_mdp(moved)
+    mask = torch.tensor([[False], [True], [False]])
+    before = stepped["vehicle", "observation"].clone()
+    obs = env.reset(stepped.set("_reset", mask))["vehicle", "observation"]
+    assert torch.equal(obs[[0, 2]], before[[0, 2]]) and not torch.equal(obs[1], before[1])
+    # a seed fixes every env's episodes; another seed gives others
+    a = FormationTorchEnv(num_envs=2, dt=0.5, seed=3).reset()["vehicle", "observation"]
+    b = FormationTorchEnv(num_envs=2, dt=0.5, seed=3).reset()["vehicle", "observation"]
+    c = FormationTorchEnv(num_envs=2, dt=0.5, seed=4).reset()["vehicle", "observation"]
+    assert torch.equal(a, b) and not torch.equal(a, c)
+    # seed + i, as FormationVectorEnv: env 1 of seed 3 is env 0 of seed 4
+    assert torch.equal(a[1], c[0])
+
+
+def test_formation_torch_env_refuses_what_it_sets_itself():
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        FormationTorchEnv(num_envs=2, autoreset_mode="NextStep")
+    with pytest.raises(ValueError, match="observation_layout"):
+        FormationTorchEnv(num_envs=2, observation_layout="joint")
+    with pytest.raises(ValueError, match="num_envs"):
+        FormationTorchEnv(num_envs=0)

@@ -1,0 +1,156 @@
+"""The BenchMARL task family and training path (the ``benchmarl`` extra), on tiny budgets.
+
+Skipped, with the reason, when the extra is not installed (it pins torchrl 0.11, so it has
+its own virtual environment: see the README's "With BenchMARL" command).
+"""
+import json
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+REASON = ("the benchmarl extra is not installed: pip install torch==2.13.0 && pip install '.[benchmarl]' "
+          "(its own venv: it pins torchrl 0.11)")
+pytest.importorskip("benchmarl", reason=REASON)
+torch = pytest.importorskip("torch", reason=REASON)
+
+from dubins_env import benchmarl_task as bt  # noqa: E402
+from dubins_env import formation_v0  # noqa: E402
+from dubins_env.evaluation import evaluate  # noqa: E402
+from dubins_env.torchrl_env import FormationTorchEnv  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+TINY = dict(on_policy_collected_frames_per_batch=200, on_policy_n_envs_per_worker=2, on_policy_minibatch_size=100,
+            on_policy_n_minibatch_iters=1, off_policy_collected_frames_per_batch=200, off_policy_n_envs_per_worker=2,
+            off_policy_n_optimizer_steps=2, off_policy_train_batch_size=16, off_policy_memory_size=1000,
+            evaluation=False)
+
+
+def test_the_task_family_and_its_registry():
+    import benchmarl.environments as registry
+
+    names = [bt.task_name(m) for m in bt.FormationBenchmarlTask]
+    assert names == ["random-6", "random-12", "paper-A", "paper-B", "paper-C"] == list(bt.TASK_CONFIGS)
+    keys = bt.register()
+    assert keys == [f"dubins_formation/{n.lower().replace('-', '_')}" for n in names] and bt.register() == keys
+    assert registry.task_config_registry["dubins_formation/paper_b"] is bt.FormationBenchmarlTask.PAPER_B
+    assert registry.tasks.count(bt.FormationBenchmarlTask) == 1
+    # the config is the env's keyword arguments; get_task() with none gives the family's
+    task = bt.FormationBenchmarlTask.RANDOM_12.get_task()
+    assert task.config == bt.TASK_CONFIGS["random-12"] and task.config is not bt.TASK_CONFIGS["random-12"]
+    assert bt.task("random-6", dt=0.2).config["dt"] == 0.2 and bt.TASK_CONFIGS["random-6"]["dt"] == 0.1
+    with pytest.raises(ValueError, match="random-6"):
+        bt.task("random_6")
+    # every config builds its env, batched over BenchMARL's num_envs, with both action kinds
+    for name in names:
+        task = bt.task(name)
+        env = task.get_env_fun(num_envs=3, continuous_actions=name != "paper-C", seed=0, device="cpu")()
+        assert isinstance(env, FormationTorchEnv) and env.batch_size == (3,)
+        assert env.discrete == (name == "paper-C")
+        assert task.max_steps(env) == 300 and task.group_map(env) == env.group_map
+        assert list(task.state_spec(env).keys()) == ["state"]
+        assert set(task.observation_spec(env)["vehicle"].keys()) == {"observation"}
+        assert set(task.info_spec(env)["vehicle"].keys()) == {"info"}
+        assert task.action_mask_spec(env) is None and not task.has_render(env)
+
+
+def test_longest_episodes_fit_the_step_cap():
+    # evaluation rollouts run max_steps = max_cycles steps; every T / dt of 2,000 episodes of
+    # the random tasks (and the paper cases) is well under it, so the cap cuts no episode
+    for name in bt.TASK_CONFIGS:
+        kw = bt.TASK_CONFIGS[name]
+        env = FormationTorchEnv(num_envs=1 if name.startswith("paper") else 2000, seed=0, **kw)
+        assert env.envs.arrival_time.max() / kw["dt"] < 0.75 * kw["max_cycles"]
+
+
+def test_log_info_scores_only_the_episodes_that_ended():
+    env = FormationTorchEnv(num_envs=4, seed=0, **{**bt.TASK_CONFIGS["random-6"], "dt": 0.5})
+    td = env.rollout(60, break_when_any_done=False)
+    logged = bt.FormationTaskClass.log_info(td)
+    done = td["next", "done"].squeeze(-1)
+    errors = td["next", "vehicle", "info", "formation_error"][..., 0][done]
+    assert logged["collection/vehicle/episode/formation_error"] == pytest.approx(float(errors.mean()))
+    assert bt.FormationTaskClass.log_info(td[:, :3]) == {}  # no episode ends in 3 steps
+
+
+@pytest.mark.parametrize("algorithm", bt.ALGORITHMS)
+def test_critics_read_what_they_should(algorithm, tmp_path):
+    # MAPPO's and MASAC's centralised critics read the env's state(); IPPO's reads each
+    # vehicle's own observation; every actor reads only its vehicle's observation
+    exp = bt.experiment(algorithm, frames=200, out_dir=str(tmp_path), experiment_overrides=TINY)
+    loss = exp.losses["vehicle"]
+    critic = loss.critic_network if algorithm != "masac" else loss.qvalue_network
+    expected = {"mappo": ["state"], "ippo": [("vehicle", "observation")], "masac": [("vehicle", "action"), "state"]}
+    assert list(critic.in_keys) == expected[algorithm]
+    assert list(exp.policy.in_keys) == [("vehicle", "observation")]
+
+
+def test_the_policy_adapter_acts_on_fleets_of_any_size(tmp_path):
+    exp = bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides=TINY)
+    policy = bt.BenchMARLPolicy.from_experiment(exp)
+    assert policy.n_agents == 6 and policy.shared and not policy.discrete
+    kw = dict(n_neighbours=2, feasibility_features=True, dt=0.1)
+    for n in (3, 6, 12):
+        env = formation_v0.parallel_env(n_agents=n, formation="wedge", **kw)
+        obs, _ = env.reset(seed=n)
+        actions = policy.act(env, obs)
+        assert list(actions) == env.agents and all(env.action_space(a).contains(actions[a]) for a in actions)
+        # with shared parameters a vehicle's action is its own observation's: acting one vehicle
+        # at a time (padded) gives the same actions
+        for a in list(obs)[:4]:
+            alone = policy.act(env, {a: obs[a]})
+            assert np.allclose(alone[a], actions[a], atol=1e-6)
+    # without shared parameters only the trained fleet size can be acted
+    env = formation_v0.parallel_env(n_agents=12, formation="wedge", **kw)
+    obs, _ = env.reset(seed=0)
+    with pytest.raises(ValueError, match="one network per vehicle for 6 vehicles; the env has 12"):
+        bt.BenchMARLPolicy(exp.policy, n_agents=6, shared=False).act(env, obs)
+    # deterministic by default: the same observations give the same actions
+    assert all(np.array_equal(policy.act(env, obs)[a], policy.act(env, obs)[a]) for a in obs)
+    # it scores like the baselines
+    result = evaluate(policy, episodes=1, seed=0, **kw)
+    assert result["policy"] == "benchmarl" and set(result["success_rates"]) == {"0.5", "0.25", "0.1"}
+
+
+def test_bad_arguments_are_refused(tmp_path):
+    with pytest.raises(ValueError, match="algorithm must be one of"):
+        bt.experiment("qmix", frames=200, out_dir=str(tmp_path))
+    with pytest.raises(ValueError, match="frames must be a positive integer"):
+        bt.experiment("mappo", frames=0, out_dir=str(tmp_path))
+    with pytest.raises(ValueError, match="ExperimentConfig has no field 'lr_typo'"):
+        bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides={"lr_typo": 1.0})
+    with pytest.raises(ValueError, match="checkpoint file"):
+        bt.experiment("mappo", frames=200, out_dir=str(tmp_path), restore=str(tmp_path / "missing.pt"))
+    task = bt.task("random-6", max_cycles=None)
+    env = task.get_env_fun(num_envs=1, continuous_actions=True, seed=0, device="cpu")()
+    with pytest.raises(ValueError, match="needs max_cycles"):
+        task.max_steps(env)
+
+
+@pytest.mark.parametrize("algorithm", bt.ALGORITHMS)
+def test_train_benchmarl_end_to_end(algorithm, tmp_path):
+    # trains on a tiny budget, checkpoints, scores with evaluate; the checkpoint restores the policy
+    args = [sys.executable, str(ROOT / "examples" / "train_benchmarl.py"), "--algorithm", algorithm,
+            "--task", "random-6", "--seed", "0", "--frames", "400", "--frames-per-batch", "200", "--n-envs", "2",
+            "--minibatch-iters", "1", "--optimizer-steps", "2", "--episodes", "2"]
+    proc = subprocess.run(args + ["--out-dir", str(tmp_path / "train")], capture_output=True, text=True, cwd=ROOT,
+                          timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    trained = [line for line in proc.stdout.splitlines() if line.startswith("trained ")]
+    assert trained and trained[0].startswith("trained 400 frames; checkpoint ")
+    checkpoint = trained[0].split("checkpoint ")[1]
+    result = json.loads(proc.stdout[proc.stdout.index("{"):])
+    assert result["policy"] == algorithm and result["episodes"] == 2
+    assert result["formation_error"] > 0 and set(result["success_rates"]) == {"0.5", "0.25", "0.1"}
+    saved = json.loads(next((tmp_path / "train").glob("*/evaluation.json")).read_text())
+    assert saved["formation_error"] == result["formation_error"]
+    # another seed: only the checkpoint's weights can give the same scores
+    restored = subprocess.run([a if a != "0" else "5" for a in args] + ["--out-dir", str(tmp_path / "restored"),
+                                                                        "--restore", checkpoint],
+                              capture_output=True, text=True, cwd=ROOT, timeout=900)
+    assert restored.returncode == 0, restored.stderr[-3000:]
+    assert "trained " not in restored.stdout
+    again = json.loads(restored.stdout[restored.stdout.index("{"):])
+    assert again["formation_error"] == result["formation_error"]  # the same policy, the same episodes
