@@ -154,3 +154,17 @@ def test_train_benchmarl_end_to_end(algorithm, tmp_path):
     assert "trained " not in restored.stdout
     again = json.loads(restored.stdout[restored.stdout.index("{"):])
     assert again["formation_error"] == result["formation_error"]  # the same policy, the same episodes
+
+
+def test_the_readme_benchmarl_example_runs_as_written(tmp_path, monkeypatch):
+    import re
+
+    readme = (ROOT / "README.md").read_text()
+    blocks = [b for b in re.findall(r"```python\n(.*?)```", readme, re.S) if "benchmarl" in b]
+    assert len(blocks) == 1
+    monkeypatch.chdir(tmp_path)  # BenchMARL writes its experiment folder here
+    env: dict = {}
+    exec(blocks[0].replace("print(", "_ = ("), env)  # noqa: S102 - our own README
+    assert env["experiment"].total_frames == 6000
+    assert env["result"]["episodes"] == 5 and env["result"]["formation_error"] > 0
+    assert set(env["result"]["success_rates"]) == {"0.5", "0.25", "0.1"}

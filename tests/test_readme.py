@@ -30,7 +30,7 @@ def _blocks():
 
 
 def test_every_other_readme_example_runs_and_says_what_it_does():
-    blocks = _blocks()[1:]
+    blocks = [b for b in _blocks()[1:] if "benchmarl" not in b]  # tests/test_benchmarl.py runs those
     assert len(blocks) >= 4
     seen = set()
     for block in blocks:
