@@ -206,10 +206,12 @@ def _cell(values, digits: int = 3) -> str:
 
 def table(results: dict) -> str:
     """One markdown table per metric group: rows are policies, columns suites; graded success
-    gives the rates at 0.5, 0.25 and 0.1 (turning radii and radians) in one cell."""
+    gives the rates at 0.5, 0.25 and 0.1 (turning radii and radians) in one cell; arrival
+    spread is over the episodes where every vehicle arrived ("-" where none did in any seed)."""
     lines = []
     for metric, digits in (("formation_error", 3), ("success_rate", 2), ("success_rates", 2), ("heading_rmse", 2),
-                           ("collisions", 2), ("collision_free_rate", 2), ("safe_success_rate", 2)):
+                           ("arrival_spread", 2), ("collisions", 2), ("collision_free_rate", 2),
+                           ("safe_success_rate", 2)):
         title = "success_rates (at 0.5 / 0.25 / 0.1)" if metric == "success_rates" else metric
         lines += [f"**{title}**", "", "| policy | " + " | ".join(SUITES) + " |",
                   "| --- |" + " --- |" * len(SUITES)]
@@ -271,14 +273,17 @@ def main() -> None:
     os.makedirs(args.out_dir, exist_ok=True)
 
     results, curves, timing = {}, {}, {}
-    for name in ("random", "shortest", "oracle"):
-        results[name] = [score(name, episodes=args.episodes)]
-        print(f"{name}: done", file=sys.stderr)
+    earlier_runs = []
     for path in args.include:
         with open(path) as fh:
             earlier = json.load(fh)
         if earlier["episodes"] != args.episodes:
             parser.error(f"{path} scored {earlier['episodes']} episodes per suite, this run {args.episodes}")
+        earlier_runs.append(earlier)
+    for name in ("random", "shortest", "oracle"):
+        results[name] = [score(name, episodes=args.episodes)]
+        print(f"{name}: done", file=sys.stderr)
+    for earlier in earlier_runs:  # their learned rows; the baselines are this run's
         results.update((row, runs) for row, runs in earlier["results"].items() if row not in results)
         curves.update(earlier["curves"])
         timing.update(earlier["train_seconds"])

@@ -168,3 +168,29 @@ def test_the_readme_benchmarl_example_runs_as_written(tmp_path, monkeypatch):
     assert env["experiment"].total_frames == 6000
     assert env["result"]["episodes"] == 5 and env["result"]["formation_error"] > 0
     assert set(env["result"]["success_rates"]) == {"0.5", "0.25", "0.1"}
+
+
+def test_the_rl_protocol_gains_benchmarl_rows_and_merges_runs(tmp_path):
+    script = str(ROOT / "benchmarks" / "rl_benchmark.py")
+    proc = subprocess.run([sys.executable, script, "--timesteps", "2400", "--seeds", "0", "--variants", "--algorithms",
+                           "ippo", "--episodes", "1", "--out-dir", str(tmp_path / "bm")],
+                          capture_output=True, text=True, cwd=ROOT, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    results = json.loads((tmp_path / "bm" / "results.json").read_text())
+    assert list(results["results"]) == ["random", "shortest", "oracle", "IPPO shaped+feat (2k)"]
+    curve = results["curves"]["IPPO"][0]
+    assert curve[0][0] == 4096 * 6 and len(curve) == 2  # one batch of the protocol's 4096 frames, then the end
+    assert (tmp_path / "bm" / "learning_curves.png").exists()
+    # a later run takes the learned rows of earlier ones into its table
+    merged = subprocess.run([sys.executable, script, "--baselines-only", "--episodes", "1", "--include",
+                             str(tmp_path / "bm" / "results.json"), "--out-dir", str(tmp_path / "merged")],
+                            capture_output=True, text=True, cwd=ROOT, timeout=900)
+    assert merged.returncode == 0, merged.stderr[-2000:]
+    table = (tmp_path / "merged" / "table.md").read_text()
+    assert "| IPPO shaped+feat (2k) |" in table and "**arrival_spread**" in table
+    again = json.loads((tmp_path / "merged" / "results.json").read_text())
+    assert again["results"]["IPPO shaped+feat (2k)"] == results["results"]["IPPO shaped+feat (2k)"]
+    bad = subprocess.run([sys.executable, script, "--baselines-only", "--episodes", "2", "--include",
+                          str(tmp_path / "bm" / "results.json"), "--out-dir", str(tmp_path / "bad")],
+                         capture_output=True, text=True, cwd=ROOT, timeout=900)
+    assert bad.returncode != 0 and "scored 1 episodes per suite, this run 2" in bad.stderr
