@@ -25,8 +25,10 @@ Protocol (the constants below are the protocol; change them and it is another be
   vehicle-steps (``--timesteps`` / 6 frames) and discount, BenchMARL's default configs but
   ``BENCHMARL`` below: PPO's rollout (16 envs x 256 steps a batch), SB3's learning rate
   3e-4 and its 10 epochs for the on-policy pair, 200 optimizer steps of 128 frames a batch
-  for MASAC; observations are not normalised (BenchMARL's default). MAPPO's and MASAC's
-  critics read the env's ``state()``. Curves as for PPO.
+  for MASAC. Observations are normalised by the task's fixed statistics (its
+  ``ObservationNorm``: mean and deviation under random turns; PPO's ``VecNormalize`` keeps
+  running ones), or not with ``--raw-observations`` (BenchMARL's own default: rows marked
+  "raw obs"). MAPPO's and MASAC's critics read the env's ``state()``. Curves as for PPO.
 - Evaluation: ``EPISODES`` episodes per suite with reset seeds ``EVAL_SEED + k`` (disjoint
   from training), the same code as ``dubins-env evaluate`` (:func:`dubins_env.evaluation.evaluate`),
   deterministic actions. Suites: the paper's cases A, B, C, and random 3-, 6- and
@@ -168,7 +170,7 @@ def curve_checkpoints(algorithm: str, n: int, curve: list):
     return CurveCheckpoints(algorithm, n, curve)
 
 
-def train_benchmarl(algorithm: str, seed: int, timesteps: int, run_dir: str):
+def train_benchmarl(algorithm: str, seed: int, timesteps: int, run_dir: str, raw: bool = False):
     """Train one BenchMARL run (``mappo``, ``ippo``, ``masac``) on the ``random-6`` task; returns
     ``(policy, curve)`` as :func:`train` (the experiment's logs and checkpoint in ``run_dir``)."""
     import torch
@@ -177,14 +179,15 @@ def train_benchmarl(algorithm: str, seed: int, timesteps: int, run_dir: str):
 
     torch.set_num_threads(1)
     n = TASK_CONFIGS["random-6"]["n_agents"]
-    if TASK_CONFIGS["random-6"]["shaping_gamma"] != GAMMA or any(
+    if TASK_CONFIGS["random-6"]["shaping_gamma"] != GAMMA or not TASK_CONFIGS["random-6"]["normalize_observations"] or any(
             TASK_CONFIGS["random-6"][k] != v for k, v in {**TRAIN, **COMMON}.items()):
         raise ValueError("the random-6 BenchMARL task no longer matches the protocol's training env")
     curve = []
 
     checkpoints = curve_checkpoints(algorithm, n, curve)
     experiment, policy = benchmarl_train(algorithm, "random-6", seed=seed, frames=-(-timesteps // n),
-                                         out_dir=run_dir, experiment_overrides=BENCHMARL, callbacks=[checkpoints])
+                                         out_dir=run_dir, experiment_overrides=BENCHMARL, callbacks=[checkpoints],
+                                         task_overrides={"normalize_observations": False} if raw else None)
     r = evaluate(policy, episodes=CURVE_EPISODES, seed=EVAL_SEED, feasibility_features=True, **COMMON,
                  **SUITES["random-6"])
     curve.append((experiment.total_frames * n, r["formation_error"], r["heading_rmse"]))
@@ -261,6 +264,8 @@ def main() -> None:
                         help="PPO variants (none: no PPO rows)")
     parser.add_argument("--algorithms", nargs="*", choices=("mappo", "ippo", "masac"), default=[],
                         help="BenchMARL rows (the benchmarl extra)")
+    parser.add_argument("--raw-observations", action="store_true",
+                        help="BenchMARL rows without the task's observation normalisation")
     parser.add_argument("--include", nargs="*", default=[],
                         help="results.json files of earlier runs whose learned rows and curves join the table")
     parser.add_argument("--baselines-only", action="store_true")
@@ -289,16 +294,19 @@ def main() -> None:
         timing.update(earlier["train_seconds"])
     if not args.baselines_only:
         for algorithm in args.algorithms:
-            row = f"{algorithm.upper()} shaped+feat ({args.timesteps // 1000}k)"
-            results[row], curves[algorithm.upper()] = [], []
+            raw = ", raw obs" if args.raw_observations else ""
+            row = f"{algorithm.upper()} shaped+feat{raw} ({args.timesteps // 1000}k)"
+            label = algorithm.upper() + raw
+            results[row], curves[label] = [], []
             for seed in args.seeds:
                 start = time.perf_counter()
-                policy, curve = train_benchmarl(algorithm, seed, args.timesteps,
-                                                os.path.join(args.out_dir, "runs", f"{algorithm}-{seed}"))
-                timing[f"{algorithm}-{seed}"] = time.perf_counter() - start
+                run = f"{algorithm}{'-raw' if raw else ''}-{seed}"
+                policy, curve = train_benchmarl(algorithm, seed, args.timesteps, os.path.join(args.out_dir, "runs", run),
+                                                raw=bool(raw))
+                timing[run] = time.perf_counter() - start
                 results[row].append(score(policy, True, args.episodes))
-                curves[algorithm.upper()].append(curve)
-                print(f"{row} seed {seed}: trained in {timing[f'{algorithm}-{seed}']:.0f} s", file=sys.stderr)
+                curves[label].append(curve)
+                print(f"{row} seed {seed}: trained in {timing[run]:.0f} s", file=sys.stderr)
         for variant in args.variants:
             row = f"PPO {variant} ({args.timesteps // 1000}k)"
             results[row], curves[variant] = [], []

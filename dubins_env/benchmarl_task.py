@@ -39,7 +39,10 @@ ENV_NAME = "dubins_formation"
 # every task: the RL protocol's observation layout (two neighbours, so one policy fits any N),
 # the best PPO variant's reward and features, and a step cap above any episode's T / dt
 COMMON = dict(dt=0.1, n_neighbours=2, reward="shaped", shaping_gamma=0.995, feasibility_features=True,
-              max_cycles=300)
+              max_cycles=300, normalize_observations=True)
+# keys of a task config that are not formation_v0 arguments
+TASK_OPTIONS = ("normalize_observations",)
+STATS_ENVS, STATS_STEPS, STATS_SEED = 64, 300, 0  # the random-action rollout the normalisation is fitted on
 TASK_CONFIGS: Dict[str, Dict[str, Any]] = {
     "random-6": dict(scenario="random", n_agents=6, formation="triangle", **COMMON),
     "random-12": dict(scenario="random", n_agents=12, formation="wedge", **COMMON),
@@ -55,9 +58,22 @@ class FormationTaskClass(TaskClass):
 
     def get_env_fun(self, num_envs: int, continuous_actions: bool, seed: Optional[int],
                     device: Any) -> Callable[[], FormationTorchEnv]:
-        config = copy.deepcopy(self.config)
+        config = env_kwargs(self.config)
         config["action_type"] = "continuous" if continuous_actions else "discrete"
         return lambda: FormationTorchEnv(num_envs=num_envs, device=device, seed=seed, **config)
+
+    def get_env_transforms(self, env: FormationTorchEnv) -> list:
+        """With ``normalize_observations`` (the default): an ``ObservationNorm`` of the
+        vehicles' observations by :func:`observation_statistics`, fixed, so the training
+        and evaluation envs (and :class:`BenchMARLPolicy`) normalise alike."""
+        if not self.config.get("normalize_observations", False):
+            return []
+        import torch
+        from torchrl.envs import ObservationNorm
+
+        loc, scale = observation_statistics(**env_kwargs(self.config))
+        return [ObservationNorm(loc=torch.as_tensor(loc), scale=torch.as_tensor(scale),
+                                in_keys=[(GROUP, "observation")], standard_normal=True)]
 
     def supports_continuous_actions(self) -> bool:
         return True
@@ -114,6 +130,39 @@ class FormationTaskClass(TaskClass):
             return {}
         return {f"collection/{GROUP}/episode/{k}": float(info.get(k)[..., 0][ended].mean())
                 for k in ("formation_error", "heading_rmse", "success", "collisions")}
+
+
+def env_kwargs(config: Dict[str, Any]) -> Dict[str, Any]:
+    """The ``formation_v0`` keyword arguments of a task config (without :data:`TASK_OPTIONS`)."""
+    return {k: copy.deepcopy(v) for k, v in config.items() if k not in TASK_OPTIONS}
+
+
+def observation_statistics(**kwargs: Any):
+    """Per-feature mean and standard deviation (float32, (D,)) of the vehicles' observations
+    over ``STATS_STEPS`` steps of ``STATS_ENVS`` envs of ``formation_v0(**kwargs)`` under
+    uniform random turn commands, seeded (``STATS_SEED``), so the same task always gets the
+    same statistics; a feature that does not vary gets scale 1."""
+    from .formation_vector import FormationVectorEnv
+
+    kwargs = {k: v for k, v in kwargs.items() if k != "action_type"}
+    key = repr(sorted(kwargs.items()))
+    if key not in _STATS:
+        envs = FormationVectorEnv(STATS_ENVS, **kwargs)
+        obs, _ = envs.reset(seed=STATS_SEED)
+        rng = np.random.default_rng(STATS_SEED)
+        seen = [obs]
+        for _ in range(STATS_STEPS):
+            obs = envs.step(rng.uniform(-1.0, 1.0, envs.action_space.shape))[0]
+            seen.append(obs)
+        flat = np.concatenate(seen).reshape(-1, obs.shape[-1]).astype(np.float64)
+        loc, scale = flat.mean(0), flat.std(0)
+        scale[scale < 1e-6] = 1.0
+        _STATS[key] = (loc.astype(np.float32), scale.astype(np.float32))
+    loc, scale = _STATS[key]
+    return loc.copy(), scale.copy()
+
+
+_STATS: Dict[str, Any] = {}
 
 
 class FormationBenchmarlTask(Task):
@@ -176,15 +225,18 @@ class BenchMARLPolicy(Policy):
     ``n_agents`` is the fleet size it was trained on. With shared parameters (BenchMARL's
     default ``share_policy_params``) each vehicle's action depends on its own observation
     only, so a fleet of any size is acted in blocks of ``n_agents`` (the last block padded);
-    without, the fleet must have exactly ``n_agents`` vehicles.
+    without, the fleet must have exactly ``n_agents`` vehicles. ``normalization``: ``(loc,
+    scale)`` of the task's ``ObservationNorm``, applied to the observations first
+    (:meth:`from_experiment` takes it from the experiment's env).
     """
 
     name = "benchmarl"
 
     def __init__(self, module: Any, n_agents: int, shared: bool = True, discrete: bool = False,
-                 deterministic: bool = True, name: str = "benchmarl"):
+                 deterministic: bool = True, name: str = "benchmarl", normalization: Any = None):
         self.module, self.n_agents, self.shared, self.discrete = module, int(n_agents), bool(shared), bool(discrete)
         self.deterministic, self.name = deterministic, name
+        self.normalization = None if normalization is None else tuple(np.asarray(v, np.float32) for v in normalization)
 
     @classmethod
     def from_experiment(cls, experiment: Any, name: str = "benchmarl", deterministic: bool = True):
@@ -194,8 +246,12 @@ class BenchMARLPolicy(Policy):
             if not hasattr(env, "base_env"):
                 raise ValueError(f"the experiment's env is not a formation task: {type(experiment.test_env).__name__}")
             env = env.base_env
+        from torchrl.envs import ObservationNorm
+
+        norms = [t for t in getattr(experiment.test_env, "transform", []) if isinstance(t, ObservationNorm)]
+        normalization = None if not norms else (norms[0].loc.cpu().numpy(), norms[0].scale.cpu().numpy())
         return cls(experiment.policy, n_agents=env.n_agents, shared=experiment.config.share_policy_params,
-                   discrete=env.discrete, deterministic=deterministic, name=name)
+                   discrete=env.discrete, deterministic=deterministic, name=name, normalization=normalization)
 
     def act(self, env, observations: Dict[str, np.ndarray]) -> Dict[str, Any]:
         import torch
@@ -208,6 +264,8 @@ class BenchMARLPolicy(Policy):
             raise ValueError(f"this policy has one network per vehicle for {k} vehicles; the env has {n} "
                              "(train with share_policy_params=True to act on fleets of any size)")
         obs = np.stack([observations[a] for a in agents]).astype(np.float32)
+        if self.normalization is not None:  # as the task's ObservationNorm: (obs - loc) / scale
+            obs = (obs - self.normalization[0]) / self.normalization[1]
         blocks = -(-n // k)
         padded = np.zeros((blocks * k, obs.shape[1]), dtype=np.float32)
         padded[:n] = obs

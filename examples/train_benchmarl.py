@@ -8,7 +8,8 @@ The task is ``formation_v0`` on the batched TorchRL env (:mod:`dubins_env.benchm
 tasks ``random-6``, ``random-12``, ``paper-A``, ``paper-B``, ``paper-C``); a frame is one
 step of one env with all its vehicles, so 333,334 frames of 6 vehicles are 2M
 vehicle-steps. BenchMARL's default configs, but the discount is the task's shaping discount
-(0.995); MAPPO's and MASAC's critics read the env's global ``state()``. The experiment
+(0.995); observations normalised by fixed statistics (``--raw-observations``: not); MAPPO's
+and MASAC's critics read the env's global ``state()``. The experiment
 (csv logs, checkpoint) goes to ``--out-dir``; then the policy is scored by
 :func:`dubins_env.evaluation.evaluate` on ``--episodes`` episodes of the task (reset seeds
 ``--eval-seed + k``) and the summary printed and written to ``evaluation.json``. With
@@ -36,6 +37,8 @@ def main() -> None:
     parser.add_argument("--optimizer-steps", type=int, default=None,
                         help="off-policy optimizer steps per iteration (default: BenchMARL's, 1000)")
     parser.add_argument("--lr", type=float, default=None, help="learning rate (default: BenchMARL's, 5e-5)")
+    parser.add_argument("--raw-observations", action="store_true",
+                        help="do not normalise the observations (the tasks' default normalises them)")
     parser.add_argument("--episodes", type=int, default=20, help="evaluation episodes")
     parser.add_argument("--eval-seed", type=int, default=10_000)
     parser.add_argument("--restore", default=None, help="a checkpoint to score instead of training")
@@ -49,6 +52,7 @@ def main() -> None:
 
     import torch
 
+    from dubins_env import benchmarl_task as bt
     from dubins_env.benchmarl_task import BenchMARLPolicy, checkpoint_of, experiment
     from dubins_env.evaluation import evaluate, json_ready
 
@@ -67,12 +71,13 @@ def main() -> None:
     if args.lr is not None:
         overrides["lr"] = args.lr
     exp = experiment(args.algorithm, args.task, seed=args.seed, frames=args.frames, out_dir=args.out_dir,
-                     experiment_overrides=overrides, restore=args.restore)
+                     experiment_overrides=overrides, restore=args.restore,
+                     task_overrides={"normalize_observations": False} if args.raw_observations else None)
     if args.restore is None:
         exp.run()
         print(f"trained {exp.total_frames} frames; checkpoint {checkpoint_of(exp)}")
     policy = BenchMARLPolicy.from_experiment(exp, name=args.algorithm)
-    env_kwargs = dict(TASK_CONFIGS[args.task])
+    env_kwargs = bt.env_kwargs(TASK_CONFIGS[args.task])
     env_kwargs.pop("max_cycles")  # scored as the RL protocol scores: the episode ends at T
     result = evaluate(policy, episodes=args.episodes, seed=args.eval_seed, **env_kwargs)
     result.pop("per_episode")

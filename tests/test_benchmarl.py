@@ -60,13 +60,13 @@ def test_longest_episodes_fit_the_step_cap():
     # evaluation rollouts run max_steps = max_cycles steps; every T / dt of 2,000 episodes of
     # the random tasks (and the paper cases) is well under it, so the cap cuts no episode
     for name in bt.TASK_CONFIGS:
-        kw = bt.TASK_CONFIGS[name]
+        kw = bt.env_kwargs(bt.TASK_CONFIGS[name])
         env = FormationTorchEnv(num_envs=1 if name.startswith("paper") else 2000, seed=0, **kw)
         assert env.envs.arrival_time.max() / kw["dt"] < 0.75 * kw["max_cycles"]
 
 
 def test_log_info_scores_only_the_episodes_that_ended():
-    env = FormationTorchEnv(num_envs=4, seed=0, **{**bt.TASK_CONFIGS["random-6"], "dt": 0.5})
+    env = FormationTorchEnv(num_envs=4, seed=0, **{**bt.env_kwargs(bt.TASK_CONFIGS["random-6"]), "dt": 0.5})
     td = env.rollout(60, break_when_any_done=False)
     logged = bt.FormationTaskClass.log_info(td)
     done = td["next", "done"].squeeze(-1)
@@ -194,3 +194,43 @@ def test_the_rl_protocol_gains_benchmarl_rows_and_merges_runs(tmp_path):
                           str(tmp_path / "bm" / "results.json"), "--out-dir", str(tmp_path / "bad")],
                          capture_output=True, text=True, cwd=ROOT, timeout=900)
     assert bad.returncode != 0 and "scored 1 episodes per suite, this run 2" in bad.stderr
+
+
+@pytest.mark.parametrize("normalize", [True, False])
+def test_the_adapter_acts_as_the_policy_does_inside_benchmarl(normalize, tmp_path):
+    # BenchMARL's policy on its own (transformed) evaluation env, and the adapter on the raw
+    # observations of the same env, choose the same actions: the adapter normalises as the task does
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    exp = bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides=TINY,
+                        task_overrides={"normalize_observations": normalize})
+    policy = bt.BenchMARLPolicy.from_experiment(exp)
+    assert (policy.normalization is not None) == normalize
+    td = exp.test_env.reset()
+    raw = exp.test_env.base_env.envs.task.observe()  # (E, N, D) before any transform
+    seen = td["vehicle", "observation"].numpy()
+    if normalize:
+        loc, scale = bt.observation_statistics(**bt.env_kwargs(exp.task.config))
+        assert np.allclose(seen, (raw - loc) / scale, atol=1e-5) and not np.allclose(seen, raw)
+        assert np.all(scale > 0) and abs(float(np.mean((seen - 0)))) < 3
+    else:
+        assert np.array_equal(seen, raw)
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        inside = exp.policy(td.clone())["vehicle", "action"].numpy()
+    for e in range(raw.shape[0]):
+        obs = {f"vehicle_{i}": raw[e, i] for i in range(raw.shape[1])}
+        acted = policy.act(None, obs)
+        assert np.allclose(np.stack([acted[a] for a in obs]), inside[e], atol=1e-5)
+
+
+def test_observation_statistics_are_fixed_by_the_task():
+    kw = bt.env_kwargs(bt.TASK_CONFIGS["random-6"])
+    loc, scale = bt.observation_statistics(**kw)
+    again = bt.observation_statistics(**{**kw, "action_type": "discrete"})  # the same observations
+    dim = formation_v0.parallel_env(**kw).observation_space("vehicle_0").shape
+    assert loc.shape == scale.shape == dim and np.array_equal(loc, again[0]) and np.array_equal(scale, again[1])
+    bt._STATS.clear()
+    fresh = bt.observation_statistics(**kw)  # recomputed from the seeded rollout: the same
+    assert np.array_equal(loc, fresh[0]) and np.array_equal(scale, fresh[1])
+    loc[:] = 0  # a copy: the cache is not changed
+    assert not np.array_equal(bt.observation_statistics(**kw)[0], loc)
