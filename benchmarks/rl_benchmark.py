@@ -25,9 +25,9 @@ Protocol (the constants below are the protocol; change them and it is another be
   vehicle-steps (``--timesteps`` / 6 frames) and discount, BenchMARL's default configs but
   ``BENCHMARL`` below: PPO's rollout (16 envs x 256 steps a batch), SB3's learning rate
   3e-4 and its 10 epochs for the on-policy pair, 200 optimizer steps of 128 frames a batch
-  for MASAC. Observations are normalised by the task's fixed statistics (its
-  ``ObservationNorm``: mean and deviation under random turns; PPO's ``VecNormalize`` keeps
-  running ones), or not with ``--raw-observations`` (BenchMARL's own default: rows marked
+  for MASAC. Observations and the state are normalised by the task's fixed statistics
+  (its ``ObservationNorm`` transforms: mean and deviation under random turns; PPO's
+  ``VecNormalize`` keeps running ones), or not with ``--raw-observations`` (BenchMARL's own default: rows marked
   "raw obs"). MAPPO's and MASAC's critics read the env's ``state()``. Curves as for PPO.
 - Evaluation: ``EPISODES`` episodes per suite with reset seeds ``EVAL_SEED + k`` (disjoint
   from training), the same code as ``dubins-env evaluate`` (:func:`dubins_env.evaluation.evaluate`),

@@ -5,7 +5,9 @@
 - :class:`FormationBenchmarlTask` is a BenchMARL ``Task`` enum with one task per fleet:
   ``RANDOM_6``, ``RANDOM_12``, ``PAPER_A``, ``PAPER_B``, ``PAPER_C`` (named ``random-6``,
   ... by :func:`task`). A task's config is the ``formation_v0`` keyword arguments
-  (:data:`TASK_CONFIGS`); ``get_task(config=...)`` takes any others.
+  (:data:`TASK_CONFIGS`) and ``normalize_observations`` (True: the vehicles' observations
+  and the state go through fixed ``ObservationNorm`` transforms, see :func:`observation_statistics`);
+  ``get_task(config=...)`` takes any others.
 - :class:`FormationTaskClass` builds one batched :class:`~dubins_env.torchrl_env.FormationTorchEnv`
   for BenchMARL's ``num_envs`` (no ``SerialEnv`` of single envs) and gives BenchMARL the
   global ``state()`` as its state spec, so MAPPO's and MASAC's centralised critics read it.
@@ -54,7 +56,8 @@ ALGORITHMS = ("mappo", "ippo", "masac")
 
 
 class FormationTaskClass(TaskClass):
-    """The BenchMARL task class of ``formation_v0``: ``config`` is the env's keyword arguments."""
+    """The BenchMARL task class of ``formation_v0``: ``config`` is the env's keyword arguments
+    and :data:`TASK_OPTIONS`."""
 
     def get_env_fun(self, num_envs: int, continuous_actions: bool, seed: Optional[int],
                     device: Any) -> Callable[[], FormationTorchEnv]:
@@ -63,17 +66,20 @@ class FormationTaskClass(TaskClass):
         return lambda: FormationTorchEnv(num_envs=num_envs, device=device, seed=seed, **config)
 
     def get_env_transforms(self, env: FormationTorchEnv) -> list:
-        """With ``normalize_observations`` (the default): an ``ObservationNorm`` of the
-        vehicles' observations by :func:`observation_statistics`, fixed, so the training
-        and evaluation envs (and :class:`BenchMARLPolicy`) normalise alike."""
+        """With ``normalize_observations`` (the default): fixed ``ObservationNorm`` transforms
+        of the vehicles' observations and of the global state (what the centralised critics
+        read), by :func:`observation_statistics`, so the training and evaluation envs (and
+        :class:`BenchMARLPolicy`) normalise alike."""
         if not self.config.get("normalize_observations", False):
             return []
         import torch
         from torchrl.envs import ObservationNorm
 
-        loc, scale = observation_statistics(**env_kwargs(self.config))
-        return [ObservationNorm(loc=torch.as_tensor(loc), scale=torch.as_tensor(scale),
-                                in_keys=[(GROUP, "observation")], standard_normal=True)]
+        (obs_loc, obs_scale), (state_loc, state_scale) = observation_statistics(**env_kwargs(self.config))
+        return [ObservationNorm(loc=torch.as_tensor(obs_loc), scale=torch.as_tensor(obs_scale),
+                                in_keys=[(GROUP, "observation")], standard_normal=True),
+                ObservationNorm(loc=torch.as_tensor(state_loc), scale=torch.as_tensor(state_scale),
+                                in_keys=["state"], standard_normal=True)]
 
     def supports_continuous_actions(self) -> bool:
         return True
@@ -138,7 +144,8 @@ def env_kwargs(config: Dict[str, Any]) -> Dict[str, Any]:
 
 
 def observation_statistics(**kwargs: Any):
-    """Per-feature mean and standard deviation (float32, (D,)) of the vehicles' observations
+    """``((obs_loc, obs_scale), (state_loc, state_scale))``: the per-feature mean and standard
+    deviation (float32) of the vehicles' observations, (D,), and of the global state, (S,),
     over ``STATS_STEPS`` steps of ``STATS_ENVS`` envs of ``formation_v0(**kwargs)`` under
     uniform random turn commands, seeded (``STATS_SEED``), so the same task always gets the
     same statistics; a feature that does not vary gets scale 1."""
@@ -150,16 +157,19 @@ def observation_statistics(**kwargs: Any):
         envs = FormationVectorEnv(STATS_ENVS, **kwargs)
         obs, _ = envs.reset(seed=STATS_SEED)
         rng = np.random.default_rng(STATS_SEED)
-        seen = [obs]
+        seen, states = [obs], [envs.state()]
         for _ in range(STATS_STEPS):
             obs = envs.step(rng.uniform(-1.0, 1.0, envs.action_space.shape))[0]
             seen.append(obs)
-        flat = np.concatenate(seen).reshape(-1, obs.shape[-1]).astype(np.float64)
-        loc, scale = flat.mean(0), flat.std(0)
-        scale[scale < 1e-6] = 1.0
-        _STATS[key] = (loc.astype(np.float32), scale.astype(np.float32))
-    loc, scale = _STATS[key]
-    return loc.copy(), scale.copy()
+            states.append(envs.state())
+        stats = []
+        for rows in (np.concatenate(seen).reshape(-1, obs.shape[-1]), np.concatenate(states)):
+            rows = rows.astype(np.float64)
+            loc, scale = rows.mean(0), rows.std(0)
+            scale[scale < 1e-6] = 1.0
+            stats.append((loc.astype(np.float32), scale.astype(np.float32)))
+        _STATS[key] = tuple(stats)
+    return tuple((loc.copy(), scale.copy()) for loc, scale in _STATS[key])
 
 
 _STATS: Dict[str, Any] = {}
@@ -248,7 +258,8 @@ class BenchMARLPolicy(Policy):
             env = env.base_env
         from torchrl.envs import ObservationNorm
 
-        norms = [t for t in getattr(experiment.test_env, "transform", []) if isinstance(t, ObservationNorm)]
+        norms = [t for t in getattr(experiment.test_env, "transform", [])
+                 if isinstance(t, ObservationNorm) and (GROUP, "observation") in t.in_keys]
         normalization = None if not norms else (norms[0].loc.cpu().numpy(), norms[0].scale.cpu().numpy())
         return cls(experiment.policy, n_agents=env.n_agents, shared=experiment.config.share_policy_params,
                    discrete=env.discrete, deterministic=deterministic, name=name, normalization=normalization)

@@ -8,7 +8,7 @@ The task is ``formation_v0`` on the batched TorchRL env (:mod:`dubins_env.benchm
 tasks ``random-6``, ``random-12``, ``paper-A``, ``paper-B``, ``paper-C``); a frame is one
 step of one env with all its vehicles, so 333,334 frames of 6 vehicles are 2M
 vehicle-steps. BenchMARL's default configs, but the discount is the task's shaping discount
-(0.995); observations normalised by fixed statistics (``--raw-observations``: not); MAPPO's
+(0.995); observations and state normalised by fixed statistics (``--raw-observations``: not); MAPPO's
 and MASAC's critics read the env's global ``state()``. The experiment
 (csv logs, checkpoint) goes to ``--out-dir``; then the policy is scored by
 :func:`dubins_env.evaluation.evaluate` on ``--episodes`` episodes of the task (reset seeds

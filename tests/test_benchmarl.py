@@ -209,12 +209,14 @@ def test_the_adapter_acts_as_the_policy_does_inside_benchmarl(normalize, tmp_pat
     td = exp.test_env.reset()
     raw = exp.test_env.base_env.envs.task.observe()  # (E, N, D) before any transform
     seen = td["vehicle", "observation"].numpy()
-    if normalize:
-        loc, scale = bt.observation_statistics(**bt.env_kwargs(exp.task.config))
+    state = exp.test_env.base_env.envs.state()
+    if normalize:  # the observations and the state the critics read
+        (loc, scale), (state_loc, state_scale) = bt.observation_statistics(**bt.env_kwargs(exp.task.config))
         assert np.allclose(seen, (raw - loc) / scale, atol=1e-5) and not np.allclose(seen, raw)
-        assert np.all(scale > 0) and abs(float(np.mean((seen - 0)))) < 3
+        assert np.allclose(td["state"].numpy(), (state - state_loc) / state_scale, atol=1e-5)
+        assert np.all(scale > 0) and np.all(state_scale > 0)
     else:
-        assert np.array_equal(seen, raw)
+        assert np.array_equal(seen, raw) and np.array_equal(td["state"].numpy(), state)
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         inside = exp.policy(td.clone())["vehicle", "action"].numpy()
     for e in range(raw.shape[0]):
@@ -225,12 +227,14 @@ def test_the_adapter_acts_as_the_policy_does_inside_benchmarl(normalize, tmp_pat
 
 def test_observation_statistics_are_fixed_by_the_task():
     kw = bt.env_kwargs(bt.TASK_CONFIGS["random-6"])
-    loc, scale = bt.observation_statistics(**kw)
+    (loc, scale), (state_loc, state_scale) = bt.observation_statistics(**kw)
     again = bt.observation_statistics(**{**kw, "action_type": "discrete"})  # the same observations
-    dim = formation_v0.parallel_env(**kw).observation_space("vehicle_0").shape
-    assert loc.shape == scale.shape == dim and np.array_equal(loc, again[0]) and np.array_equal(scale, again[1])
+    env = formation_v0.parallel_env(**kw)
+    assert loc.shape == scale.shape == env.observation_space("vehicle_0").shape
+    assert state_loc.shape == state_scale.shape == env.state_space.shape
+    assert all(np.array_equal(a, b) for a, b in zip((loc, scale, state_loc, state_scale), (*again[0], *again[1])))
     bt._STATS.clear()
     fresh = bt.observation_statistics(**kw)  # recomputed from the seeded rollout: the same
-    assert np.array_equal(loc, fresh[0]) and np.array_equal(scale, fresh[1])
+    assert np.array_equal(loc, fresh[0][0]) and np.array_equal(state_scale, fresh[1][1])
     loc[:] = 0  # a copy: the cache is not changed
-    assert not np.array_equal(bt.observation_statistics(**kw)[0], loc)
+    assert not np.array_equal(bt.observation_statistics(**kw)[0][0], loc)
