@@ -28,7 +28,7 @@ TINY = dict(on_policy_collected_frames_per_batch=200, on_policy_n_envs_per_worke
             evaluation=False)
 
 
-def test_the_task_family_and_its_registry():
+def test_the_task_family_and_its_registry(tmp_path):
     import benchmarl.environments as registry
 
     names = [bt.task_name(m) for m in bt.FormationBenchmarlTask]
@@ -43,6 +43,13 @@ def test_the_task_family_and_its_registry():
     assert bt.task("random-6", dt=0.2).config["dt"] == 0.2 and bt.TASK_CONFIGS["random-6"]["dt"] == 0.1
     with pytest.raises(ValueError, match="random-6"):
         bt.task("random_6")
+    # or from a yaml file, as BenchMARL's own tasks
+    path = tmp_path / "mine.yaml"
+    path.write_text("defaults:\n  - _self_\nscenario: random\nn_agents: 4\nformation: line\ndt: 0.2\nmax_cycles: 50\n")
+    mine = bt.FormationBenchmarlTask.RANDOM_6.get_from_yaml(str(path))
+    assert mine.config == {"scenario": "random", "n_agents": 4, "formation": "line", "dt": 0.2, "max_cycles": 50}
+    env = mine.get_env_fun(num_envs=2, continuous_actions=True, seed=0, device="cpu")()
+    assert env.n_agents == 4 and mine.max_steps(env) == 50 and mine.get_env_transforms(env) == []
     # every config builds its env, batched over BenchMARL's num_envs, with both action kinds
     for name in names:
         task = bt.task(name)
