@@ -28,7 +28,10 @@ Protocol (the constants below are the protocol; change them and it is another be
   for MASAC. Observations and the state are normalised by the task's fixed statistics
   (its ``ObservationNorm`` transforms: mean and deviation under random turns; PPO's
   ``VecNormalize`` keeps running ones), or not with ``--raw-observations`` (BenchMARL's own default: rows marked
-  "raw obs"). MAPPO's and MASAC's critics read the env's ``state()``. Curves as for PPO.
+  "raw obs"). MAPPO's and MASAC's critics read the env's ``state()``; BenchMARL's default
+  critic gives every vehicle one value of it (``share_param_critic``), though the
+  vehicles' rewards differ: ``--per-vehicle-critic`` gives each its own (rows marked
+  "critic per vehicle"). Curves as for PPO.
 - Evaluation: ``EPISODES`` episodes per suite with reset seeds ``EVAL_SEED + k`` (disjoint
   from training), the same code as ``dubins-env evaluate`` (:func:`dubins_env.evaluation.evaluate`),
   deterministic actions. Suites: the paper's cases A, B, C, and random 3-, 6- and
@@ -170,7 +173,8 @@ def curve_checkpoints(algorithm: str, n: int, curve: list):
     return CurveCheckpoints(algorithm, n, curve)
 
 
-def train_benchmarl(algorithm: str, seed: int, timesteps: int, run_dir: str, raw: bool = False):
+def train_benchmarl(algorithm: str, seed: int, timesteps: int, run_dir: str, raw: bool = False,
+                    per_vehicle_critic: bool = False):
     """Train one BenchMARL run (``mappo``, ``ippo``, ``masac``) on the ``random-6`` task; returns
     ``(policy, curve)`` as :func:`train` (the experiment's logs and checkpoint in ``run_dir``)."""
     import torch
@@ -187,7 +191,8 @@ def train_benchmarl(algorithm: str, seed: int, timesteps: int, run_dir: str, raw
     checkpoints = curve_checkpoints(algorithm, n, curve)
     experiment, policy = benchmarl_train(algorithm, "random-6", seed=seed, frames=-(-timesteps // n),
                                          out_dir=run_dir, experiment_overrides=BENCHMARL, callbacks=[checkpoints],
-                                         task_overrides={"normalize_observations": False} if raw else None)
+                                         task_overrides={"normalize_observations": False} if raw else None,
+                                         algorithm_overrides={"share_param_critic": False} if per_vehicle_critic else None)
     r = evaluate(policy, episodes=CURVE_EPISODES, seed=EVAL_SEED, feasibility_features=True, **COMMON,
                  **SUITES["random-6"])
     curve.append((experiment.total_frames * n, r["formation_error"], r["heading_rmse"]))
@@ -266,6 +271,8 @@ def main() -> None:
                         help="BenchMARL rows (the benchmarl extra)")
     parser.add_argument("--raw-observations", action="store_true",
                         help="BenchMARL rows without the task's observation normalisation")
+    parser.add_argument("--per-vehicle-critic", action="store_true",
+                        help="BenchMARL rows with share_param_critic=False (a value per vehicle from the state)")
     parser.add_argument("--include", nargs="*", default=[],
                         help="results.json files of earlier runs whose learned rows and curves join the table")
     parser.add_argument("--baselines-only", action="store_true")
@@ -295,14 +302,15 @@ def main() -> None:
     if not args.baselines_only:
         for algorithm in args.algorithms:
             raw = ", raw obs" if args.raw_observations else ""
-            row = f"{algorithm.upper()} shaped+feat{raw} ({args.timesteps // 1000}k)"
-            label = algorithm.upper() + raw
+            critic = ", critic per vehicle" if args.per_vehicle_critic else ""
+            row = f"{algorithm.upper()} shaped+feat{raw}{critic} ({args.timesteps // 1000}k)"
+            label = algorithm.upper() + raw + critic
             results[row], curves[label] = [], []
             for seed in args.seeds:
                 start = time.perf_counter()
-                run = f"{algorithm}{'-raw' if raw else ''}-{seed}"
+                run = f"{algorithm}{'-raw' if raw else ''}{'-pv' if critic else ''}-{seed}"
                 policy, curve = train_benchmarl(algorithm, seed, args.timesteps, os.path.join(args.out_dir, "runs", run),
-                                                raw=bool(raw))
+                                                raw=bool(raw), per_vehicle_critic=bool(critic))
                 timing[run] = time.perf_counter() - start
                 results[row].append(score(policy, True, args.episodes))
                 curves[label].append(curve)

@@ -291,28 +291,37 @@ class BenchMARLPolicy(Policy):
         return {a: actions[i].astype(np.float32) for i, a in enumerate(agents)}
 
 
-def _algorithm_config(algorithm: str):
+def _algorithm_config(algorithm: str, overrides: Optional[Dict[str, Any]] = None):
     from benchmarl.algorithms import IppoConfig, MappoConfig, MasacConfig
 
     configs = {"mappo": MappoConfig, "ippo": IppoConfig, "masac": MasacConfig}
     if algorithm not in configs:
         raise ValueError(f"algorithm must be one of {ALGORITHMS}; got {algorithm!r}")
-    return configs[algorithm].get_from_yaml()
+    config = configs[algorithm].get_from_yaml()
+    for key, value in (overrides or {}).items():
+        if not hasattr(config, key):
+            raise ValueError(f"{type(config).__name__} has no field {key!r}")
+        setattr(config, key, value)
+    return config
 
 
 def experiment(algorithm: str, task_name_: str = "random-6", seed: int = 0, frames: int = 333_334,
                out_dir: str = "out/benchmarl", experiment_overrides: Optional[Dict[str, Any]] = None,
                task_overrides: Optional[Dict[str, Any]] = None, callbacks: Sequence[Any] = (),
-               restore: Optional[str] = None):
+               restore: Optional[str] = None, algorithm_overrides: Optional[Dict[str, Any]] = None):
     """A BenchMARL ``Experiment`` of ``algorithm`` (one of :data:`ALGORITHMS`) on the formation
     task ``task_name_``, for ``frames`` env steps (a frame is one step of one env, all its
     vehicles: 333,334 frames of 6 vehicles are 2M vehicle-steps).
 
     BenchMARL's default experiment, algorithm and MLP configs, but the discount is the
     task's ``shaping_gamma``, only the csv logger runs, nothing is rendered, and the
-    experiment is checkpointed at the end in ``out_dir``; ``experiment_overrides`` sets any
-    other ``ExperimentConfig`` field. ``restore``: a checkpoint file to load (BenchMARL's
-    ``restore_file``), with the algorithm, task and seed it was trained with.
+    experiment is checkpointed at the end in ``out_dir`` (without an off-policy replay
+    buffer); ``experiment_overrides`` sets any other ``ExperimentConfig`` field and
+    ``algorithm_overrides`` any field of the algorithm's config (``share_param_critic=False``:
+    MAPPO's centralised critic gives each vehicle its own value of the state, where
+    BenchMARL's default gives all of them one, though the vehicles' rewards differ).
+    ``restore``: a checkpoint file to load (BenchMARL's ``restore_file``), with the
+    algorithm, task, seed and overrides it was trained with.
     """
     from benchmarl.experiment import Experiment, ExperimentConfig
     from benchmarl.models.mlp import MlpConfig
@@ -321,7 +330,7 @@ def experiment(algorithm: str, task_name_: str = "random-6", seed: int = 0, fram
         raise ValueError(f"frames must be a positive integer; got {frames!r}")
     if restore is not None and not os.path.isfile(restore):
         raise ValueError(f"restore must be a checkpoint file; {restore!r} is not a file")
-    algorithm_config = _algorithm_config(algorithm)
+    algorithm_config = _algorithm_config(algorithm, algorithm_overrides)
     the_task = task(task_name_, **(task_overrides or {}))
     config = ExperimentConfig.get_from_yaml()
     config.max_n_frames = int(frames)

@@ -39,6 +39,8 @@ def main() -> None:
     parser.add_argument("--lr", type=float, default=None, help="learning rate (default: BenchMARL's, 5e-5)")
     parser.add_argument("--raw-observations", action="store_true",
                         help="do not normalise the observations (the tasks' default normalises them)")
+    parser.add_argument("--per-vehicle-critic", action="store_true",
+                        help="share_param_critic=False: the centralised critic values each vehicle on its own")
     parser.add_argument("--episodes", type=int, default=20, help="evaluation episodes")
     parser.add_argument("--eval-seed", type=int, default=10_000)
     parser.add_argument("--restore", default=None, help="a checkpoint to score instead of training")
@@ -72,7 +74,8 @@ def main() -> None:
         overrides["lr"] = args.lr
     exp = experiment(args.algorithm, args.task, seed=args.seed, frames=args.frames, out_dir=args.out_dir,
                      experiment_overrides=overrides, restore=args.restore,
-                     task_overrides={"normalize_observations": False} if args.raw_observations else None)
+                     task_overrides={"normalize_observations": False} if args.raw_observations else None,
+                     algorithm_overrides={"share_param_critic": False} if args.per_vehicle_critic else None)
     if args.restore is None:
         exp.run()
         print(f"trained {exp.total_frames} frames; checkpoint {checkpoint_of(exp)}")

@@ -92,6 +92,14 @@ def test_critics_read_what_they_should(algorithm, tmp_path):
     expected = {"mappo": ["state"], "ippo": [("vehicle", "observation")], "masac": [("vehicle", "action"), "state"]}
     assert list(critic.in_keys) == expected[algorithm]
     assert list(exp.policy.in_keys) == [("vehicle", "observation")]
+    if algorithm == "mappo":
+        # BenchMARL's default critic values every vehicle alike; share_param_critic=False each on its own
+        values = critic(exp.test_env.reset())["vehicle", "state_value"]
+        assert torch.equal(values, values[:, :1].expand_as(values))
+        own = bt.experiment(algorithm, frames=200, out_dir=str(tmp_path / "own"), experiment_overrides=TINY,
+                            algorithm_overrides={"share_param_critic": False})
+        values = own.losses["vehicle"].critic_network(own.test_env.reset())["vehicle", "state_value"]
+        assert values.shape == (10, 6, 1) and not torch.equal(values, values[:, :1].expand_as(values))
 
 
 def test_the_policy_adapter_acts_on_fleets_of_any_size(tmp_path):
@@ -126,6 +134,8 @@ def test_bad_arguments_are_refused(tmp_path):
         bt.experiment("qmix", frames=200, out_dir=str(tmp_path))
     with pytest.raises(ValueError, match="frames must be a positive integer"):
         bt.experiment("mappo", frames=0, out_dir=str(tmp_path))
+    with pytest.raises(ValueError, match="MappoConfig has no field 'clip'"):
+        bt.experiment("mappo", frames=200, out_dir=str(tmp_path), algorithm_overrides={"clip": 0.1})
     with pytest.raises(ValueError, match="ExperimentConfig has no field 'lr_typo'"):
         bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides={"lr_typo": 1.0})
     with pytest.raises(ValueError, match="checkpoint file"):
