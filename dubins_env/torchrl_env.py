@@ -81,13 +81,20 @@ class FormationTorchEnv(EnvBase):
     def _set_seed(self, seed: Optional[int]) -> None:
         # env i draws its episodes from seed + i (the FormationVectorEnv convention); the
         # episodes now running are replaced by the first ones of the new generators
+        if seed is not None and (isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer))
+                                 or seed < 0):
+            raise ValueError(f"seed must be None or a non-negative integer; got {seed!r}")
         self.envs.reset(seed=None if seed is None else int(seed))
         self._started = True
 
     def _reset(self, tensordict: Optional[TensorDictBase] = None, **kwargs: Any) -> TensorDictBase:
         mask = None
         if tensordict is not None and "_reset" in tensordict.keys():
-            mask = tensordict.get("_reset").reshape(self.envs.num_envs).cpu().numpy().astype(bool)
+            given = tensordict.get("_reset")
+            if given.dtype != torch.bool or given.numel() != self.envs.num_envs:
+                raise ValueError(f"'_reset' must be a bool mask of one entry per env, shape ({self.envs.num_envs}, 1) "
+                                 f"or ({self.envs.num_envs},); got {given.dtype} of shape {tuple(given.shape)}")
+            mask = given.reshape(self.envs.num_envs).cpu().numpy()
             if mask.all():
                 mask = None
         if mask is None:
@@ -100,11 +107,17 @@ class FormationTorchEnv(EnvBase):
         return self._out(self.envs.task.infos(zeros), zeros, zeros, rewards=None)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        action = tensordict.get((GROUP, "action"))
-        action = action.detach().cpu().numpy()
-        if not self.discrete:
-            action = action.reshape(self.envs.num_envs, self.n_agents)
-        _, _, terminated, truncated, info = self.envs.step(action)
+        action = tensordict.get((GROUP, "action")).detach().cpu().numpy()
+        e, n = self.envs.num_envs, self.n_agents
+        expected = (e, n) if self.discrete else (e, n, 1)
+        if action.shape != expected:
+            raise ValueError(f"('{GROUP}', 'action') must have shape {expected}; got {action.shape}")
+        ended = np.flatnonzero(self.envs._needs_reset)
+        if ended.size:
+            raise ValueError(f"the episodes of envs {ended.tolist()} have ended: reset them first "
+                             "(a '_reset' mask, as TorchRL's rollouts and collectors do)")
+        self._started = False  # a reset after steps draws new episodes, even just after a seed
+        _, _, terminated, truncated, info = self.envs.step(action.reshape(e, n))
         return self._out(info, terminated, truncated, rewards=info["agent_rewards"])
 
     def _out(self, info, terminated: np.ndarray, truncated: np.ndarray, rewards: Optional[np.ndarray]):

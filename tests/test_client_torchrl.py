@@ -149,3 +149,42 @@ def test_formation_torch_env_refuses_what_it_sets_itself():
         FormationTorchEnv(num_envs=2, observation_layout="joint")
     with pytest.raises(ValueError, match="num_envs"):
         FormationTorchEnv(num_envs=0)
+
+
+def test_formation_torch_env_refuses_bad_seeds_masks_and_actions_before_changing_anything():
+    env = FormationTorchEnv(num_envs=2, dt=0.5, seed=3)
+    td = env.reset()
+    before = env.envs.poses.copy()
+    for seed in (1.5, "3", True, -1):
+        with pytest.raises(ValueError, match="seed must be None or a non-negative integer"):
+            env.set_seed(seed)
+        assert np.array_equal(env.envs.poses, before)
+    with pytest.raises(ValueError, match="seed must be None or a non-negative integer"):
+        FormationTorchEnv(num_envs=2, seed=True)
+    with pytest.raises(ValueError, match="'_reset' must be a bool mask of one entry per env"):
+        env.reset(td.clone().set("_reset", torch.ones(2, 6, dtype=torch.bool)))
+    with pytest.raises(ValueError, match=r"must have shape \(2, 6, 1\)"):
+        env.step(td.clone().set(("vehicle", "action"), torch.zeros(2, 6, 2)))
+    assert np.array_equal(env.envs.poses, before)
+
+
+def test_formation_torch_env_reset_after_steps_that_followed_a_seed_starts_new_episodes():
+    env = FormationTorchEnv(num_envs=2, dt=0.5)
+    env.set_seed(3)
+    env.rand_step()
+    again = env.reset()  # the second episodes of the seeded generators, as FormationVectorEnv's
+    twin = FormationVectorEnv(2, dt=0.5, autoreset_mode="Disabled")
+    twin.reset(seed=3)
+    second, _ = twin.reset()
+    assert np.array_equal(again["vehicle", "observation"].numpy(), second)
+    assert np.array_equal(again["state"].numpy(), twin.state())
+
+
+def test_formation_torch_env_says_how_to_reset_an_ended_episode():
+    env = FormationTorchEnv(num_envs=1, dt=2.0, seed=0, arrival_time=3.0)
+    td = env.reset()
+    for _ in range(2):
+        td = env.step_mdp(env.rand_step(td))
+    assert bool(td["done"].all())
+    with pytest.raises(ValueError, match="reset them first \\(a '_reset' mask"):
+        env.rand_step(td)
