@@ -27,6 +27,7 @@ Tested with benchmarl 1.5.2, which needs torchrl 0.11 (``torchrl>=0.10,<0.12``):
 from __future__ import annotations
 
 import copy
+import dataclasses
 import os
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
@@ -57,20 +58,32 @@ ALGORITHMS = ("mappo", "ippo", "masac")
 
 class FormationTaskClass(TaskClass):
     """The BenchMARL task class of ``formation_v0``: ``config`` is the env's keyword arguments
-    and :data:`TASK_OPTIONS`."""
+    and :data:`TASK_OPTIONS`, checked when the task is made (a ``ValueError`` names what is
+    wrong). ``action_type`` may be left out (BenchMARL picks what the algorithm needs); if
+    given, it must agree with that choice."""
+
+    def __init__(self, name: str, config: Optional[Dict[str, Any]]):
+        super().__init__(name, config)
+        check_config(self.config)
 
     def get_env_fun(self, num_envs: int, continuous_actions: bool, seed: Optional[int],
                     device: Any) -> Callable[[], FormationTorchEnv]:
         config = env_kwargs(self.config)
-        config["action_type"] = "continuous" if continuous_actions else "discrete"
+        chosen = "continuous" if continuous_actions else "discrete"
+        if config.get("action_type", chosen) != chosen:
+            raise ValueError(f"the task's action_type is {config['action_type']!r} but BenchMARL asks for {chosen} "
+                             "actions (the algorithm's or prefer_continuous_actions' choice): leave action_type out "
+                             "of the task config or make them agree")
+        config["action_type"] = chosen
         return lambda: FormationTorchEnv(num_envs=num_envs, device=device, seed=seed, **config)
 
     def get_env_transforms(self, env: FormationTorchEnv) -> list:
-        """With ``normalize_observations`` (the default): fixed ``ObservationNorm`` transforms
+        """With ``normalize_observations`` (True in every :data:`TASK_CONFIGS`; a config that
+        leaves it out is not normalised): fixed ``ObservationNorm`` transforms
         of the vehicles' observations and of the global state (what the centralised critics
         read), by :func:`observation_statistics`, so the training and evaluation envs (and
         :class:`BenchMARLPolicy`) normalise alike."""
-        if not self.config.get("normalize_observations", False):
+        if not self.config.get("normalize_observations", False):  # left out: raw, as BenchMARL's tasks
             return []
         import torch
         from torchrl.envs import ObservationNorm
@@ -138,6 +151,25 @@ class FormationTaskClass(TaskClass):
                 for k in ("formation_error", "heading_rmse", "success", "collisions")}
 
 
+def check_config(config: Any) -> None:
+    """Refuse a task config that ``formation_v0`` would not take, with a ``ValueError``."""
+    from .task import TaskConfig
+
+    if not isinstance(config, dict):
+        raise ValueError(f"a formation task config must be a mapping of formation_v0 arguments; got {config!r}")
+    option = config.get("normalize_observations", False)
+    if not isinstance(option, (bool, np.bool_)):
+        raise ValueError(f"normalize_observations must be True or False; got {option!r}")
+    kwargs = env_kwargs(config)
+    if kwargs.get("action_type", "continuous") not in ("continuous", "discrete"):
+        raise ValueError(f"action_type must be 'continuous' or 'discrete'; got {kwargs['action_type']!r}")
+    allowed = sorted(f.name for f in dataclasses.fields(TaskConfig) if f.init) + list(TASK_OPTIONS)
+    unknown = sorted(set(kwargs) - set(allowed))
+    if unknown:
+        raise ValueError(f"unknown formation task config keys {unknown}; allowed: {allowed}")
+    TaskConfig(**kwargs)  # every value checked as the env checks it (ValueError)
+
+
 def env_kwargs(config: Dict[str, Any]) -> Dict[str, Any]:
     """The ``formation_v0`` keyword arguments of a task config (without :data:`TASK_OPTIONS`)."""
     return {k: copy.deepcopy(v) for k, v in config.items() if k not in TASK_OPTIONS}
@@ -192,9 +224,14 @@ class FormationBenchmarlTask(Task):
         """The task with its config from :data:`TASK_CONFIGS`, or from the yaml file at ``path``."""
         if path is None:
             return self.get_task(config=copy.deepcopy(TASK_CONFIGS[task_name(self)]))
-        from benchmarl.utils import _read_yaml_config
+        import yaml
 
-        return self.get_task(config=dict(_read_yaml_config(path)))
+        with open(path) as fh:
+            config = yaml.safe_load(fh) or {}
+        if not isinstance(config, dict):
+            raise ValueError(f"{path} must hold a mapping of formation_v0 arguments; it holds {type(config).__name__}")
+        config.pop("defaults", None)  # hydra's list, as BenchMARL's own task files have
+        return self.get_task(config=config)
 
 
 def task_name(member: FormationBenchmarlTask) -> str:
@@ -243,38 +280,70 @@ class BenchMARLPolicy(Policy):
     name = "benchmarl"
 
     def __init__(self, module: Any, n_agents: int, shared: bool = True, discrete: bool = False,
-                 deterministic: bool = True, name: str = "benchmarl", normalization: Any = None):
+                 deterministic: bool = True, name: str = "benchmarl", normalization: Any = None,
+                 obs_dim: Optional[int] = None):
+        for value, what in ((n_agents, "n_agents"), (obs_dim, "obs_dim")):
+            if value is None and what == "obs_dim":
+                continue
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"{what} must be a positive integer; got {value!r}")
+        for value, what in ((shared, "shared"), (discrete, "discrete"), (deterministic, "deterministic")):
+            if not isinstance(value, (bool, np.bool_)):
+                raise ValueError(f"{what} must be True or False; got {value!r}")
         self.module, self.n_agents, self.shared, self.discrete = module, int(n_agents), bool(shared), bool(discrete)
-        self.deterministic, self.name = deterministic, name
-        self.normalization = None if normalization is None else tuple(np.asarray(v, np.float32) for v in normalization)
+        self.deterministic, self.name = bool(deterministic), name
+        self.obs_dim = None if obs_dim is None else int(obs_dim)
+        if normalization is not None:
+            if len(normalization) != 2:
+                raise ValueError("normalization must be (loc, scale)")
+            loc, scale = (np.asarray(v, np.float32) for v in normalization)
+            if not (np.all(np.isfinite(loc)) and np.all(np.isfinite(scale)) and np.all(scale > 0)):
+                raise ValueError("normalization needs finite loc and finite scale > 0")
+            normalization = (loc, scale)
+        self.normalization = normalization
 
     @classmethod
     def from_experiment(cls, experiment: Any, name: str = "benchmarl", deterministic: bool = True):
         """The policy of a BenchMARL ``Experiment`` on a formation task."""
+        from torchrl.envs import ObservationNorm
+
         env = experiment.test_env
         while not isinstance(env, FormationTorchEnv):
             if not hasattr(env, "base_env"):
                 raise ValueError(f"the experiment's env is not a formation task: {type(experiment.test_env).__name__}")
             env = env.base_env
-        from torchrl.envs import ObservationNorm
-
         norms = [t for t in getattr(experiment.test_env, "transform", [])
                  if isinstance(t, ObservationNorm) and (GROUP, "observation") in t.in_keys]
         normalization = None if not norms else (norms[0].loc.cpu().numpy(), norms[0].scale.cpu().numpy())
         return cls(experiment.policy, n_agents=env.n_agents, shared=experiment.config.share_policy_params,
-                   discrete=env.discrete, deterministic=deterministic, name=name, normalization=normalization)
+                   discrete=env.discrete, deterministic=deterministic, name=name, normalization=normalization,
+                   obs_dim=env.envs.config.obs_dim)
 
     def act(self, env, observations: Dict[str, np.ndarray]) -> Dict[str, Any]:
         import torch
         from tensordict import TensorDict
         from torchrl.envs.utils import ExplorationType, set_exploration_type
 
+        config = getattr(env, "config", None)
+        if config is not None and (config.action_type == "discrete") != self.discrete:
+            raise ValueError(f"this policy gives {'discrete' if self.discrete else 'continuous'} actions and the env "
+                             f"takes {config.action_type} ones: score it with action_type="
+                             f"{'discrete' if self.discrete else 'continuous'!r}")
         agents = list(observations)
         n, k = len(agents), self.n_agents
-        if not self.shared and n != k:
-            raise ValueError(f"this policy has one network per vehicle for {k} vehicles; the env has {n} "
-                             "(train with share_policy_params=True to act on fleets of any size)")
-        obs = np.stack([observations[a] for a in agents]).astype(np.float32)
+        if not n:
+            raise ValueError("no observations to act on")
+        if not self.shared:  # one network per trained vehicle: vehicle_i gets network i
+            trained = [f"{GROUP}_{i}" for i in range(k)]
+            if sorted(agents) != sorted(trained):
+                raise ValueError(f"this policy has one network per vehicle for {k} vehicles ({trained[0]} .. "
+                                 f"{trained[-1]}); the env has {n}: {agents[:3]}... (train with "
+                                 "share_policy_params=True to act on fleets of any size)")
+            agents = trained
+        obs = np.stack([np.asarray(observations[a], dtype=np.float32).reshape(-1) for a in agents])
+        if self.obs_dim is not None and obs.shape[1] != self.obs_dim:
+            raise ValueError(f"this policy reads observations of {self.obs_dim} numbers; these have {obs.shape[1]} "
+                             "(a fleet needs more vehicles than n_neighbours, and the task's layout)")
         if self.normalization is not None:  # as the task's ObservationNorm: (obs - loc) / scale
             obs = (obs - self.normalization[0]) / self.normalization[1]
         blocks = -(-n // k)
@@ -295,12 +364,13 @@ def _algorithm_config(algorithm: str, overrides: Optional[Dict[str, Any]] = None
     from benchmarl.algorithms import IppoConfig, MappoConfig, MasacConfig
 
     configs = {"mappo": MappoConfig, "ippo": IppoConfig, "masac": MasacConfig}
-    if algorithm not in configs:
+    if not isinstance(algorithm, str) or algorithm not in configs:
         raise ValueError(f"algorithm must be one of {ALGORITHMS}; got {algorithm!r}")
     config = configs[algorithm].get_from_yaml()
+    fields = {f.name for f in dataclasses.fields(config)}
     for key, value in (overrides or {}).items():
-        if not hasattr(config, key):
-            raise ValueError(f"{type(config).__name__} has no field {key!r}")
+        if key not in fields:
+            raise ValueError(f"{type(config).__name__} has no field {key!r}; its fields: {sorted(fields)}")
         setattr(config, key, value)
     return config
 
@@ -328,6 +398,14 @@ def experiment(algorithm: str, task_name_: str = "random-6", seed: int = 0, fram
 
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
         raise ValueError(f"frames must be a positive integer; got {frames!r}")
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer; got {seed!r}")
+    for overrides, what in ((experiment_overrides, "experiment_overrides"), (algorithm_overrides, "algorithm_overrides"),
+                            (task_overrides, "task_overrides")):
+        if overrides is not None and not isinstance(overrides, dict):
+            raise ValueError(f"{what} must be a dict of field names to values; got {overrides!r}")
+    if "restore_file" in (experiment_overrides or {}):
+        raise ValueError("give a checkpoint as restore=..., not as experiment_overrides['restore_file']")
     if restore is not None and not os.path.isfile(restore):
         raise ValueError(f"restore must be a checkpoint file; {restore!r} is not a file")
     algorithm_config = _algorithm_config(algorithm, algorithm_overrides)
@@ -341,9 +419,10 @@ def experiment(algorithm: str, task_name_: str = "random-6", seed: int = 0, fram
     config.exclude_buffer_from_checkpoint = True  # an off-policy buffer is ~1.5 kB a frame
     config.save_folder = os.path.abspath(out_dir)
     config.sampling_device = config.train_device = config.buffer_device = "cpu"
+    fields = {f.name for f in dataclasses.fields(config)}
     for key, value in (experiment_overrides or {}).items():
-        if not hasattr(config, key):
-            raise ValueError(f"ExperimentConfig has no field {key!r}")
+        if key not in fields:
+            raise ValueError(f"ExperimentConfig has no field {key!r}; its fields: {sorted(fields)}")
         setattr(config, key, value)
     config.restore_file = None if restore is None else os.path.abspath(restore)
     os.makedirs(config.save_folder, exist_ok=True)

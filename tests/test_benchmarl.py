@@ -50,6 +50,9 @@ def test_the_task_family_and_its_registry(tmp_path):
     assert mine.config == {"scenario": "random", "n_agents": 4, "formation": "line", "dt": 0.2, "max_cycles": 50}
     env = mine.get_env_fun(num_envs=2, continuous_actions=True, seed=0, device="cpu")()
     assert env.n_agents == 4 and mine.max_steps(env) == 50 and mine.get_env_transforms(env) == []
+    path.write_text("- 1\n- 2\n")
+    with pytest.raises(ValueError, match="must hold a mapping of formation_v0 arguments; it holds list"):
+        bt.FormationBenchmarlTask.RANDOM_6.get_from_yaml(str(path))
     # every config builds its env, batched over BenchMARL's num_envs, with both action kinds
     for name in names:
         task = bt.task(name)
@@ -120,13 +123,44 @@ def test_the_policy_adapter_acts_on_fleets_of_any_size(tmp_path):
     # without shared parameters only the trained fleet size can be acted
     env = formation_v0.parallel_env(n_agents=12, formation="wedge", **kw)
     obs, _ = env.reset(seed=0)
-    with pytest.raises(ValueError, match="one network per vehicle for 6 vehicles; the env has 12"):
+    with pytest.raises(ValueError, match=r"one network per vehicle for 6 vehicles \(vehicle_0 .. vehicle_5\); the env has 12"):
         bt.BenchMARLPolicy(exp.policy, n_agents=6, shared=False).act(env, obs)
+    # a discrete policy is not scored on continuous actions (its 0/1/2 would be read as turn commands)
+    with pytest.raises(ValueError, match="this policy gives discrete actions and the env takes continuous ones"):
+        bt.BenchMARLPolicy(exp.policy, n_agents=6, discrete=True).act(env, obs)
+    # too few vehicles for the observation layout: a clear error, not a shape error deep in torch
+    small = formation_v0.parallel_env(n_agents=2, formation="line", **kw)
+    with pytest.raises(ValueError, match="reads observations of 18 numbers; these have 14"):
+        policy.act(small, small.reset(seed=0)[0])
+    for bad, match in ((dict(n_agents=0), "n_agents must be a positive integer"),
+                       (dict(n_agents=2.7), "n_agents must be a positive integer"),
+                       (dict(n_agents=6, deterministic="yes"), "deterministic must be True or False"),
+                       (dict(n_agents=6, normalization=(np.zeros(18),)), r"normalization must be \(loc, scale\)"),
+                       (dict(n_agents=6, normalization=(np.zeros(18), np.zeros(18))), "scale > 0")):
+        with pytest.raises(ValueError, match=match):
+            bt.BenchMARLPolicy(exp.policy, **bad)
+    with pytest.raises(ValueError, match="no observations"):
+        policy.act(env, {})
     # deterministic by default: the same observations give the same actions
     assert all(np.array_equal(policy.act(env, obs)[a], policy.act(env, obs)[a]) for a in obs)
     # it scores like the baselines
     result = evaluate(policy, episodes=1, seed=0, **kw)
     assert result["policy"] == "benchmarl" and set(result["success_rates"]) == {"0.5", "0.25", "0.1"}
+
+
+def test_a_policy_without_shared_parameters_maps_its_networks_by_vehicle_name(tmp_path):
+    exp = bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides={**TINY, "share_policy_params": False})
+    policy = bt.BenchMARLPolicy.from_experiment(exp)
+    assert not policy.shared
+    kw = dict(n_neighbours=2, feasibility_features=True, dt=0.1)
+    env = formation_v0.parallel_env(**kw)
+    obs, _ = env.reset(seed=0)
+    forward = policy.act(env, obs)
+    backward = policy.act(env, dict(reversed(list(obs.items()))))
+    assert all(np.array_equal(forward[a], backward[a]) for a in obs)
+    renamed = {f"vehicle_{i + 1}": obs[f"vehicle_{i}"] for i in range(6)}
+    with pytest.raises(ValueError, match="one network per vehicle for 6 vehicles"):
+        policy.act(env, renamed)
 
 
 def test_bad_arguments_are_refused(tmp_path):
@@ -138,6 +172,31 @@ def test_bad_arguments_are_refused(tmp_path):
         bt.experiment("mappo", frames=200, out_dir=str(tmp_path), algorithm_overrides={"clip": 0.1})
     with pytest.raises(ValueError, match="ExperimentConfig has no field 'lr_typo'"):
         bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides={"lr_typo": 1.0})
+    for seed in (1.7, "3", True, -1):
+        with pytest.raises(ValueError, match="seed must be a non-negative integer"):
+            bt.experiment("mappo", seed=seed, frames=200, out_dir=str(tmp_path))
+    with pytest.raises(ValueError, match="ExperimentConfig has no field 'validate'"):
+        bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides={"validate": 1})
+    with pytest.raises(ValueError, match="as restore="):
+        bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides={"restore_file": "/x.pt"})
+    with pytest.raises(ValueError, match="experiment_overrides must be a dict"):
+        bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides=[("lr", 1)])
+    with pytest.raises(ValueError, match="algorithm must be one of"):
+        bt.experiment(["mappo"], frames=200, out_dir=str(tmp_path))
+    # a task config formation_v0 would not take is refused when the task is made
+    for overrides, match in ((dict(bogus=3), r"unknown formation task config keys \['bogus'\]; allowed: \['action_type'"),
+                             (dict(dt=-1), "dt must be > 0"),
+                             (dict(action_type="bogus"), "action_type must be 'continuous' or 'discrete'"),
+                             (dict(normalize_observations="False"), "normalize_observations must be True or False")):
+        with pytest.raises(ValueError, match=match):
+            bt.task("random-6", **overrides)
+    with pytest.raises(ValueError, match="must be a mapping"):
+        bt.FormationBenchmarlTask.RANDOM_6.get_task(config=[1, 2])
+    # an action_type in the config must agree with BenchMARL's choice
+    discrete = bt.task("random-6", action_type="discrete")
+    with pytest.raises(ValueError, match="the task's action_type is 'discrete' but BenchMARL asks for continuous"):
+        discrete.get_env_fun(num_envs=1, continuous_actions=True, seed=0, device="cpu")
+    assert discrete.get_env_fun(num_envs=1, continuous_actions=False, seed=0, device="cpu")().discrete
     with pytest.raises(ValueError, match="checkpoint file"):
         bt.experiment("mappo", frames=200, out_dir=str(tmp_path), restore=str(tmp_path / "missing.pt"))
     task = bt.task("random-6", max_cycles=None)
