@@ -247,7 +247,8 @@ def plot_curves(curves: dict, path: str) -> None:
         data = np.array([run[:length] for run in runs])  # (seeds, checkpoints, 3)
         steps = data[0, :, 0]
         for ax, col in zip(axes, (1, 2)):
-            line, = ax.plot(steps, data[:, :, col].mean(0), "o-", ms=3, label=f"{variant} ({len(runs)} seeds)")
+            name = f"PPO {variant}" if variant in VARIANTS else variant
+            line, = ax.plot(steps, data[:, :, col].mean(0), "o-", ms=3, label=f"{name} ({len(runs)} seeds)")
             ax.fill_between(steps, data[:, :, col].min(0), data[:, :, col].max(0), color=line.get_color(), alpha=0.15)
     for ax, label in zip(axes, ("formation error (turning radii)", "heading RMSE (rad)")):
         ax.set_xlabel("vehicle-steps")
