@@ -22,7 +22,11 @@ import os
 
 
 def main() -> None:
-    from dubins_env.benchmarl_task import ALGORITHMS, TASK_CONFIGS
+    try:
+        from dubins_env.benchmarl_task import ALGORITHMS, TASK_CONFIGS
+    except ImportError as exc:  # the extra is missing: say how to get it
+        raise SystemExit(f"{exc}; this example needs the benchmarl extra, in its own venv: "
+                         "pip install torch==2.13.0 && pip install '.[benchmarl]'") from None
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--algorithm", choices=ALGORITHMS, default="mappo")

@@ -28,3 +28,15 @@ def test_bench_env_runs_on_a_small_budget():
     assert "FormationVectorEnv(1024, 6), autoresets included" in out and "1000 vehicles" in out
     for peer in ("mpe2", "jaxmarl", "vmas"):
         assert peer in out.lower()
+
+
+def test_train_benchmarl_names_the_missing_extra():
+    import importlib.util
+
+    import pytest
+
+    if importlib.util.find_spec("benchmarl") is not None:
+        pytest.skip("benchmarl is installed: tests/test_benchmarl.py runs the script")
+    proc = subprocess.run([sys.executable, str(ROOT / "examples" / "train_benchmarl.py"), "--help"],
+                          cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode != 0 and "needs the benchmarl extra" in proc.stderr and "'.[benchmarl]'" in proc.stderr
