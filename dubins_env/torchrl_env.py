@@ -97,14 +97,15 @@ class FormationTorchEnv(EnvBase):
             mask = given.reshape(self.envs.num_envs).cpu().numpy()
             if mask.all():
                 mask = None
-        if mask is None:
-            if not self._started:
-                self.envs.reset()
-        elif mask.any():
-            self.envs.reset(options={"reset_mask": mask})
+        if mask is None and not self._started:
+            obs = self.envs.reset()[0]
+        elif mask is not None and mask.any():
+            obs = self.envs.reset(options={"reset_mask": mask})[0]
+        else:  # just seeded, or nothing to reset
+            obs = self.envs.task.observe()
         self._started = False  # the next full reset draws new episodes
         zeros = np.zeros(self.envs.num_envs, dtype=bool)
-        return self._out(self.envs.task.infos(zeros), zeros, zeros, rewards=None)
+        return self._out(obs, self.envs.task.infos(zeros), zeros, zeros, rewards=None)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = tensordict.get((GROUP, "action")).detach().cpu().numpy()
@@ -117,14 +118,16 @@ class FormationTorchEnv(EnvBase):
             raise ValueError(f"the episodes of envs {ended.tolist()} have ended: reset them first "
                              "(a '_reset' mask, as TorchRL's rollouts and collectors do)")
         self._started = False  # a reset after steps draws new episodes, even just after a seed
-        _, _, terminated, truncated, info = self.envs.step(action.reshape(e, n))
-        return self._out(info, terminated, truncated, rewards=info["agent_rewards"])
+        obs, _, terminated, truncated, info = self.envs.step(action.reshape(e, n))
+        return self._out(obs, info, terminated, truncated, rewards=info["agent_rewards"])
 
-    def _out(self, info, terminated: np.ndarray, truncated: np.ndarray, rewards: Optional[np.ndarray]):
+    def _out(self, obs: np.ndarray, info, terminated: np.ndarray, truncated: np.ndarray,
+             rewards: Optional[np.ndarray]):
+        # obs: what the vector env just returned (its observations are computed once a step)
         e, n = self.envs.num_envs, self.n_agents
         per_vehicle = {k: torch.as_tensor(np.broadcast_to(np.asarray(info[k], dtype=np.float32)[:, None], (e, n)).copy(),
                                           device=self.device) for k in INFO_KEYS}
-        group = {"observation": torch.as_tensor(self.envs.task.observe(), device=self.device),
+        group = {"observation": torch.as_tensor(obs, device=self.device),
                  "info": TensorDict(per_vehicle, batch_size=(e, n), device=self.device)}
         if rewards is not None:
             group["reward"] = torch.as_tensor(rewards, dtype=torch.float32, device=self.device).unsqueeze(-1)
