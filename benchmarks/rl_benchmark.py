@@ -148,54 +148,27 @@ def train(variant: str, seed: int, timesteps: int, run_dir: str):
     return policy, curve
 
 
-def curve_checkpoints(algorithm: str, n: int, curve: list):
-    """A BenchMARL callback scoring the policy on random-6 every ``EVAL_EVERY`` vehicle-steps into ``curve``."""
-    from benchmarl.experiment.callback import Callback
-
-    from dubins_env.benchmarl_task import BenchMARLPolicy
-
-    global CurveCheckpoints
-
-    class CurveCheckpoints(Callback):  # module level: BenchMARL pickles its callbacks
-        def __init__(self, algorithm: str, n: int, curve: list):
-            super().__init__()
-            self.algorithm, self.n, self.curve = algorithm, n, curve
-
-        def on_batch_collected(self, batch) -> None:
-            steps = self.experiment.total_frames * self.n
-            if steps >= len(self.curve) * EVAL_EVERY:
-                policy = BenchMARLPolicy.from_experiment(self.experiment, name=self.algorithm)
-                r = evaluate(policy, episodes=CURVE_EPISODES, seed=EVAL_SEED, feasibility_features=True, **COMMON,
-                             **SUITES["random-6"])
-                self.curve.append((steps, r["formation_error"], r["heading_rmse"]))
-
-    CurveCheckpoints.__qualname__ = "CurveCheckpoints"
-    return CurveCheckpoints(algorithm, n, curve)
-
-
 def train_benchmarl(algorithm: str, seed: int, timesteps: int, run_dir: str, raw: bool = False,
                     per_vehicle_critic: bool = False):
     """Train one BenchMARL run (``mappo``, ``ippo``, ``masac``) on the ``random-6`` task; returns
     ``(policy, curve)`` as :func:`train` (the experiment's logs and checkpoint in ``run_dir``)."""
     import torch
 
-    from dubins_env.benchmarl_task import TASK_CONFIGS, train as benchmarl_train
+    from dubins_env.benchmarl_task import TASK_CONFIGS, LearningCurve, train as benchmarl_train
 
     torch.set_num_threads(1)
     n = TASK_CONFIGS["random-6"]["n_agents"]
     if TASK_CONFIGS["random-6"]["shaping_gamma"] != GAMMA or not TASK_CONFIGS["random-6"]["normalize_observations"] or any(
             TASK_CONFIGS["random-6"][k] != v for k, v in {**TRAIN, **COMMON}.items()):
         raise ValueError("the random-6 BenchMARL task no longer matches the protocol's training env")
-    curve = []
-
-    checkpoints = curve_checkpoints(algorithm, n, curve)
+    checkpoints = LearningCurve(EVAL_EVERY, CURVE_EPISODES, EVAL_SEED,
+                                dict(feasibility_features=True, **COMMON, **SUITES["random-6"]), name=algorithm)
     experiment, policy = benchmarl_train(algorithm, "random-6", seed=seed, frames=-(-timesteps // n),
                                          out_dir=run_dir, experiment_overrides=BENCHMARL, callbacks=[checkpoints],
                                          task_overrides={"normalize_observations": False} if raw else None,
                                          algorithm_overrides={"share_param_critic": False} if per_vehicle_critic else None)
-    r = evaluate(policy, episodes=CURVE_EPISODES, seed=EVAL_SEED, feasibility_features=True, **COMMON,
-                 **SUITES["random-6"])
-    curve.append((experiment.total_frames * n, r["formation_error"], r["heading_rmse"]))
+    checkpoints.record(policy)
+    curve = checkpoints.rows
     with open(os.path.join(run_dir, "eval_curve.csv"), "w") as fh:
         fh.write("timesteps,formation_error,heading_rmse\n")
         fh.writelines(f"{t},{e},{h}\n" for t, e, h in curve)

@@ -18,6 +18,7 @@
   fleets of any size when its parameters are shared.
 - :func:`train` runs one BenchMARL experiment (``mappo``, ``ippo`` or ``masac``) and returns
   the experiment and its policy; ``examples/train_benchmarl.py`` is its command line.
+  :class:`LearningCurve` is a callback that scores the policy with ``evaluate`` as it trains.
 
 Tested with benchmarl 1.5.2, which needs torchrl 0.11 (``torchrl>=0.10,<0.12``): the
 ``benchmarl`` extra pins those, so it does not install alongside the ``clients`` extra
@@ -34,8 +35,11 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 import numpy as np
 
 from benchmarl.environments import Task, TaskClass
+from benchmarl.experiment.callback import Callback
 
+from .evaluation import evaluate
 from .policies import Policy
+from .task import _count
 from .torchrl_env import GROUP, FormationTorchEnv
 
 ENV_NAME = "dubins_formation"
@@ -142,7 +146,7 @@ class FormationTaskClass(TaskClass):
 
     @staticmethod
     def log_info(batch) -> Dict[str, float]:
-        """Mean formation error, heading RMSE and success of the episodes that ended in ``batch``."""
+        """Mean formation error, heading RMSE, success and collisions of the episodes that ended in ``batch``."""
         info = batch.get(("next", GROUP, "info"))
         ended = info.get("episode_end")[..., 0].bool()
         if not ended.any():
@@ -161,13 +165,11 @@ def check_config(config: Any) -> None:
     if not isinstance(option, (bool, np.bool_)):
         raise ValueError(f"normalize_observations must be True or False; got {option!r}")
     kwargs = env_kwargs(config)
-    if kwargs.get("action_type", "continuous") not in ("continuous", "discrete"):
-        raise ValueError(f"action_type must be 'continuous' or 'discrete'; got {kwargs['action_type']!r}")
     allowed = sorted(f.name for f in dataclasses.fields(TaskConfig) if f.init) + list(TASK_OPTIONS)
     unknown = sorted(set(kwargs) - set(allowed))
     if unknown:
         raise ValueError(f"unknown formation task config keys {unknown}; allowed: {allowed}")
-    TaskConfig(**kwargs)  # every value checked as the env checks it (ValueError)
+    TaskConfig(**kwargs)  # every value (action_type included) checked as the env checks it (ValueError)
 
 
 def env_kwargs(config: Dict[str, Any]) -> Dict[str, Any]:
@@ -282,17 +284,13 @@ class BenchMARLPolicy(Policy):
     def __init__(self, module: Any, n_agents: int, shared: bool = True, discrete: bool = False,
                  deterministic: bool = True, name: str = "benchmarl", normalization: Any = None,
                  obs_dim: Optional[int] = None):
-        for value, what in ((n_agents, "n_agents"), (obs_dim, "obs_dim")):
-            if value is None and what == "obs_dim":
-                continue
-            if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"{what} must be a positive integer; got {value!r}")
+        n_agents = _count(n_agents, "n_agents", 1)
+        obs_dim = None if obs_dim is None else _count(obs_dim, "obs_dim", 1)
         for value, what in ((shared, "shared"), (discrete, "discrete"), (deterministic, "deterministic")):
             if not isinstance(value, (bool, np.bool_)):
                 raise ValueError(f"{what} must be True or False; got {value!r}")
-        self.module, self.n_agents, self.shared, self.discrete = module, int(n_agents), bool(shared), bool(discrete)
-        self.deterministic, self.name = bool(deterministic), name
-        self.obs_dim = None if obs_dim is None else int(obs_dim)
+        self.module, self.n_agents, self.shared, self.discrete = module, n_agents, bool(shared), bool(discrete)
+        self.deterministic, self.name, self.obs_dim = bool(deterministic), name, obs_dim
         if normalization is not None:
             if len(normalization) != 2:
                 raise ValueError("normalization must be (loc, scale)")
@@ -360,13 +358,41 @@ class BenchMARLPolicy(Policy):
         return {a: actions[i].astype(np.float32) for i, a in enumerate(agents)}
 
 
+class LearningCurve(Callback):
+    """A BenchMARL callback that scores the policy with :func:`~dubins_env.evaluation.evaluate`
+    (``episodes`` episodes of ``formation_v0(**env_kwargs)``, reset seeds ``seed + k``) every
+    ``every`` vehicle-steps (frames times the fleet size, from the first collected batch on);
+    ``rows`` holds ``(vehicle-steps, formation_error, heading_rmse)``. :meth:`record` adds a
+    row, as after training. Plain data only: BenchMARL pickles its callbacks."""
+
+    def __init__(self, every: int, episodes: int, seed: int, env_kwargs: Dict[str, Any], name: str = "benchmarl"):
+        super().__init__()
+        self.every, self.episodes, self.seed = _count(every, "every", 1), _count(episodes, "episodes", 1), seed
+        self.env_kwargs, self.name, self.rows = dict(env_kwargs), name, []
+
+    def on_batch_collected(self, batch) -> None:
+        policy = BenchMARLPolicy.from_experiment(self.experiment, name=self.name)
+        if self.experiment.total_frames * policy.n_agents >= len(self.rows) * self.every:
+            self.record(policy)
+
+    def record(self, policy: Optional["BenchMARLPolicy"] = None) -> None:
+        """Score the experiment's policy now and add the row."""
+        policy = policy or BenchMARLPolicy.from_experiment(self.experiment, name=self.name)
+        r = evaluate(policy, episodes=self.episodes, seed=self.seed, **self.env_kwargs)
+        self.rows.append((self.experiment.total_frames * policy.n_agents, r["formation_error"], r["heading_rmse"]))
+
+
 def _algorithm_config(algorithm: str, overrides: Optional[Dict[str, Any]] = None):
     from benchmarl.algorithms import IppoConfig, MappoConfig, MasacConfig
 
     configs = {"mappo": MappoConfig, "ippo": IppoConfig, "masac": MasacConfig}
     if not isinstance(algorithm, str) or algorithm not in configs:
         raise ValueError(f"algorithm must be one of {ALGORITHMS}; got {algorithm!r}")
-    config = configs[algorithm].get_from_yaml()
+    return _override(configs[algorithm].get_from_yaml(), overrides)
+
+
+def _override(config: Any, overrides: Optional[Dict[str, Any]]) -> Any:
+    """``config`` (a BenchMARL config dataclass) with ``overrides`` set, each a field of it."""
     fields = {f.name for f in dataclasses.fields(config)}
     for key, value in (overrides or {}).items():
         if key not in fields:
@@ -396,10 +422,7 @@ def experiment(algorithm: str, task_name_: str = "random-6", seed: int = 0, fram
     from benchmarl.experiment import Experiment, ExperimentConfig
     from benchmarl.models.mlp import MlpConfig
 
-    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
-        raise ValueError(f"frames must be a positive integer; got {frames!r}")
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer; got {seed!r}")
+    frames, seed = _count(frames, "frames", 1), _count(seed, "seed", 0)
     for overrides, what in ((experiment_overrides, "experiment_overrides"), (algorithm_overrides, "algorithm_overrides"),
                             (task_overrides, "task_overrides")):
         if overrides is not None and not isinstance(overrides, dict):
@@ -411,7 +434,7 @@ def experiment(algorithm: str, task_name_: str = "random-6", seed: int = 0, fram
     algorithm_config = _algorithm_config(algorithm, algorithm_overrides)
     the_task = task(task_name_, **(task_overrides or {}))
     config = ExperimentConfig.get_from_yaml()
-    config.max_n_frames = int(frames)
+    config.max_n_frames = frames
     config.gamma = float(the_task.config.get("shaping_gamma", config.gamma))
     config.loggers = ["csv"]
     config.render = False
@@ -419,15 +442,11 @@ def experiment(algorithm: str, task_name_: str = "random-6", seed: int = 0, fram
     config.exclude_buffer_from_checkpoint = True  # an off-policy buffer is ~1.5 kB a frame
     config.save_folder = os.path.abspath(out_dir)
     config.sampling_device = config.train_device = config.buffer_device = "cpu"
-    fields = {f.name for f in dataclasses.fields(config)}
-    for key, value in (experiment_overrides or {}).items():
-        if key not in fields:
-            raise ValueError(f"ExperimentConfig has no field {key!r}; its fields: {sorted(fields)}")
-        setattr(config, key, value)
+    _override(config, experiment_overrides)
     config.restore_file = None if restore is None else os.path.abspath(restore)
     os.makedirs(config.save_folder, exist_ok=True)
     return Experiment(task=the_task, algorithm_config=algorithm_config, model_config=MlpConfig.get_from_yaml(),
-                      critic_model_config=MlpConfig.get_from_yaml(), seed=int(seed), config=config,
+                      critic_model_config=MlpConfig.get_from_yaml(), seed=seed, config=config,
                       callbacks=list(callbacks))
 
 

@@ -132,8 +132,8 @@ def test_the_policy_adapter_acts_on_fleets_of_any_size(tmp_path):
     small = formation_v0.parallel_env(n_agents=2, formation="line", **kw)
     with pytest.raises(ValueError, match="reads observations of 18 numbers; these have 14"):
         policy.act(small, small.reset(seed=0)[0])
-    for bad, match in ((dict(n_agents=0), "n_agents must be a positive integer"),
-                       (dict(n_agents=2.7), "n_agents must be a positive integer"),
+    for bad, match in ((dict(n_agents=0), "n_agents must be an integer >= 1"),
+                       (dict(n_agents=2.7), "n_agents must be an integer >= 1"),
                        (dict(n_agents=6, deterministic="yes"), "deterministic must be True or False"),
                        (dict(n_agents=6, normalization=(np.zeros(18),)), r"normalization must be \(loc, scale\)"),
                        (dict(n_agents=6, normalization=(np.zeros(18), np.zeros(18))), "scale > 0")):
@@ -166,14 +166,14 @@ def test_a_policy_without_shared_parameters_maps_its_networks_by_vehicle_name(tm
 def test_bad_arguments_are_refused(tmp_path):
     with pytest.raises(ValueError, match="algorithm must be one of"):
         bt.experiment("qmix", frames=200, out_dir=str(tmp_path))
-    with pytest.raises(ValueError, match="frames must be a positive integer"):
+    with pytest.raises(ValueError, match="frames must be an integer >= 1"):
         bt.experiment("mappo", frames=0, out_dir=str(tmp_path))
     with pytest.raises(ValueError, match="MappoConfig has no field 'clip'"):
         bt.experiment("mappo", frames=200, out_dir=str(tmp_path), algorithm_overrides={"clip": 0.1})
     with pytest.raises(ValueError, match="ExperimentConfig has no field 'lr_typo'"):
         bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides={"lr_typo": 1.0})
     for seed in (1.7, "3", True, -1):
-        with pytest.raises(ValueError, match="seed must be a non-negative integer"):
+        with pytest.raises(ValueError, match="seed must be an integer >= 0"):
             bt.experiment("mappo", seed=seed, frames=200, out_dir=str(tmp_path))
     with pytest.raises(ValueError, match="ExperimentConfig has no field 'validate'"):
         bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides={"validate": 1})
@@ -186,7 +186,7 @@ def test_bad_arguments_are_refused(tmp_path):
     # a task config formation_v0 would not take is refused when the task is made
     for overrides, match in ((dict(bogus=3), r"unknown formation task config keys \['bogus'\]; allowed: \['action_type'"),
                              (dict(dt=-1), "dt must be > 0"),
-                             (dict(action_type="bogus"), "action_type must be 'continuous' or 'discrete'"),
+                             (dict(action_type="bogus"), r"action_type must be one of \('continuous', 'discrete'\); got 'bogus'"),
                              (dict(normalize_observations="False"), "normalize_observations must be True or False")):
         with pytest.raises(ValueError, match=match):
             bt.task("random-6", **overrides)
