@@ -116,7 +116,9 @@ class Collisions:
         """A new episode in ``env`` (an index, or an index array of envs): nothing touching,
         and a check due."""
         if np.count_nonzero(self.touching[env]):
-            self.keys = self.keys[~np.isin(self.keys // self.stride, env)]
+            dropped = np.zeros(len(self.touching), dtype=bool)
+            dropped[env] = True
+            self.keys = self.keys[~dropped[self.keys // self.stride]]
         self.touching[env] = False
         self.clearance[env] = -np.inf
 
@@ -169,7 +171,8 @@ class Collisions:
         checked_env = np.zeros(len(self.clearance), dtype=bool)
         checked_env[checked] = True
         was = checked_env[self.keys // self.stride]  # the old contacts of the checked envs
-        new = now[~np.isin(now, self.keys[was], assume_unique=True)]
+        old = self.keys[was]  # sorted, as now is: a binary search finds which contacts are new
+        new = now[old[np.minimum(np.searchsorted(old, now), len(old) - 1)] != now] if len(old) else now
         self.keys = np.sort(np.concatenate([self.keys[~was], now]))
         self.touching[checked] = False
         self.touching[now // self.stride] = True
@@ -215,7 +218,8 @@ def _square(positions: np.ndarray, reach: float):
     if not np.count_nonzero(close):
         return clearance, NO_PAIRS
     close &= _upper(n)
-    return clearance, np.argwhere(close).astype(np.int64)
+    e, rest = np.divmod(np.flatnonzero(close), n * n)  # in the order of np.argwhere
+    return clearance, np.column_stack([e, *np.divmod(rest, n)]).astype(np.int64)
 
 
 def _sweep(positions: np.ndarray, reach: float):

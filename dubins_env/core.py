@@ -175,8 +175,17 @@ def _nearest(z: np.ndarray, k: int, block: int = PAIR_BLOCK) -> np.ndarray:
 
 
 def wrap(theta: np.ndarray) -> np.ndarray:
-    """Angles wrapped to ``[-pi, pi)``."""
-    return np.remainder(theta + math.pi, TWO_PI) - math.pi
+    """Angles wrapped to ``[-pi, pi)``: ``remainder(theta + pi, 2 pi) - pi``, the remainder
+    taken only where ``theta + pi`` is outside ``[0, 2 pi)`` (inside, it is the identity,
+    and it costs ten simple passes)."""
+    shifted = np.add(theta, math.pi)
+    if np.ndim(shifted) == 0:
+        return np.remainder(shifted, TWO_PI) - math.pi
+    outside = (shifted < 0.0) | (shifted >= TWO_PI)
+    if np.count_nonzero(outside):
+        shifted[outside] = np.remainder(shifted[outside], TWO_PI)
+    shifted -= math.pi
+    return shifted
 
 
 class Fleet:
@@ -265,16 +274,21 @@ class Fleet:
 
     def record_arrivals(self, envs=slice(None)) -> None:
         """Stamp the current time on vehicles that are within tolerance for the first time."""
-        d = self.poses[envs] - self.slots[envs]
-        near = np.hypot(d[..., 0], d[..., 1]) <= self.pos_tol
-        if not np.count_nonzero(near):  # the common case: nobody is at a slot
+        poses, slots = self.poses[envs], self.slots[envs]
+        # a box around each slot holds every vehicle within pos_tol of it (hypot >= |dx|, |dy|;
+        # the margin covers any rounding of hypot): the distance is taken only inside it
+        box = self.pos_tol * (1.0 + 1e-9)
+        dx, dy = poses[..., 0] - slots[..., 0], poses[..., 1] - slots[..., 1]
+        maybe = (np.abs(dx) <= box) & (np.abs(dy) <= box)
+        if not np.count_nonzero(maybe):  # the common case: nobody is at a slot
             return
-        new = near & (np.abs(wrap(d[..., 2])) <= self.heading_tol) & ~self.arrived[envs]
+        e, i = np.nonzero(maybe)
+        new = ((np.hypot(dx[e, i], dy[e, i]) <= self.pos_tol)
+               & (np.abs(wrap(poses[e, i, 2] - slots[e, i, 2])) <= self.heading_tol) & ~self.arrived[envs][e, i])
         if np.count_nonzero(new):
-            first = self.first_arrival[envs]
-            first[new] = np.broadcast_to(self.time[envs][:, None], new.shape)[new]
-            self.first_arrival[envs] = first
-            self.arrived[envs] = self.arrived[envs] | new
+            rows = np.arange(self.num_envs)[envs][e[new]]  # env indices
+            self.first_arrival[rows, i[new]] = self.time[rows]
+            self.arrived[rows, i[new]] = True
 
     def reset_arrivals(self, env) -> None:
         self.arrived[env] = False
