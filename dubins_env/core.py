@@ -9,6 +9,7 @@ rounding whatever ``dt`` is. Headings are kept wrapped to ``[-pi, pi)``.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -64,7 +65,25 @@ def _nearest_dense(z: np.ndarray, k: int, block: int) -> np.ndarray:
         dist = np.abs(z[:, None, :] - z[:, :, None])  # [e, i, j]: |z_j - z_i|
         dist.reshape(e, n * n)[:, ::n + 1] = np.inf  # not oneself
         return dist.argsort(axis=2, kind="stable")[:, :, :k].transpose(2, 0, 1)
-    return _nearest_of_rows(z, np.arange(n), k, block)
+    if k > FEW_ROUNDS or e * n * n > block:
+        return _nearest_of_rows(z, np.arange(n), k, block)
+    # every distance at once: each pair's once (|z_i - z_j| is |z_j - z_i| to the bit, the
+    # difference only changes sign), laid out [j, i, env] so that each pair fills two rows
+    i, j = _pairs(n)
+    zt = np.ascontiguousarray(z.T)
+    apart = np.abs(zt[j] - zt[i])
+    dist = np.empty((n, n, e))
+    dist[j, i] = apart
+    dist[i, j] = apart
+    own = np.arange(n)
+    dist[own, own] = np.inf  # not oneself
+    return _smallest(dist.reshape(n, -1), k).reshape(k, n, e).transpose(0, 2, 1)
+
+
+@functools.lru_cache(maxsize=64)
+def _pairs(n: int) -> tuple:
+    """The pairs ``i < j`` of ``n`` vehicles, as two index arrays."""
+    return np.triu_indices(n, 1)
 
 
 def _nearest_of_rows(z: np.ndarray, rows: np.ndarray, k: int, block: int) -> np.ndarray:
@@ -340,7 +359,8 @@ class Fleet:
         """
         p = self.poses
         e, n = p.shape[:2]
-        z = p[..., :2].copy().view(complex)[..., 0]  # x + i y
+        z = np.empty((e, n), dtype=complex)  # x + i y
+        z.real, z.imag = p[..., 0], p[..., 1]
         heads = np.exp(1j * p[..., 2])
         back = heads.conj()  # rotates into vehicle i's frame
         out = np.empty((e, n, k + 1, 2), dtype=complex)
@@ -351,5 +371,6 @@ class Fleet:
             order += self._env_offsets  # [:, e, i] indexes vehicle e * n + j of the flattened fleet
             seen = out[:, :, 1:].transpose(2, 0, 1, 3)  # (k, E, N, 2), a view
             np.multiply(z.reshape(-1)[order] - z, back, out=seen[..., 0])
-            np.multiply(1j * back.reshape(-1)[order], heads, out=seen[..., 1])  # i conj(h_j conj(h_i))
+            turned = 1j * back  # i conj(h_j): taken before the gather, the same numbers
+            np.multiply(turned.reshape(-1)[order], heads, out=seen[..., 1])  # i conj(h_j conj(h_i))
         return out.view(np.float64).reshape(e, n, 4 * (k + 1))
