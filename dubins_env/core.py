@@ -77,7 +77,8 @@ def _nearest_dense(z: np.ndarray, k: int, block: int) -> np.ndarray:
     dist[i, j] = apart
     own = np.arange(n)
     dist[own, own] = np.inf  # not oneself
-    return _smallest(dist.reshape(n, -1), k).reshape(k, n, e).transpose(0, 2, 1)
+    # contiguous again (k, E, N): the gathers by these indices are then twice as fast
+    return np.ascontiguousarray(_smallest(dist.reshape(n, -1), k).reshape(k, n, e).transpose(0, 2, 1))
 
 
 @functools.lru_cache(maxsize=64)
@@ -233,6 +234,7 @@ class Fleet:
         self.total_steps = np.ones(self.num_envs, dtype=np.int64)  # step_count(T, dt)
         self.arrived = np.zeros(shape, dtype=bool)
         self.first_arrival = np.full(shape, NOT_YET)
+        self._arrived_count = np.zeros(self.num_envs, dtype=np.int64)  # arrived.sum(axis=1), kept in step
         self._full_steps = np.full(self.num_envs, self.dt)
         self._half_rate = 0.5 * self.speeds / self.radii  # half the top turn rate
         self._env_offsets = (np.arange(self.num_envs) * self.n_agents).reshape(-1, 1)
@@ -308,10 +310,12 @@ class Fleet:
             rows = np.arange(self.num_envs)[envs][e[new]]  # env indices
             self.first_arrival[rows, i[new]] = self.time[rows]
             self.arrived[rows, i[new]] = True
+            np.add.at(self._arrived_count, rows, 1)
 
     def reset_arrivals(self, env) -> None:
         self.arrived[env] = False
         self.first_arrival[env] = NOT_YET
+        self._arrived_count[env] = 0
 
     def scores(self, envs=slice(None)) -> dict:
         """Formation scores of ``envs`` at the current time (meant for t = T), arrays over envs.
@@ -324,12 +328,13 @@ class Fleet:
         d = self.poses[envs] - self.slots[envs]
         pos = np.hypot(d[..., 0], d[..., 1])
         head = np.abs(wrap(d[..., 2]))
-        centred = d[..., :2] - d[..., :2].mean(axis=1, keepdims=True)
+        n = self.n_agents  # means as np.mean takes them (the sum over the axis, then / n), without its overhead
+        centred = d[..., :2] - np.add.reduce(d[..., :2], axis=1, keepdims=True) / n
         return {
-            "formation_error": np.sqrt(np.mean(pos**2, axis=1)),
-            "heading_rmse": np.sqrt(np.mean(head**2, axis=1)),
-            "shape_error": np.sqrt(np.mean(np.sum(centred**2, axis=-1), axis=1)),
-            "success": np.all((pos <= self.pos_tol) & (head <= self.heading_tol), axis=1),
+            "formation_error": np.sqrt(np.add.reduce(pos**2, axis=1) / n),
+            "heading_rmse": np.sqrt(np.add.reduce(head**2, axis=1) / n),
+            "shape_error": np.sqrt(np.add.reduce(np.add.reduce(centred**2, axis=-1), axis=1) / n),
+            "success": np.logical_and.reduce((pos <= self.pos_tol) & (head <= self.heading_tol), axis=1),
             "position_errors": pos,
             "heading_errors": head,
         }
@@ -341,9 +346,9 @@ class Fleet:
         arrived, else ``NOT_YET``)."""
         arrived = self.arrived[envs].copy()
         first = self.first_arrival[envs].copy()
-        everyone = arrived.all(axis=1)
+        everyone = self._arrived_count[envs] == self.n_agents
         spread = np.full(len(everyone), NOT_YET)
-        if everyone.any():
+        if np.count_nonzero(everyone):
             spread[everyone] = first[everyone].max(axis=1) - first[everyone].min(axis=1)
         return {"arrived": arrived, "arrival_times": first, "all_arrived": everyone, "arrival_spread": spread}
 
@@ -370,7 +375,9 @@ class Fleet:
             order = _nearest(z, k)  # (k, E, N)
             order += self._env_offsets  # [:, e, i] indexes vehicle e * n + j of the flattened fleet
             seen = out[:, :, 1:].transpose(2, 0, 1, 3)  # (k, E, N, 2), a view
-            np.multiply(z.reshape(-1)[order] - z, back, out=seen[..., 0])
+            gathered = z.reshape(-1)[order]
+            gathered -= z  # in place: a second temporary this size costs more than the subtraction
+            np.multiply(gathered, back, out=seen[..., 0])
             turned = 1j * back  # i conj(h_j): taken before the gather, the same numbers
             np.multiply(turned.reshape(-1)[order], heads, out=seen[..., 1])  # i conj(h_j conj(h_i))
         return out.view(np.float64).reshape(e, n, 4 * (k + 1))

@@ -272,6 +272,8 @@ class FormationTask:
         self._obs[..., self._layout.speed] = self.fleet.speeds
         self._obs[..., self._layout.radius] = self.fleet.radii
         self._placeholders = {k: v for k, v in RESULTS.items() if k not in PER_VEHICLE}
+        self._result_placeholders = {k: np.full((self.num_envs, n) if k in PER_VEHICLE else self.num_envs, v)
+                                     for k, v in RESULTS.items()}  # copied into every infos()
         self._minus_ones = np.full(n, NOT_YET)
 
     # -- episodes ---------------------------------------------------------------------------
@@ -524,9 +526,8 @@ class FormationTask:
             "arrival_time": f.arrival_time.copy(),
             "min_common_time": self.min_common_time.copy(),
         }
-        shape = (self.num_envs, self.config.n_agents)
-        for key, value in RESULTS.items():
-            info[key] = np.full(shape if key in PER_VEHICLE else self.num_envs, value)
+        for key, value in self._result_placeholders.items():
+            info[key] = value.copy()
         ended = np.flatnonzero(final)
         if ended.size:
             for key, value in f.scores(ended).items():
