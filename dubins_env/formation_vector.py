@@ -115,6 +115,7 @@ class FormationVectorEnv(VectorEnv):
         self._ahead: Dict[int, Any] = {}  # env -> its next episode, prepared from its generator
         self._needs_reset = np.ones(self.num_envs, dtype=bool)
         self._ones = np.ones(self.num_envs, dtype=bool)
+        self._all = np.arange(self.num_envs)
         self.render_mode = None
 
     def reset(self, *, seed=None, options: Optional[Dict[str, Any]] = None):
@@ -162,15 +163,16 @@ class FormationVectorEnv(VectorEnv):
         if mode == AutoresetMode.DISABLED and self._needs_reset.any():
             raise ValueError(f"the episodes of envs {np.flatnonzero(self._needs_reset).tolist()} have ended and "
                              "autoreset_mode is DISABLED: reset them first (reset(options={'reset_mask': mask}))")
-        rewards = np.zeros(expected)
-        terminated = np.zeros(self.num_envs, dtype=bool)
-        truncated = np.zeros(self.num_envs, dtype=bool)
-        live = np.flatnonzero(~self._needs_reset)  # NEXT_STEP: the others reset now, their actions ignored
-        if mode == AutoresetMode.NEXT_STEP:
-            self._reset_envs(np.flatnonzero(self._needs_reset))
-        if live.size:
-            r, te, tr = self.task.step(actions[live], envs=live)
-            rewards[live], terminated[live], truncated[live] = r, te, tr
+        # NEXT_STEP: the envs whose episodes ended reset now, their actions ignored. Their next
+        # episodes are found first (the only part that can raise); then every env is stepped
+        # at once (views of the arrays, no gathering: the ended envs' flights touch nothing
+        # but their own rows, which their new episodes then overwrite), then they begin.
+        resetting = np.flatnonzero(self._needs_reset)
+        episodes = self._next_episodes(resetting) if mode == AutoresetMode.NEXT_STEP else None
+        rewards, terminated, truncated = self.task.step(actions, envs=self._all)
+        if len(resetting):
+            rewards[resetting], terminated[resetting], truncated[resetting] = 0.0, False, False
+            self._begin(resetting, episodes)
         ended = terminated | truncated
         self._needs_reset = ended.copy()
         if mode != AutoresetMode.SAME_STEP or not ended.any():
@@ -197,22 +199,28 @@ class FormationVectorEnv(VectorEnv):
         return self._observe()
 
     def _reset_envs(self, envs: np.ndarray, fresh: Optional[Dict[int, np.random.Generator]] = None) -> None:
-        """Start new episodes in ``envs``, from episodes prepared ahead where there are some.
+        """Start new episodes in ``envs`` (:meth:`_next_episodes`, then :meth:`_begin`). A call
+        that raises changes no env, no generator and nothing prepared."""
+        self._begin(envs, self._next_episodes(envs, fresh))
+
+    def _next_episodes(self, envs: np.ndarray, fresh: Optional[Dict[int, np.random.Generator]] = None):
+        """The next episodes of ``envs``, from episodes prepared ahead where there are some;
+        nothing changes but the generators and what is prepared (``(episodes, prepared)``,
+        to give to :meth:`_begin`).
 
         An env's generator serves only its own resets, so an episode drawn from it early is
         the episode its next reset would draw. When some env has none ready, the next episodes
         of up to ``PREPARE_AHEAD`` envs (those whose episodes end soonest) are prepared
         together, one feasible-set call for all of them. ``fresh`` gives new generators to
         some of ``envs`` (a reseed): their episodes come from those, none prepared before is
-        used, and nothing is prepared ahead from them. A call that raises changes no env,
-        no generator and nothing prepared."""
+        used, and nothing is prepared ahead from them. A call that raises changes no
+        generator and nothing prepared."""
         if not len(envs):
-            return
+            return [], {}
         fresh = fresh or {}
         task = self.task
         if not task.prepares_in_batches:
-            task.reset_many(envs, [fresh.get(int(e), self._rngs[e]) for e in envs])
-            return
+            return task.prepare(envs, [fresh.get(int(e), self._rngs[e]) for e in envs]), {}
         missing = [int(e) for e in envs if e in fresh or e not in self._ahead]
         if missing:
             f = task.fleet
@@ -234,8 +242,15 @@ class FormationVectorEnv(VectorEnv):
             ready = dict(zip(chosen, episodes))
         else:
             ready = {}
+        return [ready[e] if e in ready else self._ahead[e] for e in envs.tolist()], ready
+
+    def _begin(self, envs: np.ndarray, next_episodes) -> None:
+        """Start in ``envs`` the episodes :meth:`_next_episodes` found for them."""
+        episodes, ready = next_episodes
+        if not len(envs):
+            return
+        self.task.begin(envs, episodes)
         started = envs.tolist()
-        task.begin(envs, [ready[e] if e in ready else self._ahead[e] for e in started])
         for e in started:  # used up, or drawn from a generator a reseed replaced
             self._ahead.pop(e, None)
         self._ahead.update((e, ep) for e, ep in ready.items() if e not in started)
