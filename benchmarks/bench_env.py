@@ -151,7 +151,13 @@ def parallel_rate(seconds: float, n_agents: int = 6, formation: str = "triangle"
 
 def _serve(conn, factory: str, args: tuple) -> None:
     """A worker process: build one stepper, then time it for as long as it is asked."""
-    stepper = globals()[factory](*args)
+    try:
+        stepper = globals()[factory](*args)
+    except BaseException:
+        import traceback
+
+        conn.send(traceback.format_exc())  # the caller raises it
+        return
     conn.send(stepper is not None)
     while (seconds := conn.recv()) is not None:
         conn.send(timed(stepper, seconds))
@@ -168,7 +174,14 @@ def side_by_side(steppers: dict, seconds: float, rounds: int = 5) -> dict:
         mine, theirs = context.Pipe()
         process = context.Process(target=_serve, args=(theirs, factory, args), daemon=True)
         process.start()
-        if mine.recv():
+        ready = mine.recv()
+        if isinstance(ready, str):
+            for conn, started in workers.values():  # stop the others before raising
+                conn.send(None)
+                started.join()
+            process.join()
+            raise RuntimeError(f"the {name} stepper failed:\n{ready}")
+        if ready:
             workers[name] = (mine, process)
         else:
             mine.send(None)
