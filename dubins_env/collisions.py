@@ -213,7 +213,7 @@ def _square(positions: np.ndarray, reach: float):
     dy = y[:, :, None] - y[:, None, :]
     d2 = dx * dx + dy * dy
     d2.reshape(e_count, n * n)[:, ::n + 1] = np.inf  # a vehicle and itself
-    clearance = np.sqrt(d2.min(axis=(1, 2))) - reach
+    clearance = np.sqrt(np.minimum.reduce(d2.reshape(e_count, n * n), axis=1)) - reach
     close = d2 < reach * reach
     if not np.count_nonzero(close):
         return clearance, NO_PAIRS

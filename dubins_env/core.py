@@ -38,8 +38,10 @@ def _smallest(d: np.ndarray, k: int) -> np.ndarray:
     rank = np.arange(n, 0, -1, dtype=np.uint16 if n < 1 << 16 else np.int64)[:, None]  # n - row
     flat = d.reshape(-1)
     cols = np.arange(m)
+    ranked = np.empty(d.shape, dtype=rank.dtype)
     for s in range(k):
-        out[s] = n - ((d == d.min(axis=0)) * rank).max(axis=0)  # the first row holding the minimum
+        np.multiply(d == np.minimum.reduce(d, axis=0), rank, out=ranked)
+        out[s] = n - np.maximum.reduce(ranked, axis=0)  # the first row holding the minimum
         if s + 1 < k:
             flat[out[s] * m + cols] = np.inf
     return out

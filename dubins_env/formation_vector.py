@@ -56,7 +56,7 @@ from .adapter import readonly
 from .task import FormationTask, TaskConfig
 
 OBSERVATION_LAYOUTS = ("per_vehicle", "joint")
-PREPARE_AHEAD = 64  # envs whose next episodes are prepared together (see FormationVectorEnv._reset_envs)
+PREPARE_AHEAD = 256  # envs whose next episodes are prepared together (see FormationVectorEnv._reset_envs)
 # episode results (and, as before, the arrival time): their ``_key`` mask is True only where
 # the episode ended in this step
 MASKED_BY_FINAL = ("formation_error", "heading_rmse", "shape_error", "success", "position_errors", "heading_errors",

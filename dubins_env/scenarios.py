@@ -7,6 +7,7 @@ smallest value in the intersection of the sets divided by the speeds.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Optional, Sequence, Tuple, Union
 
@@ -63,7 +64,7 @@ def random_starts(
     out = np.empty((n, 3))
     placed = 0
     sep2 = min_separation * min_separation
-    uniform = rng.uniform
+    uniform = _uniform(rng)
     points = []  # the first SMALL_FLEET positions again, as Python floats
     for _ in range(max_tries * n + 1000):
         x, y = uniform(xmin, xmax), uniform(ymin, ymax)
@@ -87,6 +88,29 @@ def random_starts(
             return out
     raise ValueError(f"could not place {n} vehicles {min_separation} apart in start_region {tuple(region)} "
                      f"(placed {placed}); {advice}")
+
+
+def _uniform(rng: np.random.Generator):
+    """``rng.uniform`` for scalars: ``uniform(low, high)``, the same numbers from the same
+    stream. Where this numpy computes ``uniform`` as ``low + (high - low) * random()`` (a
+    multiply, then an add: :func:`_uniform_is_affine`), that is what it does, at a third of
+    the cost of the call; elsewhere it is ``rng.uniform`` itself."""
+    if not _uniform_is_affine():
+        return rng.uniform
+    random = rng.random
+    return lambda low, high: low + (high - low) * random()
+
+
+@functools.lru_cache(maxsize=1)
+def _uniform_is_affine() -> bool:
+    """Whether ``Generator.uniform(low, high)`` equals ``low + (high - low) * random()``
+    computed in Python floats, on 1024 draws over four ranges: a build that fuses the
+    multiply and the add (one rounding instead of two) differs in about a third of them."""
+    drawn, raw = np.random.default_rng(20261215), np.random.default_rng(20261215)
+    for low, high in ((-5.0, 5.0), (-3.7, 11.3), (0.0, 2.0 * math.pi), (1e-3, 7.5e5)):
+        if [drawn.uniform(low, high) for _ in range(256)] != [low + (high - low) * u for u in raw.random(256).tolist()]:
+            return False
+    return True
 
 
 FLEET_ARRIVAL_MODES = ("min", "separated")

@@ -518,3 +518,42 @@ def test_the_neighbour_grid_of_large_fleets_is_exact_ties_included(layout):
         z[::2] = 1 + 1j
     for k in (1, 3, 5):
         assert np.array_equal(nearest(z[None], k), _nearest_by_sorting(z[None], k)), k
+
+
+def _reference_starts(rng, n, region, min_separation, max_tries=200):
+    """random_starts as its docstring states it: scalar rng.uniform calls, in their order."""
+    xmin, xmax, ymin, ymax = region
+    out = []
+    for _ in range(max_tries * n + 1000):
+        x, y = rng.uniform(xmin, xmax), rng.uniform(ymin, ymax)
+        if any((px - x) ** 2 + (py - y) ** 2 < min_separation**2 for px, py, _ in out):
+            continue
+        out.append((x, y, rng.uniform(0.0, 2 * math.pi)))
+        if len(out) == n:
+            return np.array(out)
+    raise ValueError("jammed")
+
+
+@pytest.mark.parametrize("case", [(6, (-5.0, 5.0, -5.0, 5.0), 1.0), (12, (-3.0, 3.0, -2.0, 4.0), 1.0),
+                                  (1, (-1.0, 1.0, -1.0, 1.0), 0.0), (8, (-2.0, 2.0, -2.0, 2.0), 1.3),
+                                  (11, (-2.0, 2.0, -2.0, 2.0), 1.3), (3, (0.0, 1e-9, 0.0, 1.0), 0.0)])
+@pytest.mark.parametrize("bits", [np.random.PCG64, np.random.MT19937])
+def test_random_starts_draw_what_scalar_uniform_calls_draw(case, bits):
+    """The starts, and where they leave the generator, are those of rng.uniform called one draw
+    at a time (the fast path computes the same numbers; a jam raises after the same draws)."""
+    from dubins_env.scenarios import random_starts
+
+    for seed in range(40):
+        mine, theirs = np.random.Generator(bits(seed)), np.random.Generator(bits(seed))
+        try:
+            got = random_starts(mine, *case, max_tries=20)
+        except ValueError:
+            got = None
+        try:
+            want = _reference_starts(theirs, *case, max_tries=20)
+        except ValueError:
+            want = None
+        assert (got is None) == (want is None)
+        if got is not None:
+            assert got.tobytes() == want.tobytes()
+        assert mine.random() == theirs.random()
