@@ -158,7 +158,7 @@ class FormationVectorEnv(VectorEnv):
         expected = (self.num_envs, self.config.n_agents)
         if actions.shape != expected:
             raise ValueError(f"actions must have shape {expected} (num_envs, n_agents); got {actions.shape}")
-        self.task.commands(actions)  # refuse bad actions before any env is reset or stepped
+        commands = self.task.commands(actions)  # refuse bad actions before any env is reset or stepped
         mode = self.autoreset_mode
         if mode == AutoresetMode.DISABLED and self._needs_reset.any():
             raise ValueError(f"the episodes of envs {np.flatnonzero(self._needs_reset).tolist()} have ended and "
@@ -169,7 +169,7 @@ class FormationVectorEnv(VectorEnv):
         # but their own rows, which their new episodes then overwrite), then they begin.
         resetting = np.flatnonzero(self._needs_reset)
         episodes = self._next_episodes(resetting) if mode == AutoresetMode.NEXT_STEP else None
-        rewards, terminated, truncated = self.task.step(actions, envs=self._all)
+        rewards, terminated, truncated = self.task.step(actions, envs=self._all, commands=commands)
         if len(resetting):
             rewards[resetting], terminated[resetting], truncated[resetting] = 0.0, False, False
             self._begin(resetting, episodes)

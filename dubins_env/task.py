@@ -435,8 +435,9 @@ class FormationTask:
             raise ValueError(f"actions must be finite turn commands in [-1, 1]; got {actions!r}")
         return np.minimum(np.maximum(a, -1.0, out=a), 1.0, out=a)
 
-    def step(self, actions: np.ndarray, envs: Optional[np.ndarray] = None):
-        """Step ``envs`` (default: all not done) with raw ``actions`` (len(envs), N).
+    def step(self, actions: np.ndarray, envs: Optional[np.ndarray] = None, commands: Optional[np.ndarray] = None):
+        """Step ``envs`` (default: all not done) with raw ``actions`` (len(envs), N), or with
+        ``commands``, what :meth:`commands` made of them, when the caller has it.
 
         Returns ``(rewards (len, N), terminated (len,), truncated (len,))``.
         """
@@ -444,7 +445,7 @@ class FormationTask:
         envs = np.flatnonzero(~self.done) if envs is None else np.asarray(envs)
         # every env at once (indices 0..E-1): work on views instead of gathered copies
         sel = slice(None) if len(envs) == self.num_envs else envs
-        u = self.commands(actions)
+        u = self.commands(actions) if commands is None else commands
         durations, last = f.step_durations()
         durations, last = durations[sel], last[sel]
         shaped = cfg.reward == "shaped"
