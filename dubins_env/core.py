@@ -153,19 +153,25 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
     # the cells (cx + dx, cy - 1 .. cy + 1) are consecutive keys: one run of order each
     first = key[None, :] + (np.arange(-1, 2) * rows - 1)[:, None]  # (3, N)
     found = np.empty((k, n), dtype=np.intp)
-    for a in range(0, n, GRID_CHUNK):  # vehicles in cell order: their runs lie close together
-        mine = order[a:a + GRID_CHUNK]
-        lo, hi = starts[first[:, mine]], starts[first[:, mine] + 3]
-        most = int((hi - lo).max())
-        if most > CROWDED_RUN:  # a crowd on a few cells: it would be compared with itself anyway
-            found[:, mine] = _nearest_of_rows(z[None], mine, k, block)[:, 0]
-            continue
-        slot = lo[:, None, :] + np.arange(most)[None, :, None]  # (3, most, len(mine))
-        inside = (slot < hi[:, None, :]).reshape(-1, len(mine))
-        cand = order[np.minimum(slot, n - 1)].reshape(-1, len(mine))
-        dist = np.abs(z[cand] - z[mine])  # [c, i]: |z_j - z_i|, j = cand[c, i]
-        dist[~inside | (cand == mine)] = np.inf
-        found[:, mine] = _smallest_by_index(dist, np.where(inside, cand, NONE), k)
+    lo_all, hi_all = starts[first[:, order]], starts[first[:, order] + 3]  # vehicles in cell order
+    runs = (hi_all - lo_all).max(axis=0)  # each vehicle's longest run
+    crowded = runs > CROWDED_RUN  # a crowd on a few cells: it would be compared with itself anyway
+    if np.count_nonzero(crowded):
+        found[:, order[crowded]] = _nearest_of_rows(z[None], order[crowded], k, block)[:, 0]
+    # vehicles grouped by the length of their longest run, so that each group's candidates are
+    # padded to about their own count (fleets that cluster have a few long runs)
+    for low, high in ((-1, 8), (8, 16), (16, 32), (32, CROWDED_RUN)):
+        group = np.flatnonzero((runs > low) & (runs <= high))
+        for a in range(0, len(group), GRID_CHUNK):  # in cell order: their runs lie close together
+            rows = group[a:a + GRID_CHUNK]
+            mine, lo, hi = order[rows], lo_all[:, rows], hi_all[:, rows]
+            most = int(runs[rows].max())
+            slot = lo[:, None, :] + np.arange(most)[None, :, None]  # (3, most, len(mine))
+            inside = (slot < hi[:, None, :]).reshape(-1, len(mine))
+            cand = order[np.minimum(slot, n - 1)].reshape(-1, len(mine))
+            dist = np.abs(z[cand] - z[mine])  # [c, i]: |z_j - z_i|, j = cand[c, i]
+            dist[~inside | (cand == mine)] = np.inf
+            found[:, mine] = _smallest_by_index(dist, np.where(inside, cand, NONE), k)
     kth = np.abs(z[np.minimum(found[-1], n - 1)] - z)
     # binning rounds positions by a few ulps of the fleet's extent; distances by a few ulps
     margin = 1e-12 * (w + h + side)
