@@ -218,7 +218,9 @@ def _square(positions: np.ndarray, reach: float):
     if not np.count_nonzero(close):
         return clearance, NO_PAIRS
     close &= _upper(n)
-    e, rest = np.divmod(np.flatnonzero(close), n * n)  # in the order of np.argwhere
+    if close.size < 4096:  # one call is cheaper on a few envs
+        return clearance, np.argwhere(close).astype(np.int64)
+    e, rest = np.divmod(np.flatnonzero(close), n * n)  # in the order of np.argwhere, without its cost
     return clearance, np.column_stack([e, *np.divmod(rest, n)]).astype(np.int64)
 
 

@@ -25,6 +25,7 @@ GRID_CHUNK = 2048  # vehicles whose candidates are gathered at once
 CROWDED_RUN = 64  # vehicles in three grid cells beyond which the grid gives way to every pair
 GRID_FROM = 200  # fleets from this size find their neighbours on a grid
 PAIR_BLOCK = 1 << 21  # distances held at once by nearest(): 32 MiB, so memory stays linear in N
+SMALL = 256  # arrays up to which one costly call beats a few cheap passes that avoid it
 
 
 def _smallest(d: np.ndarray, k: int) -> np.ndarray:
@@ -206,9 +207,9 @@ def wrap(theta: np.ndarray) -> np.ndarray:
     """Angles wrapped to ``[-pi, pi)``: ``remainder(theta + pi, 2 pi) - pi``, the remainder
     taken only where ``theta + pi`` is outside ``[0, 2 pi)`` (inside, it is the identity,
     and it costs ten simple passes)."""
+    if np.size(theta) < SMALL:  # on a few angles, the passes cost more than the remainder
+        return np.remainder(theta + math.pi, TWO_PI) - math.pi
     shifted = np.add(theta, math.pi)
-    if np.ndim(shifted) == 0:
-        return np.remainder(shifted, TWO_PI) - math.pi
     outside = (shifted < 0.0) | (shifted >= TWO_PI)
     if np.count_nonzero(outside):
         shifted[outside] = np.remainder(shifted[outside], TWO_PI)
@@ -304,11 +305,15 @@ class Fleet:
     def record_arrivals(self, envs=slice(None)) -> None:
         """Stamp the current time on vehicles that are within tolerance for the first time."""
         poses, slots = self.poses[envs], self.slots[envs]
-        # a box around each slot holds every vehicle within pos_tol of it (hypot >= |dx|, |dy|;
-        # the margin covers any rounding of hypot): the distance is taken only inside it
-        box = self.pos_tol * (1.0 + 1e-9)
-        dx, dy = poses[..., 0] - slots[..., 0], poses[..., 1] - slots[..., 1]
-        maybe = (np.abs(dx) <= box) & (np.abs(dy) <= box)
+        if poses.size < SMALL:
+            d = poses - slots
+            dx, dy = d[..., 0], d[..., 1]
+            maybe = np.hypot(dx, dy) <= self.pos_tol
+        else:  # a box around each slot holds every vehicle within pos_tol of it (hypot >= |dx|,
+            # |dy|; the margin covers any rounding of hypot): the distance is taken only inside it
+            box = self.pos_tol * (1.0 + 1e-9)
+            dx, dy = poses[..., 0] - slots[..., 0], poses[..., 1] - slots[..., 1]
+            maybe = (np.abs(dx) <= box) & (np.abs(dy) <= box)
         if not np.count_nonzero(maybe):  # the common case: nobody is at a slot
             return
         e, i = np.nonzero(maybe)

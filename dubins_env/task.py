@@ -557,7 +557,7 @@ class FormationTask:
             info["position_errors"] = self._minus_ones.copy()
             info["heading_errors"] = self._minus_ones.copy()
         arrived = f.arrived[env]
-        everyone = bool(arrived.all())
+        everyone = int(f._arrived_count[env]) == self.config.n_agents
         first = f.first_arrival[env]
         info["arrived"] = arrived.copy()
         info["arrival_times"] = first.copy()
