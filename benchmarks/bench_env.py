@@ -16,6 +16,9 @@ compared.
 3. ``FormationVectorEnv(num_envs, 6)`` for several ``num_envs``; the time per step of one env
    against the number of vehicles (6 to 1000); the state memory per vehicle.
 
+``--baseline DIR`` also times the ``FormationVectorEnv(1024, 6)`` of another checkout (``git
+worktree add DIR <commit>``) in the same rounds, for the speed-up of a change.
+
 A peer that is not installed is named with how to install it (``pip install torch==2.13.0``,
 the CPU build, then ``pip install '.[bench]'``).
 """
@@ -128,6 +131,25 @@ def vector_stepper(num_envs: int = 1024, n_agents: int = 6):
     return cycling(env.step, bank)
 
 
+def baseline_stepper(tree: str, num_envs: int = 1024, n_agents: int = 6):
+    """:func:`vector_stepper` of the checkout at ``tree`` (in this worker process only: the
+    project's modules are imported again from there)."""
+    import inspect
+    import os
+    import sys
+
+    for name in [m for m in sys.modules if m.split(".")[0] in ("dubins_env", "planners")]:
+        del sys.modules[name]
+    sys.path.insert(0, os.path.abspath(tree))
+    from dubins_env.formation_vector import FormationVectorEnv as Baseline
+
+    assert inspect.getfile(Baseline).startswith(os.path.abspath(tree)), inspect.getfile(Baseline)
+    env = Baseline(num_envs=num_envs, n_agents=n_agents)
+    env.reset(seed=0)
+    bank = np.random.default_rng(0).uniform(-1, 1, (64, num_envs, n_agents)).astype(np.float32)
+    return cycling(env.step, bank)
+
+
 def parallel_stepper(n_agents: int = 6, formation: str = "triangle"):
     env = formation_v0.parallel_env(n_agents=n_agents, formation=formation,
                                     start_region=(-3 * n_agents**0.5 - 5, 3 * n_agents**0.5 + 5) * 2)
@@ -214,6 +236,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seconds", type=float, default=3.0)
     parser.add_argument("--plot", help="save the scaling curves (needs matplotlib)")
+    parser.add_argument("--baseline", help="another checkout (git worktree add DIR <commit>): its "
+                        "FormationVectorEnv(1024, 6) is timed in the same rounds")
     args = parser.parse_args()
     single = side_by_side({"mpe2": ("mpe2_stepper", ()), "ours": ("parallel_stepper", ())}, 2 * args.seconds)
     peer, ours = single["mpe2"], single["ours"]
@@ -226,11 +250,16 @@ def main() -> None:
     else:
         print("  (mpe2 not installed: pip install '.[bench]')")
     e = 1024
-    batched = side_by_side({"ours": ("vector_stepper", (e,)), "jaxmarl": ("jaxmarl_stepper", (e,)),
-                            "vmas": ("vmas_stepper", (e,))},
-                           3 * args.seconds)
+    steppers = {"ours": ("vector_stepper", (e,)), "jaxmarl": ("jaxmarl_stepper", (e,)), "vmas": ("vmas_stepper", (e,))}
+    if args.baseline:
+        steppers["baseline"] = ("baseline_stepper", (args.baseline, e))
+    batched = side_by_side(steppers, 3 * args.seconds)
     mine = batched["ours"] * e
     print(f"{f'FormationVectorEnv({e}, 6), autoresets included':<58}{mine:>14,.0f}{6 * mine:>16,.0f}{'':>12}")
+    if args.baseline:
+        rate = batched["baseline"] * e
+        print(f"{f'  the same at {args.baseline}':<58}{rate:>14,.0f}{6 * rate:>16,.0f}{mine / rate:>11.1f}x"
+              f"   ({1e3 / batched['ours']:.2f} ms a step here, {1e3 / batched['baseline']:.2f} ms there)")
     names = {"jaxmarl": f"  JaxMARL MPE_simple_spread_v3, 6 agents, jit(vmap) x {e}, CPU",
              "vmas": f"  VMAS simple_spread, 6 agents, {e} envs, torch CPU"}
     for key, label in names.items():
