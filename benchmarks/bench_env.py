@@ -125,7 +125,11 @@ def vmas_stepper(num_envs: int = 1024, n_agents: int = 6):
 
 def vector_stepper(num_envs: int = 1024, n_agents: int = 6):
     """``FormationVectorEnv`` with random actions; its NEXT_STEP autoresets run inside the steps."""
-    env = FormationVectorEnv(num_envs=num_envs, n_agents=n_agents)
+    return _random_stepper(FormationVectorEnv, num_envs, n_agents)
+
+
+def _random_stepper(vector_env, num_envs: int, n_agents: int):
+    env = vector_env(num_envs=num_envs, n_agents=n_agents)
     env.reset(seed=0)
     bank = np.random.default_rng(0).uniform(-1, 1, (64, num_envs, n_agents)).astype(np.float32)
     return cycling(env.step, bank)
@@ -144,10 +148,7 @@ def baseline_stepper(tree: str, num_envs: int = 1024, n_agents: int = 6):
     from dubins_env.formation_vector import FormationVectorEnv as Baseline
 
     assert inspect.getfile(Baseline).startswith(os.path.abspath(tree)), inspect.getfile(Baseline)
-    env = Baseline(num_envs=num_envs, n_agents=n_agents)
-    env.reset(seed=0)
-    bank = np.random.default_rng(0).uniform(-1, 1, (64, num_envs, n_agents)).astype(np.float32)
-    return cycling(env.step, bank)
+    return _random_stepper(Baseline, num_envs, n_agents)
 
 
 def parallel_stepper(n_agents: int = 6, formation: str = "triangle"):

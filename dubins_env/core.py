@@ -154,7 +154,8 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
     # the cells (cx + dx, cy - 1 .. cy + 1) are consecutive keys: one run of order each
     first = key[None, :] + (np.arange(-1, 2) * rows - 1)[:, None]  # (3, N)
     found = np.empty((k, n), dtype=np.intp)
-    lo_all, hi_all = starts[first[:, order]], starts[first[:, order] + 3]  # vehicles in cell order
+    runs_first = first[:, order]  # vehicles in cell order
+    lo_all, hi_all = starts[runs_first], starts[runs_first + 3]
     runs = (hi_all - lo_all).max(axis=0)  # each vehicle's longest run
     crowded = runs > CROWDED_RUN  # a crowd on a few cells: it would be compared with itself anyway
     if np.count_nonzero(crowded):
