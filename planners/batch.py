@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple, Tuple
 
@@ -33,36 +34,52 @@ from .words import _CENTRE_WINDOW, CENTRE_SNAPS, LABELS, SNAP, STRAIGHT_SNAP, _c
 _CCC = {"LRL": (4, 5), "RLR": (6, 7)}  # indices of the two solutions in LABELS
 
 
-_CHUNK = 16384  # the smallest block worth a thread
-_MAX_CHUNK = 65536  # the largest
-_WORKERS = max(1, min(4, os.cpu_count() or 1))
+_BLOCK = 32768  # queries per block of a large batch: its working arrays stay in a core's L2
+_SPLIT = 32768  # a batch of more queries is split, into two blocks at least
+_WORKERS = max(1, min(4, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)))
 _pool = None
 
 
 def _map_chunks(func, s, g, r, outs) -> None:
     """``func(s, g, r, outs)`` over blocks of the queries, each writing its slice of the
-    output arrays ``outs``, on a thread pool (numpy releases the GIL).
+    output arrays ``outs``: the calling thread and ``_WORKERS - 1`` pool threads take the
+    next block from a shared queue until none is left (numpy releases the GIL).
 
-    Blocks are equal and large: ``_CHUNK`` to ``_MAX_CHUNK`` queries, as many as a multiple
-    of ``_WORKERS`` allows. Each array call releases and retakes the GIL, and with small
-    blocks the threads queue for it instead of computing side by side; larger blocks are
-    slower again (their working arrays leave the caches).
+    Blocks are equal, at most ``_BLOCK`` queries and at least two of them (a batch of up
+    to ``_SPLIT`` queries is one call).
+    Each array call releases and retakes the GIL: with smaller blocks the threads queue for
+    it instead of computing side by side, and larger ones leave the caches. The caller
+    computes too, and the blocks are not dealt out beforehand, so that a thread woken late
+    (or a core shared with another process) takes fewer blocks instead of holding up the
+    call.
     """
     global _pool
     m = s.shape[0]
-    if m <= 2 * _CHUNK:
+    if m <= _SPLIT or _WORKERS == 1:
         func(s, g, r, outs)
         return
     if _pool is None:
-        _pool = ThreadPoolExecutor(max_workers=_WORKERS)
-    blocks = min(m // _CHUNK, _WORKERS * -(-m // (_WORKERS * _MAX_CHUNK)))
+        _pool = ThreadPoolExecutor(max_workers=_WORKERS - 1)
+    blocks = max(2, -(-m // _BLOCK))
     size = -(-m // blocks)
+    starts = iter(range(0, m, size))
+    lock = threading.Lock()
 
-    def block(k):
-        part = slice(k, k + size)
-        func(s[part], g[part], r[part], [out[part] for out in outs])
+    def run() -> None:
+        while True:
+            with lock:
+                k = next(starts, None)
+            if k is None:
+                return
+            part = slice(k, k + size)
+            func(s[part], g[part], r[part], [out[part] for out in outs])
 
-    list(_pool.map(block, range(0, m, size)))
+    helpers = [_pool.submit(run) for _ in range(min(_WORKERS, blocks) - 1)]
+    try:
+        run()
+    finally:  # the helpers finish (or fail) before the outputs are handed back
+        for helper in helpers:
+            helper.result()
 
 
 def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -74,6 +74,45 @@ def test_contains_and_chunked_large_batches():
     assert np.array_equal(batch.shortest_lengths(starts, goals), fb.lm)
 
 
+@pytest.mark.parametrize("m", [32769, 70001, 100003])
+def test_blocks_on_the_thread_pool_answer_every_query_as_one_call_would(m):
+    # the calling thread and the pool take blocks from a shared queue: every block is
+    # answered once, in its place (the outputs start as np.empty, so a block left out
+    # would show as garbage)
+    rng = np.random.default_rng(m)
+    starts = np.column_stack([rng.uniform(-4, 4, (m, 2)), rng.uniform(-7, 7, m)])
+    goals = np.column_stack([rng.uniform(-4, 4, (m, 2)), rng.uniform(-7, 7, m)])
+    r = np.full(m, 1.0)
+    whole = [np.empty(m)]
+    batch._shortest_chunk(starts, goals, r, whole)
+    assert np.array_equal(batch.shortest_lengths(starts, goals), whole[0])
+    words = [np.empty(m), np.empty(m, dtype=np.asarray(batch.LABELS).dtype)]
+    batch._shortest_words_chunk(starts, goals, r, words)
+    lengths, labels = batch.shortest_lengths(starts, goals, words=True)
+    assert np.array_equal(lengths, words[0]) and np.array_equal(labels, words[1])
+    sets = [np.empty(m) for _ in range(3)] + [np.empty(m, dtype=np.int8), np.empty(m), np.empty(m)]
+    batch._feasible_chunk(starts, goals, r, sets)
+    fb = batch.feasible_lengths(starts, goals)
+    assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(fb[:6], sets))
+
+
+def test_a_failing_block_fails_the_call():
+    seen = []
+
+    def func(s, g, r, outs):
+        seen.append(len(r))
+        if s[0, 0] == 1.0:
+            raise RuntimeError("this block")
+        outs[0][:] = 0.0
+
+    m = 100000
+    s = np.zeros((m, 3))
+    s[(m // 4) * 3:, 0] = 1.0  # the last quarter's block raises, whichever thread takes it
+    with pytest.raises(RuntimeError, match="this block"):
+        batch._map_chunks(func, s, s, np.ones(m), [np.empty(m)])
+    assert len(seen) == -(-m // batch._BLOCK) and sum(seen) == m  # the others still ran
+
+
 def test_bad_batches_raise():
     with pytest.raises(ValueError, match="shape"):
         batch.shortest_lengths(np.zeros((3, 2)), np.zeros((3, 2)))
