@@ -196,7 +196,7 @@ def obstacle_boxes(obstacles: Sequence[np.ndarray]) -> np.ndarray:
     return np.array([[p[:, 0].min(), p[:, 1].min(), p[:, 0].max(), p[:, 1].max()] for p in obstacles])
 
 
-SWEEP_FROM = 100  # fleets larger than this use the sweep instead of the full square
+SWEEP_FROM = 100  # fleets larger than this use a grid (or the sweep) instead of the full square
 NO_PAIRS = np.zeros((0, 3), dtype=np.int64)
 
 
@@ -260,6 +260,66 @@ def _sweep(positions: np.ndarray, reach: float):
     return np.sqrt(nearest) - reach, pairs[np.lexsort(pairs.T[::-1])]
 
 
+GRID_CROWD = 32  # candidates per vehicle beyond which the grid gives way to the sweep
+
+
+def _grid(positions: np.ndarray, reach: float):
+    """The answer of :func:`_sweep` to the bit, from a grid: ``(clearance capped at reach
+    (E,), close pairs (M, 3), sorted)``, or None where the fleet is too crowded for one.
+
+    Each env's vehicles are binned in square cells of side at least ``2 reach`` (the
+    sweep's cut, plus a margin for the rounding of the binning), so every pair closer than
+    that lies in one cell or two neighbouring ones. Each vehicle is compared with those
+    after it in its own cell and the cell above it (consecutive keys: one run of the sorted
+    order) and with the three cells to its right (another run): every neighbouring pair
+    once. The sweep's clearance is the least ``dx dx + dy dy`` below ``cut cut`` of the
+    pairs it compares, and every pair it compares below that is among these (a pair in
+    cells further apart is at least ``cut`` apart along an axis, so its ``d2`` rounds to at
+    least ``cut cut``); ``d2`` is the same double whichever vehicle comes first.
+    """
+    e_count, n = positions.shape[:2]
+    cut = 2.0 * reach
+    x, y = positions[..., 0], positions[..., 1]
+    x0, y0 = x.min(axis=1, keepdims=True), y.min(axis=1, keepdims=True)
+    w, h = x.max(axis=1, keepdims=True) - x0, y.max(axis=1, keepdims=True) - y0
+    # cut and a margin for the binning's rounding, a few ulps of the extent; at most about
+    # 4 N cells (a fleet spread wide has wider cells, and is compared more)
+    side = np.maximum(cut + 1e-9 * (cut + w + h), np.maximum(np.sqrt(w * h / (4.0 * n)), np.maximum(w, h) / (4.0 * n)))
+    cx = np.floor((x - x0) / side).astype(np.int64) + 1  # a ring of empty cells around each fleet
+    cy = np.floor((y - y0) / side).astype(np.int64) + 1
+    rows = cy.max(axis=1, keepdims=True) + 2
+    cells = (cx.max(axis=1, keepdims=True) + 2) * rows
+    first = np.cumsum(cells) - cells[:, 0]  # each env's first cell
+    key = (first[:, None] + cx * rows + cy).reshape(-1)
+    order = np.argsort(key, kind="stable")  # env by env, cell by cell
+    starts = np.zeros(int(first[-1] + cells[-1, 0]) + 1, dtype=np.int64)
+    np.cumsum(np.bincount(key, minlength=len(starts) - 1), out=starts[1:])
+    k = key[order]
+    right = np.repeat(rows[:, 0], n)[order]
+    lo = np.stack([np.arange(1, e_count * n + 1), starts[k + right - 1]])  # after oneself; the right column
+    hi = np.stack([starts[k + 2], starts[k + right + 2]])
+    counts = (hi - lo).reshape(-1)
+    total = int(counts.sum())
+    if total > GRID_CROWD * e_count * n:
+        return None
+    # the candidates as one flat list: (owner, other) positions in the sorted order
+    owner = np.repeat(np.tile(np.arange(e_count * n), 2), counts)
+    other = np.arange(total) + np.repeat(lo.reshape(-1) - (np.cumsum(counts) - counts), counts)
+    i, j = order[owner], order[other]  # flat vehicle indices env * n + vehicle
+    xf, yf = x.reshape(-1), y.reshape(-1)
+    dx, dy = xf[j] - xf[i], yf[j] - yf[i]
+    d2 = dx * dx + dy * dy
+    env = i // n
+    nearest = np.full(e_count, cut * cut)
+    np.minimum.at(nearest, env, d2)
+    close = np.flatnonzero(d2 < reach * reach)
+    if not len(close):
+        return np.sqrt(nearest) - reach, NO_PAIRS
+    a, b = i[close] - env[close] * n, j[close] - env[close] * n
+    pairs = np.column_stack([env[close], np.minimum(a, b), np.maximum(a, b)])
+    return np.sqrt(nearest) - reach, pairs[np.lexsort(pairs.T[::-1])]
+
+
 def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Candidate contacts for positions (E, N, 2), and each env's clearance.
 
@@ -269,7 +329,8 @@ def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> Tupl
     exact for the narrow phase, no contact pymunk would report is left out. The clearance
     (E,) is a lower bound on how much closer any pair, or any vehicle and obstacle box (in
     the max-norm), must come before it becomes a candidate: exact with up to ``SWEEP_FROM``
-    vehicles, capped at the pair reach above that (see :func:`_sweep`); ``inf`` with
+    vehicles, capped at the pair reach above that (see :func:`_grid`, and :func:`_sweep`
+    for the crowded fleets a grid would compare nearly pair by pair); ``inf`` with
     nothing to collide with, <= 0 when there are candidates.
     """
     e_count, n = positions.shape[:2]
@@ -279,7 +340,8 @@ def broad_phase(positions: np.ndarray, radius: float, boxes: np.ndarray) -> Tupl
         return pairs, near, clearance
     reach = 2.0 * radius * (1.0 + 1e-9) + 1e-12
     if n > 1:
-        clearance, pairs = (_square if n <= SWEEP_FROM else _sweep)(positions, reach)
+        found = _square(positions, reach) if n <= SWEEP_FROM else _grid(positions, reach)
+        clearance, pairs = found if found is not None else _sweep(positions, reach)
     if len(boxes):
         x, y = positions[..., 0, None], positions[..., 1, None]
         # max-norm distance to each box; the box is hit once it is <= radius

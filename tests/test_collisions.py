@@ -138,6 +138,42 @@ def test_sort_and_sweep_finds_the_pairs_of_the_full_square():
         assert capped == pytest.approx(np.minimum(full, 0.5), abs=1e-12)  # a lower bound, exact below reach
 
 
+def test_the_grid_gives_the_sweeps_pairs_and_clearance_to_the_bit():
+    # large fleets take their pairs from a grid; the sweep stays for crowded ones, and the
+    # two must agree exactly (pairs, order, clearance): spread, thin, coincident, far from
+    # the origin, on a lattice (distances exactly at the cut, vehicles on cell edges)
+    from dubins_env.collisions import _grid, _sweep, broad_phase
+
+    rng = np.random.default_rng(1)
+    used = crowded = 0
+    for trial in range(300):
+        e, n, half = int(rng.integers(1, 4)), int(rng.integers(2, 400)), rng.uniform(0.5, 60.0)
+        pos = rng.uniform(-half, half, (e, n, 2))
+        if trial % 3 == 0:
+            pos[..., 0] *= 0.01
+        if trial % 5 == 0:
+            pos[:, : n // 2] = pos[:, :1]
+        if trial % 7 == 0:
+            pos += 1e4
+        if trial % 11 == 0:
+            pos = np.round(pos)
+        reach = float(rng.choice([0.25, 0.5, 1.0, 2.0]))
+        swept = _sweep(pos, reach)
+        gridded = _grid(pos, reach)
+        if gridded is None:
+            crowded += 1
+            continue
+        used += 1
+        assert np.array_equal(gridded[0], swept[0]) and np.array_equal(gridded[1], swept[1])
+    assert used > 200 and crowded > 10
+    # broad_phase with a crowd: the sweep's answer, through the same call
+    pos = np.zeros((1, 300, 2))
+    pos[0, :, 0] = np.arange(300) * 1e-3
+    assert _grid(pos, 2 * 0.5 * (1 + 1e-9) + 1e-12) is None
+    pairs, _, clearance = broad_phase(pos, 0.5, np.zeros((0, 4)))
+    assert len(pairs) == 300 * 299 // 2 and clearance[0] <= 0
+
+
 def test_near_misses_among_the_candidates_are_not_contacts():
     # candidates the broad phase lets through that do not touch: a disc by a box corner
     # (bounding boxes overlap) and a pair a hair further apart than two radii
