@@ -127,15 +127,30 @@ def _smallest_by_index(dist: np.ndarray, cand: np.ndarray, k: int) -> np.ndarray
     return out
 
 
+def _from_runs(z: np.ndarray, order: np.ndarray, mine: np.ndarray, lo: np.ndarray, hi: np.ndarray, k: int) -> np.ndarray:
+    """The ``k`` nearest (k, m) to the vehicles ``mine`` (m,) among the candidates
+    ``order[lo[r]:hi[r]]`` of each of their runs ``r`` (``lo``, ``hi``: (R, m)), ties by
+    index, ``NONE`` where fewer than ``k`` were found."""
+    m, n = len(mine), len(z)
+    most = int((hi - lo).max())
+    slot = lo[:, None, :] + np.arange(most)[None, :, None]  # (R, most, m)
+    inside = (slot < hi[:, None, :]).reshape(-1, m)
+    cand = order[np.minimum(slot, n - 1)].reshape(-1, m)
+    dist = np.abs(z[cand] - z[mine])  # [c, i]: |z_j - z_i|, j = cand[c, i]
+    dist[~inside | (cand == mine)] = np.inf
+    return _smallest_by_index(dist, np.where(inside, cand, NONE), k)
+
+
 def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
     """:func:`nearest` of one env's positions ``z`` (N,) as (k, N), in about N log N.
 
     Vehicles are binned in square cells of side ``s``, about ``4 k / pi`` vehicles a cell,
     and each looks at the 3 x 3 cells around its own (three runs of three consecutive
-    cells in the sorted order): every vehicle outside them is at
-    least ``s`` away, so when the k-th nearest found is closer than ``s`` (less a margin for
-    the rounding of the binning) the answer is exact; the few vehicles for which it is not
-    are answered from every pair (:func:`_nearest_of_rows`)."""
+    cells in the sorted order): every vehicle outside them is at least ``s`` away, so when
+    the k-th nearest found is closer than ``s`` (less a margin for the rounding of the
+    binning) the answer is exact. The few vehicles for which it is not look at the 5 x 5
+    cells around theirs (exact within ``2 s``), and those still unsure are answered from
+    every pair (:func:`_nearest_of_rows`)."""
     n = len(z)
     x, y = z.real, z.imag
     x0, y0 = x.min(), y.min()
@@ -144,12 +159,12 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
     side = max(math.sqrt(w * h * per_cell / n), max(w, h) * per_cell / n)
     if not side > 0.0:  # every vehicle on one point
         return _nearest_dense(z[None], k, block)[:, 0]
-    cx = np.floor((x - x0) / side).astype(np.int64) + 1  # a ring of empty cells around the fleet
-    cy = np.floor((y - y0) / side).astype(np.int64) + 1
-    rows = int(cy.max()) + 2
-    key = cx * rows + cy  # at most about 7 N / per_cell cells (side is chosen so)
+    cx = np.floor((x - x0) / side).astype(np.int64) + 2  # a ring of two empty cells around the fleet
+    cy = np.floor((y - y0) / side).astype(np.int64) + 2
+    rows = int(cy.max()) + 3
+    key = cx * rows + cy  # at most about 7 N / per_cell cells (side is chosen so), and the ring
     order = np.argsort(key, kind="stable")
-    starts = np.zeros((int(cx.max()) + 2) * rows + 1, dtype=np.int64)
+    starts = np.zeros((int(cx.max()) + 3) * rows + 1, dtype=np.int64)
     np.cumsum(np.bincount(key, minlength=len(starts) - 1), out=starts[1:])  # cell c holds order[starts[c]:starts[c + 1]]
     # the cells (cx + dx, cy - 1 .. cy + 1) are consecutive keys: one run of order each
     first = key[None, :] + (np.arange(-1, 2) * rows - 1)[:, None]  # (3, N)
@@ -165,19 +180,21 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
     for low, high in ((-1, 8), (8, 16), (16, 32), (32, CROWDED_RUN)):
         group = np.flatnonzero((runs > low) & (runs <= high))
         for a in range(0, len(group), GRID_CHUNK):  # in cell order: their runs lie close together
-            rows = group[a:a + GRID_CHUNK]
-            mine, lo, hi = order[rows], lo_all[:, rows], hi_all[:, rows]
-            most = int(runs[rows].max())
-            slot = lo[:, None, :] + np.arange(most)[None, :, None]  # (3, most, len(mine))
-            inside = (slot < hi[:, None, :]).reshape(-1, len(mine))
-            cand = order[np.minimum(slot, n - 1)].reshape(-1, len(mine))
-            dist = np.abs(z[cand] - z[mine])  # [c, i]: |z_j - z_i|, j = cand[c, i]
-            dist[~inside | (cand == mine)] = np.inf
-            found[:, mine] = _smallest_by_index(dist, np.where(inside, cand, NONE), k)
-    kth = np.abs(z[np.minimum(found[-1], n - 1)] - z)
+            chunk = group[a:a + GRID_CHUNK]
+            found[:, order[chunk]] = _from_runs(z, order, order[chunk], lo_all[:, chunk], hi_all[:, chunk], k)
     # binning rounds positions by a few ulps of the fleet's extent; distances by a few ulps
     margin = 1e-12 * (w + h + side)
+    kth = np.abs(z[np.minimum(found[-1], n - 1)] - z)
     unsure = np.flatnonzero((found[-1] == NONE) | ~(kth * (1.0 + 1e-12) < side - margin))
+    if len(unsure):  # the 5 x 5 cells around theirs: exact within 2 s
+        first = key[unsure] + (np.arange(-2, 3) * rows - 2)[:, None]  # (5, m)
+        lo, hi = starts[first], starts[first + 5]
+        if int((hi - lo).max()) <= 2 * CROWDED_RUN:
+            wider = _from_runs(z, order, unsure, lo, hi, k)
+            kth = np.abs(z[np.minimum(wider[-1], n - 1)] - z[unsure])
+            sure = (wider[-1] != NONE) & (kth * (1.0 + 1e-12) < 2.0 * side - margin)
+            found[:, unsure[sure]] = wider[:, sure]
+            unsure = unsure[~sure]
     if len(unsure):
         found[:, unsure] = _nearest_of_rows(z[None], unsure, k, block)[:, 0]
     return found

@@ -520,6 +520,23 @@ def test_the_neighbour_grid_of_large_fleets_is_exact_ties_included(layout):
         assert np.array_equal(nearest(z[None], k), _nearest_by_sorting(z[None], k)), k
 
 
+def test_the_neighbour_grid_is_exact_on_clustered_fleets_with_strays():
+    # clusters leave strays whose k-th nearest is beyond the 3 x 3 cells: the 5 x 5 cells
+    # vouch for those within two cells (a nearer vehicle could lie just outside them at any
+    # further distance), the rest are answered from every pair
+    from dubins_env.core import nearest
+
+    rng = np.random.default_rng(3)
+    for trial in range(60):
+        n, m = int(rng.integers(200, 400)), int(rng.integers(1, 20))
+        centres = rng.uniform(-50, 50, m) + 1j * rng.uniform(-50, 50, m)
+        z = centres[rng.integers(0, m, n)] + rng.normal(0, rng.uniform(0.2, 3), n) + 1j * rng.normal(0, rng.uniform(0.2, 3), n)
+        stray = rng.random(n) < 0.05
+        z[stray] = rng.uniform(-60, 60, stray.sum()) + 1j * rng.uniform(-60, 60, stray.sum())
+        for k in (1, 2, 3, 4):
+            assert np.array_equal(nearest(z[None], k), _nearest_by_sorting(z[None], k)), (trial, k)
+
+
 def _reference_starts(rng, n, region, min_separation, max_tries=200):
     """random_starts as its docstring states it: scalar rng.uniform calls, in their order."""
     xmin, xmax, ymin, ymax = region
