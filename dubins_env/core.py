@@ -144,7 +144,7 @@ def _from_runs(z: np.ndarray, order: np.ndarray, mine: np.ndarray, lo: np.ndarra
 def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
     """:func:`nearest` of one env's positions ``z`` (N,) as (k, N), in about N log N.
 
-    Vehicles are binned in square cells of side ``s``, about ``4 k / pi`` vehicles a cell,
+    Vehicles are binned in square cells of side ``s``, about ``2 k / pi`` vehicles a cell,
     and each looks at the 3 x 3 cells around its own (three runs of three consecutive
     cells in the sorted order): every vehicle outside them is at least ``s`` away, so when
     the k-th nearest found is closer than ``s`` (less a margin for the rounding of the
@@ -155,7 +155,10 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
     x, y = z.real, z.imag
     x0, y0 = x.min(), y.min()
     w, h = x.max() - x0, y.max() - y0
-    per_cell = 4.0 * k / math.pi  # 4 k vehicles expected within s: the k-th is farther for 1 in 2000
+    # 2 k vehicles expected within s: the k-th is farther for about 1 in 16 (k = 3; 1 in 7 for
+    # k = 1), and those look at the 5 x 5 cells; fewer candidates than 4 k / pi with the 3 x 3
+    # cells alone, whose misses were answered from every pair
+    per_cell = 2.0 * k / math.pi
     side = max(math.sqrt(w * h * per_cell / n), max(w, h) * per_cell / n)
     if not side > 0.0:  # every vehicle on one point
         return _nearest_dense(z[None], k, block)[:, 0]
@@ -177,7 +180,7 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
         found[:, order[crowded]] = _nearest_of_rows(z[None], order[crowded], k, block)[:, 0]
     # vehicles grouped by the length of their longest run, so that each group's candidates are
     # padded to about their own count (fleets that cluster have a few long runs)
-    for low, high in ((-1, 8), (8, 16), (16, 32), (32, CROWDED_RUN)):
+    for low, high in ((-1, 5), (5, 8), (8, 12), (12, 20), (20, CROWDED_RUN)):
         group = np.flatnonzero((runs > low) & (runs <= high))
         for a in range(0, len(group), GRID_CHUNK):  # in cell order: their runs lie close together
             chunk = group[a:a + GRID_CHUNK]
