@@ -95,19 +95,20 @@ def _nearest_of_rows(z: np.ndarray, rows: np.ndarray, k: int, block: int) -> np.
     from every pair; ``block // (E N)`` rows of distances at a time, so memory stays linear in N."""
     e, n = z.shape
     out = np.empty((k, e, len(rows)), dtype=np.intp)
-    zt = np.ascontiguousarray(z.T) if k <= FEW_ROUNDS else None  # (N, E), for the layout [j, env, i]
     step = max(1, block // max(e * n, 1))
     for a in range(0, len(rows), step):
         r = rows[a:a + step]
         own = np.arange(len(r))
+        dist = np.abs(z[:, None, :] - z[:, r, None])  # [e, i, j]: |z_j - z_i|
+        dist[:, own, r] = np.inf  # not oneself
         if k > FEW_ROUNDS:  # many neighbours: a partial selection per row
-            dist = np.abs(z[:, None, :] - z[:, r, None])  # [e, i, j]: |z_j - z_i|
-            dist[:, own, r] = np.inf  # not oneself
             out[:, :, a:a + step] = _select_rows(dist.reshape(-1, n), k).reshape(e, len(r), k).transpose(2, 0, 1)
-        else:
-            dist = np.abs(zt[:, :, None] - z[None, :, r])  # [j, e, i]: |z_j - z_i|
-            dist[r, :, own] = np.inf
-            out[:, :, a:a + step] = _smallest(dist.reshape(n, -1), k).reshape(k, e, len(r))
+        else:  # rounds of argmin along each row: the first least entry, ties by index
+            envs, mine = np.arange(e)[:, None], own[None, :]
+            for s in range(k):
+                out[s, :, a:a + step] = nearest = dist.argmin(axis=2)
+                if s + 1 < k:
+                    dist[envs, mine, nearest] = np.inf
     return out
 
 
