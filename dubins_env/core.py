@@ -22,6 +22,7 @@ FEW_ROUNDS = 4  # neighbours up to which rounds of vector passes pick them (beyo
 FEW_PAIRS = 2048  # distances up to which a stable sort picks the nearest
 NONE = np.iinfo(np.intp).max  # no vehicle
 GRID_CHUNK = 2048  # vehicles whose candidates are gathered at once
+GRID_GROUP = 128  # vehicles in a group of the grid's below which it joins the next
 CROWDED_RUN = 64  # vehicles in three grid cells beyond which the grid gives way to every pair
 GRID_FROM = 200  # fleets from this size find their neighbours on a grid
 PAIR_BLOCK = 1 << 21  # distances held at once by nearest(): 32 MiB, so memory stays linear in N
@@ -180,9 +181,14 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
     if np.count_nonzero(crowded):
         found[:, order[crowded]] = _nearest_of_rows(z[None], order[crowded], k, block)[:, 0]
     # vehicles grouped by the length of their longest run, so that each group's candidates are
-    # padded to about their own count (fleets that cluster have a few long runs)
-    for low, high in ((-1, 5), (5, 8), (8, 12), (12, 20), (20, CROWDED_RUN)):
+    # padded to about their own count (fleets that cluster have a few long runs); a group of
+    # fewer than GRID_GROUP joins the next, since each group costs a few dozen calls
+    low = -1
+    for high in (5, 8, 12, 20, CROWDED_RUN):
         group = np.flatnonzero((runs > low) & (runs <= high))
+        if len(group) < GRID_GROUP and high < CROWDED_RUN:
+            continue
+        low = high
         for a in range(0, len(group), GRID_CHUNK):  # in cell order: their runs lie close together
             chunk = group[a:a + GRID_CHUNK]
             found[:, order[chunk]] = _from_runs(z, order, order[chunk], lo_all[:, chunk], hi_all[:, chunk], k)
