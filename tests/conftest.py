@@ -1,5 +1,7 @@
 import os
 
+import pytest
+
 from hypothesis import HealthCheck, settings
 
 # Reproducible in CI, a fresh random search on a developer's machine.
@@ -11,3 +13,10 @@ settings.register_profile("deep", deadline=None, max_examples=5000,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile("ci" if os.environ.get("CI") else os.environ.get("HYPOTHESIS_PROFILE", "dev"))
 
+
+
+@pytest.fixture(autouse=True)
+def _sb3_logs_in_tmp_path(tmp_path, monkeypatch):
+    """stable-baselines3 makes a log folder for every learn() call, under the system's temp
+    folder unless SB3_LOGDIR names one: the tests keep theirs in their own tmp_path."""
+    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path / "sb3"))
