@@ -46,12 +46,12 @@ def _map_chunks(func, s, g, r, outs) -> None:
     next block from a shared queue until none is left (numpy releases the GIL).
 
     Blocks are equal, at most ``_BLOCK`` queries and at least two of them (a batch of up
-    to ``_SPLIT`` queries is one call).
-    Each array call releases and retakes the GIL: with smaller blocks the threads queue for
-    it instead of computing side by side, and larger ones leave the caches. The caller
-    computes too, and the blocks are not dealt out beforehand, so that a thread woken late
-    (or a core shared with another process) takes fewer blocks instead of holding up the
-    call.
+    to ``_SPLIT`` queries is one call). Each array call releases and retakes the GIL: with
+    smaller blocks the threads queue for it instead of computing side by side, and larger
+    ones leave the caches. The caller computes too and waits only for the blocks a pool
+    thread has taken, so a thread woken late (or busy with another caller's blocks, or
+    missing in a forked child) takes fewer blocks instead of holding up the call. Every block
+    is computed; the first error is raised once all are done.
     """
     global _pool
     m = s.shape[0]
@@ -62,24 +62,43 @@ def _map_chunks(func, s, g, r, outs) -> None:
         _pool = ThreadPoolExecutor(max_workers=_WORKERS - 1)
     blocks = max(2, -(-m // _BLOCK))
     size = -(-m // blocks)
-    starts = iter(range(0, m, size))
-    lock = threading.Lock()
+    left = iter(range(0, m, size))
+    done = threading.Condition()
+    busy, errors = [0], []
 
     def run() -> None:
         while True:
-            with lock:
-                k = next(starts, None)
-            if k is None:
-                return
+            with done:
+                k = next(left, None)
+                if k is None:
+                    return
+                busy[0] += 1
             part = slice(k, k + size)
-            func(s[part], g[part], r[part], [out[part] for out in outs])
+            try:
+                func(s[part], g[part], r[part], [out[part] for out in outs])
+            except BaseException as exc:  # raised in the caller, after the other blocks
+                errors.append(exc)
+            finally:
+                with done:
+                    busy[0] -= 1
+                    done.notify_all()
 
-    helpers = [_pool.submit(run) for _ in range(min(_WORKERS, blocks) - 1)]
-    try:
-        run()
-    finally:  # the helpers finish (or fail) before the outputs are handed back
-        for helper in helpers:
-            helper.result()
+    for _ in range(min(_WORKERS, blocks) - 1):
+        _pool.submit(run)
+    run()
+    with done:
+        done.wait_for(lambda: busy[0] == 0)
+    if errors:
+        raise errors[0]
+
+
+def _forget_pool() -> None:  # a forked child has the pool object but not its threads
+    global _pool
+    _pool = None
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_pool)
 
 
 def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:

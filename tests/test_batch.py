@@ -113,6 +113,35 @@ def test_a_failing_block_fails_the_call():
     assert len(seen) == -(-m // batch._BLOCK) and sum(seen) == m  # the others still ran
 
 
+def test_a_forked_child_plans_large_batches():
+    # the pool's threads do not survive a fork: a child (multiprocessing's default start on
+    # Linux before Python 3.14, gymnasium's AsyncVectorEnv, SubprocVecEnv) must not wait
+    # for them
+    import multiprocessing
+
+    if "fork" not in multiprocessing.get_all_start_methods():
+        pytest.skip("no fork on this platform")
+    rng = np.random.default_rng(11)
+    m = 3 * batch._BLOCK + 5
+    starts, goals = rng.uniform(-4, 4, (m, 3)), rng.uniform(-4, 4, (m, 3))
+    want = batch.shortest_lengths(starts, goals)  # the parent's pool exists from here
+    ctx = multiprocessing.get_context("fork")
+    queue = ctx.Queue()
+    child = ctx.Process(target=_plan_in_child, args=(queue, starts, goals))
+    child.start()
+    try:
+        got = queue.get(timeout=60)  # before join: the child exits once its result is read
+    except Exception:
+        child.kill()
+        pytest.fail("the forked child hung")
+    child.join(30)
+    assert child.exitcode == 0 and np.array_equal(got, want)
+
+
+def _plan_in_child(queue, starts, goals):
+    queue.put(batch.shortest_lengths(starts, goals))
+
+
 def test_bad_batches_raise():
     with pytest.raises(ValueError, match="shape"):
         batch.shortest_lengths(np.zeros((3, 2)), np.zeros((3, 2)))
