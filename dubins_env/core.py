@@ -414,7 +414,8 @@ class Fleet:
         np.multiply(self._slot_ih, heads, out=out[:, :, 0, 1])
         if k:
             order = _nearest(z, k)  # (k, E, N)
-            order += self._env_offsets  # [:, e, i] indexes vehicle e * n + j of the flattened fleet
+            if e > 1:
+                order += self._env_offsets  # [:, e, i] indexes vehicle e * n + j of the flattened fleet
             seen = out[:, :, 1:].transpose(2, 0, 1, 3)  # (k, E, N, 2), a view
             gathered = z.reshape(-1)[order]
             gathered -= z  # in place: a second temporary this size costs more than the subtraction
