@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import reprlib
 from typing import NamedTuple, Sequence
 
 from .constants import TWO_PI
@@ -131,7 +132,26 @@ def real_array(value, name: str, copy: bool = True):
         raise ValueError(f"{name} must be an array of real numbers; got {value!r}") from None
     if arr.dtype.kind not in "iuf":
         raise ValueError(f"{name} must hold real numbers; got dtype {arr.dtype} from {value!r}")
+    if isinstance(value, (list, tuple)) and _holds_bool(value):  # numpy made it 1.0 or 0.0 beside the numbers
+        raise ValueError(f"{name} must hold real numbers, not bools; got {reprlib.repr(value)}")
     return arr.astype(float, copy=copy)
+
+
+def _holds_bool(value) -> bool:
+    """Whether nested lists or tuples hold a bool (Python's, numpy's, or an array of them)."""
+    import numpy as np
+
+    stack = [value]
+    while stack:
+        for x in stack.pop():
+            kind = type(x)
+            if kind is float or kind is int:  # the common case first: about 30 ns an entry
+                continue
+            if isinstance(x, (list, tuple)):
+                stack.append(x)
+            elif kind is bool or isinstance(x, np.bool_) or (isinstance(x, np.ndarray) and x.dtype.kind == "b"):
+                return True
+    return False
 
 
 def per_vehicle(value, n: int, name: str):

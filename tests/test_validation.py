@@ -120,6 +120,29 @@ def test_more_env_arguments_of_the_wrong_kind(kw, match):
         formation_v0.parallel_env(**kw)
 
 
+def test_bools_among_numbers_are_refused_not_read_as_one_and_zero():
+    # numpy turns [True, 1.0] into [1.0, 1.0]: a bool beside numbers in a list would be a
+    # speed, a radius or a coordinate of 1 or 0 without a word
+    from dubins_env import formation_v0
+    from planners import batch
+
+    for kw in ({"speed": [True, 1.0]}, {"radius": (1.0, np.True_)}, {"formation": [[0.0, 0.0, 0.0], [2.0, 0.0, False]]}):
+        with pytest.raises(ValueError, match="bool"):
+            formation_v0.parallel_env(n_agents=2, **kw)
+    env = formation_v0.parallel_env(n_agents=2)
+    with pytest.raises(ValueError, match="bool"):
+        env.reset(seed=0, options={"starts": [[0.0, 0.0, 0.0], [3.0, True, 0.0]]})
+    with pytest.raises(ValueError, match="bool"):
+        batch.shortest_lengths([[0.0, 0.0, True]], [[3.0, 1.0, 0.0]])
+    with pytest.raises(ValueError, match="bool"):
+        batch.feasible_lengths([np.array([True, False, True]), (1.0, 2.0, 3.0)], [[3.0, 1.0, 0.0]] * 2)
+    with pytest.raises(ValueError, match="bool"):
+        batch.shortest_lengths([(0.0, 0.0, 0.0)], [(3.0, 1.0, 0.0)], radius=[np.bool_(True)])
+    # numbers of every kind in lists are still numbers
+    assert batch.shortest_lengths([[0, 0, 0.0]], [(3, np.int64(1), np.float32(0.5))]).shape == (1,)
+    assert formation_v0.parallel_env(n_agents=2, speed=[1, np.float32(1.5)]).unwrapped.task.config.speeds.tolist() == [1.0, 1.5]
+
+
 def test_fleets_beyond_the_supported_scale_are_refused_before_allocating():
     from dubins_env.formation_vector import FormationVectorEnv
 
