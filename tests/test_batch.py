@@ -138,6 +138,29 @@ def test_a_forked_child_plans_large_batches():
     assert child.exitcode == 0 and np.array_equal(got, want)
 
 
+def test_callers_on_several_threads_share_the_pool():
+    # each caller computes its own blocks and waits only for those a pool thread took: two
+    # callers at once neither deadlock nor mix their outputs
+    import threading
+
+    rng = np.random.default_rng(12)
+    m = 2 * batch._BLOCK + 77
+    problems = [(rng.uniform(-4, 4, (m, 3)), rng.uniform(-4, 4, (m, 3))) for _ in range(4)]
+    want = [batch.shortest_lengths(s, g) for s, g in problems]
+    got = [None] * 4
+
+    def call(k):
+        got[k] = batch.shortest_lengths(*problems[k])
+
+    threads = [threading.Thread(target=call, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(60)
+    assert not any(t.is_alive() for t in threads)
+    assert all(np.array_equal(a, b) for a, b in zip(got, want))
+
+
 def _plan_in_child(queue, starts, goals):
     queue.put(batch.shortest_lengths(starts, goals))
 
