@@ -14,9 +14,10 @@ settings.register_profile("deep", deadline=None, max_examples=5000,
 settings.load_profile("ci" if os.environ.get("CI") else os.environ.get("HYPOTHESIS_PROFILE", "dev"))
 
 
-
-@pytest.fixture(autouse=True)
-def _sb3_logs_in_tmp_path(tmp_path, monkeypatch):
+@pytest.fixture(autouse=True, scope="session")
+def _sb3_logs_in_a_temp_folder(tmp_path_factory):
     """stable-baselines3 makes a log folder for every learn() call, under the system's temp
-    folder unless SB3_LOGDIR names one: the tests keep theirs in their own tmp_path."""
-    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path / "sb3"))
+    folder unless SB3_LOGDIR names one: the session's go into one of pytest's."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("SB3_LOGDIR", str(tmp_path_factory.mktemp("sb3")))
+        yield
