@@ -21,6 +21,8 @@ import pymunk
 
 from planners.pose import real_array
 
+from .core import bin_cells
+
 
 def check_obstacles(obstacles) -> List[np.ndarray]:
     """Validate obstacles: a sequence of polygons, each an (M >= 3, 2) array of finite vertices."""
@@ -285,17 +287,9 @@ def _grid(positions: np.ndarray, reach: float):
     # cut and a margin for the binning's rounding, a few ulps of the extent; at most about
     # 4 N cells (a fleet spread wide has wider cells, and is compared more)
     side = np.maximum(cut + 1e-9 * (cut + w + h), np.maximum(np.sqrt(w * h / (4.0 * n)), np.maximum(w, h) / (4.0 * n)))
-    cx = np.floor((x - x0) / side).astype(np.int64) + 1  # a ring of empty cells around each fleet
-    cy = np.floor((y - y0) / side).astype(np.int64) + 1
-    rows = cy.max(axis=1, keepdims=True) + 2
-    cells = (cx.max(axis=1, keepdims=True) + 2) * rows
-    first = np.cumsum(cells) - cells[:, 0]  # each env's first cell
-    key = (first[:, None] + cx * rows + cy).reshape(-1)
-    order = np.argsort(key, kind="stable")  # env by env, cell by cell
-    starts = np.zeros(int(first[-1] + cells[-1, 0]) + 1, dtype=np.int64)
-    np.cumsum(np.bincount(key, minlength=len(starts) - 1), out=starts[1:])
+    key, order, starts, rows = bin_cells(x, y, x0, y0, side, 1)
     k = key[order]
-    right = np.repeat(rows[:, 0], n)[order]
+    right = np.repeat(rows, n)[order]  # the next column's cell is `right` keys on
     lo = np.stack([np.arange(1, e_count * n + 1), starts[k + right - 1]])  # after oneself; the right column
     hi = np.stack([starts[k + 2], starts[k + right + 2]])
     counts = (hi - lo).reshape(-1)

@@ -129,6 +129,27 @@ def _smallest_by_index(dist: np.ndarray, cand: np.ndarray, k: int) -> np.ndarray
     return out
 
 
+def bin_cells(x: np.ndarray, y: np.ndarray, x0, y0, side, ring: int):
+    """Square cells for the positions ``x, y`` (E, N) of E fleets: env ``e``'s cells have
+    side ``side[e]`` from the corner ``(x0[e], y0[e])`` (each (E, 1), or numbers), with
+    ``ring`` empty cells around its fleet, so that a vehicle's neighbouring cells exist.
+
+    Returns ``(key, order, starts, rows)``: ``key`` (E N,) the cell of every vehicle (env
+    by env, column by column, row by row: the cells ``(cx, cy .. cy + j)`` are consecutive
+    keys), ``order`` the vehicles sorted by cell (stably), ``starts`` with cell ``c`` holding
+    ``order[starts[c]:starts[c + 1]]``, and ``rows`` (E,) the cells per column."""
+    cx = np.floor((x - x0) / side).astype(np.int64) + ring
+    cy = np.floor((y - y0) / side).astype(np.int64) + ring
+    rows = cy.max(axis=1, keepdims=True) + ring + 1
+    cells = (cx.max(axis=1, keepdims=True) + ring + 1) * rows
+    first = np.cumsum(cells) - cells[:, 0]  # each env's first cell
+    key = (first[:, None] + cx * rows + cy).reshape(-1)
+    order = np.argsort(key, kind="stable")
+    starts = np.zeros(int(first[-1] + cells[-1, 0]) + 1, dtype=np.int64)
+    np.cumsum(np.bincount(key, minlength=len(starts) - 1), out=starts[1:])
+    return key, order, starts, rows[:, 0]
+
+
 def _from_runs(z: np.ndarray, order: np.ndarray, mine: np.ndarray, lo: np.ndarray, hi: np.ndarray, k: int) -> np.ndarray:
     """The ``k`` nearest (k, m) to the vehicles ``mine`` (m,) among the candidates
     ``order[lo[r]:hi[r]]`` of each of their runs ``r`` (``lo``, ``hi``: (R, m)), ties by
@@ -164,13 +185,9 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
     side = max(math.sqrt(w * h * per_cell / n), max(w, h) * per_cell / n)
     if not side > 0.0:  # every vehicle on one point
         return _nearest_dense(z[None], k, block)[:, 0]
-    cx = np.floor((x - x0) / side).astype(np.int64) + 2  # a ring of two empty cells around the fleet
-    cy = np.floor((y - y0) / side).astype(np.int64) + 2
-    rows = int(cy.max()) + 3
-    key = cx * rows + cy  # at most about 7 N / per_cell cells (side is chosen so), and the ring
-    order = np.argsort(key, kind="stable")
-    starts = np.zeros((int(cx.max()) + 3) * rows + 1, dtype=np.int64)
-    np.cumsum(np.bincount(key, minlength=len(starts) - 1), out=starts[1:])  # cell c holds order[starts[c]:starts[c + 1]]
+    # at most about 7 N / per_cell cells (side is chosen so), in a ring of two empty cells
+    key, order, starts, rows = bin_cells(x[None], y[None], x0, y0, side, 2)
+    rows = int(rows[0])
     # the cells (cx + dx, cy - 1 .. cy + 1) are consecutive keys: one run of order each
     first = key[None, :] + (np.arange(-1, 2) * rows - 1)[:, None]  # (3, N)
     found = np.empty((k, n), dtype=np.intp)
