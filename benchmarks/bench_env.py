@@ -32,7 +32,7 @@ import time
 import numpy as np
 
 from dubins_env import formation_v0
-from dubins_env.formation_vector import FormationVectorEnv
+from dubins_env.envs.formation_vector import FormationVectorEnv
 
 
 def timed(step, seconds: float) -> float:
@@ -145,7 +145,7 @@ def baseline_stepper(tree: str, num_envs: int = 1024, n_agents: int = 6):
     for name in [m for m in sys.modules if m.split(".")[0] in ("dubins_env", "planners")]:
         del sys.modules[name]
     sys.path.insert(0, os.path.abspath(tree))
-    from dubins_env.formation_vector import FormationVectorEnv as Baseline
+    from dubins_env.envs.formation_vector import FormationVectorEnv as Baseline
 
     assert inspect.getfile(Baseline).startswith(os.path.abspath(tree)), inspect.getfile(Baseline)
     return _random_stepper(Baseline, num_envs, n_agents)

@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from dubins_env.evaluation import evaluate
+from dubins_env.baselines.evaluation import evaluate
 
 
 def main() -> None:

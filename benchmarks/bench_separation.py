@@ -30,7 +30,7 @@ import time
 import numpy as np
 
 from dubins_env import formation_v0
-from dubins_env.policies import OraclePolicy
+from dubins_env.baselines.policies import OraclePolicy
 
 SUITES = {
     "paper-A": dict(scenario="paper-A"),

@@ -23,7 +23,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from dubins_env import formation_v0
-from dubins_env.formation_vector import FormationVectorEnv
+from dubins_env.envs.formation_vector import FormationVectorEnv
 
 BOX = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
 SHAPED = dict(reward="shaped", feasibility_features=True, n_neighbours=2, dt=0.1, max_cycles=300)

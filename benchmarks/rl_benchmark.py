@@ -20,7 +20,7 @@ Protocol (the constants below are the protocol; change them and it is another be
   steps the policy is scored on ``CURVE_EPISODES`` random-6 episodes: the learning curves
   compare variants on formation error, which returns (shaped or not) cannot.
 - BenchMARL rows (``--algorithms``): MAPPO, IPPO and MASAC from BenchMARL on the same
-  training task (the ``random-6`` task of :mod:`dubins_env.benchmarl_task`: reward
+  training task (the ``random-6`` task of :mod:`dubins_env.integrations.benchmarl`: reward
   ``shaped`` with ``feasibility_features``, as the best PPO variant), the same budget in
   vehicle-steps (``--timesteps`` / 6 frames) and discount, BenchMARL's default configs but
   ``BENCHMARL`` below: PPO's rollout (16 envs x 256 steps a batch), SB3's learning rate
@@ -33,7 +33,7 @@ Protocol (the constants below are the protocol; change them and it is another be
   vehicles' rewards differ: ``--per-vehicle-critic`` gives each its own (rows marked
   "critic per vehicle"). Curves as for PPO.
 - Evaluation: ``EPISODES`` episodes per suite with reset seeds ``EVAL_SEED + k`` (disjoint
-  from training), the same code as ``dubins-env evaluate`` (:func:`dubins_env.evaluation.evaluate`),
+  from training), the same code as ``dubins-env evaluate`` (:func:`dubins_env.baselines.evaluation.evaluate`),
   deterministic actions. Suites: the paper's cases A, B, C, and random 3-, 6- and
   12-vehicle fleets; every suite with ``dt = 0.1``, ``n_neighbours = 2`` (so one policy
   sees the same observation layout for any N) and ``arrival_time = "min"``.
@@ -59,7 +59,7 @@ import time
 
 import numpy as np
 
-from dubins_env.evaluation import evaluate, json_ready
+from dubins_env.baselines.evaluation import evaluate, json_ready
 
 GAMMA = 0.995
 NUM_ENVS = 16
@@ -104,7 +104,7 @@ def score(policy, features: bool = False, episodes: int = EPISODES) -> dict:
 def train(variant: str, seed: int, timesteps: int, run_dir: str):
     """Train one PPO run; saves the model, the normaliser and the learning curves in ``run_dir``.
 
-    Returns ``(policy, curve)``: an :class:`~dubins_env.sb3.SB3Policy` and the rows
+    Returns ``(policy, curve)``: an :class:`~dubins_env.integrations.sb3.SB3Policy` and the rows
     ``(vehicle-steps, formation_error, heading_rmse)`` of the periodic evaluations.
     """
     import torch
@@ -112,8 +112,8 @@ def train(variant: str, seed: int, timesteps: int, run_dir: str):
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from dubins_env.sb3 import SB3Policy, learning_curve_callback, save_curve, vehicle_vec_env
-    from dubins_env.formation_vector import FormationVectorEnv
+    from dubins_env.integrations.sb3 import SB3Policy, learning_curve_callback, save_curve, vehicle_vec_env
+    from dubins_env.envs.formation_vector import FormationVectorEnv
 
     torch.set_num_threads(1)
     os.makedirs(run_dir, exist_ok=True)
@@ -154,7 +154,7 @@ def train_benchmarl(algorithm: str, seed: int, timesteps: int, run_dir: str, raw
     ``(policy, curve)`` as :func:`train` (the experiment's logs and checkpoint in ``run_dir``)."""
     import torch
 
-    from dubins_env.benchmarl_task import TASK_CONFIGS, LearningCurve, train as benchmarl_train
+    from dubins_env.integrations.benchmarl import TASK_CONFIGS, LearningCurve, train as benchmarl_train
 
     torch.set_num_threads(1)
     n = TASK_CONFIGS["random-6"]["n_agents"]

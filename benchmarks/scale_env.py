@@ -4,7 +4,7 @@
 
 Each size runs in a fresh process (so each peak resident memory is its own), with the
 default collision radius and a start region of 2.5 square units per vehicle (vehicles 1
-apart placed at random need about 1.4: see ``dubins_env.scenarios.start_capacity``). Prints a table;
+apart placed at random need about 1.4: see ``dubins_env.task.scenarios.start_capacity``). Prints a table;
 the memory added per vehicle should stay flat (linear memory); time per step grows with N, and
 the last column divides it by N log N (flat when the step is N log N). ``--baseline DIR`` times
 another checkout (e.g. ``git worktree add /tmp/base <commit>``) in the same run, size by size,

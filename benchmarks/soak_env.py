@@ -19,7 +19,7 @@ import os
 import numpy as np
 
 from dubins_env import formation_v0
-from dubins_env.core import Fleet
+from dubins_env.sim.fleet import Fleet
 
 
 def drift(steps: int, dt: float = 0.05) -> None:

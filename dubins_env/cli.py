@@ -23,7 +23,7 @@ from planners import InfeasibleLengthError, elongate, feasible_lengths
 from planners.intervals import earliest_common
 from planners.paper import CASES, MIN_COMMON, RADIUS, TABLE4, goals
 
-from .scenarios import SCENARIOS
+from .task.scenarios import SCENARIOS
 
 
 MAX_GIF_FRAMES = 2000  # a 640 x 640 GIF frame is 0.4 MB in the writer, which holds them all
@@ -116,7 +116,7 @@ def _table(result: dict) -> str:
 
 
 def cmd_evaluate(args) -> int:
-    from .evaluation import evaluate, json_ready
+    from .baselines.evaluation import evaluate, json_ready
 
     kwargs = dict(scenario=args.scenario, dt=args.dt, arrival_time=args.arrival_time, **_fleet(args))
     result = evaluate(args.policy, episodes=args.episodes, seed=args.seed, progress=True, **kwargs)
@@ -182,7 +182,7 @@ def cmd_render(args) -> int:
     import numpy as np
 
     from . import formation_v0
-    from .policies import make_policy
+    from .baselines.policies import make_policy
 
     out = args.out
     ext = os.path.splitext(out)[1].lower()

@@ -6,14 +6,14 @@
 
 ``parallel_env(**kw)`` is the parallel API, ``env(**kw)`` the AEC API (through
 ``parallel_to_aec``) and ``raw_env(**kw)`` the unwrapped AEC env, as in PettingZoo's own
-envs. Spaces, rewards, arguments and episode rules: :mod:`dubins_env.formation_parallel` (also
+envs. Spaces, rewards, arguments and episode rules: :mod:`dubins_env.envs.formation_parallel` (also
 ``help(formation_v0.raw_env)``).
 """
 
 from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
-from . import formation_parallel
-from .formation_parallel import FormationParallelEnv, raw_env
+from .envs import formation_parallel
+from .envs.formation_parallel import FormationParallelEnv, raw_env
 
 __doc__ = (__doc__ or "") + "\n" + (formation_parallel.__doc__ or "")  # help(formation_v0) shows the env tables
 

@@ -8,7 +8,7 @@ prints (paper cases are deterministic, one episode each; random policies are see
 
 import argparse
 
-from dubins_env.evaluation import evaluate
+from dubins_env.baselines.evaluation import evaluate
 
 
 def main() -> None:

@@ -4,14 +4,14 @@
     python examples/train_benchmarl.py --algorithm mappo --task random-6 --seed 0 --frames 333334
     python examples/train_benchmarl.py --algorithm mappo --task random-6 --restore out/benchmarl/.../checkpoint_336000.pt
 
-The task is ``formation_v0`` on the batched TorchRL env (:mod:`dubins_env.benchmarl_task`;
+The task is ``formation_v0`` on the batched TorchRL env (:mod:`dubins_env.integrations.benchmarl`;
 tasks ``random-6``, ``random-12``, ``paper-A``, ``paper-B``, ``paper-C``); a frame is one
 step of one env with all its vehicles, so 333,334 frames of 6 vehicles are 2M
 vehicle-steps. BenchMARL's default configs, but the discount is the task's shaping discount
 (0.995); observations and state normalised by fixed statistics (``--raw-observations``: not); MAPPO's
 and MASAC's critics read the env's global ``state()``. The experiment
 (csv logs, checkpoint) goes to ``--out-dir``; then the policy is scored by
-:func:`dubins_env.evaluation.evaluate` on ``--episodes`` episodes of the task (reset seeds
+:func:`dubins_env.baselines.evaluation.evaluate` on ``--episodes`` episodes of the task (reset seeds
 ``--eval-seed + k``) and the summary printed and written to ``evaluation.json``. With
 ``--restore`` the checkpoint is loaded and scored, without training.
 """
@@ -23,7 +23,7 @@ import os
 
 def main() -> None:
     try:
-        from dubins_env.benchmarl_task import ALGORITHMS, TASK_CONFIGS
+        from dubins_env.integrations.benchmarl import ALGORITHMS, TASK_CONFIGS
     except ImportError as exc:  # the extra is missing: say how to get it
         raise SystemExit(f"{exc}; this example needs the benchmarl extra, in its own venv: "
                          "pip install torch==2.13.0 && pip install '.[benchmarl]'") from None
@@ -58,9 +58,9 @@ def main() -> None:
 
     import torch
 
-    from dubins_env import benchmarl_task as bt
-    from dubins_env.benchmarl_task import BenchMARLPolicy, checkpoint_of, experiment
-    from dubins_env.evaluation import evaluate, json_ready
+    from dubins_env.integrations import benchmarl as bt
+    from dubins_env.integrations.benchmarl import BenchMARLPolicy, checkpoint_of, experiment
+    from dubins_env.baselines.evaluation import evaluate, json_ready
 
     torch.set_num_threads(1)
     overrides = {}

@@ -4,7 +4,7 @@
     python examples/train_rllib_formation.py --timesteps 200000 --seed 0           # a local Ray instance
     python examples/train_rllib_formation.py --address auto --num-env-runners 32   # on a running Ray cluster
 
-The env goes through RLlib's ``ParallelPettingZooEnv`` wrapper (:func:`dubins_env.rllib.register`).
+The env goes through RLlib's ``ParallelPettingZooEnv`` wrapper (:func:`dubins_env.integrations.rllib.register`).
 With ``--address`` the script joins an existing Ray cluster (``ray start --head`` on one
 node, ``ray start --address=HEAD:6379`` on the others) and spreads ``--num-env-runners``
 sampling workers over it; nothing else changes. Saves an RLlib checkpoint and the
@@ -39,9 +39,9 @@ def main() -> None:
     from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
     from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 
-    from dubins_env.evaluation import evaluate, json_ready
-    from dubins_env.rllib import RLlibPolicy, register
-    from dubins_env.sb3 import save_curve
+    from dubins_env.baselines.evaluation import evaluate, json_ready
+    from dubins_env.integrations.rllib import RLlibPolicy, register
+    from dubins_env.integrations.sb3 import save_curve
 
     os.makedirs(args.out_dir, exist_ok=True)
     ray.init(address=args.address, include_dashboard=False, log_to_driver=False,

@@ -18,8 +18,8 @@ import gymnasium as gym
 import numpy as np
 
 import dubins_env  # noqa: F401  (registers the ids)
-from dubins_env.evaluation import evaluate, json_ready
-from dubins_env.sb3 import SB3Policy, learning_curve_callback, save_curve
+from dubins_env.baselines.evaluation import evaluate, json_ready
+from dubins_env.integrations.sb3 import SB3Policy, learning_curve_callback, save_curve
 
 
 def main() -> None:

@@ -7,7 +7,7 @@
 ``--backend supersuit``: ``formation_v0.parallel_env`` through SuperSuit's
 ``pettingzoo_env_to_vec_env_v1`` and ``concat_vec_envs_v1`` (every vehicle is one SB3 env
 sharing the policy). ``--backend vector``: the batched ``FormationVectorEnv`` seen vehicle
-by vehicle (:func:`dubins_env.sb3.vehicle_vec_env`). Observations are normalised by SB3's
+by vehicle (:func:`dubins_env.integrations.sb3.vehicle_vec_env`). Observations are normalised by SB3's
 ``VecNormalize``, as in ``benchmarks/rl_benchmark.py``. Saves the model, the normaliser's
 statistics and the learning curve (CSV and PNG) in ``--out-dir``, then scores the policy
 with the evaluation code of ``dubins-env evaluate``.
@@ -18,9 +18,9 @@ import json
 import os
 
 from dubins_env import formation_v0
-from dubins_env.evaluation import evaluate, json_ready
-from dubins_env.sb3 import SB3Policy, learning_curve_callback, save_curve, vehicle_vec_env
-from dubins_env.formation_vector import FormationVectorEnv
+from dubins_env.baselines.evaluation import evaluate, json_ready
+from dubins_env.integrations.sb3 import SB3Policy, learning_curve_callback, save_curve, vehicle_vec_env
+from dubins_env.envs.formation_vector import FormationVectorEnv
 
 
 def main() -> None:

@@ -69,8 +69,8 @@ def test_gym_wrapper_over_the_vector_env(mode):
 
 # FormationTorchEnv: the batched core as one TorchRL env (also BenchMARL's env; the benchmarl
 # extra runs these tests at torchrl 0.11, the clients extra at 0.15)
-from dubins_env.formation_vector import FormationVectorEnv  # noqa: E402
-from dubins_env.torchrl_env import FormationTorchEnv  # noqa: E402
+from dubins_env.envs.formation_vector import FormationVectorEnv  # noqa: E402
+from dubins_env.envs.torchrl_env import FormationTorchEnv  # noqa: E402
 
 
 @pytest.mark.parametrize("kw", [{}, {"action_type": "discrete", "reward": "shaped", "feasibility_features": True,

@@ -77,7 +77,7 @@ class PymunkReference:
 def test_disc_contacts_are_decided_as_pymunk_decides_them_to_the_last_bit():
     # pairs at two radii and a few ulps either side, in every direction and at large
     # coordinates: numpy's test is pymunk's circle test on the same doubles
-    from dubins_env.collisions import disc_contacts
+    from dubins_env.sim.collisions import disc_contacts
 
     rng = np.random.default_rng(0)
     for radius in (0.25, 0.3, 1.0 / 3.0, 7.1):
@@ -122,7 +122,7 @@ def test_skipped_collision_checks_never_miss_a_contact(seed):
 
 
 def test_sort_and_sweep_finds_the_pairs_of_the_full_square():
-    from dubins_env.collisions import _square, _sweep
+    from dubins_env.sim.collisions import _square, _sweep
 
     rng = np.random.default_rng(0)
     for trial in range(200):
@@ -142,7 +142,7 @@ def test_the_grid_gives_the_sweeps_pairs_and_clearance_to_the_bit():
     # large fleets take their pairs from a grid; the sweep stays for crowded ones, and the
     # two must agree exactly (pairs, order, clearance): spread, thin, coincident, far from
     # the origin, on a lattice (distances exactly at the cut, vehicles on cell edges)
-    from dubins_env.collisions import _grid, _sweep, broad_phase
+    from dubins_env.sim.collisions import _grid, _sweep, broad_phase
 
     rng = np.random.default_rng(1)
     used = crowded = 0
@@ -177,7 +177,7 @@ def test_the_grid_gives_the_sweeps_pairs_and_clearance_to_the_bit():
 def test_near_misses_among_the_candidates_are_not_contacts():
     # candidates the broad phase lets through that do not touch: a disc by a box corner
     # (bounding boxes overlap) and a pair a hair further apart than two radii
-    from dubins_env.collisions import Collisions, broad_phase, obstacle_boxes
+    from dubins_env.sim.collisions import Collisions, broad_phase, obstacle_boxes
 
     box = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     positions = np.array([[-0.2, -0.2], [5.0, 5.0], [5.5 + 1e-12, 5.0]])
@@ -193,7 +193,7 @@ def test_near_misses_among_the_candidates_are_not_contacts():
 def test_the_obstacle_world_holds_only_the_obstacles():
     # pymunk's tree keeps every overlapping pair of shapes (20,000 discs at one point took
     # 10 GB): vehicles are not in the space; one probe disc is placed for each query
-    from dubins_env.collisions import Collisions
+    from dubins_env.sim.collisions import Collisions
 
     box = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     contacts = Collisions(4, 20_000, 0.25, [box, box + 3.0], np.ones(4))
@@ -205,7 +205,7 @@ def test_the_obstacle_world_holds_only_the_obstacles():
 def test_vector_env_contacts_match_pymunk_in_every_env_across_resets():
     # all envs' contacts in one array of keys, autoresets, an obstacle and the per-vehicle
     # hits of collision_penalty, against pymunk asked about every pair of every env
-    from dubins_env.formation_vector import FormationVectorEnv
+    from dubins_env.envs.formation_vector import FormationVectorEnv
 
     box = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]) * 0.5 + 1.0
     num_envs, n, radius, penalty = 8, 6, 0.35, 2.0
@@ -243,7 +243,7 @@ def test_vector_env_contacts_match_pymunk_in_every_env_across_resets():
 
 
 def test_the_collisions_object_counts_contacts_as_they_begin_and_skips_what_cannot_touch():
-    from dubins_env.collisions import Collisions
+    from dubins_env.sim.collisions import Collisions
 
     contacts = Collisions(2, 2, 0.25, [], np.array([1.0, 1.0]))
     positions = np.zeros((2, 2, 2))

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from dubins_env import formation_v0
-from dubins_env.core import Fleet
+from dubins_env.sim.fleet import Fleet
 
 
 @pytest.mark.parametrize("dt", [0.05, 0.3, 1.7])

@@ -5,7 +5,7 @@ from dubins_env import formation_v0
 
 
 def test_triangle_has_rows_of_one_two_three_and_is_the_papers_for_six():
-    from dubins_env.formations import formation_slots, triangle_rows
+    from dubins_env.task.formations import formation_slots, triangle_rows
     from planners.paper import SLOTS
 
     six = formation_slots("triangle", 6)

@@ -8,9 +8,9 @@ from gymnasium.vector import AutoresetMode
 
 import dubins_env  # noqa: F401  (registers the ids)
 from dubins_env import formation_v0
-from dubins_env.evaluation import run_episode
-from dubins_env.policies import OraclePolicy, ShortestPolicy
-from dubins_env.formation_vector import MASKED_BY_FINAL, FormationVectorEnv
+from dubins_env.baselines.evaluation import run_episode
+from dubins_env.baselines.policies import OraclePolicy, ShortestPolicy
+from dubins_env.envs.formation_vector import MASKED_BY_FINAL, FormationVectorEnv
 
 RUNNING = ("time", "time_to_go", "collisions", "episode_end", "arrival_time", "min_common_time", "formation_error",
            "heading_rmse", "shape_error", "success", "position_errors", "heading_errors", "arrived",
@@ -128,7 +128,7 @@ def test_results_are_placeholders_until_the_final_step_which_holds_the_scores_at
 
 
 def test_evaluation_reports_the_spread_only_where_everyone_arrived():
-    from dubins_env.evaluation import evaluate
+    from dubins_env.baselines.evaluation import evaluate
 
     short = evaluate("shortest", episodes=1, scenario="paper-B")
     assert short["arrival_spread"] is None and math.isnan(short["per_episode"][0]["arrival_spread"])

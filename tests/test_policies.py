@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from dubins_env import formation_v0
-from dubins_env.evaluation import evaluate, run_episode
-from dubins_env.policies import OraclePolicy, Policy, ShortestPolicy
+from dubins_env.baselines.evaluation import evaluate, run_episode
+from dubins_env.baselines.policies import OraclePolicy, Policy, ShortestPolicy
 
 
 @pytest.mark.parametrize("case", "ABC")
@@ -96,7 +96,7 @@ def test_the_oracle_keeps_its_plans_for_the_caller_to_draw():
 
 
 def test_graded_success_counts_each_tolerance_in_turning_radii_and_radians():
-    from dubins_env.evaluation import graded_success
+    from dubins_env.baselines.evaluation import graded_success
 
     info = {"position_errors": np.array([0.3, 0.05]), "heading_errors": np.array([0.05, 0.2])}
     assert graded_success(info, np.array([1.0, 1.0])) == {"0.5": True, "0.25": False, "0.1": False}
@@ -107,8 +107,8 @@ def test_graded_success_counts_each_tolerance_in_turning_radii_and_radians():
 def test_graded_success_tells_near_misses_apart_and_its_finest_is_the_success_rate():
     # an oracle whose commands are blurred ends near its slots, not on them: the coarse
     # tolerances count it, the finest (the env's own, with radius 1) does not
-    from dubins_env.evaluation import evaluate
-    from dubins_env.policies import make_policy
+    from dubins_env.baselines.evaluation import evaluate
+    from dubins_env.baselines.policies import make_policy
 
     class Blurred:
         name = "blurred-oracle"

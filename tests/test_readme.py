@@ -96,19 +96,54 @@ def test_the_architecture_table_lists_every_module_and_the_layers_hold():
     root = pathlib.Path(__file__).resolve().parents[1]
     text = (root / "README.md").read_text()
     section = text[text.index("## Architecture"):text.index("## Tests and benchmarks")]
-    listed = set(re.findall(r"^\| `((?:planners|dubins_env)\.\w+)` \|", section, flags=re.M))
-    modules = {f"{p.parent.name}.{p.stem}" for pkg in ("planners", "dubins_env") for p in (root / pkg).glob("*.py")
-               if p.stem != "__init__"}
+    listed = set(re.findall(r"^\| `((?:planners|dubins_env)(?:\.\w+)+)` \|", section, flags=re.M))
+    modules = {".".join(p.relative_to(root).with_suffix("").parts) for pkg in ("planners", "dubins_env")
+               for p in (root / pkg).rglob("*.py") if p.stem != "__init__"}
     assert listed == modules
     for path in (root / "planners").glob("*.py"):
         assert not re.search(r"^\s*(from|import) dubins_env", path.read_text(), flags=re.M), path.name
 
 
-def test_former_module_names_still_give_the_same_envs():
-    from dubins_env import centralized, formation_env, formation_parallel, formation_vector, multiagent, vector
+ROOM_MAY_IMPORT = {  # each room of dubins_env and the rooms it may import (the README's layers)
+    "checks": set(),
+    "sim": {"checks"},
+    "task": {"checks", "sim"},
+    "envs": {"checks", "sim", "task"},
+    "formation_v0": {"envs"},
+    "baselines": {"checks", "sim", "task", "envs", "formation_v0"},
+    "integrations": {"checks", "sim", "task", "envs", "formation_v0", "baselines"},
+}
 
-    assert vector.FormationVectorEnv is formation_vector.FormationVectorEnv
-    assert vector.make_vector_env is formation_vector.make_vector_env
-    assert multiagent.FormationParallelEnv is formation_parallel.FormationParallelEnv
-    assert multiagent.raw_env is formation_parallel.raw_env
-    assert centralized.FormationEnv is formation_env.FormationEnv
+
+def _imported_rooms(path: pathlib.Path, package: list) -> set:
+    import ast
+
+    rooms = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:  # relative: resolve against the module's package
+                base = package[:len(package) - node.level + 1] + (node.module.split(".") if node.module else [])
+            else:
+                base = (node.module or "").split(".")
+            names = [base + [alias.name] for alias in node.names] if len(base) == 1 else [base]
+        elif isinstance(node, ast.Import):
+            names = [alias.name.split(".") for alias in node.names]
+        else:
+            continue
+        rooms |= {name[1] for name in names if name[0] == "dubins_env" and len(name) > 1}
+    return rooms
+
+
+def test_the_rooms_of_dubins_env_import_only_the_rooms_below_them():
+    root = pathlib.Path(__file__).resolve().parents[1]
+    seen = {}
+    for path in (root / "dubins_env").rglob("*.py"):
+        parts = list(path.relative_to(root).with_suffix("").parts)  # ["dubins_env", room, ...]
+        room = parts[1]
+        if room in ("cli", "figures", "__init__"):  # the command line may use everything
+            continue
+        package = parts[:-1] if path.stem != "__init__" else parts[:-1]
+        imported = _imported_rooms(path, package) - {room}
+        seen[room] = seen.get(room, set()) | imported
+        assert imported <= ROOM_MAY_IMPORT[room], f"{path.relative_to(root)} imports {sorted(imported - ROOM_MAY_IMPORT[room])}"
+    assert set(seen) == set(ROOM_MAY_IMPORT)  # every room is checked, and no room is missing from the table

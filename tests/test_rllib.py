@@ -13,7 +13,7 @@ import pytest
 pytest.importorskip("ray.rllib", reason="the rllib extra is not installed: pip install '.[rllib]'")
 
 from dubins_env import formation_v0  # noqa: E402
-from dubins_env.rllib import register  # noqa: E402
+from dubins_env.integrations.rllib import register  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from dubins_env import formation_v0
-from dubins_env.evaluation import evaluate, run_episode
-from dubins_env.policies import OraclePolicy
-from dubins_env.scenarios import SEPARATION_MARGIN, planned_separation
+from dubins_env.baselines.evaluation import evaluate, run_episode
+from dubins_env.baselines.policies import OraclePolicy
+from dubins_env.task.scenarios import SEPARATION_MARGIN, planned_separation
 from planners import InfeasibleLengthError, assign_slots, min_separation, schedule_arrival, schedule_at
 from planners.paper import CASES, goals
 

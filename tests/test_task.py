@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from dubins_env import formation_v0  # (importing dubins_env registers the Gymnasium ids)
-from dubins_env.formation_vector import FormationVectorEnv
+from dubins_env.envs.formation_vector import FormationVectorEnv
 from planners import feasible_lengths
 from planners.kinematics import step_count
 from planners.paper import CASES, MIN_COMMON
@@ -229,7 +229,7 @@ def test_a_start_region_too_small_for_the_fleet_fails_at_once():
 def test_nearest_neighbours_in_blocks_are_those_of_one_pass():
     # memory stays linear in N because rows are taken a block at a time; the answer,
     # ties included, must not depend on the block
-    from dubins_env.core import nearest
+    from dubins_env.sim.neighbours import nearest
     rng = np.random.default_rng(4)
     z = rng.normal(size=(3, 400)) + 1j * rng.normal(size=(3, 400))
     z[0, 5] = z[0, 6] = z[0, 7]  # exact ties
@@ -244,8 +244,8 @@ def test_nearest_neighbours_in_blocks_are_those_of_one_pass():
 
 @pytest.mark.parametrize("kw", [{}, {"feasibility_features": True, "n_neighbours": 3}, {"n_agents": 1}])
 def test_observations_follow_the_named_layout_and_its_documented_table(kw):
-    from dubins_env import formation_parallel as multiagent
-    from dubins_env.task import observation_table
+    from dubins_env.envs import formation_parallel as multiagent
+    from dubins_env.task.observations import observation_table
 
     env = formation_v0.parallel_env(**kw)
     obs, _ = env.reset(seed=1)
@@ -278,7 +278,7 @@ def test_arrival_v0_computes_the_feasible_set_of_its_problem_once_per_reset(monk
     import gymnasium as gym
 
     import planners.feasible
-    from dubins_env import arrival
+    from dubins_env.envs import arrival
 
     calls = []
     real = planners.feasible.feasible_lengths
@@ -304,7 +304,7 @@ def test_formation_reset_computes_the_feasible_sets_once(monkeypatch, kw):
     import planners.batch
     import planners.feasible
     import planners.schedule
-    from dubins_env import task
+    from dubins_env.task import formation_task as task
 
     batched, scalar = [], []
     real_batch, real_scalar = planners.batch.feasible_lengths, planners.feasible.feasible_lengths
@@ -496,7 +496,7 @@ def _nearest_by_sorting(z, k):
 def test_the_neighbour_grid_of_large_fleets_is_exact_ties_included(layout):
     # fleets from GRID_FROM vehicles look for neighbours on a grid (about N log N); the answer
     # is the one of every pair, nearest first and ties by index, whatever the layout
-    from dubins_env.core import GRID_FROM, nearest
+    from dubins_env.sim.neighbours import GRID_FROM, nearest
 
     rng = np.random.default_rng(7)
     n = 3 * GRID_FROM
@@ -524,7 +524,7 @@ def test_the_neighbour_grid_is_exact_on_clustered_fleets_with_strays():
     # clusters leave strays whose k-th nearest is beyond the 3 x 3 cells: the 5 x 5 cells
     # vouch for those within two cells (a nearer vehicle could lie just outside them at any
     # further distance), the rest are answered from every pair
-    from dubins_env.core import nearest
+    from dubins_env.sim.neighbours import nearest
 
     rng = np.random.default_rng(3)
     for trial in range(60):
@@ -558,7 +558,7 @@ def _reference_starts(rng, n, region, min_separation, max_tries=200):
 def test_random_starts_draw_what_scalar_uniform_calls_draw(case, bits):
     """The starts, and where they leave the generator, are those of rng.uniform called one draw
     at a time (the fast path computes the same numbers; a jam raises after the same draws)."""
-    from dubins_env.scenarios import random_starts
+    from dubins_env.task.scenarios import random_starts
 
     for seed in range(40):
         mine, theirs = np.random.Generator(bits(seed)), np.random.Generator(bits(seed))

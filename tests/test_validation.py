@@ -94,7 +94,7 @@ def test_the_core_never_imports_the_rl_libraries():
     import subprocess
     import sys
 
-    code = ("import sys, planners, dubins_env, dubins_env.formation_vector, dubins_env.evaluation, dubins_env.cli; "
+    code = ("import sys, planners, dubins_env, dubins_env.envs.formation_vector, dubins_env.baselines.evaluation, dubins_env.cli; "
             "print(sorted(m for m in ('torch', 'stable_baselines3', 'supersuit', 'ray') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
@@ -144,7 +144,7 @@ def test_bools_among_numbers_are_refused_not_read_as_one_and_zero():
 
 
 def test_fleets_beyond_the_supported_scale_are_refused_before_allocating():
-    from dubins_env.formation_vector import FormationVectorEnv
+    from dubins_env.envs.formation_vector import FormationVectorEnv
 
     with pytest.raises(ValueError, match="vehicles"):
         FormationVectorEnv(10**9)
@@ -215,7 +215,7 @@ def _bad_calls():
     import gymnasium as gym
 
     from dubins_env import formation_v0
-    from dubins_env.formation_vector import FormationVectorEnv
+    from dubins_env.envs.formation_vector import FormationVectorEnv
     from planners import Path, batch
 
     huge = 10**400

@@ -6,7 +6,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 from dubins_env import formation_v0
-from dubins_env.formation_vector import FormationVectorEnv
+from dubins_env.envs.formation_vector import FormationVectorEnv
 
 
 def test_spaces_shapes_and_dtypes():
@@ -57,7 +57,7 @@ def test_next_step_autoreset_and_final_scores():
 
 
 def test_the_batched_oracle_flies_every_env_to_its_formation():
-    from dubins_env.policies import OraclePolicy
+    from dubins_env.baselines.policies import OraclePolicy
 
     envs = FormationVectorEnv(num_envs=2, n_agents=6, scenario="paper-A", dt=0.25)
     obs, _ = envs.reset(seed=0)
@@ -86,8 +86,8 @@ def test_bad_arguments():
 
 @pytest.mark.parametrize("name", ["oracle", "shortest"])
 def test_baselines_drive_the_vector_env_as_they_drive_one_env(name):
-    from dubins_env.evaluation import run_episode
-    from dubins_env.policies import make_policy
+    from dubins_env.baselines.evaluation import run_episode
+    from dubins_env.baselines.policies import make_policy
 
     envs = FormationVectorEnv(num_envs=3, n_agents=6, dt=0.1, autoreset_mode="SameStep")
     envs.reset(seed=[4, 5, 6])
@@ -124,7 +124,8 @@ def test_baselines_drive_the_vector_env_as_they_drive_one_env(name):
 def test_batched_resets_start_the_same_episodes_as_one_at_a_time(kw):
     # reset_many draws every fleet, then asks for all their feasible sets in one call and
     # finds their arrival times in numpy (resolve_arrival_times)
-    from dubins_env.task import FormationTask, TaskConfig
+    from dubins_env.task.config import TaskConfig
+    from dubins_env.task.formation_task import FormationTask
 
     config = TaskConfig(**kw)
     batched, single = FormationTask(config, num_envs=9), FormationTask(config, num_envs=9)
@@ -149,7 +150,7 @@ def test_episodes_prepared_ahead_are_the_episodes_each_env_would_draw():
     # the vector env prepares the next episodes of the envs that end soonest, PREPARE_AHEAD at a
     # time, from their own generators: every env must still replay one env reset by reset,
     # through autoresets, a masked reset that keeps the generators and one that reseeds
-    from dubins_env import formation_vector
+    from dubins_env.envs import formation_vector
 
     num, cycles = 5, 7
     envs = FormationVectorEnv(num_envs=num, n_agents=6, max_cycles=cycles, reward="shaped")

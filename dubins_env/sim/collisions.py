@@ -21,7 +21,7 @@ import pymunk
 
 from planners.pose import real_array
 
-from .core import bin_cells
+from .grid import bin_cells
 
 
 def check_obstacles(obstacles) -> List[np.ndarray]:

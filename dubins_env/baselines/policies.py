@@ -7,7 +7,7 @@ A policy is any object with
   ``time`` and ``arrival_time`` a planner may use;
 - ``act(env, observations) -> {agent: action}``: one action per live agent.
 
-The three baselines also drive a :class:`~dubins_env.formation_vector.FormationVectorEnv`:
+The three baselines also drive a :class:`~dubins_env.envs.formation_vector.FormationVectorEnv`:
 ``reset(envs)`` once after ``envs.reset``, then ``act(envs, observations)`` returns a
 ``(num_envs, N)`` action array; envs that autoreset are re-planned by the policy itself.
 
@@ -28,7 +28,7 @@ from planners.pose import MAX_COORD, is_real
 from planners.separation import flights, pair_minima
 
 from .control import shoot, turn_command
-from .scenarios import SEPARATION_MARGIN, planned_separation
+from ..task.scenarios import SEPARATION_MARGIN, planned_separation
 
 
 class Policy:
@@ -44,7 +44,7 @@ class Policy:
 
 
 class EnvView:
-    """Env ``e`` of a :class:`~dubins_env.formation_vector.FormationVectorEnv`, seen through the
+    """Env ``e`` of a :class:`~dubins_env.envs.formation_vector.FormationVectorEnv`, seen through the
     read-only attributes the baselines read from a parallel env (``poses``, ``slots``,
     ``speeds``, ``radii``, ``dt``, ``time``, ``arrival_time``, ``remaining_durations()``);
     its agents are the vehicle indices."""
@@ -68,13 +68,13 @@ class EnvView:
 
 
 def _is_vector(env) -> bool:
-    from .formation_vector import FormationVectorEnv
+    from ..envs.formation_vector import FormationVectorEnv
 
     return isinstance(env, FormationVectorEnv)
 
 
 class _PerEnv(Policy):
-    """A baseline that drives a :class:`~dubins_env.formation_vector.FormationVectorEnv` too:
+    """A baseline that drives a :class:`~dubins_env.envs.formation_vector.FormationVectorEnv` too:
     ``reset(envs)`` and ``act(envs, observations)`` then work on every env, ``act``
     returning a ``(num_envs, N)`` action array. An env that autoresets (its step count went
     back) is reset in the policy at the next ``act``."""
@@ -148,7 +148,7 @@ class OraclePolicy(_PerEnv):
     ``arrival_time="separated"`` the env's own separated plan is flown.
     ``deconflict=False`` plans every vehicle alone, as the paper does.
 
-    On a :class:`~dubins_env.formation_vector.FormationVectorEnv` the per-vehicle paths of
+    On a :class:`~dubins_env.envs.formation_vector.FormationVectorEnv` the per-vehicle paths of
     every env are planned in one batched call (:func:`planners.batch.elongate`), the
     deconflicted ones env by env, and ``plans`` is a list, one dict per env; each env is
     flown exactly as the single env would be.

@@ -1,6 +1,6 @@
 """``dubins_env/Formation-v0``: the formation task with one centralized controller (Gymnasium).
 
-The same task as :mod:`dubins_env.formation_v0` (see :mod:`dubins_env.formation_parallel` for the
+The same task as :mod:`dubins_env.formation_v0` (see :mod:`dubins_env.envs.formation_parallel` for the
 full rules and arguments), seen by a single-agent algorithm that controls every vehicle.
 
 | | |
@@ -26,7 +26,7 @@ import numpy as np
 from gymnasium import spaces
 
 from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
-from .task import TaskConfig
+from ..task.config import TaskConfig
 
 
 class FormationEnv(SingleEnvAdapter, gym.Env):

@@ -1,229 +1,28 @@
-"""The formation task on top of the batched core: scenarios, actions, rewards, episode ends.
+"""The formation task on top of the simulation: episodes, actions, rewards, episode ends.
 
-One :class:`FormationTask` serves every adapter (PettingZoo, Gymnasium single- and
-multi-vehicle, vector envs); all of its state lives in arrays over environments x
-vehicles, in :attr:`FormationTask.fleet`.
+One :class:`FormationTask` serves every front end (PettingZoo, Gymnasium single- and
+multi-vehicle, vector and TorchRL envs); all of its state lives in arrays over
+environments x vehicles, in :attr:`FormationTask.fleet`.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
-from typing import Any, Dict, NamedTuple, Optional, Sequence, Union
+from typing import Any, Dict, NamedTuple, Optional, Sequence
 
 import numpy as np
-from gymnasium import spaces
 
 from planners import assign_slots, batch
 from planners.batch import FeasibleBatch
 from planners.kinematics import step_count
-from planners.pose import per_vehicle, pose_array, real
+from planners.pose import pose_array
 
-from .collisions import Collisions, check_obstacles
-from .core import NOT_YET, Fleet
-from .formations import formation_slots
-from .scenarios import (SCENARIOS, check_arrival_time, paper_starts, planned_separation, random_starts,
-                        resolve_arrival_time, resolve_arrival_times, separated_plan)
-
-FEATURE_CAP = 100.0  # feasibility features are clipped to +-100 turning radii (+100 stands for +inf)
-
-
-class ObservationLayout(NamedTuple):
-    """Where each quantity sits in a vehicle's observation (``k`` neighbours, features on
-    or off); the env docstrings' table is :func:`observation_table`, made from this."""
-
-    slot: slice  # slot x, y in the vehicle's frame, sin and cos of its heading offset
-    time_to_go: int
-    speed: int
-    radius: int
-    neighbours: slice  # 4 numbers a neighbour, nearest first
-    feasibility: slice  # (lm - b) / r, (l1 - b) / r, (l2 - b) / r; empty when off
-    size: int
-
-    @classmethod
-    def make(cls, k: int, feasibility_features: bool) -> "ObservationLayout":
-        end = 7 + 4 * k
-        return cls(slice(0, 4), 4, 5, 6, slice(7, end), slice(end, end + 3 * bool(feasibility_features)),
-                   end + 3 * bool(feasibility_features))
-
-
-def observation_table() -> str:
-    """The observation table of the env docstrings, from :class:`ObservationLayout`."""
-    base = ObservationLayout.make(0, False)
-    rows = [
-        (f"{base.slot.start}, {base.slot.start + 1}", "slot position in the vehicle's frame (x forward, y left)", "distance"),
-        (f"{base.slot.start + 2}, {base.slot.stop - 1}", "sin, cos of slot heading minus own heading", "-"),
-        (f"{base.time_to_go}", "time to go, ``T - t``", "time"),
-        (f"{base.speed}, {base.radius}", "own speed ``v_i``, own turning radius ``r_i``", "distance/time, distance"),
-        (f"{base.neighbours.start} + 4j ... {base.neighbours.start + 3} + 4j",
-         "neighbour ``j`` (nearest first): x, y in own frame, sin, cos of relative heading", "distance, -"),
-        ("last 3 (``feasibility_features=True``)",
-         "``(lm - b) / r_i``, ``(l1 - b) / r_i``, ``(l2 - b) / r_i`` of the remaining problem (own pose to slot), "
-         f"``b = v_i (T - t)``; clipped to ``[-{FEATURE_CAP:g}, {FEATURE_CAP:g}]``, ``+{FEATURE_CAP:g}`` for ``+inf``",
-         "turning radii"),
-    ]
-    return "\n".join(["| index | observation | unit |", "| --- | --- | --- |"] + [f"| {a} | {b} | {c} |" for a, b, c in rows])
-ACTION_TYPES = ("continuous", "discrete")
-REWARDS = ("sparse", "shaped")
-ON_COLLISION = ("count", "terminate")
-ASSIGNMENTS = ("fixed", "optimal")
-# episode results, defined at the end of an episode; before it (``episode_end`` False) they hold these
-# placeholders, -1.0 being no error or time any episode can have
-RESULTS = {"formation_error": NOT_YET, "heading_rmse": NOT_YET, "shape_error": NOT_YET, "success": False,
-           "position_errors": NOT_YET, "heading_errors": NOT_YET}
-PER_VEHICLE = ("position_errors", "heading_errors")
-MAX_MAGNITUDE = 1e9  # lengths, speeds and times an argument may have (float32 observations keep 7 digits)
-MAX_AGENTS = 10_000  # vehicles in one env
-MAX_VEHICLES = 10_000_000  # vehicles in one core (num_envs * n_agents): about 1.1 kB of state each
-STATE_PER_VEHICLE = 10  # x, y, sin, cos of the pose; x, y, sin, cos of the slot; speed; radius
-
-
-def _positive(value, name: str, allow_zero: bool = False) -> float:
-    v = real(value, name)
-    if abs(v) > MAX_MAGNITUDE:
-        raise ValueError(f"{name} must be at most {MAX_MAGNITUDE:.0e} (observations are float32); got {value!r}")
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise ValueError(f"{name} must be {'>= 0' if allow_zero else '> 0'} and finite; got {value!r}")
-    return v
-
-
-def _count(value, name: str, low: int, high: Optional[int] = None) -> int:
-    """An integer (Python or numpy, not a bool) in ``[low, high]``."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < low or (
-            high is not None and value > high):
-        bound = f">= {low}" if high is None else f"from {low} to {high:,}"
-        raise ValueError(f"{name} must be an integer {bound}; got {value!r}")
-    return int(value)
-
-
-def _finite(value, name: str) -> float:
-    v = real(value, name)
-    if not (math.isfinite(v) and abs(v) <= MAX_MAGNITUDE):
-        raise ValueError(f"{name} must be finite and at most {MAX_MAGNITUDE:.0e} in size; got {value!r}")
-    return v
-
-
-def _scaled(values: np.ndarray, name: str) -> np.ndarray:
-    """Per-vehicle speeds or radii within the supported scale."""
-    if np.any(values > MAX_MAGNITUDE) or np.any(values < 1.0 / MAX_MAGNITUDE):
-        raise ValueError(f"{name} must lie in [{1.0 / MAX_MAGNITUDE:.0e}, {MAX_MAGNITUDE:.0e}]; got {values.tolist()}")
-    return values
-
-
-def _region(value) -> tuple:
-    if isinstance(value, (str, bytes, dict, set)) or np.ndim(value) != 1 or len(value) != 4:
-        raise ValueError(f"start_region must be four numbers (xmin, xmax, ymin, ymax); got {value!r}")
-    xmin, xmax, ymin, ymax = (_finite(v, "start_region") for v in value)
-    if not (xmin < xmax and ymin < ymax):
-        raise ValueError(f"start_region must be (xmin, xmax, ymin, ymax) with min < max; got {tuple(value)}")
-    return xmin, xmax, ymin, ymax
-
-
-def _choice(value, allowed, name: str):
-    if value not in allowed:
-        raise ValueError(f"{name} must be one of {allowed}; got {value!r}")
-    return value
-
-
-@dataclass
-class TaskConfig:
-    """Every constructor argument of the environments, validated (see the env docstrings).
-
-    ``speed`` and ``radius`` are the arguments as given (a number, or one per vehicle);
-    ``speeds`` and ``radii`` (derived, arrays of shape (N,)) are what every vehicle gets.
-    ``slots`` (N, 3) are the formation's, from ``formation``.
-    """
-
-    n_agents: int = 6
-    formation: Any = "triangle"
-    scenario: str = "random"
-    dt: float = 0.05
-    speed: Any = 1.0
-    radius: Any = 1.0
-    arrival_time: Union[str, float] = "min"
-    arrival_slack: float = 0.0
-    max_cycles: Optional[int] = None
-    action_type: str = "continuous"
-    reward: str = "sparse"
-    shaping_gamma: float = 1.0
-    heading_weight: float = 1.0
-    n_neighbours: int = 3
-    feasibility_features: bool = False
-    pos_tol: float = 0.1
-    heading_tol: float = 0.1
-    collision_radius: float = 0.25
-    collision_penalty: float = 0.0
-    obstacles: Sequence = ()
-    on_collision: str = "count"
-    start_region: Sequence[float] = (-5.0, 5.0, -5.0, 5.0)
-    min_separation: float = 1.0
-    formation_spacing: float = 2.0
-    formation_heading: float = 0.0
-    assignment: str = "fixed"
-    speeds: np.ndarray = field(init=False, repr=False)
-    radii: np.ndarray = field(init=False, repr=False)
-    slots: np.ndarray = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        self.n_agents = _count(self.n_agents, "n_agents", 1, MAX_AGENTS)
-        self.dt = _positive(self.dt, "dt")
-        self.speeds = _scaled(per_vehicle(self.speed, self.n_agents, "speed"), "speed")
-        self.radii = _scaled(per_vehicle(self.radius, self.n_agents, "radius"), "radius")
-        _choice(self.scenario, SCENARIOS, "scenario")
-        if self.scenario != "random" and self.n_agents != 6:
-            raise ValueError(f"scenario {self.scenario!r} has the paper's 6 vehicles; n_agents is {self.n_agents}")
-        self.formation_spacing = _positive(self.formation_spacing, "formation_spacing")
-        self.formation_heading = _finite(self.formation_heading, "formation_heading")
-        self.slots = formation_slots(self.formation, self.n_agents, self.formation_spacing, self.formation_heading)
-        self.arrival_time = check_arrival_time(self.arrival_time)
-        self.arrival_slack = _positive(self.arrival_slack, "arrival_slack", allow_zero=True)
-        if self.max_cycles is not None:
-            self.max_cycles = _count(self.max_cycles, "max_cycles (None or a count)", 1)
-        _choice(self.action_type, ACTION_TYPES, "action_type")
-        _choice(self.reward, REWARDS, "reward")
-        self.shaping_gamma = _positive(self.shaping_gamma, "shaping_gamma")
-        self.heading_weight = _positive(self.heading_weight, "heading_weight", allow_zero=True)
-        self.n_neighbours = _count(self.n_neighbours, "n_neighbours", 0)
-        if not isinstance(self.feasibility_features, (bool, np.bool_)):
-            raise ValueError(f"feasibility_features must be True or False; got {self.feasibility_features!r}")
-        self.feasibility_features = bool(self.feasibility_features)
-        self.pos_tol = _positive(self.pos_tol, "pos_tol")
-        self.heading_tol = _positive(self.heading_tol, "heading_tol")
-        self.collision_radius = _positive(self.collision_radius, "collision_radius", allow_zero=True)
-        self.collision_penalty = _positive(self.collision_penalty, "collision_penalty", allow_zero=True)
-        self.obstacles = check_obstacles(self.obstacles)
-        _choice(self.on_collision, ON_COLLISION, "on_collision")
-        self.min_separation = _positive(self.min_separation, "min_separation", allow_zero=True)
-        self.start_region = _region(self.start_region)
-        _choice(self.assignment, ASSIGNMENTS, "assignment")
-
-    @property
-    def k(self) -> int:
-        """Neighbours in each observation: ``min(n_neighbours, n_agents - 1)``."""
-        return min(int(self.n_neighbours), self.n_agents - 1)
-
-    @property
-    def layout(self) -> ObservationLayout:
-        """Where each quantity sits in an observation."""
-        return ObservationLayout.make(self.k, self.feasibility_features)
-
-    @property
-    def obs_dim(self) -> int:
-        return self.layout.size
-
-    def state_space(self) -> spaces.Box:
-        """``Box`` of the global state (see :meth:`FormationTask.state`): positions unbounded,
-        sines and cosines in [-1, 1], speeds, radii and the time to go >= 0."""
-        inf = np.inf
-        low = np.array([-inf, -inf, -1, -1, -inf, -inf, -1, -1, 0, 0])
-        high = np.array([inf, inf, 1, 1, inf, inf, 1, 1, inf, inf])
-        return spaces.Box(np.append(np.tile(low, self.n_agents), 0.0).astype(np.float32),
-                          np.append(np.tile(high, self.n_agents), inf).astype(np.float32), dtype=np.float32)
-
-    @property
-    def state_dim(self) -> int:
-        """Length of the global state: ``STATE_PER_VEHICLE`` numbers per vehicle, then the time to go."""
-        return STATE_PER_VEHICLE * self.n_agents + 1
+from ..checks import MAX_MAGNITUDE
+from ..sim.collisions import Collisions
+from ..sim.fleet import NOT_YET, Fleet
+from .config import MAX_VEHICLES, PER_VEHICLE, RESULTS, TaskConfig
+from .observations import FEATURE_CAP
+from .scenarios import (check_arrival_time, paper_starts, planned_separation, random_starts, resolve_arrival_time,
+                        resolve_arrival_times, separated_plan)
 
 
 def _check_scale(starts: np.ndarray, slots: np.ndarray, flight: float) -> None:
@@ -313,7 +112,7 @@ class FormationTask:
         """The episodes ``reset(e, rng)`` would start for each ``e`` of ``envs``, drawn from
         its ``rng`` of ``rngs`` (the generators advance; nothing else changes): with
         :attr:`prepares_in_batches`, every fleet's feasible sets from one call and their times
-        from :func:`~dubins_env.scenarios.resolve_arrival_times`. Start them with
+        from :func:`~dubins_env.task.scenarios.resolve_arrival_times`. Start them with
         :meth:`begin`. A call that raises leaves every generator as it was."""
         cfg = self.config
         envs = np.asarray(envs, dtype=np.intp)
@@ -394,7 +193,7 @@ class FormationTask:
             self._refresh(envs, FeasibleBatch(*(np.concatenate(x) for x in zip(*(ep.feasible for ep in episodes)))))
 
     def _collide(self, envs: np.ndarray, durations: Optional[np.ndarray] = None, hits=None) -> np.ndarray:
-        """Contacts that began in each of ``envs`` (see :class:`~dubins_env.collisions.Collisions`)."""
+        """Contacts that began in each of ``envs`` (see :class:`~dubins_env.sim.collisions.Collisions`)."""
         return self.contacts.began(self.fleet.poses[..., :2], envs, durations, hits)
 
     def _refresh(self, envs: np.ndarray, fb: Optional[FeasibleBatch] = None) -> None:

@@ -2,8 +2,8 @@
 
 - :func:`register` registers ``formation_v0`` with Ray Tune under a name, wrapped in
   RLlib's ``ParallelPettingZooEnv``; the env config is the ``formation_v0`` keyword arguments.
-- :class:`RLlibPolicy` turns a trained RLModule into a :mod:`dubins_env.policies` policy,
-  so that :func:`dubins_env.evaluation.evaluate` scores it like the baselines.
+- :class:`RLlibPolicy` turns a trained RLModule into a :mod:`dubins_env.baselines.policies` policy,
+  so that :func:`dubins_env.baselines.evaluation.evaluate` scores it like the baselines.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from typing import Any, Dict
 
 import numpy as np
 
-from .policies import Policy
+from ..baselines.policies import Policy
 
 
 def register(name: str = "formation_v0") -> str:
@@ -20,7 +20,7 @@ def register(name: str = "formation_v0") -> str:
     from ray.rllib.env.wrappers.pettingzoo_env import ParallelPettingZooEnv
     from ray.tune.registry import register_env
 
-    from . import formation_v0
+    from .. import formation_v0
 
     register_env(name, lambda env_config: ParallelPettingZooEnv(formation_v0.parallel_env(**dict(env_config))))
     return name

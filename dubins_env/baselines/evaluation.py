@@ -1,12 +1,12 @@
 """Evaluate a policy on ``formation_v0`` the way a benchmark paper reports it.
 
-    from dubins_env.evaluation import evaluate
+    from dubins_env.baselines.evaluation import evaluate
     result = evaluate("oracle", episodes=5, scenario="paper-A", dt=0.05)
     result["formation_error"], result["success_rate"]
 
 ``policy`` is a baseline name (``"oracle"``, ``"shortest"``, ``"random"``) or any object
 with ``act(env, observations)`` (and optionally ``reset(env)``); see
-:mod:`dubins_env.policies`. Episode ``k`` is reset with seed ``seed + k``, so a result is
+:mod:`dubins_env.baselines.policies`. Episode ``k`` is reset with seed ``seed + k``, so a result is
 reproducible from its arguments.
 """
 
@@ -18,7 +18,7 @@ from typing import Any, Callable, Dict, List, Optional, Union
 
 import numpy as np
 
-from . import formation_v0
+from .. import formation_v0
 from .policies import Policy, make_policy
 
 SCORES = ("formation_error", "heading_rmse", "shape_error", "arrival_spread")

@@ -8,7 +8,8 @@ import numpy as np
 from gymnasium import logger
 
 from .rendering import Renderer
-from .task import FormationTask, TaskConfig
+from ..task.config import TaskConfig
+from ..task.formation_task import FormationTask
 
 RENDER_MODES = ["human", "rgb_array"]
 RESET_OPTIONS = ("starts", "slots", "arrival_time")

@@ -1,7 +1,7 @@
 """The formation task as a batched TorchRL env (``torchrl`` from the ``clients`` or ``benchmarl`` extra).
 
 :class:`FormationTorchEnv` is a :class:`torchrl.envs.EnvBase` with ``batch_size=(num_envs,)``
-over one :class:`~dubins_env.formation_vector.FormationVectorEnv` (the batched core, stepped
+over one :class:`~dubins_env.envs.formation_vector.FormationVectorEnv` (the batched core, stepped
 as one array program, not a loop over env objects), laid out the way TorchRL's multi-agent
 envs (VMAS, PettingZoo) are:
 
@@ -20,7 +20,7 @@ follow TorchRL: a ``"_reset"`` mask resets only those envs (the others keep runn
 works (``scenario``, ``n_agents``, ``dt``, ``reward``, ``feasibility_features``, ...);
 ``action_type="discrete"`` gives categorical actions.
 
-    from dubins_env.torchrl_env import FormationTorchEnv
+    from dubins_env.envs.torchrl_env import FormationTorchEnv
     env = FormationTorchEnv(num_envs=32, scenario="random", dt=0.1)
     td = env.rollout(200, break_when_any_done=False)   # envs reset as their episodes end
 """

@@ -1,7 +1,7 @@
 """``dubins_env/Arrival-v0``: one Dubins vehicle must reach an oriented goal at time ``T``.
 
 The single-vehicle version of the formation task (same core, rewards and observation
-layout as :mod:`dubins_env.formation_parallel`, with no neighbours). The point is the timing: a
+layout as :mod:`dubins_env.envs.formation_parallel`, with no neighbours). The point is the timing: a
 curvature-bounded vehicle cannot fly every length, so ``T`` is drawn from what is feasible.
 
 | | |
@@ -46,8 +46,8 @@ from planners import feasible_lengths
 from planners.pose import is_real, pose_array, real_array
 
 from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
-from .scenarios import check_arrival_time, draw_length
-from .task import TaskConfig
+from ..task.scenarios import check_arrival_time, draw_length
+from ..task.config import TaskConfig
 
 ARRIVAL_MODES = ("random", "min", "gap")
 _NOT_HERE = ("n_agents", "formation", "scenario", "n_neighbours", "arrival_slack", "formation_spacing",

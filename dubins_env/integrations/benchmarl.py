@@ -8,13 +8,13 @@
   (:data:`TASK_CONFIGS`) and ``normalize_observations`` (True: the vehicles' observations
   and the state go through fixed ``ObservationNorm`` transforms, see :func:`observation_statistics`);
   ``get_task(config=...)`` takes any others.
-- :class:`FormationTaskClass` builds one batched :class:`~dubins_env.torchrl_env.FormationTorchEnv`
+- :class:`FormationTaskClass` builds one batched :class:`~dubins_env.envs.torchrl_env.FormationTorchEnv`
   for BenchMARL's ``num_envs`` (no ``SerialEnv`` of single envs) and gives BenchMARL the
   global ``state()`` as its state spec, so MAPPO's and MASAC's centralised critics read it.
   Continuous and discrete actions are both supported (``action_type``).
 - :func:`register` adds the family to BenchMARL's task registry under ``dubins_formation/<name>``.
-- :class:`BenchMARLPolicy` turns a trained BenchMARL policy into a :mod:`dubins_env.policies`
-  policy, so that :func:`dubins_env.evaluation.evaluate` scores it like the baselines, on
+- :class:`BenchMARLPolicy` turns a trained BenchMARL policy into a :mod:`dubins_env.baselines.policies`
+  policy, so that :func:`dubins_env.baselines.evaluation.evaluate` scores it like the baselines, on
   fleets of any size when its parameters are shared.
 - :func:`train` runs one BenchMARL experiment (``mappo``, ``ippo`` or ``masac``) and returns
   the experiment and its policy; ``examples/train_benchmarl.py`` is its command line.
@@ -37,10 +37,10 @@ import numpy as np
 from benchmarl.environments import Task, TaskClass
 from benchmarl.experiment.callback import Callback
 
-from .evaluation import evaluate
-from .policies import Policy
-from .task import _count
-from .torchrl_env import GROUP, FormationTorchEnv
+from ..baselines.evaluation import evaluate
+from ..baselines.policies import Policy
+from ..checks import count
+from ..envs.torchrl_env import GROUP, FormationTorchEnv
 
 ENV_NAME = "dubins_formation"
 # every task: the RL protocol's observation layout (two neighbours, so one policy fits any N),
@@ -157,7 +157,7 @@ class FormationTaskClass(TaskClass):
 
 def check_config(config: Any) -> None:
     """Refuse a task config that ``formation_v0`` would not take, with a ``ValueError``."""
-    from .task import TaskConfig
+    from ..task.config import TaskConfig
 
     if not isinstance(config, dict):
         raise ValueError(f"a formation task config must be a mapping of formation_v0 arguments; got {config!r}")
@@ -183,7 +183,7 @@ def observation_statistics(**kwargs: Any):
     over ``STATS_STEPS`` steps of ``STATS_ENVS`` envs of ``formation_v0(**kwargs)`` under
     uniform random turn commands, seeded (``STATS_SEED``), so the same task always gets the
     same statistics; a feature that does not vary gets scale 1."""
-    from .formation_vector import FormationVectorEnv
+    from ..envs.formation_vector import FormationVectorEnv
 
     kwargs = {k: v for k, v in kwargs.items() if k != "action_type"}
     key = repr(sorted(kwargs.items()))
@@ -284,8 +284,8 @@ class BenchMARLPolicy(Policy):
     def __init__(self, module: Any, n_agents: int, shared: bool = True, discrete: bool = False,
                  deterministic: bool = True, name: str = "benchmarl", normalization: Any = None,
                  obs_dim: Optional[int] = None):
-        n_agents = _count(n_agents, "n_agents", 1)
-        obs_dim = None if obs_dim is None else _count(obs_dim, "obs_dim", 1)
+        n_agents = count(n_agents, "n_agents", 1)
+        obs_dim = None if obs_dim is None else count(obs_dim, "obs_dim", 1)
         for value, what in ((shared, "shared"), (discrete, "discrete"), (deterministic, "deterministic")):
             if not isinstance(value, (bool, np.bool_)):
                 raise ValueError(f"{what} must be True or False; got {value!r}")
@@ -359,7 +359,7 @@ class BenchMARLPolicy(Policy):
 
 
 class LearningCurve(Callback):
-    """A BenchMARL callback that scores the policy with :func:`~dubins_env.evaluation.evaluate`
+    """A BenchMARL callback that scores the policy with :func:`~dubins_env.baselines.evaluation.evaluate`
     (``episodes`` episodes of ``formation_v0(**env_kwargs)``, reset seeds ``seed + k``) every
     ``every`` vehicle-steps (frames times the fleet size, from the first collected batch on);
     ``rows`` holds ``(vehicle-steps, formation_error, heading_rmse)``. :meth:`record` adds a
@@ -367,7 +367,7 @@ class LearningCurve(Callback):
 
     def __init__(self, every: int, episodes: int, seed: int, env_kwargs: Dict[str, Any], name: str = "benchmarl"):
         super().__init__()
-        self.every, self.episodes, self.seed = _count(every, "every", 1), _count(episodes, "episodes", 1), seed
+        self.every, self.episodes, self.seed = count(every, "every", 1), count(episodes, "episodes", 1), seed
         self.env_kwargs, self.name, self.rows = dict(env_kwargs), name, []
 
     def on_batch_collected(self, batch) -> None:
@@ -422,7 +422,7 @@ def experiment(algorithm: str, task_name_: str = "random-6", seed: int = 0, fram
     from benchmarl.experiment import Experiment, ExperimentConfig
     from benchmarl.models.mlp import MlpConfig
 
-    frames, seed = _count(frames, "frames", 1), _count(seed, "seed", 0)
+    frames, seed = count(frames, "frames", 1), count(seed, "seed", 0)
     for overrides, what in ((experiment_overrides, "experiment_overrides"), (algorithm_overrides, "algorithm_overrides"),
                             (task_overrides, "task_overrides")):
         if overrides is not None and not isinstance(overrides, dict):

@@ -79,9 +79,7 @@ Python scalars per episode, float64/bool arrays of shape ``(N,)`` per vehicle:
 | ``arrival_spread`` | float | max - min of ``arrival_times`` once ``all_arrived``; -1.0 before |
 
 -1.0 is an error or a time no episode can have: it stands for "not defined (yet)" and is
-always paired with a flag (``episode_end``, ``arrived``, ``all_arrived``). Before version
-0.2.0 the results were only in the final info and the undefined times and spreads were NaN;
-the final-step values are unchanged.
+always paired with a flag (``episode_end``, ``arrived``, ``all_arrived``).
 
 ## State
 
@@ -137,7 +135,8 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
-from .task import TaskConfig, observation_table
+from ..task.config import TaskConfig
+from ..task.observations import observation_table
 
 __doc__ = (__doc__ or "").replace("{observation_table}", observation_table())
 

@@ -27,7 +27,7 @@ vehicle), finite, with a boolean ``_key`` mask as Gymnasium's vector envs use th
   arrived), and ``arrival_time`` (the episode's ``T`` everywhere; its mask marks the end,
   as before).
 
-    from dubins_env.formation_vector import FormationVectorEnv
+    from dubins_env.envs.formation_vector import FormationVectorEnv
     envs = FormationVectorEnv(num_envs=1024, n_agents=6)
     obs, info = envs.reset(seed=0)               # obs: (1024, 6, D)
     obs, rew, term, trunc, info = envs.step(envs.action_space.sample())
@@ -53,7 +53,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .adapter import readonly
-from .task import FormationTask, TaskConfig
+from ..task.config import TaskConfig
+from ..task.formation_task import FormationTask
 
 OBSERVATION_LAYOUTS = ("per_vehicle", "joint")
 PREPARE_AHEAD = 256  # envs whose next episodes are prepared together (see FormationVectorEnv._reset_envs)

@@ -1,8 +1,8 @@
 """Glue for Stable-Baselines3 (the ``rl`` extra); the core package never imports it.
 
-- :class:`SB3Policy` turns a trained SB3 model into a :mod:`dubins_env.policies` policy, so
-  that :func:`dubins_env.evaluation.evaluate` scores it like the baselines.
-- :func:`vehicle_vec_env` presents a :class:`~dubins_env.formation_vector.FormationVectorEnv` to SB3
+- :class:`SB3Policy` turns a trained SB3 model into a :mod:`dubins_env.baselines.policies` policy, so
+  that :func:`dubins_env.baselines.evaluation.evaluate` scores it like the baselines.
+- :func:`vehicle_vec_env` presents a :class:`~dubins_env.envs.formation_vector.FormationVectorEnv` to SB3
   as a ``VecEnv`` with one entry per vehicle (``num_envs * n_agents``), for parameter-shared
   training on the batched core.
 """
@@ -13,7 +13,7 @@ from typing import Any, Dict, List
 
 import numpy as np
 
-from .policies import Policy
+from ..baselines.policies import Policy
 
 
 class SB3Policy(Policy):

@@ -1,0 +1,94 @@
+"""The checks of user arguments that every front end shares: numbers, counts, seeds,
+choices and option dicts. Each refuses a bad value with a ``ValueError`` that names the
+argument, what was given and what is allowed, and returns the value as the env keeps it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Collection, Dict, Optional, Sequence
+
+import numpy as np
+
+from planners.pose import real
+
+MAX_MAGNITUDE = 1e9  # lengths, speeds and times an argument may have (float32 observations keep 7 digits)
+
+
+def is_integer(value: Any) -> bool:
+    """True for a Python or numpy integer; False for bools and everything else."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def positive(value, name: str, allow_zero: bool = False) -> float:
+    v = real(value, name)
+    if abs(v) > MAX_MAGNITUDE:
+        raise ValueError(f"{name} must be at most {MAX_MAGNITUDE:.0e} (observations are float32); got {value!r}")
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        raise ValueError(f"{name} must be {'>= 0' if allow_zero else '> 0'} and finite; got {value!r}")
+    return v
+
+
+def count(value, name: str, low: int, high: Optional[int] = None) -> int:
+    """An integer (Python or numpy, not a bool) in ``[low, high]``."""
+    if not is_integer(value) or value < low or (
+            high is not None and value > high):
+        bound = f">= {low}" if high is None else f"from {low} to {high:,}"
+        raise ValueError(f"{name} must be an integer {bound}; got {value!r}")
+    return int(value)
+
+
+def finite(value, name: str) -> float:
+    v = real(value, name)
+    if not (math.isfinite(v) and abs(v) <= MAX_MAGNITUDE):
+        raise ValueError(f"{name} must be finite and at most {MAX_MAGNITUDE:.0e} in size; got {value!r}")
+    return v
+
+
+def scaled(values: np.ndarray, name: str) -> np.ndarray:
+    """Per-vehicle speeds or radii within the supported scale."""
+    if np.any(values > MAX_MAGNITUDE) or np.any(values < 1.0 / MAX_MAGNITUDE):
+        raise ValueError(f"{name} must lie in [{1.0 / MAX_MAGNITUDE:.0e}, {MAX_MAGNITUDE:.0e}]; got {values.tolist()}")
+    return values
+
+
+def region(value) -> tuple:
+    if isinstance(value, (str, bytes, dict, set)) or np.ndim(value) != 1 or len(value) != 4:
+        raise ValueError(f"start_region must be four numbers (xmin, xmax, ymin, ymax); got {value!r}")
+    xmin, xmax, ymin, ymax = (finite(v, "start_region") for v in value)
+    if not (xmin < xmax and ymin < ymax):
+        raise ValueError(f"start_region must be (xmin, xmax, ymin, ymax) with min < max; got {tuple(value)}")
+    return xmin, xmax, ymin, ymax
+
+
+def choice(value, allowed, name: str):
+    if value not in allowed:
+        raise ValueError(f"{name} must be one of {allowed}; got {value!r}")
+    return value
+
+
+def flag(value: Any, name: str) -> bool:
+    """``True`` or ``False`` (a Python or numpy bool), as a Python bool."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False; got {value!r}")
+    return bool(value)
+
+
+def seed(value: Any, allowed: str = "None or an integer >= 0", allow_none: bool = True) -> Optional[int]:
+    """A seed: ``None`` (when ``allow_none``) or an integer >= 0; the message says ``allowed``."""
+    if value is None and allow_none:
+        return None
+    if not is_integer(value) or value < 0:
+        raise ValueError(f"seed must be {allowed}; got {value!r}")
+    return int(value)
+
+
+def options(value: Any, known: Sequence[str], what: Optional[str] = None) -> Dict[str, Any]:
+    """Reset options: ``None`` (no options) or a dict; ``what`` says what is allowed
+    (default: the ``known`` keys). Unknown keys are the caller's to report."""
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        allowed = what if what is not None else f"keys {', '.join(known) or 'none'}"
+        raise ValueError(f"reset options must be a dict ({allowed}); got {value!r}")
+    return value

@@ -1,0 +1,46 @@
+"""The observation layout, written once: where each quantity sits in a vehicle's
+observation (``7 + 4 k`` numbers, ``+ 3`` with the feasibility features), and the table the
+env docstrings show. Everything else reads the named slices of :class:`ObservationLayout`."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+FEATURE_CAP = 100.0  # feasibility features are clipped to +-100 turning radii (+100 stands for +inf)
+
+
+class ObservationLayout(NamedTuple):
+    """Where each quantity sits in a vehicle's observation (``k`` neighbours, features on
+    or off); the env docstrings' table is :func:`observation_table`, made from this."""
+
+    slot: slice  # slot x, y in the vehicle's frame, sin and cos of its heading offset
+    time_to_go: int
+    speed: int
+    radius: int
+    neighbours: slice  # 4 numbers a neighbour, nearest first
+    feasibility: slice  # (lm - b) / r, (l1 - b) / r, (l2 - b) / r; empty when off
+    size: int
+
+    @classmethod
+    def make(cls, k: int, feasibility_features: bool) -> "ObservationLayout":
+        end = 7 + 4 * k
+        return cls(slice(0, 4), 4, 5, 6, slice(7, end), slice(end, end + 3 * bool(feasibility_features)),
+                   end + 3 * bool(feasibility_features))
+
+
+def observation_table() -> str:
+    """The observation table of the env docstrings, from :class:`ObservationLayout`."""
+    base = ObservationLayout.make(0, False)
+    rows = [
+        (f"{base.slot.start}, {base.slot.start + 1}", "slot position in the vehicle's frame (x forward, y left)", "distance"),
+        (f"{base.slot.start + 2}, {base.slot.stop - 1}", "sin, cos of slot heading minus own heading", "-"),
+        (f"{base.time_to_go}", "time to go, ``T - t``", "time"),
+        (f"{base.speed}, {base.radius}", "own speed ``v_i``, own turning radius ``r_i``", "distance/time, distance"),
+        (f"{base.neighbours.start} + 4j ... {base.neighbours.start + 3} + 4j",
+         "neighbour ``j`` (nearest first): x, y in own frame, sin, cos of relative heading", "distance, -"),
+        ("last 3 (``feasibility_features=True``)",
+         "``(lm - b) / r_i``, ``(l1 - b) / r_i``, ``(l2 - b) / r_i`` of the remaining problem (own pose to slot), "
+         f"``b = v_i (T - t)``; clipped to ``[-{FEATURE_CAP:g}, {FEATURE_CAP:g}]``, ``+{FEATURE_CAP:g}`` for ``+inf``",
+         "turning radii"),
+    ]
+    return "\n".join(["| index | observation | unit |", "| --- | --- | --- |"] + [f"| {a} | {b} | {c} |" for a, b, c in rows])
