@@ -6,7 +6,7 @@ argument, what was given and what is allowed, and returns the value as the env k
 from __future__ import annotations
 
 import math
-from typing import Any, Collection, Dict, Optional, Sequence
+from typing import Any, Dict, Optional, Sequence
 
 import numpy as np
 

@@ -112,9 +112,9 @@ def test_skipped_collision_checks_never_miss_a_contact(seed):
     counted = began = 0
     skipped = 0
     while env.agents:
-        before = env.task.contacts.clearance[0] - env.task.contacts.closing_speed[0] * 0.1
+        before = env.task.collisions.clearance[0] - env.task.collisions.closing_speed[0] * 0.1
         _, _, _, _, infos = env.step({a: rng.uniform(-1, 1, 1) for a in env.agents})
-        skipped += before > 0 and not env.task.contacts.touching[0]
+        skipped += before > 0 and not env.task.collisions.touching[0]
         began += reference.update(env.poses[:, :2])
         counted = infos["vehicle_0"]["collisions"]
         assert counted == began

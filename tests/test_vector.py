@@ -215,7 +215,7 @@ def test_autoresets_of_many_touching_envs_drop_their_contacts_at_once():
     envs.reset(seed=0)
     zeros = np.zeros((2000, 6))
     envs.step(zeros)
-    assert envs.task.contacts.touching.all()
+    assert envs.task.collisions.touching.all()
     envs.step(zeros)  # autoresets every env
-    keys = envs.task.contacts.keys
-    assert np.array_equal(np.unique(keys // envs.task.contacts.stride), np.arange(2000))  # only the new contacts
+    keys = envs.task.collisions.keys
+    assert np.array_equal(np.unique(keys // envs.task.collisions.stride), np.arange(2000))  # only the new contacts

@@ -145,7 +145,7 @@ class SingleEnvAdapter:
         f = self.task.fleet
         return self._renderer.draw(f.poses[0], f.slots[0], self.config.obstacles, self.config.collision_radius,
                                    float(f.time[0]), float(f.arrival_time[0] - f.time[0]),
-                                   f"collisions = {int(self.task.collisions[0])}")
+                                   f"collisions = {int(self.task.collisions.counts[0])}")
 
     def close(self) -> None:
         if self._renderer is not None:

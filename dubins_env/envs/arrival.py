@@ -40,7 +40,6 @@ from typing import Any, Dict, Optional
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
 from planners import feasible_lengths
 from planners.pose import is_real, pose_array, real_array
@@ -79,10 +78,8 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
             raise ValueError(f"max_extra_length must be positive and finite; got {max_extra_length!r}")
         self.max_extra_length = float(max_extra_length)
         self._setup(render_mode, TaskConfig(n_agents=1, formation=np.zeros((1, 3)), **kwargs))
-        self.observation_space = spaces.Box(-np.inf, np.inf, (self.config.obs_dim,), np.float32)
-        self.action_space = (spaces.Discrete(3) if self.config.action_type == "discrete"
-                             else spaces.Box(-1.0, 1.0, (1,), np.float32))
-        self._finished = True
+        self.observation_space = self.config.observation_space()
+        self.action_space = self.config.action_space()
         self.length_drawn = math.nan
 
     def _draw_problem(self, mode, start=None, goal=None):
@@ -126,7 +123,6 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
             return float(length)
 
         self.length_drawn = self._atomically(begin)  # a refused reset keeps the running episode's
-        self._finished = False
         return self.task.observe()[0, 0], self._info()
 
     def _info(self) -> Dict[str, Any]:
@@ -136,7 +132,7 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
         return info
 
     def step(self, action):
-        if self._finished:
+        if self.task.done[0]:
             raise ValueError("step() called on a finished episode; call reset() first")
         try:
             raw = np.asarray(action, dtype=float).reshape(-1)
@@ -146,7 +142,6 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
             raise ValueError(f"action must be one number (shape (1,)); got shape {np.shape(action)}")
         rewards, terminated, truncated = self.task.step(raw.reshape(1, 1), envs=np.array([0]))
         term, trunc = bool(terminated[0]), bool(truncated[0])
-        self._finished = term or trunc
         info = self._info()
         self._after_step()
         return self.task.observe()[0, 0], float(rewards[0, 0]), term, trunc, info

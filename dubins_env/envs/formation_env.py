@@ -23,7 +23,6 @@ from typing import Any, Dict, Optional
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
 from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
 from ..task.config import TaskConfig
@@ -36,13 +35,8 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
 
     def __init__(self, render_mode: Optional[str] = None, **kwargs: Any):
         self._setup(render_mode, TaskConfig(**kwargs))
-        n = self.config.n_agents
-        self.observation_space = spaces.Box(-np.inf, np.inf, (n * self.config.obs_dim,), np.float32)
-        if self.config.action_type == "discrete":
-            self.action_space = spaces.MultiDiscrete([3] * n)
-        else:
-            self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        self._finished = True
+        self.observation_space = self.config.fleet_observation_space()
+        self.action_space = self.config.fleet_action_space()
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         seed = check_seed(seed)
@@ -52,7 +46,6 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
             self._begin(self.np_random, options)
 
         self._atomically(begin)
-        self._finished = False
         return self.task.observe()[0].reshape(-1), self._info(np.zeros(self.config.n_agents))
 
     def _info(self, agent_rewards: np.ndarray) -> Dict[str, Any]:
@@ -61,7 +54,7 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
         return info
 
     def step(self, action):
-        if self._finished:
+        if self.task.done[0]:
             raise ValueError("step() called on a finished episode; call reset() first")
         try:
             raw = np.asarray(action, dtype=float).reshape(1, -1)
@@ -71,7 +64,6 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
             raise ValueError(f"action must have {self.config.n_agents} entries (one per vehicle); got {raw.shape[1]}")
         rewards, terminated, truncated = self.task.step(raw, envs=np.array([0]))
         term, trunc = bool(terminated[0]), bool(truncated[0])
-        self._finished = term or trunc
         info = self._info(rewards[0].copy())
         self._after_step()
         return self.task.observe()[0].reshape(-1), float(rewards[0].sum()), term, trunc, info

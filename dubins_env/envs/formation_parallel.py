@@ -156,10 +156,8 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         self._env0 = np.array([0])
         self._np_random, self._np_random_seed = seeding.np_random(None)
         # spaces are made once, one object per agent
-        self._observation_spaces = {a: spaces.Box(-np.inf, np.inf, (self.config.obs_dim,), np.float32)
-                                    for a in self.possible_agents}
-        self._action_spaces = {a: spaces.Discrete(3) if self.config.action_type == "discrete"
-                               else spaces.Box(-1.0, 1.0, (1,), np.float32) for a in self.possible_agents}
+        self._observation_spaces = {a: self.config.observation_space() for a in self.possible_agents}
+        self._action_spaces = {a: self.config.action_space() for a in self.possible_agents}
         self.state_space = self.config.state_space()
 
     @property

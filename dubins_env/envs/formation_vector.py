@@ -48,7 +48,6 @@ from __future__ import annotations
 from typing import Any, Dict, Optional
 
 import numpy as np
-from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -103,18 +102,12 @@ class FormationVectorEnv(VectorEnv):
         self.observation_layout = observation_layout
         self.config = TaskConfig(n_agents=n_agents, **kwargs)
         self.task = FormationTask(self.config, num_envs=self.num_envs)
-        n, d = self.config.n_agents, self.config.obs_dim
-        shape = (n, d) if observation_layout == "per_vehicle" else (n * d,)
-        self.single_observation_space = spaces.Box(-np.inf, np.inf, shape, np.float32)
-        if self.config.action_type == "discrete":
-            self.single_action_space = spaces.MultiDiscrete([3] * n)
-        else:
-            self.single_action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
+        self.single_observation_space = self.config.fleet_observation_space(per_vehicle=observation_layout == "per_vehicle")
+        self.single_action_space = self.config.fleet_action_space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._rngs = [np.random.default_rng() for _ in range(self.num_envs)]
         self._ahead: Dict[int, Any] = {}  # env -> its next episode, prepared from its generator
-        self._needs_reset = np.ones(self.num_envs, dtype=bool)
         self._ones = np.ones(self.num_envs, dtype=bool)
         self._all = np.arange(self.num_envs)
         self.render_mode = None
@@ -149,7 +142,6 @@ class FormationVectorEnv(VectorEnv):
         self._reset_envs(chosen, fresh)
         for e, rng in fresh.items():
             self._rngs[e] = rng
-        self._needs_reset[mask] = False
         final = np.zeros(self.num_envs, dtype=bool)
         only = None if mask is self._ones else mask  # as Gymnasium: a masked reset informs of the reset envs
         return self._observe(), self._info(np.zeros((self.num_envs, self.config.n_agents)), final, only=only)
@@ -161,21 +153,20 @@ class FormationVectorEnv(VectorEnv):
             raise ValueError(f"actions must have shape {expected} (num_envs, n_agents); got {actions.shape}")
         commands = self.task.commands(actions)  # refuse bad actions before any env is reset or stepped
         mode = self.autoreset_mode
-        if mode == AutoresetMode.DISABLED and self._needs_reset.any():
-            raise ValueError(f"the episodes of envs {np.flatnonzero(self._needs_reset).tolist()} have ended and "
+        if mode == AutoresetMode.DISABLED and self.task.done.any():
+            raise ValueError(f"the episodes of envs {np.flatnonzero(self.task.done).tolist()} have ended and "
                              "autoreset_mode is DISABLED: reset them first (reset(options={'reset_mask': mask}))")
         # NEXT_STEP: the envs whose episodes ended reset now, their actions ignored. Their next
         # episodes are found first (the only part that can raise); then every env is stepped
         # at once (views of the arrays, no gathering: the ended envs' flights touch nothing
         # but their own rows, which their new episodes then overwrite), then they begin.
-        resetting = np.flatnonzero(self._needs_reset)
+        resetting = np.flatnonzero(self.task.done)  # ended in the last step, or never reset
         episodes = self._next_episodes(resetting) if mode == AutoresetMode.NEXT_STEP else None
         rewards, terminated, truncated = self.task.step(actions, envs=self._all, commands=commands)
         if len(resetting):
             rewards[resetting], terminated[resetting], truncated[resetting] = 0.0, False, False
             self._begin(resetting, episodes)
         ended = terminated | truncated
-        self._needs_reset = ended.copy()
         if mode != AutoresetMode.SAME_STEP or not ended.any():
             return self._observe(), rewards.sum(axis=1), terminated, truncated, self._info(rewards, ended)
         # SAME_STEP, as Gymnasium's SyncVectorEnv: the ended envs' last observation and info go
@@ -195,8 +186,7 @@ class FormationVectorEnv(VectorEnv):
     def reset_finished(self) -> np.ndarray:
         """Reset now the envs whose episodes ended in the last step (rather than at the next
         step, for libraries that expect same-step autoreset); returns the observations."""
-        self._reset_envs(np.flatnonzero(self._needs_reset))
-        self._needs_reset[:] = False
+        self._reset_envs(np.flatnonzero(self.task.done))
         return self._observe()
 
     def _reset_envs(self, envs: np.ndarray, fresh: Optional[Dict[int, np.random.Generator]] = None) -> None:

@@ -53,19 +53,21 @@ class FormationTorchEnv(EnvBase):
         config = self.envs.config
         e, n = self.envs.num_envs, config.n_agents
         self.n_agents = n
+        obs_space, act_space, state_space = config.observation_space(), config.action_space(), config.state_space()
         self.discrete = config.action_type == "discrete"
         self.group_map = {GROUP: [f"{GROUP}_{i}" for i in range(n)]}
         info = Composite({k: Unbounded((e, n), dtype=torch.float32, device=self.device) for k in INFO_KEYS},
                          shape=(e, n), device=self.device)
         self.observation_spec = Composite({
-            GROUP: Composite({"observation": Unbounded((e, n, config.obs_dim), dtype=torch.float32, device=self.device),
+            GROUP: Composite({"observation": Unbounded((e, n, *obs_space.shape), dtype=torch.float32, device=self.device),
                               "info": info}, shape=(e, n), device=self.device),
-            "state": Unbounded((e, config.state_dim), dtype=torch.float32, device=self.device),
+            "state": Unbounded((e, *state_space.shape), dtype=torch.float32, device=self.device),
         }, shape=(e,), device=self.device)
         if self.discrete:
-            action = Categorical(3, shape=(e, n), dtype=torch.int64, device=self.device)
+            action = Categorical(int(act_space.n), shape=(e, n), dtype=torch.int64, device=self.device)
         else:
-            action = Bounded(-1.0, 1.0, shape=(e, n, 1), dtype=torch.float32, device=self.device)
+            action = Bounded(float(act_space.low[0]), float(act_space.high[0]), shape=(e, n, *act_space.shape),
+                             dtype=torch.float32, device=self.device)
         self.action_spec = Composite({GROUP: Composite({"action": action}, shape=(e, n), device=self.device)},
                                      shape=(e,), device=self.device)
         self.reward_spec = Composite({GROUP: Composite({"reward": Unbounded((e, n, 1), dtype=torch.float32,
@@ -113,7 +115,7 @@ class FormationTorchEnv(EnvBase):
         expected = (e, n) if self.discrete else (e, n, 1)
         if action.shape != expected:
             raise ValueError(f"('{GROUP}', 'action') must have shape {expected}; got {action.shape}")
-        ended = np.flatnonzero(self.envs._needs_reset)
+        ended = np.flatnonzero(self.envs.task.done)
         if ended.size:
             raise ValueError(f"the episodes of envs {ended.tolist()} have ended: reset them first "
                              "(a '_reset' mask, as TorchRL's rollouts and collectors do)")

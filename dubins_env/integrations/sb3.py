@@ -40,7 +40,6 @@ class SB3Policy(Policy):
 
 def vehicle_vec_env(vector_env):
     """A FormationVectorEnv as an SB3 ``VecEnv`` with one entry per vehicle (SB3 imported here)."""
-    from gymnasium import spaces
     from stable_baselines3.common.vec_env import VecEnv
 
     class VehicleVecEnv(VecEnv):
@@ -51,10 +50,7 @@ def vehicle_vec_env(vector_env):
         def __init__(self, envs):
             self.envs = envs
             self.n = envs.config.n_agents
-            obs_space = spaces.Box(-np.inf, np.inf, (envs.config.obs_dim,), np.float32)
-            act_space = (spaces.Discrete(3) if envs.config.action_type == "discrete"
-                         else spaces.Box(-1.0, 1.0, (1,), np.float32))
-            super().__init__(envs.num_envs * self.n, obs_space, act_space)
+            super().__init__(envs.num_envs * self.n, envs.config.observation_space(), envs.config.action_space())
             self._actions = None
             self._seed = None
 

@@ -98,10 +98,15 @@ class Collisions:
     The contacts in progress are kept as one sorted array of keys, ``(env * N + i) * (N + K)
     + j`` for vehicles ``i < j`` and ``... + N + k`` for obstacle ``k``. A
     ``collision_radius`` of 0 turns it off.
+
+    It keeps the tallies of the episodes: ``counts`` (E,), the contacts that began in each
+    env's episode, and, with ``track_hits``, ``hits`` (E, N), the contacts each vehicle took
+    part in that began at the env's last check (a vehicle and an obstacle count once, two
+    vehicles once each).
     """
 
     def __init__(self, num_envs: int, n_agents: int, collision_radius: float, obstacles: Sequence[np.ndarray],
-                 top_speeds: np.ndarray):
+                 top_speeds: np.ndarray, track_hits: bool = False):
         self.radius = float(collision_radius)
         self.on = self.radius > 0.0
         self.n_agents = int(n_agents)
@@ -113,6 +118,8 @@ class Collisions:
         self.clearance = np.full(num_envs, -np.inf)
         self.closing_speed = 2.0 * np.asarray(top_speeds, dtype=float)
         self.touching = np.zeros(num_envs, dtype=bool)
+        self.counts = np.zeros(num_envs, dtype=np.int64)
+        self.hits = np.zeros((num_envs, self.n_agents)) if track_hits else None
 
     def reset(self, env) -> None:
         """A new episode in ``env`` (an index, or an index array of envs): nothing touching,
@@ -123,6 +130,9 @@ class Collisions:
             self.keys = self.keys[~dropped[self.keys // self.stride]]
         self.touching[env] = False
         self.clearance[env] = -np.inf
+        self.counts[env] = 0
+        if self.hits is not None:
+            self.hits[env] = 0.0
 
     def _split(self, keys: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(env, i, j)`` of contact keys; ``j >= N`` is obstacle ``j - N``."""
@@ -145,11 +155,22 @@ class Collisions:
         return (self.clearance[sel] <= 0.0) | self.touching[sel]
 
     def began(self, positions: np.ndarray, envs: np.ndarray, durations: Optional[np.ndarray] = None,
-              hits: Optional[np.ndarray] = None) -> np.ndarray:
-        """Contacts that began in each of ``envs`` (counts, (len(envs),)); ``positions`` (E, N, 2)
-        are every env's vehicles; ``durations`` what each of ``envs`` flew since its last call.
-        ``hits`` (len(envs), N), when given, gets 1 added per vehicle and contact that began."""
+              count: bool = True) -> np.ndarray:
+        """Check ``envs`` and return the contacts that began in each (counts, (len(envs),));
+        ``positions`` (E, N, 2) are every env's vehicles; ``durations`` what each of ``envs``
+        flew since its last call. With ``count``, they are added to ``counts`` and, when
+        tracked, ``hits`` of ``envs`` holds this check's (contacts at an episode's start,
+        checked with ``count=False``, do not count)."""
+        out = self._began(positions, envs, durations, count and self.hits is not None)
+        if count:
+            self.counts[slice(None) if len(envs) == len(self.counts) else envs] += out
+        return out
+
+    def _began(self, positions: np.ndarray, envs: np.ndarray, durations: Optional[np.ndarray], track: bool) -> np.ndarray:
         out = np.zeros(len(envs), dtype=np.int64)
+        hits = np.zeros((len(envs), self.n_agents)) if track else None
+        if track:
+            self.hits[envs] = 0.0
         if not self.on:
             return out
         due = self.due(envs, durations)
@@ -188,6 +209,8 @@ class Collisions:
                 np.add.at(hits, (row, i), 1)
                 vehicle = j < n
                 np.add.at(hits, (row[vehicle], j[vehicle]), 1)
+        if track:
+            self.hits[envs] = hits
         return out
 
 

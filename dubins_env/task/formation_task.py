@@ -20,7 +20,7 @@ from ..checks import MAX_MAGNITUDE
 from ..sim.collisions import Collisions
 from ..sim.fleet import NOT_YET, Fleet
 from .config import MAX_VEHICLES, PER_VEHICLE, RESULTS, TaskConfig
-from .observations import FEATURE_CAP
+from .observations import FEATURE_CAP, SLOT
 from .scenarios import (check_arrival_time, paper_starts, planned_separation, random_starts, resolve_arrival_time,
                         resolve_arrival_times, separated_plan)
 
@@ -56,14 +56,15 @@ class FormationTask:
                              f"most {MAX_VEHICLES:,}")
         n = config.n_agents
         self.fleet = Fleet(self.num_envs, n, config.dt, config.pos_tol, config.heading_tol, config.speeds, config.radii)
-        self.collisions = np.zeros(self.num_envs, dtype=np.int64)
         self._k = config.k
-        self.contacts = Collisions(self.num_envs, n, config.collision_radius, config.obstacles,
-                                   self.fleet.speeds.max(axis=1))
+        self.collisions = Collisions(self.num_envs, n, config.collision_radius, config.obstacles,
+                                     self.fleet.speeds.max(axis=1), track_hits=bool(config.collision_penalty))
         self.cycles = np.zeros(self.num_envs, dtype=np.int64)
         self.min_common_time = np.zeros(self.num_envs)
         self.plans: list = [None] * self.num_envs  # per env, the separated plan its T came from
-        self.done = np.zeros(self.num_envs, dtype=bool)
+        # the one record of which episodes have ended: True until an env's first reset, then
+        # whether its episode ended (terminated or truncated) in its last step; front ends ask it
+        self.done = np.ones(self.num_envs, dtype=bool)
         self._potential = np.zeros((self.num_envs, n))
         self._feasible = np.zeros((self.num_envs, n, 3))
         self._layout = config.layout
@@ -183,18 +184,13 @@ class FormationTask:
         self.min_common_time[envs] = [ep.min_common_time for ep in episodes]
         for e, ep in zip(envs.tolist(), episodes):
             self.plans[e] = ep.plan
-        self.contacts.reset(envs)
-        self.collisions[envs] = 0
+        self.collisions.reset(envs)
         self.cycles[envs] = 0
         self.done[envs] = False
-        self._collide(envs)  # contacts at the start do not count
+        self.collisions.began(self.fleet.poses[..., :2], envs, count=False)  # contacts at the start do not count
         f.record_arrivals(envs)
         if self._tracks_sets:
             self._refresh(envs, FeasibleBatch(*(np.concatenate(x) for x in zip(*(ep.feasible for ep in episodes)))))
-
-    def _collide(self, envs: np.ndarray, durations: Optional[np.ndarray] = None, hits=None) -> np.ndarray:
-        """Contacts that began in each of ``envs`` (see :class:`~dubins_env.sim.collisions.Collisions`)."""
-        return self.contacts.began(self.fleet.poses[..., :2], envs, durations, hits)
 
     def _refresh(self, envs: np.ndarray, fb: Optional[FeasibleBatch] = None) -> None:
         """Recompute the feasible sets of the remaining problems (batched; ``fb`` when the
@@ -254,9 +250,7 @@ class FormationTask:
             f.time[envs[last]] = f.arrival_time[envs[last]]  # land exactly on T, no rounding residue
         self.cycles[sel] += 1
         f.record_arrivals(sel)
-        hits = np.zeros((len(envs), cfg.n_agents)) if cfg.collision_penalty else None
-        began = self._collide(envs, durations, hits)
-        self.collisions[sel] += began
+        began = self.collisions.began(f.poses[..., :2], envs, durations)
         terminated = last | (began > 0) if cfg.on_collision == "terminate" else last
         if cfg.max_cycles is None:
             truncated = np.zeros(len(envs), dtype=bool)
@@ -273,8 +267,8 @@ class FormationTask:
             ended = envs[terminated]
             pos, head = f.slot_errors(ended)
             rewards[terminated] -= pos / f.radii[ended] + cfg.heading_weight * head
-        if hits is not None:
-            rewards -= cfg.collision_penalty * hits
+        if self.collisions.hits is not None:
+            rewards -= cfg.collision_penalty * self.collisions.hits[sel]
         self.done[sel] = terminated | truncated
         return rewards, terminated, truncated
 
@@ -287,10 +281,10 @@ class FormationTask:
         k = self._k
         at = self._layout
         frames = f.frame_features(k)  # the slot's 4 numbers, then 4 per neighbour
-        out[..., at.slot] = frames[..., :4]
+        out[..., at.slot] = frames[..., :SLOT]
         out[..., at.time_to_go] = (f.arrival_time - f.time)[:, None]
         if k:
-            out[..., at.neighbours] = frames[..., 4:]
+            out[..., at.neighbours] = frames[..., SLOT:]
         if cfg.feasibility_features:
             budget = f.speeds * (f.arrival_time - f.time)[:, None]
             rel = (self._feasible - budget[..., None]) / f.radii[..., None]
@@ -321,7 +315,7 @@ class FormationTask:
         info = {
             "time": f.time.copy(),
             "time_to_go": f.arrival_time - f.time,
-            "collisions": self.collisions.copy(),
+            "collisions": self.collisions.counts.copy(),
             "episode_end": final.copy(),
             "arrival_time": f.arrival_time.copy(),
             "min_common_time": self.min_common_time.copy(),
@@ -343,7 +337,7 @@ class FormationTask:
         info: Dict[str, Any] = {
             "time": float(f.time[env]),
             "time_to_go": float(f.arrival_time[env] - f.time[env]),
-            "collisions": int(self.collisions[env]),
+            "collisions": int(self.collisions.counts[env]),
             "episode_end": final,
             "arrival_time": float(f.arrival_time[env]),
             "min_common_time": float(self.min_common_time[env]),

@@ -7,6 +7,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 FEATURE_CAP = 100.0  # feasibility features are clipped to +-100 turning radii (+100 stands for +inf)
+SLOT = 4  # the slot's x, y in the vehicle's frame, sin and cos of its heading offset
+NEIGHBOUR = 4  # a neighbour's x, y in the vehicle's frame, sin and cos of its relative heading
+FEATURES = 3  # (lm - b) / r, (l1 - b) / r, (l2 - b) / r
 
 
 class ObservationLayout(NamedTuple):
@@ -23,9 +26,13 @@ class ObservationLayout(NamedTuple):
 
     @classmethod
     def make(cls, k: int, feasibility_features: bool) -> "ObservationLayout":
-        end = 7 + 4 * k
-        return cls(slice(0, 4), 4, 5, 6, slice(7, end), slice(end, end + 3 * bool(feasibility_features)),
-                   end + 3 * bool(feasibility_features))
+        """The layout of ``k`` neighbours, with or without the feasibility features:
+        ``SLOT + 3 + NEIGHBOUR k (+ FEATURES)`` numbers, ``7 + 4 k (+ 3)``."""
+        time_to_go = SLOT  # then the speed and the radius
+        own = time_to_go + 3
+        end = own + NEIGHBOUR * k
+        size = end + FEATURES * bool(feasibility_features)
+        return cls(slice(0, SLOT), time_to_go, time_to_go + 1, time_to_go + 2, slice(own, end), slice(end, size), size)
 
 
 def observation_table() -> str:
