@@ -6,7 +6,7 @@ argument, what was given and what is allowed, and returns the value as the env k
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, Optional, Sequence
+from typing import Any, Dict, Optional
 
 import numpy as np
 
@@ -29,12 +29,13 @@ def positive(value, name: str, allow_zero: bool = False) -> float:
     return v
 
 
-def count(value, name: str, low: int, high: Optional[int] = None) -> int:
-    """An integer (Python or numpy, not a bool) in ``[low, high]``."""
-    if not is_integer(value) or value < low or (
-            high is not None and value > high):
-        bound = f">= {low}" if high is None else f"from {low} to {high:,}"
-        raise ValueError(f"{name} must be an integer {bound}; got {value!r}")
+def count(value: Any, name: str, low: int, high: Optional[int] = None, allowed: Optional[str] = None) -> int:
+    """An integer (Python or numpy, not a bool) in ``[low, high]``, as a Python int; the
+    message says ``allowed`` (default: "an integer >= low", or "from low to high")."""
+    if not is_integer(value) or value < low or (high is not None and value > high):
+        if allowed is None:
+            allowed = f"an integer >= {low}" if high is None else f"an integer from {low} to {high:,}"
+        raise ValueError(f"{name} must be {allowed}; got {value!r}")
     return int(value)
 
 
@@ -83,12 +84,11 @@ def seed(value: Any, allowed: str = "None or an integer >= 0", allow_none: bool 
     return int(value)
 
 
-def options(value: Any, known: Sequence[str], what: Optional[str] = None) -> Dict[str, Any]:
-    """Reset options: ``None`` (no options) or a dict; ``what`` says what is allowed
-    (default: the ``known`` keys). Unknown keys are the caller's to report."""
+def options(value: Any, allowed: str) -> Dict[str, Any]:
+    """Reset options: ``None`` (no options) or a dict, as a new dict the caller may pop
+    from; ``allowed`` says what may be in it. Unknown keys are the caller's to report."""
     if value is None:
         return {}
     if not isinstance(value, dict):
-        allowed = what if what is not None else f"keys {', '.join(known) or 'none'}"
         raise ValueError(f"reset options must be a dict ({allowed}); got {value!r}")
-    return value
+    return dict(value)

@@ -18,7 +18,7 @@ from typing import Any, Callable, Dict, List, Optional, Union
 
 import numpy as np
 
-from .. import formation_v0
+from .. import checks, formation_v0
 from .policies import Policy, make_policy
 
 SCORES = ("formation_error", "heading_rmse", "shape_error", "arrival_spread")
@@ -82,11 +82,8 @@ def evaluate(
     ``spread`` entry with mean/std/min/max of each score, and ``per_episode`` (the scores
     of every episode).
     """
-    if isinstance(episodes, (bool, np.bool_)) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
-        raise ValueError(f"episodes must be a positive integer; got {episodes!r}")
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0 (episode k is reset with seed + k); got {seed!r}")
-    episodes, seed = int(episodes), int(seed)
+    episodes = checks.count(episodes, "episodes", 1, allowed="a positive integer")
+    seed = checks.seed(seed, "an integer >= 0 (episode k is reset with seed + k)", allow_none=False)
     name = policy if isinstance(policy, str) else getattr(policy, "name", type(policy).__name__)
     if isinstance(policy, str):
         policy = make_policy(policy, seed=seed)

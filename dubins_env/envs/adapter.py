@@ -8,6 +8,7 @@ import numpy as np
 from gymnasium import logger
 
 from .rendering import Renderer
+from .. import checks
 from ..task.config import TaskConfig
 from ..task.formation_task import FormationTask
 
@@ -19,15 +20,6 @@ def check_render_mode(render_mode: Optional[str]) -> Optional[str]:
     if render_mode is not None and render_mode not in RENDER_MODES:
         raise ValueError(f"render_mode must be None or one of {RENDER_MODES}; got {render_mode!r}")
     return render_mode
-
-
-def check_seed(seed):
-    """``seed`` as a Python int, or None: a Python or numpy integer >= 0 (not a bool)."""
-    if seed is None:
-        return None
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be None or an integer >= 0; got {seed!r}")
-    return int(seed)
 
 
 def readonly(arr: np.ndarray) -> np.ndarray:
@@ -114,9 +106,7 @@ class SingleEnvAdapter:
 
     def _begin(self, rng: np.random.Generator, options: Optional[Dict[str, Any]], known=RESET_OPTIONS, **overrides) -> None:
         """Reset the task from ``options`` (keys in ``known``) or ``overrides``; set up the view."""
-        if options is not None and not isinstance(options, dict):
-            raise ValueError(f"reset options must be a dict (keys {', '.join(known) or 'none'}); got {options!r}")
-        options = dict(options or {})
+        options = checks.options(options, f"keys {', '.join(known) or 'none'}")
         given = {k: options.pop(k) for k in known if k in options}
         if options:  # other keys are not ours (API checkers pass some): say so, do not fail
             logger.warn(f"reset ignores unknown options {sorted(options)}; known: {', '.join(known)}")

@@ -44,7 +44,8 @@ import numpy as np
 from planners import feasible_lengths
 from planners.pose import is_real, pose_array, real_array
 
-from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
+from .. import checks
+from .adapter import RENDER_MODES, SingleEnvAdapter
 from ..task.scenarios import check_arrival_time, draw_length
 from ..task.config import TaskConfig
 
@@ -106,10 +107,8 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
         raise ValueError("no start/goal pair with a gap was found in start_region")  # pragma: no cover
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
-        if options is not None and not isinstance(options, dict):
-            raise ValueError(f"reset options must be a dict (keys starts, slots, arrival_time); got {options!r}")
-        seed = check_seed(seed)
-        options = dict(options or {})
+        options = checks.options(options, "keys starts, slots, arrival_time")
+        seed = checks.seed(seed)
         mode = check_arrival_time(options.pop("arrival_time", self.arrival_mode), ARRIVAL_MODES)
         given = (options.pop("starts", None), options.pop("slots", None))
 

@@ -24,7 +24,8 @@ from typing import Any, Dict, Optional
 import gymnasium as gym
 import numpy as np
 
-from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
+from .. import checks
+from .adapter import RENDER_MODES, SingleEnvAdapter
 from ..task.config import TaskConfig
 
 
@@ -39,7 +40,7 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
         self.action_space = self.config.fleet_action_space()
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
-        seed = check_seed(seed)
+        seed = checks.seed(seed)
 
         def begin():
             super(FormationEnv, self).reset(seed=seed)

@@ -134,7 +134,8 @@ from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
-from .adapter import RENDER_MODES, SingleEnvAdapter, check_seed
+from .. import checks
+from .adapter import RENDER_MODES, SingleEnvAdapter
 from ..task.config import TaskConfig
 from ..task.observations import observation_table
 
@@ -185,7 +186,7 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         return self._action_spaces[agent]
 
     def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
-        seed = check_seed(seed)
+        seed = checks.seed(seed)
 
         def begin():
             if seed is not None:

@@ -52,6 +52,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .adapter import readonly
+from .. import checks
 from ..task.config import TaskConfig
 from ..task.formation_task import FormationTask
 
@@ -67,12 +68,11 @@ def _seeds(seed, num_envs: int) -> list:
     """One seed (int or None) per env from ``seed``: None, an int, or a list of num_envs."""
     if seed is None:
         return [None] * num_envs
-    if isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_)) and seed >= 0:
+    if checks.is_integer(seed) and seed >= 0:
         return [int(seed) + i for i in range(num_envs)]
     if isinstance(seed, (list, tuple)) or (isinstance(seed, np.ndarray) and seed.ndim == 1):
         seeds = list(seed)
-        ok = all(s is None or (isinstance(s, (int, np.integer)) and not isinstance(s, (bool, np.bool_)) and s >= 0)
-                 for s in seeds)
+        ok = all(s is None or (checks.is_integer(s) and s >= 0) for s in seeds)
         if len(seeds) == num_envs and ok:
             return [None if s is None else int(s) for s in seeds]
     raise ValueError(f"seed must be None, a non-negative int or a list of num_envs={num_envs} non-negative ints or Nones; "
@@ -86,8 +86,7 @@ class FormationVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int, n_agents: int = 6, observation_layout: str = "per_vehicle",
                  autoreset_mode: Any = AutoresetMode.NEXT_STEP, render_mode: Optional[str] = None, **kwargs: Any):
-        if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, bool) or num_envs < 1:
-            raise ValueError(f"num_envs must be a positive integer; got {num_envs!r}")
+        checks.count(num_envs, "num_envs", 1, allowed="a positive integer")
         if observation_layout not in OBSERVATION_LAYOUTS:
             raise ValueError(f"observation_layout must be one of {OBSERVATION_LAYOUTS}; got {observation_layout!r}")
         if render_mode is not None:
@@ -122,9 +121,7 @@ class FormationVectorEnv(VectorEnv):
         are 0 and their ``_key`` masks False, as in Gymnasium's vector envs).
         """
         seeds = _seeds(seed, self.num_envs)
-        if options is not None and not isinstance(options, dict):
-            raise ValueError(f"reset options must be a dict (or None); got {options!r}")
-        options = dict(options or {})
+        options = checks.options(options, "or None")
         mask = options.pop("reset_mask", None)
         if options:
             raise ValueError(f"FormationVectorEnv.reset takes only the option 'reset_mask'; got {sorted(options)}")

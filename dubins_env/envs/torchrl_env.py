@@ -35,6 +35,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
+from .. import checks
 from .formation_vector import FormationVectorEnv
 
 GROUP = "vehicle"
@@ -83,10 +84,8 @@ class FormationTorchEnv(EnvBase):
     def _set_seed(self, seed: Optional[int]) -> None:
         # env i draws its episodes from seed + i (the FormationVectorEnv convention); the
         # episodes now running are replaced by the first ones of the new generators
-        if seed is not None and (isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer))
-                                 or seed < 0):
-            raise ValueError(f"seed must be None or a non-negative integer; got {seed!r}")
-        self.envs.reset(seed=None if seed is None else int(seed))
+        seed = checks.seed(seed, "None or a non-negative integer")
+        self.envs.reset(seed=seed)
         self._started = True
 
     def _reset(self, tensordict: Optional[TensorDictBase] = None, **kwargs: Any) -> TensorDictBase:

@@ -85,8 +85,9 @@ class Fleet:
         self.steps[env] = 0
         self.time[env] = 0.0
 
-    def step_durations(self) -> tuple:
-        """``(dt_eff, last)``: this step's duration per env and whether it ends at T.
+    def next_step(self) -> tuple:
+        """``(durations, last)`` (E,) of the step each env takes next: how long it lasts and
+        whether it is the episode's last (the one that ends at T).
 
         Every step but the last lasts ``dt``; the last one what is left to ``T`` (see
         :func:`step_count`).

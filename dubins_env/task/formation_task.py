@@ -241,7 +241,7 @@ class FormationTask:
         # every env at once (indices 0..E-1): work on views instead of gathered copies
         sel = slice(None) if len(envs) == self.num_envs else envs
         u = self.commands(actions) if commands is None else commands
-        durations, last = f.step_durations()
+        durations, last = f.next_step()
         durations, last = durations[sel], last[sel]
         shaped = cfg.reward == "shaped"
         before = self._potential[sel].copy() if shaped else None
