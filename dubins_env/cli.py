@@ -215,8 +215,9 @@ def cmd_render(args) -> int:
         written += 1
 
     policy.reset(env)
-    if getattr(policy, "plans", None):  # the oracle's paths, drawn under the vehicles
-        env.set_planned_paths(policy.plans)
+    plans = getattr(policy, "plans", None)
+    if plans:  # the oracle's paths, drawn under the vehicles
+        env.set_planned_paths(plans)
     keep(env.render())
     step = 0
     while env.agents:

@@ -83,7 +83,7 @@ def evaluate(
     of every episode).
     """
     episodes = checks.count(episodes, "episodes", 1, allowed="a positive integer")
-    seed = checks.seed(seed, "an integer >= 0 (episode k is reset with seed + k)", allow_none=False)
+    seed = checks.count(seed, "seed", 0, allowed="an integer >= 0 (episode k is reset with seed + k)")
     name = policy if isinstance(policy, str) else getattr(policy, "name", type(policy).__name__)
     if isinstance(policy, str):
         policy = make_policy(policy, seed=seed)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from typing import Dict, Optional, Sequence
+from typing import Any, Dict, Optional, Sequence
 
 import numpy as np
 
@@ -28,9 +28,9 @@ class Renderer:
         self._bounds = (-1.0, 1.0, -1.0, 1.0)
         self._points: list = [np.zeros((1, 2))]
         self._margin = 2.0
-        self._screen = None
-        self._clock = None
-        self._font = None
+        self._screen: Any = None  # pygame objects, made at the first draw
+        self._clock: Any = None
+        self._font: Any = None
 
     def _fit(self, points: Sequence[np.ndarray], margin: float) -> None:
         allp = np.vstack(points)
@@ -51,7 +51,7 @@ class Renderer:
         for trail, p in zip(self.trails, poses):
             trail.append((float(p[0]), float(p[1])))
 
-    def set_planned_paths(self, paths: Dict[int, object], step: float = 0.05) -> None:
+    def set_planned_paths(self, paths: Dict[int, Any], step: float = 0.05) -> None:
         """Draw these planned paths (vehicle index -> planners.Path) as thin lines; the view
         grows to hold them."""
         self.planned = {i: p.sample(step)[:, :2] for i, p in paths.items()}

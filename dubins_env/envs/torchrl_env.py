@@ -31,6 +31,7 @@ from typing import Any, Optional
 
 import numpy as np
 import torch
+from gymnasium import spaces
 from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
@@ -64,9 +65,10 @@ class FormationTorchEnv(EnvBase):
                               "info": info}, shape=(e, n), device=self.device),
             "state": Unbounded((e, *state_space.shape), dtype=torch.float32, device=self.device),
         }, shape=(e,), device=self.device)
-        if self.discrete:
+        if isinstance(act_space, spaces.Discrete):
             action = Categorical(int(act_space.n), shape=(e, n), dtype=torch.int64, device=self.device)
         else:
+            assert isinstance(act_space, spaces.Box)
             action = Bounded(float(act_space.low[0]), float(act_space.high[0]), shape=(e, n, *act_space.shape),
                              dtype=torch.float32, device=self.device)
         self.action_spec = Composite({GROUP: Composite({"action": action}, shape=(e, n), device=self.device)},

@@ -244,7 +244,7 @@ def task_name(member: FormationBenchmarlTask) -> str:
 
 def task(name: str, **overrides: Any) -> FormationTaskClass:
     """The BenchMARL task ``name`` (one of :data:`TASK_CONFIGS`), its config updated with ``overrides``."""
-    members = {task_name(m): m for m in FormationBenchmarlTask}
+    members = {task_name(m): m for m in FormationBenchmarlTask.__members__.values()}
     if name not in members:
         raise ValueError(f"unknown formation task {name!r}; the tasks are {sorted(members)}")
     config = copy.deepcopy(TASK_CONFIGS[name])
@@ -260,7 +260,7 @@ def register() -> List[str]:
     if FormationBenchmarlTask not in registry.tasks:
         registry.tasks.append(FormationBenchmarlTask)
     keys = []
-    for member in FormationBenchmarlTask:
+    for member in FormationBenchmarlTask.__members__.values():
         key = f"{ENV_NAME}/{member.name.lower()}"
         registry.task_config_registry[key] = member
         keys.append(key)
@@ -368,7 +368,8 @@ class LearningCurve(Callback):
     def __init__(self, every: int, episodes: int, seed: int, env_kwargs: Dict[str, Any], name: str = "benchmarl"):
         super().__init__()
         self.every, self.episodes, self.seed = count(every, "every", 1), count(episodes, "episodes", 1), seed
-        self.env_kwargs, self.name, self.rows = dict(env_kwargs), name, []
+        self.env_kwargs, self.name = dict(env_kwargs), name
+        self.rows: List[tuple] = []  # (vehicle-steps, formation error, heading RMSE) per evaluation
 
     def on_batch_collected(self, batch) -> None:
         policy = BenchMARLPolicy.from_experiment(self.experiment, name=self.name)

@@ -14,7 +14,7 @@ obstacles, which every env shares.
 from __future__ import annotations
 
 import functools
-from typing import List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import pymunk
@@ -58,7 +58,7 @@ class ObstacleWorld:
 
     def __init__(self, radius: float, obstacles: Sequence[np.ndarray]):
         self.space = pymunk.Space()
-        self.ids = {}
+        self.ids: Dict[Any, int] = {}
         for k, poly in enumerate(obstacles):
             shape = pymunk.Poly(self.space.static_body, [tuple(v) for v in poly])
             self.space.add(shape)
@@ -76,7 +76,7 @@ class ObstacleWorld:
     def contacts(self, positions: np.ndarray, near: np.ndarray) -> np.ndarray:
         """Which of ``near`` (K, 3) = (env, vehicle, obstacle) touch: a bool (K,)."""
         found = np.zeros(len(near), dtype=bool)
-        rows = {}
+        rows: Dict[Tuple[int, int], List[Tuple[int, int]]] = {}
         for m, (e, i, k) in enumerate(near.tolist()):
             rows.setdefault((e, i), []).append((m, k))
         for (e, i), wanted in rows.items():
@@ -169,8 +169,9 @@ class Collisions:
     def _began(self, positions: np.ndarray, envs: np.ndarray, durations: Optional[np.ndarray], track: bool) -> np.ndarray:
         out = np.zeros(len(envs), dtype=np.int64)
         hits = np.zeros((len(envs), self.n_agents)) if track else None
-        if track:
-            self.hits[envs] = 0.0
+        store = self.hits if track else None
+        if store is not None:
+            store[envs] = 0.0
         if not self.on:
             return out
         due = self.due(envs, durations)
@@ -185,7 +186,8 @@ class Collisions:
         if not (len(pairs) or len(near) or np.count_nonzero(self.touching[checked])):
             return out  # nothing near and nothing touching: no change
         pairs = pairs[disc_contacts(where, pairs, self.radius)]
-        if len(near):
+        if len(near):  # near holds pairs only when there are obstacles, and so a world
+            assert self.world is not None
             near = near[self.world.contacts(where, near)]
         n, width = self.n_agents, self.width
         base = (checked[np.concatenate([pairs[:, 0], near[:, 0]])] * n
@@ -209,8 +211,8 @@ class Collisions:
                 np.add.at(hits, (row, i), 1)
                 vehicle = j < n
                 np.add.at(hits, (row[vehicle], j[vehicle]), 1)
-        if track:
-            self.hits[envs] = hits
+        if store is not None:
+            store[envs] = hits
         return out
 
 

@@ -7,7 +7,7 @@ environments x vehicles, in :attr:`FormationTask.fleet`.
 
 from __future__ import annotations
 
-from typing import Any, Dict, NamedTuple, Optional, Sequence
+from typing import Any, Dict, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
 
@@ -42,7 +42,7 @@ class _Episode(NamedTuple):
     min_common_time: float
     total_steps: int
     plan: Any
-    feasible: FeasibleBatch
+    feasible: Optional[FeasibleBatch]  # None where the task keeps no feasible sets
 
 
 class FormationTask:
@@ -109,19 +109,19 @@ class FormationTask:
         no separated planning): then preparing episodes ahead saves time."""
         return self.config.assignment == "fixed" and self.config.arrival_time != "separated"
 
-    def prepare(self, envs: Sequence[int], rngs: Sequence[np.random.Generator]) -> list:
+    def prepare(self, envs: Union[np.ndarray, Sequence[int]], rngs: Sequence[np.random.Generator]) -> list:
         """The episodes ``reset(e, rng)`` would start for each ``e`` of ``envs``, drawn from
         its ``rng`` of ``rngs`` (the generators advance; nothing else changes): with
         :attr:`prepares_in_batches`, every fleet's feasible sets from one call and their times
         from :func:`~dubins_env.task.scenarios.resolve_arrival_times`. Start them with
         :meth:`begin`. A call that raises leaves every generator as it was."""
         cfg = self.config
-        envs = np.asarray(envs, dtype=np.intp)
+        idx = np.asarray(envs, dtype=np.intp)
         saved = [rng.bit_generator.state for rng in rngs]
         try:
-            if self.prepares_in_batches and len(envs) > 1:
-                return self._fixed_episodes(envs, rngs)
-            return [self._episode(e, rng, None, cfg.slots, cfg.arrival_time, None) for e, rng in zip(envs.tolist(), rngs)]
+            if self.prepares_in_batches and len(idx) > 1:
+                return self._fixed_episodes(idx, rngs)
+            return [self._episode(e, rng, None, cfg.slots, cfg.arrival_time, None) for e, rng in zip(idx.tolist(), rngs)]
         except BaseException:
             for rng, state in zip(rngs, saved):
                 rng.bit_generator.state = state
@@ -161,7 +161,10 @@ class FormationTask:
                 slots, feasible, sets = slots[list(chosen.slot_of)], chosen.feasible, None
             else:
                 feasible = batch.feasible_lengths(starts, slots, radii) if sets is None else FeasibleBatch.of(sets)
-            t, t_min = resolve_arrival_time(spec, cfg.arrival_slack, feasible.sets() if sets is None else sets, speeds)
+            if sets is None:
+                assert feasible is not None  # assign_slots and batch.feasible_lengths give the sets
+                sets = feasible.sets()
+            t, t_min = resolve_arrival_time(spec, cfg.arrival_slack, sets, speeds)
             plan = None
             if separation > 0.0:  # the earliest T of a plan that keeps the fleet apart
                 plan = separated_plan(starts, slots, speeds, radii, separation, t if cfg.arrival_slack else None)
@@ -173,9 +176,9 @@ class FormationTask:
             raise
         return _Episode(starts, slots, t, t_min, total, plan, feasible)
 
-    def begin(self, envs: Sequence[int], episodes: list) -> None:
+    def begin(self, envs_given: Union[np.ndarray, Sequence[int]], episodes: list) -> None:
         """Start ``episodes`` (from :meth:`prepare`) in ``envs``."""
-        envs = np.asarray(envs, dtype=np.intp)
+        envs = np.asarray(envs_given, dtype=np.intp)
         f = self.fleet
         f.poses[envs] = [ep.starts for ep in episodes]
         f.place_slots(envs, np.array([ep.slots for ep in episodes]))
@@ -259,6 +262,7 @@ class FormationTask:
         self._refresh(envs)
         if shaped:
             after = np.where(terminated[:, None], 0.0, self._potential[sel])  # terminal potential is 0
+            assert before is not None
             rewards = cfg.shaping_gamma * after - before
         else:
             rewards = np.zeros((len(envs), cfg.n_agents))

@@ -23,7 +23,7 @@ def triangle_rows(n: int, spacing: float = 2.0) -> np.ndarray:
     -y; a last row that is not full takes its most central lattice points, so that no two
     slots are closer than ``spacing``."""
     pitch = spacing * math.sqrt(3.0) / 2.0
-    out = []
+    out: list = []
     row = 0
     while len(out) < n:
         count = min(row + 1, n - len(out))

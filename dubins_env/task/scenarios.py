@@ -65,7 +65,7 @@ def random_starts(
     placed = 0
     sep2 = min_separation * min_separation
     uniform = _uniform(rng)
-    points = []  # the first SMALL_FLEET positions again, as Python floats
+    points: list = []  # the first SMALL_FLEET positions again, as Python floats
     for _ in range(max_tries * n + 1000):
         x, y = uniform(xmin, xmax), uniform(ymin, ymax)
         if placed <= SMALL_FLEET:  # Python floats: faster than numpy calls on a handful
