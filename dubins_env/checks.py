@@ -6,7 +6,7 @@ argument, what was given and what is allowed, and returns the value as the env k
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Optional, Sequence
 
 import numpy as np
 
@@ -20,7 +20,7 @@ def is_integer(value: Any) -> bool:
     return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
 
 
-def positive(value, name: str, allow_zero: bool = False) -> float:
+def positive(value: Any, name: str, allow_zero: bool = False) -> float:
     v = real(value, name)
     if abs(v) > MAX_MAGNITUDE:
         raise ValueError(f"{name} must be at most {MAX_MAGNITUDE:.0e} (observations are float32); got {value!r}")
@@ -39,7 +39,7 @@ def count(value: Any, name: str, low: int, high: Optional[int] = None, allowed: 
     return int(value)
 
 
-def finite(value, name: str) -> float:
+def finite(value: Any, name: str) -> float:
     v = real(value, name)
     if not (math.isfinite(v) and abs(v) <= MAX_MAGNITUDE):
         raise ValueError(f"{name} must be finite and at most {MAX_MAGNITUDE:.0e} in size; got {value!r}")
@@ -53,7 +53,7 @@ def scaled(values: np.ndarray, name: str) -> np.ndarray:
     return values
 
 
-def region(value) -> tuple:
+def region(value: Any) -> tuple:
     if isinstance(value, (str, bytes, dict, set)) or np.ndim(value) != 1 or len(value) != 4:
         raise ValueError(f"start_region must be four numbers (xmin, xmax, ymin, ymax); got {value!r}")
     xmin, xmax, ymin, ymax = (finite(v, "start_region") for v in value)
@@ -62,7 +62,7 @@ def region(value) -> tuple:
     return xmin, xmax, ymin, ymax
 
 
-def choice(value, allowed, name: str):
+def choice(value: Any, allowed: Sequence[Any], name: str) -> Any:
     if value not in allowed:
         raise ValueError(f"{name} must be one of {allowed}; got {value!r}")
     return value

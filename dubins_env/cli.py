@@ -57,7 +57,7 @@ def _fmt(value: float) -> str:
     return "+inf" if value == math.inf else f"{value:.4f}"
 
 
-def cmd_paper(args) -> int:
+def cmd_paper(args: argparse.Namespace) -> int:
     """Table 4 and the minimum common lengths as computed, with the printed values, and figures."""
     worst = 0.0
     print("Table 4: lm, l1, l2 of UAV i (computed | paper)")
@@ -115,7 +115,7 @@ def _table(result: dict) -> str:
     return "\n".join(lines)
 
 
-def cmd_evaluate(args) -> int:
+def cmd_evaluate(args: argparse.Namespace) -> int:
     from .baselines.evaluation import evaluate, json_ready
 
     kwargs = dict(scenario=args.scenario, dt=args.dt, arrival_time=args.arrival_time, **_fleet(args))
@@ -146,7 +146,7 @@ def _pose(values, name):
     return tuple(values)
 
 
-def cmd_plan(args) -> int:
+def cmd_plan(args: argparse.Namespace) -> int:
     start, goal = _pose(args.start, "start"), _pose(args.goal, "goal")
     path = elongate(start, goal, args.length, args.radius)
     if args.plot:
@@ -165,7 +165,7 @@ def cmd_plan(args) -> int:
     return 0
 
 
-def cmd_feasible(args) -> int:
+def cmd_feasible(args: argparse.Namespace) -> int:
     fs = feasible_lengths(_pose(args.start, "start"), _pose(args.goal, "goal"), args.radius)
     if args.json:
         print(json.dumps({"lm": fs.lm, "l1": None if fs.l1 == math.inf else fs.l1,
@@ -178,7 +178,7 @@ def cmd_feasible(args) -> int:
     return 0
 
 
-def cmd_render(args) -> int:
+def cmd_render(args: argparse.Namespace) -> int:
     import numpy as np
 
     from . import formation_v0

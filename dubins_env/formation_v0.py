@@ -10,6 +10,8 @@ envs. Spaces, rewards, arguments and episode rules: :mod:`dubins_env.envs.format
 ``help(formation_v0.raw_env)``).
 """
 
+from typing import Any
+
 from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
 from .envs import formation_parallel
@@ -18,12 +20,12 @@ from .envs.formation_parallel import FormationParallelEnv, raw_env
 __doc__ = (__doc__ or "") + "\n" + (formation_parallel.__doc__ or "")  # help(formation_v0) shows the env tables
 
 
-def parallel_env(**kwargs) -> FormationParallelEnv:
+def parallel_env(**kwargs: Any) -> FormationParallelEnv:
     """The parallel environment."""
     return FormationParallelEnv(**kwargs)
 
 
-def env(**kwargs):
+def env(**kwargs: Any) -> OrderEnforcingWrapper:
     """The AEC environment (the parallel one through ``parallel_to_aec``)."""
     return OrderEnforcingWrapper(raw_env(**kwargs))
 

@@ -10,6 +10,8 @@ jointly so that it ends on a target pose.
 
 from __future__ import annotations
 
+from typing import Sequence, Tuple
+
 import numpy as np
 
 from planners import Path
@@ -36,7 +38,7 @@ def turn_command(path: Path, ds: float) -> float:
     return float(np.clip(turn * path.radius / ds, -1.0, 1.0))
 
 
-def rollout(pose, speed: float, radius: float, commands: np.ndarray, durations: np.ndarray):
+def rollout(pose: Sequence[float], speed: float, radius: float, commands: np.ndarray, durations: np.ndarray) -> tuple:
     """Fly ``commands`` (m,) for ``durations`` (m,) from ``pose``, as the env does.
 
     Returns ``(z, theta, ds, phi, chords, mid)``: positions ``x + i y`` and headings (not
@@ -80,7 +82,8 @@ def end_jacobian(z: np.ndarray, ds: np.ndarray, phi: np.ndarray, chords: np.ndar
     return own + 1j * (z[-1] - z[1:])
 
 
-def shoot(pose, target, v: float, r: float, durations: np.ndarray, guess: np.ndarray, iterations: int = 20):
+def shoot(pose: Sequence[float], target: Sequence[float], v: float, r: float, durations: np.ndarray, guess: np.ndarray,
+          iterations: int = 20) -> Tuple[np.ndarray, float]:
     """Commands (m,) in [-1, 1] for the next m steps that end as close as possible to ``target``.
 
     Projected Gauss-Newton with minimum-norm steps on three residuals (x, y, and ``r``

@@ -34,7 +34,7 @@ def graded_success(info: Dict[str, Any], radii: np.ndarray) -> Dict[str, bool]:
     return {str(tol): bool(np.all(pos <= tol * radii) and np.all(head <= tol)) for tol in SUCCESS_TOLERANCES}
 
 
-def run_episode(env, policy, seed: Optional[int] = None) -> Dict[str, Any]:
+def run_episode(env: Any, policy: Policy, seed: Optional[int] = None) -> Dict[str, Any]:
     """Fly one episode; returns the final info (shared by all agents)."""
     observations, _ = env.reset(seed=seed)
     if hasattr(policy, "reset"):

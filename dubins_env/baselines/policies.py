@@ -36,10 +36,10 @@ class Policy:
 
     name = "policy"
 
-    def reset(self, env) -> None:  # noqa: B027 - optional hook
+    def reset(self, env: Any) -> None:  # noqa: B027 - optional hook
         """Called once per episode after ``env.reset``."""
 
-    def act(self, env, observations: Dict[str, Any]) -> Dict[str, Any]:
+    def act(self, env: Any, observations: Dict[str, Any]) -> Dict[str, Any]:
         raise NotImplementedError
 
 
@@ -49,19 +49,45 @@ class EnvView:
     ``speeds``, ``radii``, ``dt``, ``time``, ``arrival_time``, ``remaining_durations()``);
     its agents are the vehicle indices."""
 
-    def __init__(self, envs, e: int) -> None:
+    def __init__(self, envs: Any, e: int) -> None:
         self._task, self._fleet, self.e, self.config = envs.task, envs.task.fleet, int(e), envs.config
         self.possible_agents = self.agents = list(range(envs.config.n_agents))
 
-    poses = property(lambda self: self._fleet.poses[self.e])
-    slots = property(lambda self: self._fleet.slots[self.e])
-    speeds = property(lambda self: self._fleet.speeds[self.e])
-    radii = property(lambda self: self._fleet.radii[self.e])
-    dt = property(lambda self: self._fleet.dt)
-    time = property(lambda self: float(self._fleet.time[self.e]))
-    arrival_time = property(lambda self: float(self._fleet.arrival_time[self.e]))
-    steps = property(lambda self: int(self._fleet.steps[self.e]))
-    separated_plan = property(lambda self: self._task.plans[self.e])
+    @property
+    def poses(self) -> np.ndarray:
+        return self._fleet.poses[self.e]
+
+    @property
+    def slots(self) -> np.ndarray:
+        return self._fleet.slots[self.e]
+
+    @property
+    def speeds(self) -> np.ndarray:
+        return self._fleet.speeds[self.e]
+
+    @property
+    def radii(self) -> np.ndarray:
+        return self._fleet.radii[self.e]
+
+    @property
+    def dt(self) -> float:
+        return self._fleet.dt
+
+    @property
+    def time(self) -> float:
+        return float(self._fleet.time[self.e])
+
+    @property
+    def arrival_time(self) -> float:
+        return float(self._fleet.arrival_time[self.e])
+
+    @property
+    def steps(self) -> int:
+        return int(self._fleet.steps[self.e])
+
+    @property
+    def separated_plan(self) -> Any:
+        return self._task.plans[self.e]
 
     def remaining_durations(self) -> np.ndarray:
         return self._fleet.remaining_durations(self.e)
@@ -79,7 +105,7 @@ class _PerEnv(Policy):
     returning a ``(num_envs, N)`` action array. An env that autoresets (its step count went
     back) is reset in the policy at the next ``act``."""
 
-    def reset(self, env) -> None:
+    def reset(self, env: Any) -> None:
         if not _is_vector(env):
             self._reset_one(env)
             return
@@ -87,7 +113,7 @@ class _PerEnv(Policy):
         self._reset_many(self._views)
         self._seen = np.array([view.steps for view in self._views])
 
-    def act(self, env, observations):
+    def act(self, env: Any, observations: Any) -> Any:  # a dict per agent, or an array (num_envs, N)
         if not _is_vector(env):
             return {agent: np.array([self._act_one(env, env.possible_agents.index(agent))], dtype=np.float32)
                     for agent in env.agents}
@@ -167,7 +193,7 @@ class OraclePolicy(_PerEnv):
         self.plans: Any = {}  # vehicle index -> the path planned at reset (a list of those for a vector env)
         self.min_separation: Any = None  # the planned closest approach (a list for a vector env), when deconflicted
 
-    def separation(self, env) -> float:
+    def separation(self, env: Any) -> float:
         """The distance this oracle keeps between the vehicles of ``env`` (0: none)."""
         if not self.deconflict or len(env.possible_agents) < 2:
             return 0.0
@@ -187,7 +213,7 @@ class OraclePolicy(_PerEnv):
                 return {i: self.plan(env, i) for i in range(n)}, None
         return dict(enumerate(plan.paths)), plan.min_separation
 
-    def plan(self, env, i: int) -> Path:
+    def plan(self, env: Any, i: int) -> Path:
         """A path from vehicle ``i``'s pose to its slot of (the nearest feasible to) the remaining length."""
         return self._remaining(env, i, elongate)
 
@@ -332,7 +358,7 @@ class RandomPolicy(Policy):
         self.seed = seed
         self._episode = 0
 
-    def reset(self, env) -> None:
+    def reset(self, env: Any) -> None:
         if _is_vector(env):
             env.action_space.seed(None if self.seed is None else self.seed + 1000 * self._episode)
         else:
@@ -340,7 +366,7 @@ class RandomPolicy(Policy):
                 env.action_space(agent).seed(None if self.seed is None else self.seed + 1000 * self._episode + k)
         self._episode += 1
 
-    def act(self, env, observations):
+    def act(self, env: Any, observations: Dict[str, Any]) -> Dict[str, Any]:
         if _is_vector(env):
             return env.action_space.sample()
         return {agent: env.action_space(agent).sample() for agent in env.agents}

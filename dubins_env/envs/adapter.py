@@ -81,7 +81,7 @@ class SingleEnvAdapter:
         return self.task.fleet.remaining_durations(0)
 
     @property
-    def separated_plan(self):
+    def separated_plan(self) -> Any:
         """The :class:`planners.Schedule` this episode's ``T`` came from with
         ``arrival_time="separated"`` (paths kept apart, or as far apart as found), else None."""
         return self.task.plans[0]
@@ -129,7 +129,7 @@ class SingleEnvAdapter:
         if self._renderer is not None:
             self._renderer.set_planned_paths(paths)
 
-    def render(self):
+    def render(self) -> Optional[np.ndarray]:
         if self._renderer is None:
             return None
         f = self.task.fleet

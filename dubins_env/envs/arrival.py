@@ -36,7 +36,7 @@ Other arguments: ``dt`` (0.05), ``speed`` (1.0), ``radius`` (1.0), ``max_cycles`
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Optional, Tuple
 
 import gymnasium as gym
 import numpy as np
@@ -106,7 +106,8 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
                 return start, goal, length, fs
         raise ValueError("no start/goal pair with a gap was found in start_region")  # pragma: no cover
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+              ) -> Tuple[np.ndarray, Dict[str, Any]]:
         options = checks.options(options, "keys starts, slots, arrival_time")
         seed = checks.seed(seed)
         mode = check_arrival_time(options.pop("arrival_time", self.arrival_mode), ARRIVAL_MODES)
@@ -130,7 +131,7 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
         info["length_drawn"] = self.length_drawn
         return info
 
-    def step(self, action):
+    def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         if self.task.done[0]:
             raise ValueError("step() called on a finished episode; call reset() first")
         try:

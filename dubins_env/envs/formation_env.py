@@ -19,7 +19,7 @@ full rules and arguments), seen by a single-agent algorithm that controls every 
 
 from __future__ import annotations
 
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Optional, Tuple
 
 import gymnasium as gym
 import numpy as np
@@ -39,7 +39,8 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
         self.observation_space = self.config.fleet_observation_space()
         self.action_space = self.config.fleet_action_space()
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+              ) -> Tuple[np.ndarray, Dict[str, Any]]:
         seed = checks.seed(seed)
 
         def begin():
@@ -54,7 +55,7 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
         info["agent_rewards"] = agent_rewards
         return info
 
-    def step(self, action):
+    def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         if self.task.done[0]:
             raise ValueError("step() called on a finished episode; call reset() first")
         try:

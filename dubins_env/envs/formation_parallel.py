@@ -126,7 +126,7 @@ None); and
 
 from __future__ import annotations
 
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
 from gymnasium import spaces
@@ -185,7 +185,8 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
     def action_space(self, agent: str) -> spaces.Space:
         return self._action_spaces[agent]
 
-    def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
+    def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+              ) -> Tuple[Dict[str, np.ndarray], Dict[str, Dict[str, Any]]]:
         seed = checks.seed(seed)
 
         def begin():
@@ -229,7 +230,8 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
             raise ValueError(f"actions must be numbers; got {actions!r}")
         return values.reshape(1, -1)
 
-    def step(self, actions: Dict[str, Any]):
+    def step(self, actions: Dict[str, Any]) -> Tuple[Dict[str, np.ndarray], Dict[str, float], Dict[str, bool],
+                                                      Dict[str, bool], Dict[str, Dict[str, Any]]]:
         if not self.agents:
             raise ValueError("step() called on a finished episode; call reset() first")
         raw = self._action_array(actions)

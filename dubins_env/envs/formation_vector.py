@@ -45,7 +45,7 @@ stepping is unchanged.
 
 from __future__ import annotations
 
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
@@ -111,7 +111,7 @@ class FormationVectorEnv(VectorEnv):
         self._all = np.arange(self.num_envs)
         self.render_mode = None
 
-    def reset(self, *, seed=None, options: Optional[Dict[str, Any]] = None):
+    def reset(self, *, seed: Any = None, options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
         """Reset every env, or with ``options={"reset_mask": mask}`` only the masked ones.
 
         ``seed``: None (keep each env's generator), an int (env ``i`` is seeded with
@@ -143,7 +143,7 @@ class FormationVectorEnv(VectorEnv):
         only = None if mask is self._ones else mask  # as Gymnasium: a masked reset informs of the reset envs
         return self._observe(), self._info(np.zeros((self.num_envs, self.config.n_agents)), final, only=only)
 
-    def step(self, actions):
+    def step(self, actions: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         actions = np.asarray(actions)
         expected = (self.num_envs, self.config.n_agents)
         if actions.shape != expected:

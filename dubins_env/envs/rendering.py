@@ -69,8 +69,8 @@ class Renderer:
         c, s = math.cos(th), math.sin(th)
         return [self._to_screen(x + scale * (c * a - s * b), y + scale * (s * a + c * b)) for a, b in pts]
 
-    def draw(self, poses, slots, obstacles, collision_radius: float, time: float, time_to_go: float,
-             text: Optional[str] = None):
+    def draw(self, poses: np.ndarray, slots: np.ndarray, obstacles: Sequence[np.ndarray], collision_radius: float,
+             time: float, time_to_go: float, text: Optional[str] = None) -> Optional[np.ndarray]:
         import pygame  # lazy: only rendering needs it
 
         if self._screen is None:

@@ -317,7 +317,7 @@ class BenchMARLPolicy(Policy):
                    discrete=env.discrete, deterministic=deterministic, name=name, normalization=normalization,
                    obs_dim=env.envs.config.obs_dim)
 
-    def act(self, env, observations: Dict[str, np.ndarray]) -> Dict[str, Any]:
+    def act(self, env: Any, observations: Dict[str, np.ndarray]) -> Dict[str, Any]:
         import torch
         from tensordict import TensorDict
         from torchrl.envs.utils import ExplorationType, set_exploration_type

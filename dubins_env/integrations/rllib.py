@@ -35,7 +35,7 @@ class RLlibPolicy(Policy):
         self.module, self.deterministic, self.name = module, deterministic, name
         self._dist = module.get_inference_action_dist_cls()
 
-    def act(self, env, observations: Dict[str, np.ndarray]) -> Dict[str, Any]:
+    def act(self, env: Any, observations: Dict[str, np.ndarray]) -> Dict[str, Any]:
         import torch
 
         agents = list(observations)

@@ -9,7 +9,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Sequence
 
 import numpy as np
 
@@ -29,7 +29,7 @@ class SB3Policy(Policy):
         self.model, self.deterministic, self.name = model, deterministic, name
         self.normalizer = normalizer
 
-    def act(self, env, observations: Dict[str, np.ndarray]) -> Dict[str, Any]:
+    def act(self, env: Any, observations: Dict[str, np.ndarray]) -> Dict[str, Any]:
         agents = list(observations)
         obs = np.stack([observations[a] for a in agents])
         if self.normalizer is not None:
@@ -38,7 +38,7 @@ class SB3Policy(Policy):
         return {a: actions[k] for k, a in enumerate(agents)}
 
 
-def vehicle_vec_env(vector_env):
+def vehicle_vec_env(vector_env: Any) -> Any:
     """A FormationVectorEnv as an SB3 ``VecEnv`` with one entry per vehicle (SB3 imported here)."""
     from stable_baselines3.common.vec_env import VecEnv
 
@@ -102,7 +102,7 @@ def vehicle_vec_env(vector_env):
     return VehicleVecEnv(vector_env)
 
 
-def learning_curve_callback():
+def learning_curve_callback() -> Any:
     """An SB3 callback that records ``(timesteps, episode return)`` of every finished episode
     (needs a ``Monitor``/``VecMonitor`` underneath); the rows are in ``callback.rows``."""
     from stable_baselines3.common.callbacks import BaseCallback
@@ -121,7 +121,7 @@ def learning_curve_callback():
     return LearningCurve()
 
 
-def save_curve(rows, csv_path: str, png_path: str, title: str) -> None:
+def save_curve(rows: Sequence[tuple], csv_path: str, png_path: str, title: str) -> None:
     """Write the learning curve as CSV (timesteps, episode_return) and as a PNG."""
     with open(csv_path, "w") as fh:
         fh.write("timesteps,episode_return\n")

@@ -24,7 +24,7 @@ from planners.pose import real_array
 from .grid import bin_cells
 
 
-def check_obstacles(obstacles) -> List[np.ndarray]:
+def check_obstacles(obstacles: Any) -> List[np.ndarray]:
     """Validate obstacles: a sequence of polygons, each an (M >= 3, 2) array of finite vertices."""
     if obstacles is None:
         return []
@@ -67,7 +67,7 @@ class ObstacleWorld:
         self.probe_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self.probe = pymunk.Circle(self.probe_body, radius)
 
-    def touching(self, position) -> List[int]:
+    def touching(self, position: Sequence[float]) -> List[int]:
         """The obstacles a disc at ``position`` (x, y) touches (shape_query reports only
         shapes that really touch: Shape.shapes_collide fails on a near miss)."""
         self.probe_body.position = (float(position[0]), float(position[1]))
@@ -121,7 +121,7 @@ class Collisions:
         self.counts = np.zeros(num_envs, dtype=np.int64)
         self.hits = np.zeros((num_envs, self.n_agents)) if track_hits else None
 
-    def reset(self, env) -> None:
+    def reset(self, env: Any) -> None:
         """A new episode in ``env`` (an index, or an index array of envs): nothing touching,
         and a check due."""
         if np.count_nonzero(self.touching[env]):

@@ -10,6 +10,7 @@ rounding whatever ``dt`` is. Headings are kept wrapped to ``[-pi, pi)``.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -46,7 +47,7 @@ class Fleet:
     """
 
     def __init__(self, num_envs: int, n_agents: int, dt: float, pos_tol: float, heading_tol: float,
-                 speeds=1.0, radii=1.0):
+                 speeds: Any = 1.0, radii: Any = 1.0):
         self.num_envs, self.n_agents = int(num_envs), int(n_agents)
         shape = (self.num_envs, self.n_agents)
         self.dt = float(dt)
@@ -69,7 +70,7 @@ class Fleet:
         self._slot_z = np.zeros(shape, dtype=complex)
         self._slot_ih = np.full(shape, 1j)
 
-    def place_slots(self, env, slots: np.ndarray) -> None:
+    def place_slots(self, env: Any, slots: np.ndarray) -> None:
         """Give env ``env`` its slots (N, 3) for the episode (or envs ``env``, an index
         array, theirs, (len(env), N, 3))."""
         self.slots[env] = slots
@@ -77,7 +78,7 @@ class Fleet:
         self._slot_z[env] = s[..., 0] + 1j * s[..., 1]
         self._slot_ih[env] = 1j * np.exp(-1j * s[..., 2])
 
-    def start_episode(self, env, arrival_time, total_steps) -> None:
+    def start_episode(self, env: Any, arrival_time: Any, total_steps: Any) -> None:
         """Time 0 of an episode of ``total_steps`` (``step_count(arrival_time, dt)``) steps
         (``env`` an index, or an index array with arrays of the other two)."""
         self.arrival_time[env] = arrival_time
@@ -102,7 +103,7 @@ class Fleet:
         """The durations of every step left in env ``env``'s episode (what the env will fly)."""
         return step_durations(float(self.arrival_time[env]), self.dt, int(self.steps[env]))
 
-    def integrate(self, commands: np.ndarray, durations: np.ndarray, envs=slice(None)) -> None:
+    def integrate(self, commands: np.ndarray, durations: np.ndarray, envs: Any = slice(None)) -> None:
         """Fly every vehicle of ``envs`` for ``durations`` (E,) with ``commands`` (E, N) in [-1, 1]."""
         poses = self.poses[envs]  # a view when envs is a slice
         dur = durations[:, None]
@@ -115,13 +116,13 @@ class Fleet:
         self.steps[envs] += 1
         self.time[envs] = self.steps[envs] * self.dt  # counted, not summed: no drift, no sliver steps
 
-    def slot_errors(self, envs=slice(None)) -> tuple:
+    def slot_errors(self, envs: Any = slice(None)) -> tuple:
         """``(position_error, heading_error)``, each (E, N): distance to the slot and the
         absolute wrapped heading difference."""
         d = self.poses[envs] - self.slots[envs]
         return np.hypot(d[..., 0], d[..., 1]), np.abs(wrap(d[..., 2]))
 
-    def record_arrivals(self, envs=slice(None)) -> None:
+    def record_arrivals(self, envs: Any = slice(None)) -> None:
         """Stamp the current time on vehicles that are within tolerance for the first time."""
         poses, slots = self.poses[envs], self.slots[envs]
         if poses.size < SMALL:
@@ -144,12 +145,12 @@ class Fleet:
             self.arrived[rows, i[new]] = True
             np.add.at(self._arrived_count, rows, 1)
 
-    def reset_arrivals(self, env) -> None:
+    def reset_arrivals(self, env: Any) -> None:
         self.arrived[env] = False
         self.first_arrival[env] = NOT_YET
         self._arrived_count[env] = 0
 
-    def scores(self, envs=slice(None)) -> dict:
+    def scores(self, envs: Any = slice(None)) -> dict:
         """Formation scores of ``envs`` at the current time (meant for t = T), arrays over envs.
 
         (E,): ``formation_error``, the RMS over vehicles of the distance to the slot;
@@ -171,7 +172,7 @@ class Fleet:
             "heading_errors": head,
         }
 
-    def arrivals(self, envs=slice(None)) -> dict:
+    def arrivals(self, envs: Any = slice(None)) -> dict:
         """The arrival record so far, new arrays: ``arrived`` and ``arrival_times`` (E, N; the
         first step-end time within tolerance, ``NOT_YET`` where not arrived), ``all_arrived``
         (E,) and ``arrival_spread`` (E,; max - min of the arrival times once every vehicle has

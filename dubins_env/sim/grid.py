@@ -4,10 +4,13 @@ share."""
 
 from __future__ import annotations
 
+from typing import Any, Tuple
+
 import numpy as np
 
 
-def bin_cells(x: np.ndarray, y: np.ndarray, x0, y0, side, ring: int):
+def bin_cells(x: np.ndarray, y: np.ndarray, x0: Any, y0: Any, side: Any, ring: int
+              ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Square cells for the positions ``x, y`` (E, N) of E fleets: env ``e``'s cells have
     side ``side[e]`` from the corner ``(x0[e], y0[e])`` (each (E, 1), or numbers), with
     ``ring`` empty cells around its fleet, so that a vehicle's neighbouring cells exist.

@@ -162,8 +162,8 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
     if not side > 0.0:  # every vehicle on one point
         return _nearest_dense(z[None], k, block)[:, 0]
     # at most about 7 N / per_cell cells (side is chosen so), in a ring of two empty cells
-    key, order, starts, rows = bin_cells(x[None], y[None], x0, y0, side, 2)
-    rows = int(rows[0])
+    key, order, starts, rows_per_env = bin_cells(x[None], y[None], x0, y0, side, 2)
+    rows = int(rows_per_env[0])
     # the cells (cx + dx, cy - 1 .. cy + 1) are consecutive keys: one run of order each
     first = key[None, :] + (np.arange(-1, 2) * rows - 1)[:, None]  # (3, N)
     found = np.empty((k, n), dtype=np.intp)

@@ -7,7 +7,7 @@ environments x vehicles, in :attr:`FormationTask.fleet`.
 
 from __future__ import annotations
 
-from typing import Any, Dict, NamedTuple, Optional, Sequence, Union
+from typing import Any, Dict, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -78,7 +78,7 @@ class FormationTask:
 
     # -- episodes ---------------------------------------------------------------------------
 
-    def reset(self, env: int, rng: np.random.Generator, starts=None, slots=None, arrival_time=None,
+    def reset(self, env: int, rng: np.random.Generator, starts: Any = None, slots: Any = None, arrival_time: Any = None,
               sets: Optional[list] = None) -> None:
         """Start a new episode in ``env``; ``starts``, ``slots`` (N, 3), ``arrival_time``
         override the config; ``sets`` are the vehicles' feasible sets of lengths when the
@@ -233,7 +233,8 @@ class FormationTask:
             raise ValueError(f"actions must be finite turn commands in [-1, 1]; got {actions!r}")
         return np.minimum(np.maximum(a, -1.0, out=a), 1.0, out=a)
 
-    def step(self, actions: np.ndarray, envs: Optional[np.ndarray] = None, commands: Optional[np.ndarray] = None):
+    def step(self, actions: np.ndarray, envs: Optional[np.ndarray] = None, commands: Optional[np.ndarray] = None
+             ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Step ``envs`` (default: all not done) with raw ``actions`` (len(envs), N), or with
         ``commands``, what :meth:`commands` made of them, when the caller has it.
 
@@ -278,7 +279,7 @@ class FormationTask:
 
     # -- observations and info --------------------------------------------------------------
 
-    def observe(self, envs=slice(None)) -> np.ndarray:
+    def observe(self, envs: Any = slice(None)) -> np.ndarray:
         """Observations (E, N, obs_dim) float32, a new array; the layout is documented in the env modules."""
         cfg, f = self.config, self.fleet
         out = self._obs  # speed and radius columns were filled once; the rest is written here
@@ -295,7 +296,7 @@ class FormationTask:
             out[..., at.feasibility] = np.clip(np.nan_to_num(rel, posinf=FEATURE_CAP), -FEATURE_CAP, FEATURE_CAP)
         return out[envs].copy()
 
-    def state(self, envs=slice(None)) -> np.ndarray:
+    def state(self, envs: Any = slice(None)) -> np.ndarray:
         """The global state of ``envs``, (E, state_dim) float32, a new array: per vehicle (in
         index order) its world-frame ``x, y, sin theta, cos theta``, its slot's ``x, y, sin,
         cos``, its speed and radius; then the time to go ``T - t``."""

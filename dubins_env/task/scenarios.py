@@ -9,14 +9,16 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Optional, Sequence, Tuple, Union
+from typing import Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from planners.intervals import earliest_common, scale
 from planners.paper import CASES
 from planners.pose import is_real
-from planners.schedule import schedule_apart
+from planners.batch import FeasibleBatch
+from planners.feasible import FeasibleLengths
+from planners.schedule import Schedule, schedule_apart
 
 PAPER_SCENARIOS = {"paper-A": "A", "paper-B": "B", "paper-C": "C"}
 SCENARIOS = ("random",) + tuple(PAPER_SCENARIOS)
@@ -123,7 +125,8 @@ def planned_separation(collision_radius: float, margin: float = SEPARATION_MARGI
     return 2.0 * float(collision_radius) + float(margin) if collision_radius > 0 else 0.0
 
 
-def separated_plan(starts, slots, speeds, radii, separation: float, lower: Optional[float] = None):
+def separated_plan(starts: np.ndarray, slots: np.ndarray, speeds: np.ndarray, radii: np.ndarray, separation: float,
+                   lower: Optional[float] = None) -> Schedule:
     """:func:`planners.schedule_arrival` kept ``separation`` apart from time ``lower`` on;
     when no plan up to its horizon keeps the fleet apart, the best one found (its
     ``min_separation`` then falls short of ``separation``)."""
@@ -131,7 +134,7 @@ def separated_plan(starts, slots, speeds, radii, separation: float, lower: Optio
     return schedule_apart(starts, slots, speeds, radii, window=window, separation=separation)
 
 
-def check_arrival_time(spec, modes: Sequence[str] = FLEET_ARRIVAL_MODES) -> Union[str, float]:
+def check_arrival_time(spec: Any, modes: Sequence[str] = FLEET_ARRIVAL_MODES) -> Union[str, float]:
     """``spec`` checked once, for every env: one of ``modes`` (the fleets' ``"min"`` and
     ``"separated"``; Arrival-v0 has ``"min"``, ``"random"`` and ``"gap"``), or a positive
     finite number (returned as a float). Bools, strings of digits and everything else are
@@ -181,7 +184,8 @@ def _earliest_in_all(low: np.ndarray, high: np.ndarray, second: np.ndarray, lowe
     return np.where(inside & (cands >= lower[:, None]), cands, np.inf).min(axis=1)
 
 
-def resolve_arrival_times(spec: Union[str, float], slack: float, feasible, speeds: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+def resolve_arrival_times(spec: Union[str, float], slack: float, feasible: FeasibleBatch,
+                          speeds: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """:func:`resolve_arrival_time` for E fleets at once, the same times to the bit:
     ``feasible`` is a :class:`planners.batch.FeasibleBatch` of E * N sets (fleet by fleet),
     ``speeds`` (E, N). Returns ``(T, T_min)``, each (E,)."""
@@ -198,7 +202,7 @@ def resolve_arrival_times(spec: Union[str, float], slack: float, feasible, speed
     return t, t_min
 
 
-def draw_length(mode: str, fs, rng: np.random.Generator, max_extra: float) -> Optional[float]:
+def draw_length(mode: str, fs: FeasibleLengths, rng: np.random.Generator, max_extra: float) -> Optional[float]:
     """The length Arrival-v0 flies for ``mode`` and the pair's feasible set ``fs``: ``"min"``
     its ``lm``; ``"random"`` uniform over the feasible lengths in ``[lm, lm + max_extra]``;
     ``"gap"`` uniform in the gap ``(l1, l2)``, or None when the pair has none."""
