@@ -276,3 +276,28 @@ def test_obstacles_may_have_different_numbers_of_vertices():
     while env.agents:
         _, _, _, _, infos = env.step({a: np.zeros(1) for a in env.agents})
     assert infos["vehicle_0"]["collisions"] == 1  # through the triangle
+
+
+def test_the_collisions_object_keeps_the_episode_counts_and_each_vehicles_hits():
+    from dubins_env.sim.collisions import Collisions
+
+    box = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    contacts = Collisions(2, 3, 0.25, [box], np.array([1.0, 1.0]), track_hits=True)
+    positions = np.array([[[5.0, 5.0], [5.4, 5.0], [-3.0, 0.0]], [[-9.0, 0.0], [9.0, 0.0], [0.0, 9.0]]])
+    contacts.reset(np.array([0, 1]))
+    # contacts at the start of an episode are not counted
+    assert list(contacts.began(positions, np.array([0, 1]), count=False)) == [1, 0]
+    assert contacts.counts.tolist() == [0, 0] and not contacts.hits.any()
+    positions[0, 0] = (5.0, -5.0)  # the pair parts
+    positions[0, 2] = (-0.1, 0.5)  # vehicle 2 touches the box
+    positions[1, 0] = positions[1, 1] = (3.0, 3.0)  # env 1: vehicles 0 and 1 meet
+    assert list(contacts.began(positions, np.array([0, 1]), np.array([20.0, 20.0]))) == [1, 1]  # long enough to meet
+    assert contacts.counts.tolist() == [1, 1]
+    assert contacts.hits.tolist() == [[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]]  # an obstacle contact hits one vehicle
+    # the next check holds only what began in it; the counts go on
+    positions[0, 0] = (5.4, 5.0)  # vehicles 0 and 1 meet again
+    assert list(contacts.began(positions, np.array([0]), np.array([20.0]))) == [1]
+    assert contacts.counts.tolist() == [2, 1] and contacts.hits[0].tolist() == [1.0, 1.0, 0.0]
+    contacts.reset(0)
+    assert contacts.counts.tolist() == [0, 1] and not contacts.hits[0].any()
+    assert Collisions(1, 2, 0.25, [], np.array([1.0])).hits is None  # not tracked unless asked
