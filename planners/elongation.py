@@ -33,8 +33,8 @@ from .constants import LENGTH_TOL, TWO_PI
 from .dubins import build_path
 from .errors import InfeasibleLengthError
 from .feasible import Analysis, FeasibleLengths, _analyse
-from .kinematics import arc_step
-from .path import Path, Segment, advance
+from .kinematics import advance, arc_step
+from .path import Path, Segment
 from .pose import Pose, check_length
 from .verify import verify_path
 from .words import LABELS, SNAP, canonical_goal, relative, word_params

@@ -12,8 +12,8 @@ from typing import Any, Iterable, Mapping, NamedTuple, Sequence, Union
 
 import numpy as np
 
-from .kinematics import advance, arc_step
-from .pose import Pose, as_pose, check_radius, is_real, real_array, wrap_angle
+from .kinematics import advance, arc_step, straight_step, wrap_angle, wrap_exact
+from .pose import Pose, as_pose, check_radius, is_real, real_array
 
 KINDS = ("L", "S", "R")
 MAX_SAMPLES = 100_000_000  # poses one sample() call may return (24 bytes each)
@@ -124,7 +124,7 @@ class Path:
 
     @property
     def end(self) -> Pose:
-        """The pose at the end of the path (heading wrapped to ``[-pi, pi]``, except for an
+        """The pose at the end of the path (heading wrapped to ``[-pi, pi)``, except for an
         empty path, whose end is its start as given)."""
         return self._knots()[1][-1]
 
@@ -156,14 +156,12 @@ class Path:
                     continue
                 x0, y0, th0 = knots[i]
                 u = arr[mask] - offsets[i]
-                if seg.kind == "S":
-                    out[mask, 0] = x0 + u * math.cos(th0)
-                    out[mask, 1] = y0 + u * math.sin(th0)
-                    out[mask, 2] = th0
+                if seg.kind == "S":  # not arc_step at half 0: its chord is u only to rounding
+                    out[mask, 0], out[mask, 1], out[mask, 2] = straight_step(x0, y0, th0, u)
                 else:
                     half = (0.5 if seg.kind == "L" else -0.5) * u / seg.radius
                     out[mask, 0], out[mask, 1], out[mask, 2] = arc_step(x0, y0, th0, u, half)
-        out[:, 2] = [wrap_angle(v) for v in out[:, 2]]  # the same wrap as `end`
+        out[:, 2] = wrap_exact(out[:, 2])  # the same wrap as `end`, to the bit
         if scalar:
             return Pose(float(out[0, 0]), float(out[0, 1]), float(out[0, 2]))
         return out

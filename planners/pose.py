@@ -7,8 +7,6 @@ import numbers
 import reprlib
 from typing import NamedTuple, Sequence
 
-from .constants import TWO_PI
-
 MAX_COORD = 1e100  # |x|, |y| of a pose: their squares stay far from overflow
 MAX_HEADING = 1e4  # |theta| in radians: beyond it float64 resolves the heading to worse than 2e-12
 RADIUS_RANGE = (1e-100, 1e100)  # turning radii the closed forms evaluate without under- or overflow
@@ -24,11 +22,6 @@ class Pose(NamedTuple):
     x: float
     y: float
     theta: float
-
-
-def wrap_angle(theta: float) -> float:
-    """Return ``theta`` wrapped to ``[-pi, pi]`` (exactly, by IEEE remainder)."""
-    return math.remainder(theta, TWO_PI)
 
 
 NOT_A_POSE = (str, bytes, bytearray, dict, set, frozenset)

@@ -16,7 +16,7 @@ import pytest
 
 from planners import batch, elongate, feasible_lengths, verify_path
 from planners.elongation import SLIVER
-from planners.path import advance
+from planners.kinematics import advance
 from planners.words import SNAP, relative, word_params
 
 TWO_PI = 2.0 * math.pi
