@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from planners import assign_slots, batch, elongate, feasible_lengths, schedule_arrival, shortest_length, shortest_path
+from planners import assign_slots, batch, batch_elongation, elongate, feasible_lengths, schedule_arrival, shortest_length, shortest_path
 
 
 def rate(func, items, repeat: int = 3) -> float:
@@ -141,13 +141,13 @@ def main() -> None:
     mixed = np.where(fb.contains(mixed), mixed, np.where(np.isfinite(fb.second_lo), fb.second_lo, fb.lm))
     for name, lens in (("closed-form lengths", loop_len), ("any feasible lengths", mixed)):
         t0 = time.perf_counter()
-        batch.elongate(bs[:ne], bg[:ne], lens)
+        batch_elongation.elongate(bs[:ne], bg[:ne], lens)
         fast = ne / (time.perf_counter() - t0)
         t0 = time.perf_counter()
         for i in range(ne):
             elongate(bs[i], bg[i], lens[i])
         slow = ne / (time.perf_counter() - t0)
-        print(f"batch.elongate, {ne} pairs, {name}: {fast:,.0f} paths/s (scalar loop {slow:,.0f} paths/s)")
+        print(f"batch_elongation.elongate, {ne} pairs, {name}: {fast:,.0f} paths/s (scalar loop {slow:,.0f} paths/s)")
     print(f"{len(pairs)} random scalar queries (elongate: {len(with_length)}), {nb} batched, poses in [-5, 5]^2, radius 1")
     if peer:
         print("OMPL DubinsStateSpace.distance, timed two ways on the batched queries:")

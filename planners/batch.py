@@ -101,7 +101,13 @@ if hasattr(os, "register_at_fork"):
     os.register_at_fork(after_in_child=_forget_pool)
 
 
-def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+def as_queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A batch's input checked: ``(starts, goals, radius)`` as float arrays of shapes
+    ``(M, 3)``, ``(M, 3)`` and ``(M,)`` (a number is repeated; arrays that already are float
+    are not copied). Raises ``ValueError`` for other shapes, for anything but real numbers,
+    for non-finite poses, headings beyond ``MAX_HEADING`` (radians), coordinates beyond
+    ``MAX_COORD`` (distance units, and turning radii) and radii outside ``RADIUS_RANGE``:
+    the checks of the scalar API's poses and radii."""
     s = real_array(starts, "starts", copy=False)
     g = real_array(goals, "goals", copy=False)
     if s.ndim != 2 or s.shape[1] != 3 or g.shape != s.shape:
@@ -495,9 +501,13 @@ def _all_words(f: _Frame):
     return t, p, q, lengths
 
 
-def _words(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> list:
-    """The eight candidates for goals ``(X, Y, b)`` (as :func:`relative` gives them) as a
-    list of ``(t, p, q)`` arrays, NaN where a word does not exist."""
+def words(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> list:
+    """The eight candidates of ``LABELS`` for goals ``(X, Y, b)`` (M,) in the starts' frames
+    at unit radius, as :func:`relative` gives them: a list of eight ``(t, p, q)`` tuples of
+    (M,) arrays (arc angles in radians, a straight in radii: the word's length is ``t + p
+    + q`` radii), NaN where a word does not exist. The batched
+    :func:`planners.words.word_params` (snapped: for an unsnapped family of goals it only
+    locates the cells of a root, as :mod:`planners.elongation` uses it)."""
     sb, cb = np.sin(b), np.cos(b)
     vx, vy, d = _offsets(X, Y, sb, cb)
     ahead = _ahead(X, Y, b)
@@ -572,11 +582,37 @@ def _pick(idx: np.ndarray, *arrays: np.ndarray) -> list:
     return [a.ravel().take(flat) for a in arrays]
 
 
+class ShortestWords(NamedTuple):
+    """The shortest word of each of M queries, at unit radius: ``index`` (M,) into
+    ``LABELS`` (the scalar tie-break: fewest non-zero segments, then ``LABELS`` order),
+    ``length`` (M,) in radii, and the word's ``t``, ``p``, ``q`` (M,): arc angles in
+    radians, a CSC's straight in radii."""
+
+    index: np.ndarray
+    length: np.ndarray
+    t: np.ndarray
+    p: np.ndarray
+    q: np.ndarray
+
+
+def shortest_words(starts, goals, radius=1.0) -> ShortestWords:
+    """The shortest word of every query with its arcs (:class:`ShortestWords`): the batched
+    ``planners.dubins.best(candidates(...))``, every word computed (a CCC word counts only
+    with a major middle arc). In one call, not split into blocks."""
+    s, g, r = as_queries(starts, goals, radius)
+    f = _frame(s, g, r)
+    t, p, q, contenders = _all_words(f)
+    _major(contenders[4:], p[4:], out=contenders[4:])
+    idx, lm = _best(f, contenders)
+    t, p, q = _pick(idx, t, p, q)
+    return ShortestWords(idx, lm, t, p, q)
+
+
 def shortest_lengths(starts, goals, radius=1.0, words: bool = False):
     """Shortest path lengths (M,) in distance units; with ``words=True`` also the candidate
     labels (M,) of the shortest paths (``"LSL"``, ..., ``"RLR-"``; the segments may include
     zero-length ones, as in :func:`planners.dubins_paths`)."""
-    s, g, r = _queries(starts, goals, radius)
+    s, g, r = as_queries(starts, goals, radius)
     lengths = np.empty(len(r))
     if not words:
         _map_chunks(_shortest_chunk, s, g, r, [lengths])
@@ -682,7 +718,7 @@ class FeasibleBatch(NamedTuple):
 
 def feasible_lengths(starts, goals, radius=1.0) -> FeasibleBatch:
     """Feasible length sets of M queries (see :func:`planners.feasible_lengths` for the theory)."""
-    s, g, r = _queries(starts, goals, radius)
+    s, g, r = as_queries(starts, goals, radius)
     m = len(r)
     out = FeasibleBatch(*(np.empty(m) for _ in range(3)), np.empty(m, dtype=np.int8), np.empty(m), np.empty(m), r.copy())
     _map_chunks(_feasible_chunk, s, g, r, out[:6])
@@ -741,55 +777,10 @@ def _feasible_chunk(s, g, r, out) -> None:
 
 
 def elongate(starts, goals, lengths, radius=1.0) -> list:
-    """Paths of exactly ``lengths[i]`` from ``starts[i]`` to ``goals[i]`` (a list of M
-    :class:`~planners.Path`), as :func:`planners.elongate` builds them.
+    """:func:`planners.batch_elongation.elongate` (paths of exactly ``lengths[i]``), under
+    its old name: kept only for ``dubins_env.policies``, which calls ``batch.elongate``;
+    to be removed once it calls the new module. The import is inside the function because
+    that module imports this one."""
+    from .batch_elongation import elongate as elongate_batch
 
-    The feasibility test and the choice of strategy are vectorised; the closed forms (the
-    shortest path itself, a stretched major arc of it, or the shortest path plus a stretched
-    loop) are then assembled directly, and only the remaining queries go through the scalar
-    :func:`planners.elongate` one by one. An infeasible length raises
-    :class:`~planners.InfeasibleLengthError` for the first such query, naming its index.
-    """
-    from .dubins import build_path
-    from .elongation import LENGTH_TOL, _with_loop, stretch
-    from .elongation import elongate as elongate_one
-    from .errors import InfeasibleLengthError
-    from .feasible import feasible_lengths as feasible_one
-    from .pose import Pose
-
-    s, g, r = _queries(starts, goals, radius)
-    want = real_array(lengths, "lengths")
-    if want.shape != (s.shape[0],) or not np.all(np.isfinite(want)) or np.any(want < 0):
-        raise ValueError(f"lengths must be {s.shape[0]} finite numbers >= 0")
-    fb = feasible_lengths(s, g, r)
-    bad = np.flatnonzero(~fb.contains(want))
-    if bad.size:
-        i = int(bad[0])
-        err = InfeasibleLengthError.for_length(float(want[i]), feasible_one(s[i], g[i], r[i]))
-        raise InfeasibleLengthError(f"query {i}: {err}", length=err.length, below=err.below, above=err.above,
-                                    feasible=err.feasible)
-    f = _frame(s, g, r)
-    t, p, q, contenders = _all_words(f)
-    _major(contenders[4:], p[4:], out=contenders[4:])
-    idx, lm = _best(f, contenders)
-    t, p, q = _pick(idx, t, p, q)
-    tol = LENGTH_TOL * np.maximum(want, r)
-    exact = np.abs(want - r * lm) <= tol
-    major = np.where(idx < 4, np.maximum(t, q), np.maximum(np.maximum(t, q), p)) >= np.pi - SNAP
-    looped = want >= r * (lm + TWO_PI) - tol
-    labels = np.asarray(LABELS)[idx]
-    out = []
-    for i in range(len(want)):
-        if exact[i] or major[i] or looped[i]:
-            start = Pose(float(s[i, 0]), float(s[i, 1]), float(s[i, 2]))
-            base = build_path(start, float(r[i]), labels[i][:3], (t[i], p[i], q[i]))
-            if exact[i]:
-                out.append(base)
-            elif major[i]:
-                out.append(stretch(base, max(float(want[i]) - base.length, 0.0)))
-            else:
-                loop = _with_loop(start, float(r[i]), base)
-                out.append(stretch(loop, max(float(want[i]) - loop.length, 0.0)))
-        else:
-            out.append(elongate_one(s[i], g[i], float(want[i]), float(r[i])))
-    return out
+    return elongate_batch(starts, goals, lengths, radius)

@@ -1,7 +1,8 @@
 """Paths of exactly a prescribed length between two poses.
 
 Strategies, tried in this order (each returns a path whose length is exact by
-construction or by a root verified to 1e-12):
+construction or by a root verified to 1e-12); 2 and 3 and the loop are the path surgery
+of :mod:`planners.surgery`, 4 is this module's own:
 
 1. the shortest path itself, for ``length == lm``;
 2. **stretch**: a path with an arc of at least pi (a major arc, or a full loop) has two
@@ -36,6 +37,7 @@ from .feasible import Analysis, FeasibleLengths, _analyse
 from .kinematics import advance, arc_step
 from .path import Path, Segment
 from .pose import Pose, check_length
+from .surgery import bump, bump_fits, stretch, stretchable, with_loop
 from .verify import verify_path
 from .words import LABELS, SNAP, canonical_goal, relative, word_params
 
@@ -43,105 +45,6 @@ from .words import LABELS, SNAP, canonical_goal, relative, word_params
 # at most SNAP away); near-coincident poses have first intervals a hair wider than SNAP
 SLIVER = 2.0 * SNAP
 _GRID = 64  # samples of the arc angle t in [0, 2*pi] per family
-
-
-def _arc_angle(seg: Segment) -> float:
-    return seg.length / seg.radius if seg.kind != "S" else 0.0
-
-
-def stretchable(path: Path) -> bool:
-    """True when the path has an arc of at least pi (to SNAP), so it can be stretched by any amount."""
-    return any(_arc_angle(seg) >= math.pi - SNAP for seg in path.segments)
-
-
-def stretch(path: Path, extra: float, where: float = 0.5) -> Path:
-    """``path`` lengthened by ``extra`` >= 0 by pulling a semicircle of its first major arc
-    out along two anti-parallel straights of length ``extra / 2`` each (an arc short of pi
-    by less than SNAP serves as the semicircle). ``where`` in [0, 1] places the semicircle
-    in the arc: at its start (0), in its middle (0.5, the default) or at its end (1)."""
-    for i, seg in enumerate(path.segments):
-        angle = _arc_angle(seg)
-        if angle >= math.pi - SNAP:
-            half_turn = min(math.pi * seg.radius, seg.length)  # an arc short of pi by < SNAP is the semicircle
-            side = where * (seg.length - half_turn)
-            half = 0.5 * extra
-            middle = (
-                Segment(seg.kind, side, seg.radius),
-                Segment("S", half, math.inf),
-                Segment(seg.kind, half_turn, seg.radius),
-                Segment("S", half, math.inf),
-                Segment(seg.kind, max(seg.length - side - half_turn, 0.0), seg.radius),  # not -1 ulp
-            )
-            segs = path.segments[:i] + middle + path.segments[i + 1 :]
-            return Path(path.start, path.radius, segs).simplified()
-    raise ValueError("the path has no arc of at least pi to stretch")
-
-
-def _phi_for_bump(extra: float, r: float) -> float:
-    """phi in [0, pi/2] with 4 r (phi - sin phi) = extra (monotone; bisection to full precision)."""
-    target = extra / (4.0 * r)
-    lo, hi = 0.0, 0.5 * math.pi
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        g = mid ** 3 / 6.0 - mid ** 5 / 120.0 + mid ** 7 / 5040.0 if mid < 1e-2 else mid - math.sin(mid)
-        if g < target:
-            lo = mid
-        else:
-            hi = mid
-        if hi - lo <= 1e-17:
-            break
-    return 0.5 * (lo + hi)
-
-
-def bump_fits(path: Path, extra: float) -> bool:
-    """True when :func:`bump` can add ``extra``: a straight of >= 4r, or one long enough for
-    the detour's chord ``4 r sin(phi)``."""
-    r = path.radius
-    longest = max((seg.length for seg in path.segments if seg.kind == "S"), default=0.0)
-    if longest >= (4.0 - SNAP) * r:
-        return True
-    return longest > 0.0 and extra < (TWO_PI - 4.0) * r and 4.0 * r * math.sin(_phi_for_bump(extra, r)) <= longest
-
-
-def bump(path: Path, extra: float, where: float = 0.5, first: str = "L") -> Path:
-    """``path`` lengthened by ``extra`` >= 0 by an ``L_phi R_2phi L_phi`` detour on its longest
-    straight (chord ``4 r sin(phi)``, added length ``4 r (phi - sin(phi))``); past
-    ``phi = pi/2`` the detour's semicircle is stretched, which needs a straight of >= 4r.
-    ``where`` in [0, 1] places the detour along the straight (0.5, the default: in its
-    middle); ``first="R"`` gives the mirror detour ``R L R`` (to the other side)."""
-    if not bump_fits(path, extra):
-        raise ValueError(f"no straight of the path is long enough for a detour adding {extra!r}")
-    r = path.radius
-    full = (TWO_PI - 4.0) * r  # what the detour adds at phi = pi/2, where its R arc is a semicircle
-    i = max((k for k, seg in enumerate(path.segments) if seg.kind == "S"), key=lambda k: path.segments[k].length)
-    seg = path.segments[i]
-    phi = 0.5 * math.pi if extra >= full else _phi_for_bump(extra, r)
-    if 4.0 * r * math.sin(phi) > seg.length:
-        # a straight a hair short of 4r (O3 to SNAP): the detour replaces all of it, so it
-        # adds 4 r phi - length; phi is chosen for that (the end moves by the hair, not the length)
-        phi = min((extra + seg.length) / (4.0 * r), 0.5 * math.pi)
-        before = after = 0.0
-    else:
-        free = seg.length - 4.0 * r * math.sin(phi)
-        before = where * free
-        after = free - before if where != 0.5 else before  # the default keeps the two sides equal to the bit
-    other = "R" if first == "L" else "L"
-    detour = (
-        Segment("S", before, math.inf),
-        Segment(first, phi * r, r),
-        Segment(other, 2.0 * phi * r, r),
-        Segment(first, phi * r, r),
-        Segment("S", after, math.inf),
-    )
-    bumped = Path(path.start, r, path.segments[:i] + detour + path.segments[i + 1 :])
-    if phi == 0.5 * math.pi:  # the R arc is a semicircle: stretch it by what is still missing
-        return stretch(bumped, max(extra - (bumped.length - path.length), 0.0))
-    return bumped.simplified()
-
-
-def _with_loop(start: Pose, r: float, path: Path, kind: str = "L", at_end: bool = False) -> Path:
-    loop = (Segment(kind, TWO_PI * r, r),)
-    return Path(start, r, path.segments + loop if at_end else loop + path.segments).simplified()
 
 
 # ----- the arc family -------------------------------------------------------------------
@@ -243,7 +146,7 @@ def _arc_family_roots(start: Pose, goal: Pose, r: float, length: float, tol: flo
         else:  # backwards from the goal: reversed heading, opposite turn
             x, y, th = arc_step(goal.x, goal.y, goal.theta + math.pi, t * r, -turn)
             pairs = (np.tile(np.asarray(start, dtype=float), (len(t), 1)), np.column_stack([x, y, th - math.pi]))
-        words = batch._words(*batch.relative(*pairs, np.full(len(t), r)))
+        words = batch.words(*batch.relative(*pairs, np.full(len(t), r)))
         for label, tpq in zip(LABELS, words):
             tpq = np.stack(tpq)
             value = t + tpq.sum(axis=0) - target
@@ -385,7 +288,7 @@ def _realising_l2(fs: FeasibleLengths, start: Pose, r: float, cands, shortest: P
             if stretchable(path):
                 return path
     if abs(fs.lm + TWO_PI * r - fs.l2) <= tol:
-        return _with_loop(start, r, shortest)
+        return with_loop(start, r, shortest)
     return None
 
 
@@ -450,7 +353,7 @@ def _build(request: _Request) -> Path:
         if p2 is not None:
             return stretch(p2, max(want - p2.length, 0.0))
     if want >= fs.lm + TWO_PI * r - tol:
-        looped = _with_loop(s, r, shortest)
+        looped = with_loop(s, r, shortest)
         return stretch(looped, max(want - looped.length, 0.0))
     # the family is followed unsnapped, from the goal the set was computed for
     canonical = Pose(*canonical_goal(s, g, r))
@@ -504,7 +407,7 @@ def elongations(start: Sequence[float], goal: Sequence[float], length: float, ra
             if at_end:
                 options += _arc_family_roots(s, Pose(*canonical_goal(s, g, r)), r, want, tol)
             for kind in "LR":
-                looped = _with_loop(s, r, shortest, kind, at_end)
+                looped = with_loop(s, r, shortest, kind, at_end)
                 options += [stretch(looped, max(want - looped.length, 0.0), where) for where in (0.0, 0.5, 1.0)]
         if not loops:
             options += _arc_family_roots(s, Pose(*canonical_goal(s, g, r)), r, want, tol)

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from planners import batch, feasible_lengths, shortest_length
+from planners import batch, batch_elongation, feasible_lengths, shortest_length
 from planners.dubins import best, candidates
 from planners.words import relative
 from planners.feasible import REGIONS
@@ -186,14 +186,14 @@ def test_batch_elongate_builds_exact_paths_and_names_an_infeasible_query():
     lengths = np.select([pick == 0, pick == 1, pick == 2], [fb.lm, fb.lm + 2 * np.pi + rng.uniform(0, 5, m),
                         np.where(np.isfinite(fb.second_lo), fb.second_lo, fb.lm + 1.0)],
                         fb.lm + 0.5 * (np.minimum(fb.first_hi, fb.lm + 3) - fb.lm))
-    paths = batch.elongate(starts, goals, lengths)
+    paths = batch_elongation.elongate(starts, goals, lengths)
     for i in range(m):
         verify_path(paths[i], starts[i], goals[i], 1.0, length=lengths[i])
     gap = np.flatnonzero(np.isfinite(fb.second_lo) & (fb.second_lo > fb.first_hi + 1e-6))
     bad = lengths.copy()
     bad[gap[0]] = 0.5 * (fb.first_hi[gap[0]] + fb.second_lo[gap[0]])
     with pytest.raises(InfeasibleLengthError, match=f"query {gap[0]}"):
-        batch.elongate(starts, goals, bad)
+        batch_elongation.elongate(starts, goals, bad)
 
 
 def test_batch_refuses_what_numpy_would_cast_or_broadcast():
@@ -214,7 +214,7 @@ def test_batch_refuses_what_numpy_would_cast_or_broadcast():
     with pytest.raises(ValueError, match="radius"):
         batch.shortest_lengths(starts, goals, radius=np.ones(3))
     with pytest.raises(ValueError, match="lengths"):
-        batch.elongate(starts, goals, np.full((4, 1), 9.0))
+        batch_elongation.elongate(starts, goals, np.full((4, 1), 9.0))
 
 
 def _crafted_queries():
@@ -263,7 +263,7 @@ def test_the_fast_paths_give_the_same_lengths_to_the_bit():
     words_lengths, _ = batch.shortest_lengths(starts, goals, radii, words=True)
     assert np.array_equal(lengths, words_lengths)
     assert np.array_equal(lengths, batch.feasible_lengths(starts, goals, radii).lm)
-    words = batch._words(*batch.relative(starts, goals, radii))
+    words = batch.words(*batch.relative(starts, goals, radii))
     candidates = [t + p + q if k < 4 else np.where(p > np.pi, t + p + q, np.nan) for k, (t, p, q) in enumerate(words)]
     assert np.array_equal(lengths, radii * np.nanmin(candidates, axis=0))
 

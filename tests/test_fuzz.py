@@ -132,10 +132,10 @@ def test_fleet_planners_refuse_clearly_or_answer(starts, goals, speeds, radii, w
 
 @given(starts=values, goals=values, radius=number_values, lengths=values)
 def test_batch_planners_refuse_clearly_or_answer(starts, goals, radius, lengths):
-    from planners import batch
+    from planners import batch, batch_elongation
     for call in (lambda: batch.shortest_lengths(starts, goals, radius),
                  lambda: batch.feasible_lengths(starts, goals, radius),
-                 lambda: batch.elongate(starts, goals, lengths, radius)):
+                 lambda: batch_elongation.elongate(starts, goals, lengths, radius)):
         try:
             out = call()
         except ValueError:
