@@ -22,7 +22,7 @@ from .batch import FeasibleBatch
 from .feasible import feasible_lengths
 from .intervals import earliest_common, scale
 from .pose import is_real
-from .schedule import _crowded, as_fleet, check_separation, schedule_apart
+from .schedule import as_fleet, check_separation, crowded_pairs, schedule_apart
 
 _TOL = 1e-12  # relative, on times: membership of a candidate time in a pair's set
 
@@ -149,7 +149,7 @@ def _separated(starts, slots, v, r, lower: float, separation: float, blind: Assi
     best_of, (best_key, plan) = blind.slot_of, judge(blind.slot_of)
     if plan is None:
         raise ValueError(f"the fleet's flights are too long to plan {separation:.6g} apart (see planners.deconflict)")
-    for _ in range(0 if _crowded(slots, separation) else SWAP_ROUNDS):  # slots closer than that: no assignment helps
+    for _ in range(0 if crowded_pairs(slots, separation) else SWAP_ROUNDS):  # slots closer than that: no assignment helps
         if best_key[1] <= blind.arrival_time * (1.0 + 1e-9) and not best_key[0]:
             break  # kept apart at the blind optimum (the same time, computed twice): nothing to gain
         improved = False

@@ -26,10 +26,10 @@ from typing import NamedTuple, Tuple
 
 import numpy as np
 
-from .feasible import MEMBER_TOL, FeasibleLengths
+from .feasible import FeasibleLengths
 from .pose import MAX_COORD, MAX_HEADING, RADIUS_RANGE, is_real, real_array
-from .constants import LOOP_ARC, REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the codes of FeasibleBatch.region)
-from .words import _CENTRE_WINDOW, CENTRE_SNAPS, LABELS, SNAP, STRAIGHT_SNAP, _centre_offset, snap_centres
+from .constants import LOOP_ARC, MEMBER_TOL, REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the codes of FeasibleBatch.region)
+from .words import CENTRE_SNAPS, CENTRE_WINDOW, LABELS, SNAP, STRAIGHT_SNAP, centre_offset, snap_centres
 
 _CCC = {"LRL": (4, 5), "RLR": (6, 7)}  # indices of the two solutions in LABELS
 
@@ -225,16 +225,16 @@ def _positions(rows: np.ndarray, values: np.ndarray) -> np.ndarray:
 
 def _near_centres(d: np.ndarray) -> np.ndarray:
     """The queries (sorted) with a centre distance ``d`` (4, M) within twice
-    ``_CENTRE_WINDOW`` of where words are born or die: LR and RL 2 apart, LL and RR 0 or 4."""
+    ``CENTRE_WINDOW`` of where words are born or die: LR and RL 2 apart, LL and RR 0 or 4."""
     near = np.abs(d - 2.0)
     near[:2] -= 2.0  # LL and RR are near 0 or 4: both 2 from 2
     np.abs(near[:2], out=near[:2])
-    return np.flatnonzero(near.min(axis=0) <= 2.0 * _CENTRE_WINDOW)
+    return np.flatnonzero(near.min(axis=0) <= 2.0 * CENTRE_WINDOW)
 
 
 def _offsets(X, Y, sb, cb):
     """The goal's turning centre minus the start's, with the roundings of
-    :func:`planners.words._centre_offset`, for the CSC words in LABELS order: LL (LSL;
+    :func:`planners.words.centre_offset`, for the CSC words in LABELS order: LL (LSL;
     also LRL), RR (RSR; RLR), LR (LSR), RL (RSL). Returns ``vx`` (2, M), the goal's left
     and right centre (the start's are on the y axis), ``vy`` (4, M) and the distances ``d``
     (4, M)."""
@@ -326,8 +326,8 @@ def _undone(X, Y, sb, cb) -> np.ndarray:
     coincident = np.zeros(len(X), dtype=bool)
     inexact = np.zeros(len(X), dtype=bool)
     for start_side, goal_side, distance in CENTRE_SNAPS:
-        d = _norm(*_centre_offset(X, Y, sb, cb, start_side, goal_side))
-        within = np.abs(d - distance) <= _CENTRE_WINDOW
+        d = _norm(*centre_offset(X, Y, sb, cb, start_side, goal_side))
+        within = np.abs(d - distance) <= CENTRE_WINDOW
         if distance == 0.0:
             coincident |= within
         else:
@@ -344,7 +344,7 @@ def _snap_centres(X, Y, b, sb, cb, vx, vy, d, rows) -> None:
     """:func:`planners.words.snap_centres`, in place, on the queries ``rows``; the offsets
     ``vx, vy, d`` of those queries are computed again.
 
-    Only a query with a centre distance within ``_CENTRE_WINDOW`` of 0, 2 or 4 can move (the
+    Only a query with a centre distance within ``CENTRE_WINDOW`` of 0, 2 or 4 can move (the
     first move needs one, in the distances as they are): ``rows`` are those (and more, see
     :func:`_near_centres`), but for goals at the start."""
     if not rows.size:
@@ -353,11 +353,11 @@ def _snap_centres(X, Y, b, sb, cb, vx, vy, d, rows) -> None:
     x0, y0 = x.copy(), y.copy()
     moved = np.zeros(len(x), dtype=bool)
     for start_side, goal_side, distance in CENTRE_SNAPS:
-        ox, oy = _centre_offset(x, y, sb, cb, start_side, goal_side)
+        ox, oy = centre_offset(x, y, sb, cb, start_side, goal_side)
         dist = _norm(ox, oy)
-        close = (np.abs(dist - distance) <= _CENTRE_WINDOW) & (dist != distance)
+        close = (np.abs(dist - distance) <= CENTRE_WINDOW) & (dist != distance)
         if (start_side, goal_side, distance) == ("L", "L", 0.0):  # words._right_is_nearer
-            right = _norm(*_centre_offset(x, y, sb, cb, "R", "R"))
+            right = _norm(*centre_offset(x, y, sb, cb, "R", "R"))
             close &= ~((right < dist) | ((right == dist) & (sb < 0.0)))
         k = -1.0 if distance == 0.0 else (distance - dist[close]) / dist[close]
         x[close] += k * ox[close]
@@ -656,7 +656,7 @@ def _nan_inf(a: np.ndarray) -> np.ndarray:
 
 def _ccc_short_long(t, p, q, lengths, lm, tie):
     """Each CCC word's short and long lengths (NaN where it does not exist), with the
-    scalar rule for the shortest path plus a loop (``ccc`` in ``planners.feasible._analyse``)."""
+    scalar rule for the shortest path plus a loop (``ccc`` in :func:`planners.feasible.analyse`)."""
     loop = lm + TWO_PI
     short, long_ = {}, {}
     for w, (i, j) in _CCC.items():

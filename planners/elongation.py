@@ -33,7 +33,7 @@ from . import batch
 from .constants import LENGTH_TOL, TWO_PI
 from .dubins import build_path
 from .errors import InfeasibleLengthError
-from .feasible import Analysis, FeasibleLengths, _analyse
+from .feasible import Analysis, FeasibleLengths, analyse
 from .kinematics import advance, arc_step
 from .path import Path, Segment
 from .pose import Pose, check_length
@@ -318,7 +318,7 @@ class _Request(NamedTuple):
 
 
 def _request(start, goal, length, radius) -> _Request:
-    problem = _analyse(start, goal, radius)
+    problem = analyse(start, goal, radius)
     fs, r = problem.feasible, problem.radius
     want = check_length(length)
     if want not in fs:

@@ -134,8 +134,11 @@ class Analysis(NamedTuple):
     shortest: str
 
 
-def _analyse(start, goal, radius) -> Analysis:
-    """Feasible set plus the normalised problem, for the elongation code."""
+def analyse(start: Sequence[float], goal: Sequence[float], radius: float = 1.0) -> Analysis:
+    """The pair as :mod:`planners.elongation` needs it (:class:`Analysis`): the feasible set
+    of :func:`feasible_lengths` plus the checked poses and radius, the goal in the start's
+    frame at unit radius and the candidate words. Raises ``ValueError`` as
+    :func:`feasible_lengths` does."""
     s = as_pose(start, "start")
     g = as_pose(goal, "goal")
     r = check_radius(radius)
@@ -214,5 +217,5 @@ def feasible_lengths(start: Sequence[float], goal: Sequence[float], radius: floa
     Poses are ``(x, y, theta)`` in distance units and radians; ``radius`` is the minimum
     turning radius. See the module docstring for the theory and its two extensions.
     """
-    return _analyse(start, goal, radius).feasible
+    return analyse(start, goal, radius).feasible
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
-from typing import Optional, Sequence, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 
 import numpy as np
@@ -151,7 +151,7 @@ def schedule_arrival(
     t = fleet.t_min if window is None else _in_window(window, fleet.common, fleet.times)
     if separation == 0.0:
         return fleet.elongated(t)
-    crowded = _crowded(fleet.goals, separation)
+    crowded = crowded_pairs(fleet.goals, separation)
     if crowded:  # every plan ends with these vehicles on their goals at T, closer than that
         best = fleet.farthest(t)
         raise InfeasibleLengthError(
@@ -221,9 +221,11 @@ def _gaps(poses) -> np.ndarray:
     return np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
 
 
-def _crowded(goals, separation: float) -> list:
-    """The pairs of goals closer than ``separation``."""
-    return [(int(i), int(j)) for i, j in zip(*np.nonzero(_gaps(goals) < separation)) if i < j]
+def crowded_pairs(poses: Sequence[Sequence[float]], separation: float) -> List[Tuple[int, int]]:
+    """The pairs ``(i, j)``, ``i < j``, of ``poses`` whose positions are closer than
+    ``separation`` (distance units), in row order: goals (or slots) that no plan can keep
+    that far apart, since every vehicle ends on its own."""
+    return [(int(i), int(j)) for i, j in zip(*np.nonzero(_gaps(poses) < separation)) if i < j]
 
 
 def _parting(starts, separation: float) -> np.ndarray:

@@ -95,7 +95,7 @@ def canonical_goal(start, goal, radius: float):
 # (start circle, goal circle, distance of their centres where words are born or die):
 # tangent circles (LSR, RSL: straight 0; an LR or RL path), coincident circles (the goal
 # on a turning circle) and centres 4 apart (LRL, RLR: middle circle tangent to both).
-_CENTRE_WINDOW = SNAP + 1e-14  # a few ulps of 4 wider than SNAP
+CENTRE_WINDOW = SNAP + 1e-14  # radii: centre distances this near 0, 2 or 4 are snapped (a few ulps of 4 wider than SNAP)
 CENTRE_SNAPS = (("L", "R", 2.0), ("R", "L", 2.0), ("L", "L", 0.0), ("R", "R", 0.0), ("L", "L", 4.0), ("R", "R", 4.0))
 
 
@@ -124,12 +124,12 @@ def snap_centres(X: float, Y: float, b: float):
 def _project_each(X, Y, sb, cb):
     """The goal position projected onto each near pair's exact distance in turn."""
     for start_side, goal_side, distance in CENTRE_SNAPS:
-        vx, vy = _centre_offset(X, Y, sb, cb, start_side, goal_side)
+        vx, vy = centre_offset(X, Y, sb, cb, start_side, goal_side)
         d = math.sqrt(vx * vx + vy * vy)  # as planners.batch does: the move is the same to the bit
         if (start_side, goal_side, distance) == ("L", "L", 0.0) and _right_is_nearer(X, Y, sb, cb, d):
             continue
         # a hair wider than the words' own windows, so no word snaps what was not moved
-        if d != distance and abs(d - distance) <= _CENTRE_WINDOW:
+        if d != distance and abs(d - distance) <= CENTRE_WINDOW:
             k = -1.0 if distance == 0.0 else (distance - d) / d
             X += k * vx
             Y += k * vy
@@ -141,13 +141,16 @@ def _right_is_nearer(X, Y, sb, cb, left):
     (``left``: the left centres' distance): the nearer one, on a tie the shorter arc. A goal
     ~SNAP from both (nearly at the start, heading ~SNAP off) went onto the left one first,
     so a pair and its mirror image had different sets (an arc of 1e-10, a loop)."""
-    vx, vy = _centre_offset(X, Y, sb, cb, "R", "R")
+    vx, vy = centre_offset(X, Y, sb, cb, "R", "R")
     right = math.sqrt(vx * vx + vy * vy)
     return right < left or (right == left and sb < 0.0)
 
 
-def _centre_offset(X, Y, sb, cb, start_side: str, goal_side: str):
-    """The goal's ``goal_side`` turning centre minus the start's ``start_side`` one."""
+def centre_offset(X, Y, sb, cb, start_side: str, goal_side: str):
+    """The goal's ``goal_side`` turning centre minus the start's ``start_side`` one (``"L"``
+    or ``"R"``): ``(vx, vy)`` in radii, for the goal ``(X, Y)`` (radii, the start's frame)
+    with heading ``b`` given as ``sb = sin(b)``, ``cb = cos(b)``. Numbers or arrays
+    (:mod:`planners.batch` rounds its offsets the same way)."""
     sy = 1.0 if start_side == "L" else -1.0
     return (X - sb, Y + cb - sy) if goal_side == "L" else (X + sb, Y - cb - sy)
 
@@ -158,9 +161,9 @@ def _near_tangencies(X, Y, sb, cb):
     goal position by itself); else ``[]``."""
     near, exact = [], True
     for start_side, goal_side, distance in CENTRE_SNAPS:
-        vx, vy = _centre_offset(X, Y, sb, cb, start_side, goal_side)
+        vx, vy = centre_offset(X, Y, sb, cb, start_side, goal_side)
         d = math.sqrt(vx * vx + vy * vy)
-        if abs(d - distance) <= _CENTRE_WINDOW:
+        if abs(d - distance) <= CENTRE_WINDOW:
             if distance == 0.0:
                 return []
             near.append((start_side, goal_side, distance))
@@ -182,7 +185,7 @@ def _snap_jointly(X, Y, sb, cb, pairs):
     for _ in range(2):
         rows = []
         for start_side, goal_side, distance in pairs:
-            vx, vy = _centre_offset(X, Y, sb, cb, start_side, goal_side)
+            vx, vy = centre_offset(X, Y, sb, cb, start_side, goal_side)
             d = math.sqrt(vx * vx + vy * vy)
             rows.append((vx / d, vy / d, distance - d))
         (ax, ay, fa), (bx, by, fb) = rows
