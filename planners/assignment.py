@@ -20,9 +20,8 @@ import numpy as np
 from . import batch
 from .batch import FeasibleBatch
 from .feasible import feasible_lengths
-from .intervals import earliest_common, scale
 from .pose import is_real
-from .schedule import as_fleet, check_separation, crowded_pairs, schedule_apart
+from .schedule import as_fleet, check_separation, crowded_pairs, earliest_arrival, schedule_apart
 
 _TOL = 1e-12  # relative, on times: membership of a candidate time in a pair's set
 
@@ -198,5 +197,4 @@ def assignment_time(starts, slots, slot_of: Sequence[int], speeds=1.0, radii=1.0
     starts, slots, v, r = as_fleet(starts, slots, speeds, radii)
     if sorted(slot_of) != list(range(len(slots))):
         raise ValueError(f"slot_of must be a permutation of 0..{len(slots) - 1}; got {list(slot_of)!r}")
-    return earliest_common(scale(feasible_lengths(starts[i], slots[j], r[i]).intervals, 1.0 / v[i])
-                           for i, j in enumerate(slot_of))
+    return earliest_arrival([feasible_lengths(starts[i], slots[j], r[i]) for i, j in enumerate(slot_of)], v)

@@ -22,7 +22,7 @@ from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, feasible_lengths
 from .intervals import Intervals, earliest_common, intersect, intersect_all, scale
 from .path import Path
-from .pose import MAX_COORD, as_pose, per_vehicle, real
+from .pose import MAX_COORD, as_pose, is_real, per_vehicle, real
 from .separation import Separation, flights, pair_minima
 
 SEPARATION_HORIZON = 2.0  # a separated plan is looked for up to T = 2 t_m (or the window's end)
@@ -49,10 +49,32 @@ def _rows(value, name: str):
     return rows
 
 
+def arrival_times(sets: Sequence[FeasibleLengths], speeds) -> List[Intervals]:
+    """Per vehicle, the times at which it can be on its goal: its feasible set of lengths
+    ``sets[i]`` (distance units) with every bound divided by its speed ``speeds[i]``
+    (distance units per time unit; a number is every vehicle's): ``scale(intervals, 1.0 /
+    v)``, ``v`` as given (a numpy speed gives numpy bounds)."""
+    sets = list(sets)
+    if is_real(speeds):
+        speeds = [speeds] * len(sets)
+    return [scale(fs.intervals, 1.0 / v) for fs, v in zip(sets, speeds)]
+
+
+def earliest_arrival(sets: Sequence[FeasibleLengths], speeds, lower: float = 0.0) -> float:
+    """The earliest common arrival time ``T >= lower`` (time units) of a fleet: the
+    smallest ``T`` at which every vehicle ``i``, with feasible set of lengths ``sets[i]``
+    (distance units) and speed ``speeds[i]`` (distance per time unit; a number is every
+    vehicle's), can be on its goal, ``speeds[i] * T`` in ``sets[i]``. The intersection of
+    the :func:`arrival_times`, by :func:`~planners.intervals.earliest_common` (which raises
+    ``ValueError`` if it is empty: never, for sets that end in ``[l, inf)``)."""
+    return float(earliest_common(arrival_times(sets, speeds), lower=lower))
+
+
 def feasible_times(starts, goals, speeds, radii) -> Tuple[list, list]:
-    """Per vehicle, its :class:`FeasibleLengths` and the same set in time units (``/ v_i``)."""
+    """Per vehicle, its :class:`FeasibleLengths` and the same set in time units (``/ v_i``,
+    :func:`arrival_times`)."""
     sets = [feasible_lengths(s, g, ri) for s, g, ri in zip(starts, goals, radii)]
-    return sets, [scale(fs.intervals, 1.0 / vi) for fs, vi in zip(sets, speeds)]
+    return sets, arrival_times(sets, speeds)
 
 
 @dataclass(frozen=True)

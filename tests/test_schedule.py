@@ -36,6 +36,33 @@ def test_heterogeneous_speeds_and_radii():
         assert not all(v[i] * probe in feasible_lengths(starts[i], goals_[i], r[i]) for i in range(8))
 
 
+def test_earliest_arrival_is_the_formula_every_caller_wrote_to_the_bit():
+    # assignment, schedule, dubins_env.scenarios and dubins_env.cli each wrote
+    # earliest_common(scale(fs.intervals, 1 / v) ...): one function computes it now
+    from planners.intervals import earliest_common, scale
+    from planners.schedule import arrival_times, earliest_arrival
+
+    rng = np.random.default_rng(8)
+    for trial in range(40):
+        n = int(rng.integers(1, 7))
+        starts = np.column_stack([rng.uniform(-3, 3, (n, 2)), rng.uniform(-4, 4, n)])
+        goals_ = starts + np.column_stack([rng.uniform(-1.5, 1.5, (n, 2)), rng.uniform(-3, 3, n)])
+        sets = [feasible_lengths(s, g, 1.0) for s, g in zip(starts, goals_)]
+        speeds = rng.uniform(0.3, 2.0, n)
+        times = [scale(fs.intervals, 1.0 / float(v)) for fs, v in zip(sets, speeds)]
+        t_min = earliest_arrival(sets, speeds)
+        assert type(t_min) is float and t_min == earliest_common(times)
+        lower = float(rng.uniform(0.5, 2.0)) * t_min
+        assert earliest_arrival(sets, speeds, lower=lower) == earliest_common(times, lower=lower) >= lower
+        assert earliest_arrival(sets, 1.0) == earliest_common(fs.intervals for fs in sets)  # the cli's, at speed 1
+        assert arrival_times(sets, speeds) == times
+        if trial < 5:
+            assert schedule_arrival(starts, goals_, speeds=speeds).min_common_time == t_min
+    gap = feasible_lengths((-2.3376, 0.27, 0.2919), (0.0, 1.0, 0.0))  # the README's pair: [lm, l1] U [l2, inf)
+    inside = 0.5 * (gap.l1 + gap.l2)  # from inside the gap on: l2, at speed 2 in half the time
+    assert earliest_arrival([gap], 1.0, lower=inside) == gap.l2 and earliest_arrival([gap], [2.0]) == 0.5 * gap.lm
+
+
 def test_window_gives_the_earliest_common_time_inside_it():
     start, goal = CASES["B"], goals()
     free = schedule_arrival(start, goal)
