@@ -13,92 +13,23 @@ and cosine is taken once (numpy's float64 ``sin`` and ``cos`` cost ten times an
 one; what is rare is done only on the queries it concerns (snapping, degenerate words,
 goals straight ahead, ties, the gaps of nabla-O); and masks that would select many
 scattered queries are replaced by arithmetic, which numpy runs without a branch per
-element. Large batches are split into a few blocks on a thread pool.
+element. Large batches are split into a few blocks on a thread pool (:mod:`planners.blocks`).
 """
 
 from __future__ import annotations
 
 import math
-import os
-import threading
-from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple, Tuple
 
 import numpy as np
 
+from .blocks import map_blocks
 from .feasible import FeasibleLengths
 from .pose import MAX_COORD, MAX_HEADING, RADIUS_RANGE, is_real, real_array
 from .constants import LOOP_ARC, MEMBER_TOL, REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the codes of FeasibleBatch.region)
 from .words import CENTRE_SNAPS, CENTRE_WINDOW, LABELS, SNAP, STRAIGHT_SNAP, centre_offset, snap_centres
 
 _CCC = {"LRL": (4, 5), "RLR": (6, 7)}  # indices of the two solutions in LABELS
-
-
-_BLOCK = 32768  # queries per block of a large batch: its working arrays stay in a core's L2
-_SPLIT = 32768  # a batch of more queries is split, into two blocks at least
-_WORKERS = max(1, min(4, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)))
-_pool = None
-
-
-def _map_chunks(func, s, g, r, outs) -> None:
-    """``func(s, g, r, outs)`` over blocks of the queries, each writing its slice of the
-    output arrays ``outs``: the calling thread and ``_WORKERS - 1`` pool threads take the
-    next block from a shared queue until none is left (numpy releases the GIL).
-
-    Blocks are equal, at most ``_BLOCK`` queries and at least two of them (a batch of up
-    to ``_SPLIT`` queries is one call). Each array call releases and retakes the GIL: with
-    smaller blocks the threads queue for it instead of computing side by side, and larger
-    ones leave the caches. The caller computes too and waits only for the blocks a pool
-    thread has taken, so a thread woken late (or busy with another caller's blocks, or
-    missing in a forked child) takes fewer blocks instead of holding up the call. Every block
-    is computed; the first error is raised once all are done.
-    """
-    global _pool
-    m = s.shape[0]
-    if m <= _SPLIT or _WORKERS == 1:
-        func(s, g, r, outs)
-        return
-    if _pool is None:
-        _pool = ThreadPoolExecutor(max_workers=_WORKERS - 1)
-    blocks = max(2, -(-m // _BLOCK))
-    size = -(-m // blocks)
-    left = iter(range(0, m, size))
-    done = threading.Condition()
-    busy, errors = [0], []
-
-    def run() -> None:
-        while True:
-            with done:
-                k = next(left, None)
-                if k is None:
-                    return
-                busy[0] += 1
-            part = slice(k, k + size)
-            try:
-                func(s[part], g[part], r[part], [out[part] for out in outs])
-            except BaseException as exc:  # raised in the caller, after the other blocks
-                errors.append(exc)
-            finally:
-                with done:
-                    busy[0] -= 1
-                    done.notify_all()
-
-    for _ in range(min(_WORKERS, blocks) - 1):
-        _pool.submit(run)
-    run()
-    with done:
-        done.wait_for(lambda: busy[0] == 0)
-    if errors:
-        raise errors[0]
-
-
-def _forget_pool() -> None:  # a forked child has the pool object but not its threads
-    global _pool
-    _pool = None
-
-
-if hasattr(os, "register_at_fork"):
-    os.register_at_fork(after_in_child=_forget_pool)
 
 
 def as_queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -159,24 +90,29 @@ def _snap_bounds() -> Tuple[float, float]:
     return below, above
 
 
-_MOD_LO, _MOD_HI = _snap_bounds()
+# radians: a in [0, 2 pi] is within SNAP of 0 or 2 pi, as abs(a - pi) > pi - SNAP rounds, exactly
+# when a <= MOD_LO or a >= MOD_HI (see snap_2pi)
+MOD_LO, MOD_HI = _snap_bounds()
 
 
-def _mod(a: np.ndarray, out=None, work=None) -> np.ndarray:
-    """``a`` modulo 2 pi (``a - 2 pi floor(a / 2 pi)``: np.mod without its sign fix-ups),
-    snapped to 0 within SNAP of 0 or 2 pi; a result that rounds to 2 pi is snapped with
-    the rest. ``out`` may be ``a``; ``work``, an array of a's shape for the multiples."""
+def mod_2pi(a: np.ndarray, out=None, work=None) -> np.ndarray:
+    """Angles ``a`` (radians) modulo 2 pi, ``a - 2 pi floor(a / 2 pi)`` (np.mod without its
+    sign fix-ups), snapped to 0 within SNAP of 0 or 2 pi (:func:`snap_2pi`; a result that
+    rounds to 2 pi is snapped with the rest): the words' outer arcs, as
+    :func:`planners.words.mod2pi` snaps them. ``out`` may be ``a``; ``work``, an array of
+    a's shape for the multiples."""
     k = np.multiply(a, _INV_2PI, out=work)
     np.floor(k, out=k)
     k *= TWO_PI
-    return _snap(np.subtract(a, k, out=out))
+    return snap_2pi(np.subtract(a, k, out=out))
 
 
-def _snap(a: np.ndarray) -> np.ndarray:
-    """``a`` (in [0, 2 pi] up to rounding) with the values within SNAP of 0 or 2 pi set to
-    0, in place: ``abs(a - pi) > pi - SNAP``, two comparisons cheaper."""
-    snap = a <= _MOD_LO
-    snap |= a >= _MOD_HI
+def snap_2pi(a: np.ndarray) -> np.ndarray:
+    """Angles ``a`` (radians, in [0, 2 pi] up to rounding) with the values within SNAP of 0
+    or 2 pi set to 0, in place (and returned): ``abs(a - pi) > pi - SNAP`` as numpy
+    rounds it, in two comparisons with ``MOD_LO`` and ``MOD_HI``."""
+    snap = a <= MOD_LO
+    snap |= a >= MOD_HI
     np.copyto(a, 0.0, where=snap)  # rare, so the masked copy is cheap
     return a
 
@@ -401,22 +337,22 @@ def _csc(f: _Frame, t, p, q, work) -> None:
     x2[1] += 2.0 * vy[3]
     np.arctan2(y2, x2, out=psi[2:])
     # the first arc turns by psi (L) or -psi (R), modulo 2 pi: psi is in [-pi, pi], where
-    # that is adding 2 pi to the negative ones (the same doubles as _mod, one pass fewer)
+    # that is adding 2 pi to the negative ones (the same doubles as mod_2pi, one pass fewer)
     np.multiply(psi[::2] < 0.0, TWO_PI, out=t[::2])
     t[::2] += psi[::2]
     np.multiply(psi[1::2] > 0.0, TWO_PI, out=t[1::2])
     t[1::2] -= psi[1::2]
-    _snap(t)
+    snap_2pi(t)
     # the last arc turns by b - psi (LSL, RSL) or psi - b
     np.subtract(b, psi[0], out=q[0])
     np.subtract(psi[1:3], b, out=q[1:3])
     np.subtract(b, psi[3], out=q[3])
-    _mod(q, out=q, work=work)
+    mod_2pi(q, out=q, work=work)
     p[:2] = d[:2]
     for k, sign in ((0, 1.0), (1, -1.0)):  # LSL, RSR: goal on the start's turning circle, a pure arc
         same = f.rare[d[k, f.rare] < SNAP]
         if same.size:
-            t[k, same] = _mod(sign * b[same])
+            t[k, same] = mod_2pi(sign * b[same])
             p[k, same] = 0.0
             q[k, same] = 0.0
 
@@ -449,13 +385,13 @@ def _ccc(f: _Frame, left: bool, below=None):
     psi1 += quarter
     psi2 += quarter
     if left:
-        t, p, q = _mod(psi1), _mod_middle(psi1 - psi2), _mod(b - psi2)
+        t, p, q = mod_2pi(psi1), _mod_middle(psi1 - psi2), mod_2pi(b - psi2)
     else:
-        t, p, q = _mod(-psi1), _mod_middle(psi2 - psi1), _mod(psi2 - b)
+        t, p, q = mod_2pi(-psi1), _mod_middle(psi2 - psi1), mod_2pi(psi2 - b)
     # coincident outer circles: pure arc, or arc plus a loop of the middle circle
     same = _positions(idx, f.rare[f.d[row, f.rare] < SNAP])
     if same.size:
-        t[:, same] = _mod(b[same] if left else -b[same])
+        t[:, same] = mod_2pi(b[same] if left else -b[same])
         p[0, same], p[1, same] = 0.0, TWO_PI
         q[:, same] = 0.0
     return idx, t, p, q
@@ -615,10 +551,10 @@ def shortest_lengths(starts, goals, radius=1.0, words: bool = False):
     s, g, r = as_queries(starts, goals, radius)
     lengths = np.empty(len(r))
     if not words:
-        _map_chunks(_shortest_chunk, s, g, r, [lengths])
+        map_blocks(_shortest_chunk, s, g, r, [lengths])
         return lengths
     labels = np.empty(len(r), dtype=np.asarray(LABELS).dtype)
-    _map_chunks(_shortest_words_chunk, s, g, r, [lengths, labels])
+    map_blocks(_shortest_words_chunk, s, g, r, [lengths, labels])
     return lengths, labels
 
 
@@ -721,7 +657,7 @@ def feasible_lengths(starts, goals, radius=1.0) -> FeasibleBatch:
     s, g, r = as_queries(starts, goals, radius)
     m = len(r)
     out = FeasibleBatch(*(np.empty(m) for _ in range(3)), np.empty(m, dtype=np.int8), np.empty(m), np.empty(m), r.copy())
-    _map_chunks(_feasible_chunk, s, g, r, out[:6])
+    map_blocks(_feasible_chunk, s, g, r, out[:6])
     return out
 
 

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from planners import batch, batch_elongation, feasible_lengths, shortest_length
+from planners import batch, batch_elongation, blocks, feasible_lengths, shortest_length
 from planners.dubins import best, candidates
 from planners.words import relative
 from planners.feasible import REGIONS
@@ -78,22 +78,23 @@ def test_contains_and_chunked_large_batches():
 def test_blocks_on_the_thread_pool_answer_every_query_as_one_call_would(m):
     # the calling thread and the pool take blocks from a shared queue: every block is
     # answered once, in its place (the outputs start as np.empty, so a block left out
-    # would show as garbage)
+    # would show as garbage). Slices of 20,000 queries are one call each (below SPLIT),
+    # cut elsewhere than the blocks are
+    assert m > blocks.SPLIT
     rng = np.random.default_rng(m)
     starts = np.column_stack([rng.uniform(-4, 4, (m, 2)), rng.uniform(-7, 7, m)])
     goals = np.column_stack([rng.uniform(-4, 4, (m, 2)), rng.uniform(-7, 7, m)])
-    r = np.full(m, 1.0)
-    whole = [np.empty(m)]
-    batch._shortest_chunk(starts, goals, r, whole)
-    assert np.array_equal(batch.shortest_lengths(starts, goals), whole[0])
-    words = [np.empty(m), np.empty(m, dtype=np.asarray(batch.LABELS).dtype)]
-    batch._shortest_words_chunk(starts, goals, r, words)
+
+    def sliced(func):
+        parts = [func(starts[k:k + 20000], goals[k:k + 20000]) for k in range(0, m, 20000)]
+        return [np.concatenate(field) for field in zip(*parts)]
+
+    assert np.array_equal(batch.shortest_lengths(starts, goals), sliced(lambda s, g: [batch.shortest_lengths(s, g)])[0])
     lengths, labels = batch.shortest_lengths(starts, goals, words=True)
-    assert np.array_equal(lengths, words[0]) and np.array_equal(labels, words[1])
-    sets = [np.empty(m) for _ in range(3)] + [np.empty(m, dtype=np.int8), np.empty(m), np.empty(m)]
-    batch._feasible_chunk(starts, goals, r, sets)
+    want_lengths, want_labels = sliced(lambda s, g: batch.shortest_lengths(s, g, words=True))
+    assert np.array_equal(lengths, want_lengths) and np.array_equal(labels, want_labels)
     fb = batch.feasible_lengths(starts, goals)
-    assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(fb[:6], sets))
+    assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(fb, sliced(batch.feasible_lengths)))
 
 
 def test_a_failing_block_fails_the_call():
@@ -109,8 +110,8 @@ def test_a_failing_block_fails_the_call():
     s = np.zeros((m, 3))
     s[(m // 4) * 3:, 0] = 1.0  # the last quarter's block raises, whichever thread takes it
     with pytest.raises(RuntimeError, match="this block"):
-        batch._map_chunks(func, s, s, np.ones(m), [np.empty(m)])
-    assert len(seen) == -(-m // batch._BLOCK) and sum(seen) == m  # the others still ran
+        blocks.map_blocks(func, s, s, np.ones(m), [np.empty(m)])
+    assert len(seen) == -(-m // blocks.BLOCK) and sum(seen) == m  # the others still ran
 
 
 def test_a_forked_child_plans_large_batches():
@@ -122,7 +123,7 @@ def test_a_forked_child_plans_large_batches():
     if "fork" not in multiprocessing.get_all_start_methods():
         pytest.skip("no fork on this platform")
     rng = np.random.default_rng(11)
-    m = 3 * batch._BLOCK + 5
+    m = 3 * blocks.BLOCK + 5
     starts, goals = rng.uniform(-4, 4, (m, 3)), rng.uniform(-4, 4, (m, 3))
     want = batch.shortest_lengths(starts, goals)  # the parent's pool exists from here
     ctx = multiprocessing.get_context("fork")
@@ -144,7 +145,7 @@ def test_callers_on_several_threads_share_the_pool():
     import threading
 
     rng = np.random.default_rng(12)
-    m = 2 * batch._BLOCK + 77
+    m = 2 * blocks.BLOCK + 77
     problems = [(rng.uniform(-4, 4, (m, 3)), rng.uniform(-4, 4, (m, 3))) for _ in range(4)]
     want = [batch.shortest_lengths(s, g) for s, g in problems]
     got = [None] * 4
@@ -268,16 +269,55 @@ def test_the_fast_paths_give_the_same_lengths_to_the_bit():
     assert np.array_equal(lengths, radii * np.nanmin(candidates, axis=0))
 
 
-def test_the_ccc_floor_is_below_every_major_solution():
-    starts, goals, radii = _crafted_queries()
-    frame = batch._frame(starts, goals, radii)
-    for row, left in ((0, True), (1, False)):
-        idx, t, p, q = batch._ccc(frame, left)
-        alpha = np.arccos(np.minimum(0.25 * frame.d[row, idx], 1.0))
-        floor = batch._ccc_floor(alpha, frame.wb[idx], left)
-        major = p > np.pi
-        assert major.any()
-        assert np.all(((t + p + q) - floor)[major] >= 0.5 * batch._FLOOR_SLACK)
+def _word_minima(starts, goals, radii):
+    """The shortest CSC and the shortest CCC length (with a major middle arc, the only CCC
+    that can be shortest) of each query, in radii, from every word: planners.batch.words
+    computes each CCC word, no floor skips any."""
+    words = batch.words(*batch.relative(starts, goals, radii))
+    csc = np.nanmin([t + p + q for t, p, q in words[:4]], axis=0)  # LSL and RSR always exist
+    with np.errstate(invalid="ignore"):
+        majors = [np.where(p > np.pi, t + p + q, np.nan) for t, p, q in words[4:]]
+    ccc = np.fmin.reduce(majors, axis=0)
+    return csc, ccc
+
+
+def _ccc_csc_borders(n=400, steps=60):
+    """Queries a hair on the CCC side of where the shortest CCC word and the shortest CSC
+    one are equally long (bisection between a goal where CCC is shorter and one where CSC
+    is, from the same start), with the margin by which CCC is shorter there (radii)."""
+    rng = np.random.default_rng(21)
+    starts = np.column_stack([rng.uniform(-2, 2, (40 * n, 2)), rng.uniform(-4, 4, 40 * n)])
+    goals = starts + np.column_stack([rng.uniform(-2.5, 2.5, (40 * n, 2)), rng.uniform(-4, 4, 40 * n)])
+    radii = np.ones(len(starts))
+    csc, ccc = _word_minima(starts, goals, radii)
+    rows = np.flatnonzero(ccc < csc)[:n]
+    s, lo = starts[rows], goals[rows]
+    hi = lo + np.column_stack([rng.uniform(-2, 2, (len(rows), 2)), rng.uniform(-1, 1, len(rows))])
+    csc, ccc = _word_minima(s, hi, radii[:len(rows)])
+    keep = ~(ccc < csc)
+    s, lo, hi, r = s[keep], lo[keep], hi[keep], radii[:keep.sum()]
+    for _ in range(steps):
+        mid = 0.5 * (lo + hi)
+        csc, ccc = _word_minima(s, mid, r)
+        shorter = (ccc < csc)[:, None]
+        lo, hi = np.where(shorter, mid, lo), np.where(shorter, hi, mid)
+    csc, ccc = _word_minima(s, lo, r)
+    return s, lo, r, csc - ccc
+
+
+def test_the_ccc_floor_never_skips_a_shortest_ccc_word():
+    # shortest_lengths and feasible_lengths compute a CCC word only where a floor on its
+    # length is below the shortest CSC one: the floor must be below every CCC word that can
+    # be shortest, also where it is shorter than every CSC word by a hair (a floor too high
+    # by 1e-15 radii would show there)
+    starts, goals, radii, margin = _ccc_csc_borders()
+    assert np.all(margin > 0.0) and np.sum(margin < 1e-13) >= 50  # where the lengths cross, not jump
+    for s, g, r in ((starts, goals, radii), _crafted_queries()):
+        csc, ccc = _word_minima(s, g, r)
+        want = r * np.fmin(csc, ccc)
+        assert np.array_equal(batch.shortest_lengths(s, g, r), want)
+        assert np.array_equal(batch.shortest_lengths(s, g, r, words=True)[0], want)
+        assert np.array_equal(batch.feasible_lengths(s, g, r).lm, want)
 
 
 def test_the_mod_shortcuts_agree_to_the_bit_with_the_general_rule():
@@ -286,12 +326,12 @@ def test_the_mod_shortcuts_agree_to_the_bit_with_the_general_rule():
     from planners.words import SNAP
 
     def general(a):
-        a = a - 2 * np.pi * np.floor(a * batch._INV_2PI)
+        a = a - 2 * np.pi * np.floor(a * (1.0 / (2 * np.pi)))
         a[np.abs(a - np.pi) > np.pi - SNAP] = 0.0
         return a
 
     edges = []
-    for x in (batch._MOD_LO, batch._MOD_HI, SNAP, 2 * np.pi - SNAP, 0.0, 2 * np.pi, np.pi):
+    for x in (batch.MOD_LO, batch.MOD_HI, SNAP, 2 * np.pi - SNAP, 0.0, 2 * np.pi, np.pi):
         edges += [x, -x]
         for direction in (-np.inf, np.inf):
             y = x
@@ -302,8 +342,8 @@ def test_the_mod_shortcuts_agree_to_the_bit_with_the_general_rule():
     a = np.concatenate([edges, [5e-324, -5e-324, 1e-300, -1e-300], rng.uniform(-np.pi, np.pi, 10000)])
     a = np.clip(a, -np.pi, np.pi)
     wide = np.concatenate([a, rng.uniform(-7, 14, 10000), np.array(edges) + 2 * np.pi])
-    snapped = batch._snap(wide - 2 * np.pi * np.floor(wide * batch._INV_2PI))
+    snapped = batch.snap_2pi(wide - 2 * np.pi * np.floor(wide * (1.0 / (2 * np.pi))))
     assert np.array_equal(snapped, general(wide))
-    assert np.array_equal(batch._mod(wide), general(wide))
-    assert np.array_equal(batch._snap((a < 0) * (2 * np.pi) + a), general(a))
-    assert np.array_equal(batch._snap((a > 0) * (2 * np.pi) - a), general(-a))
+    assert np.array_equal(batch.mod_2pi(wide), general(wide))
+    assert np.array_equal(batch.snap_2pi((a < 0) * (2 * np.pi) + a), general(a))
+    assert np.array_equal(batch.snap_2pi((a > 0) * (2 * np.pi) - a), general(-a))
