@@ -11,7 +11,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
-from typing import List, Optional, Sequence, Tuple
+from typing import Any, Callable, List, Optional, Sequence, Tuple
 
 
 import numpy as np
@@ -182,7 +182,7 @@ def schedule_arrival(
             time=t, feasible=fleet.common, plan=best,
         )
     t_end = SEPARATION_HORIZON * t if window is None else min(float(window[1]), SEPARATION_HORIZON * t)
-    found = fleet.earliest(t, t_end, SEPARATION_STEP * fleet.t_min)
+    found = earliest_success(fleet.attempt, fleet.common, t, t_end, SEPARATION_STEP * fleet.t_min)
     if found is not None:
         return found
     best = fleet.best
@@ -301,37 +301,42 @@ class _Fleet:
         found = self.attempt(t)
         return found if found is not None else self.best
 
-    def earliest(self, t0: float, t_end: float, step: float) -> Optional[Schedule]:
-        """The first success on the grid ``t0 + k step`` (each moved up to the next common
-        time, none past ``t_end``), ``k`` doubling from 1, then bisected back to the earliest
-        success after the last failure; None when none up to ``t_end``."""
-        tried: dict = {}
 
-        def at(k: int):
-            t = t0 if k == 0 else min(earliest_common([self.common], lower=t0 + k * step), t_end)
-            if t not in tried:
-                tried[t] = self.attempt(t)
-            return t, tried[t]
+def earliest_success(attempt: Callable[[float], Optional[Any]], common: Intervals, t0: float, t_end: float,
+                     step: float) -> Optional[Any]:
+    """The first success of ``attempt(t)`` (anything but None) on the grid ``t0 + k step``
+    (times; each grid point moved up to the next time in ``common``, none past ``t_end``):
+    ``t0`` first, then ``k`` doubling from 1 to the first success, then bisected back to
+    the earliest success after the last failure (each time attempted once). None when
+    nothing succeeds up to ``t_end``. The search of a separated plan (``attempt``: a plan
+    kept apart at ``T = t``, or None)."""
+    tried: dict = {}
 
-        t, found = at(0)
-        if found is not None or not (step > 0.0 and t < t_end):
-            return found
-        failed, k = 0, 1
-        while True:
-            t, found = at(k)
-            if found is not None:
-                break
-            if t >= t_end:
-                return None
-            failed, k = k, 2 * k
-        while k - failed > 1:
-            mid = (failed + k) // 2
-            _, earlier = at(mid)
-            if earlier is None:
-                failed = mid
-            else:
-                k, found = mid, earlier
+    def at(k: int):
+        t = t0 if k == 0 else min(earliest_common([common], lower=t0 + k * step), t_end)
+        if t not in tried:
+            tried[t] = attempt(t)
+        return t, tried[t]
+
+    t, found = at(0)
+    if found is not None or not (step > 0.0 and t < t_end):
         return found
+    failed, k = 0, 1
+    while True:
+        t, found = at(k)
+        if found is not None:
+            break
+        if t >= t_end:
+            return None
+        failed, k = k, 2 * k
+    while k - failed > 1:
+        mid = (failed + k) // 2
+        _, earlier = at(mid)
+        if earlier is None:
+            failed = mid
+        else:
+            k, found = mid, earlier
+    return found
 
 
 def _fleet_minima(paths, v, t: float, separation: float):

@@ -188,23 +188,25 @@ def test_bad_separations_are_refused(bad):
 
 
 def test_the_separated_search_doubles_then_bisects_to_the_earliest_success_on_its_grid():
-    from planners.schedule import _Fleet
+    from planners.schedule import earliest_success
 
-    class Threshold(_Fleet):  # succeeds from t = 1.365 on: the grid is 1 + k / 100
-        def __init__(self):
-            self.tried, self.common = [], ((0.5, math.inf),)
+    tried = []
 
-        def attempt(self, t):
-            self.tried.append(round(t, 9))
-            return t if t >= 1.365 else None
+    def attempt(t):  # succeeds from t = 1.365 on: the grid is 1 + k / 100
+        tried.append(round(t, 9))
+        return t if t >= 1.365 else None
 
-    search = Threshold()
-    found = search.earliest(1.0, 2.0, 0.01)
+    common = ((0.5, math.inf),)
+    found = earliest_success(attempt, common, 1.0, 2.0, 0.01)
     assert found == pytest.approx(1.37)
     # 0, then strides 1, 2, 4, ..., 64 (success), then bisected back between 32 and 64
-    assert search.tried[:8] == [1.0, 1.01, 1.02, 1.04, 1.08, 1.16, 1.32, 1.64]
-    assert len(search.tried) == len(set(search.tried)) <= 14
-    assert Threshold().earliest(1.0, 1.3, 0.01) is None  # none up to the horizon
+    assert tried[:8] == [1.0, 1.01, 1.02, 1.04, 1.08, 1.16, 1.32, 1.64]
+    assert len(tried) == len(set(tried)) <= 14
+    assert earliest_success(attempt, common, 1.0, 1.3, 0.01) is None  # none up to the horizon
+    # grid points move up to the next common time: in a gap (1.1, 1.5) they land on 1.5
+    tried.clear()
+    assert earliest_success(attempt, ((0.5, 1.1), (1.5, math.inf)), 1.0, 2.0, 0.01) == 1.5
+    assert tried[:5] == [1.0, 1.01, 1.02, 1.04, 1.08] and 1.5 in tried and all(t <= 1.1 or t == 1.5 for t in tried)
 
 
 def test_schedule_at_without_separation_is_the_elongated_plan():
