@@ -20,9 +20,8 @@ import numpy as np
 from . import batch
 from .batch import FeasibleBatch
 from .feasible import feasible_lengths
-from .intervals import earliest_common, scale
 from .pose import is_real
-from .schedule import _crowded, as_fleet, check_separation, schedule_apart
+from .schedule import as_fleet, check_separation, crowded_pairs, earliest_arrival, schedule_apart
 
 _TOL = 1e-12  # relative, on times: membership of a candidate time in a pair's set
 
@@ -149,7 +148,7 @@ def _separated(starts, slots, v, r, lower: float, separation: float, blind: Assi
     best_of, (best_key, plan) = blind.slot_of, judge(blind.slot_of)
     if plan is None:
         raise ValueError(f"the fleet's flights are too long to plan {separation:.6g} apart (see planners.deconflict)")
-    for _ in range(0 if _crowded(slots, separation) else SWAP_ROUNDS):  # slots closer than that: no assignment helps
+    for _ in range(0 if crowded_pairs(slots, separation) else SWAP_ROUNDS):  # slots closer than that: no assignment helps
         if best_key[1] <= blind.arrival_time * (1.0 + 1e-9) and not best_key[0]:
             break  # kept apart at the blind optimum (the same time, computed twice): nothing to gain
         improved = False
@@ -198,5 +197,4 @@ def assignment_time(starts, slots, slot_of: Sequence[int], speeds=1.0, radii=1.0
     starts, slots, v, r = as_fleet(starts, slots, speeds, radii)
     if sorted(slot_of) != list(range(len(slots))):
         raise ValueError(f"slot_of must be a permutation of 0..{len(slots) - 1}; got {list(slot_of)!r}")
-    return earliest_common(scale(feasible_lengths(starts[i], slots[j], r[i]).intervals, 1.0 / v[i])
-                           for i, j in enumerate(slot_of))
+    return earliest_arrival([feasible_lengths(starts[i], slots[j], r[i]) for i, j in enumerate(slot_of)], v)

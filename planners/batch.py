@@ -13,95 +13,32 @@ and cosine is taken once (numpy's float64 ``sin`` and ``cos`` cost ten times an
 one; what is rare is done only on the queries it concerns (snapping, degenerate words,
 goals straight ahead, ties, the gaps of nabla-O); and masks that would select many
 scattered queries are replaced by arithmetic, which numpy runs without a branch per
-element. Large batches are split into a few blocks on a thread pool.
+element. Large batches are split into a few blocks on a thread pool (:mod:`planners.blocks`).
 """
 
 from __future__ import annotations
 
 import math
-import os
-import threading
-from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple, Tuple
 
 import numpy as np
 
-from .feasible import MEMBER_TOL, FeasibleLengths
+from .blocks import map_blocks
+from .feasible import FeasibleLengths
 from .pose import MAX_COORD, MAX_HEADING, RADIUS_RANGE, is_real, real_array
-from .constants import LOOP_ARC, REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the codes of FeasibleBatch.region)
-from .words import _CENTRE_WINDOW, CENTRE_SNAPS, LABELS, SNAP, STRAIGHT_SNAP, _centre_offset, snap_centres
+from .constants import LOOP_ARC, MEMBER_TOL, REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the codes of FeasibleBatch.region)
+from .words import CENTRE_SNAPS, CENTRE_WINDOW, LABELS, SNAP, STRAIGHT_SNAP, centre_offset, snap_centres
 
 _CCC = {"LRL": (4, 5), "RLR": (6, 7)}  # indices of the two solutions in LABELS
 
 
-_BLOCK = 32768  # queries per block of a large batch: its working arrays stay in a core's L2
-_SPLIT = 32768  # a batch of more queries is split, into two blocks at least
-_WORKERS = max(1, min(4, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)))
-_pool = None
-
-
-def _map_chunks(func, s, g, r, outs) -> None:
-    """``func(s, g, r, outs)`` over blocks of the queries, each writing its slice of the
-    output arrays ``outs``: the calling thread and ``_WORKERS - 1`` pool threads take the
-    next block from a shared queue until none is left (numpy releases the GIL).
-
-    Blocks are equal, at most ``_BLOCK`` queries and at least two of them (a batch of up
-    to ``_SPLIT`` queries is one call). Each array call releases and retakes the GIL: with
-    smaller blocks the threads queue for it instead of computing side by side, and larger
-    ones leave the caches. The caller computes too and waits only for the blocks a pool
-    thread has taken, so a thread woken late (or busy with another caller's blocks, or
-    missing in a forked child) takes fewer blocks instead of holding up the call. Every block
-    is computed; the first error is raised once all are done.
-    """
-    global _pool
-    m = s.shape[0]
-    if m <= _SPLIT or _WORKERS == 1:
-        func(s, g, r, outs)
-        return
-    if _pool is None:
-        _pool = ThreadPoolExecutor(max_workers=_WORKERS - 1)
-    blocks = max(2, -(-m // _BLOCK))
-    size = -(-m // blocks)
-    left = iter(range(0, m, size))
-    done = threading.Condition()
-    busy, errors = [0], []
-
-    def run() -> None:
-        while True:
-            with done:
-                k = next(left, None)
-                if k is None:
-                    return
-                busy[0] += 1
-            part = slice(k, k + size)
-            try:
-                func(s[part], g[part], r[part], [out[part] for out in outs])
-            except BaseException as exc:  # raised in the caller, after the other blocks
-                errors.append(exc)
-            finally:
-                with done:
-                    busy[0] -= 1
-                    done.notify_all()
-
-    for _ in range(min(_WORKERS, blocks) - 1):
-        _pool.submit(run)
-    run()
-    with done:
-        done.wait_for(lambda: busy[0] == 0)
-    if errors:
-        raise errors[0]
-
-
-def _forget_pool() -> None:  # a forked child has the pool object but not its threads
-    global _pool
-    _pool = None
-
-
-if hasattr(os, "register_at_fork"):
-    os.register_at_fork(after_in_child=_forget_pool)
-
-
-def _queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+def as_queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A batch's input checked: ``(starts, goals, radius)`` as float arrays of shapes
+    ``(M, 3)``, ``(M, 3)`` and ``(M,)`` (a number is repeated; arrays that already are float
+    are not copied). Raises ``ValueError`` for other shapes, for anything but real numbers,
+    for non-finite poses, headings beyond ``MAX_HEADING`` (radians), coordinates beyond
+    ``MAX_COORD`` (distance units, and turning radii) and radii outside ``RADIUS_RANGE``:
+    the checks of the scalar API's poses and radii."""
     s = real_array(starts, "starts", copy=False)
     g = real_array(goals, "goals", copy=False)
     if s.ndim != 2 or s.shape[1] != 3 or g.shape != s.shape:
@@ -153,24 +90,29 @@ def _snap_bounds() -> Tuple[float, float]:
     return below, above
 
 
-_MOD_LO, _MOD_HI = _snap_bounds()
+# radians: a in [0, 2 pi] is within SNAP of 0 or 2 pi, as abs(a - pi) > pi - SNAP rounds, exactly
+# when a <= MOD_LO or a >= MOD_HI (see snap_2pi)
+MOD_LO, MOD_HI = _snap_bounds()
 
 
-def _mod(a: np.ndarray, out=None, work=None) -> np.ndarray:
-    """``a`` modulo 2 pi (``a - 2 pi floor(a / 2 pi)``: np.mod without its sign fix-ups),
-    snapped to 0 within SNAP of 0 or 2 pi; a result that rounds to 2 pi is snapped with
-    the rest. ``out`` may be ``a``; ``work``, an array of a's shape for the multiples."""
+def mod_2pi(a: np.ndarray, out=None, work=None) -> np.ndarray:
+    """Angles ``a`` (radians) modulo 2 pi, ``a - 2 pi floor(a / 2 pi)`` (np.mod without its
+    sign fix-ups), snapped to 0 within SNAP of 0 or 2 pi (:func:`snap_2pi`; a result that
+    rounds to 2 pi is snapped with the rest): the words' outer arcs, as
+    :func:`planners.words.mod2pi` snaps them. ``out`` may be ``a``; ``work``, an array of
+    a's shape for the multiples."""
     k = np.multiply(a, _INV_2PI, out=work)
     np.floor(k, out=k)
     k *= TWO_PI
-    return _snap(np.subtract(a, k, out=out))
+    return snap_2pi(np.subtract(a, k, out=out))
 
 
-def _snap(a: np.ndarray) -> np.ndarray:
-    """``a`` (in [0, 2 pi] up to rounding) with the values within SNAP of 0 or 2 pi set to
-    0, in place: ``abs(a - pi) > pi - SNAP``, two comparisons cheaper."""
-    snap = a <= _MOD_LO
-    snap |= a >= _MOD_HI
+def snap_2pi(a: np.ndarray) -> np.ndarray:
+    """Angles ``a`` (radians, in [0, 2 pi] up to rounding) with the values within SNAP of 0
+    or 2 pi set to 0, in place (and returned): ``abs(a - pi) > pi - SNAP`` as numpy
+    rounds it, in two comparisons with ``MOD_LO`` and ``MOD_HI``."""
+    snap = a <= MOD_LO
+    snap |= a >= MOD_HI
     np.copyto(a, 0.0, where=snap)  # rare, so the masked copy is cheap
     return a
 
@@ -219,16 +161,16 @@ def _positions(rows: np.ndarray, values: np.ndarray) -> np.ndarray:
 
 def _near_centres(d: np.ndarray) -> np.ndarray:
     """The queries (sorted) with a centre distance ``d`` (4, M) within twice
-    ``_CENTRE_WINDOW`` of where words are born or die: LR and RL 2 apart, LL and RR 0 or 4."""
+    ``CENTRE_WINDOW`` of where words are born or die: LR and RL 2 apart, LL and RR 0 or 4."""
     near = np.abs(d - 2.0)
     near[:2] -= 2.0  # LL and RR are near 0 or 4: both 2 from 2
     np.abs(near[:2], out=near[:2])
-    return np.flatnonzero(near.min(axis=0) <= 2.0 * _CENTRE_WINDOW)
+    return np.flatnonzero(near.min(axis=0) <= 2.0 * CENTRE_WINDOW)
 
 
 def _offsets(X, Y, sb, cb):
     """The goal's turning centre minus the start's, with the roundings of
-    :func:`planners.words._centre_offset`, for the CSC words in LABELS order: LL (LSL;
+    :func:`planners.words.centre_offset`, for the CSC words in LABELS order: LL (LSL;
     also LRL), RR (RSR; RLR), LR (LSR), RL (RSL). Returns ``vx`` (2, M), the goal's left
     and right centre (the start's are on the y axis), ``vy`` (4, M) and the distances ``d``
     (4, M)."""
@@ -320,8 +262,8 @@ def _undone(X, Y, sb, cb) -> np.ndarray:
     coincident = np.zeros(len(X), dtype=bool)
     inexact = np.zeros(len(X), dtype=bool)
     for start_side, goal_side, distance in CENTRE_SNAPS:
-        d = _norm(*_centre_offset(X, Y, sb, cb, start_side, goal_side))
-        within = np.abs(d - distance) <= _CENTRE_WINDOW
+        d = _norm(*centre_offset(X, Y, sb, cb, start_side, goal_side))
+        within = np.abs(d - distance) <= CENTRE_WINDOW
         if distance == 0.0:
             coincident |= within
         else:
@@ -338,7 +280,7 @@ def _snap_centres(X, Y, b, sb, cb, vx, vy, d, rows) -> None:
     """:func:`planners.words.snap_centres`, in place, on the queries ``rows``; the offsets
     ``vx, vy, d`` of those queries are computed again.
 
-    Only a query with a centre distance within ``_CENTRE_WINDOW`` of 0, 2 or 4 can move (the
+    Only a query with a centre distance within ``CENTRE_WINDOW`` of 0, 2 or 4 can move (the
     first move needs one, in the distances as they are): ``rows`` are those (and more, see
     :func:`_near_centres`), but for goals at the start."""
     if not rows.size:
@@ -347,11 +289,11 @@ def _snap_centres(X, Y, b, sb, cb, vx, vy, d, rows) -> None:
     x0, y0 = x.copy(), y.copy()
     moved = np.zeros(len(x), dtype=bool)
     for start_side, goal_side, distance in CENTRE_SNAPS:
-        ox, oy = _centre_offset(x, y, sb, cb, start_side, goal_side)
+        ox, oy = centre_offset(x, y, sb, cb, start_side, goal_side)
         dist = _norm(ox, oy)
-        close = (np.abs(dist - distance) <= _CENTRE_WINDOW) & (dist != distance)
+        close = (np.abs(dist - distance) <= CENTRE_WINDOW) & (dist != distance)
         if (start_side, goal_side, distance) == ("L", "L", 0.0):  # words._right_is_nearer
-            right = _norm(*_centre_offset(x, y, sb, cb, "R", "R"))
+            right = _norm(*centre_offset(x, y, sb, cb, "R", "R"))
             close &= ~((right < dist) | ((right == dist) & (sb < 0.0)))
         k = -1.0 if distance == 0.0 else (distance - dist[close]) / dist[close]
         x[close] += k * ox[close]
@@ -395,22 +337,22 @@ def _csc(f: _Frame, t, p, q, work) -> None:
     x2[1] += 2.0 * vy[3]
     np.arctan2(y2, x2, out=psi[2:])
     # the first arc turns by psi (L) or -psi (R), modulo 2 pi: psi is in [-pi, pi], where
-    # that is adding 2 pi to the negative ones (the same doubles as _mod, one pass fewer)
+    # that is adding 2 pi to the negative ones (the same doubles as mod_2pi, one pass fewer)
     np.multiply(psi[::2] < 0.0, TWO_PI, out=t[::2])
     t[::2] += psi[::2]
     np.multiply(psi[1::2] > 0.0, TWO_PI, out=t[1::2])
     t[1::2] -= psi[1::2]
-    _snap(t)
+    snap_2pi(t)
     # the last arc turns by b - psi (LSL, RSL) or psi - b
     np.subtract(b, psi[0], out=q[0])
     np.subtract(psi[1:3], b, out=q[1:3])
     np.subtract(b, psi[3], out=q[3])
-    _mod(q, out=q, work=work)
+    mod_2pi(q, out=q, work=work)
     p[:2] = d[:2]
     for k, sign in ((0, 1.0), (1, -1.0)):  # LSL, RSR: goal on the start's turning circle, a pure arc
         same = f.rare[d[k, f.rare] < SNAP]
         if same.size:
-            t[k, same] = _mod(sign * b[same])
+            t[k, same] = mod_2pi(sign * b[same])
             p[k, same] = 0.0
             q[k, same] = 0.0
 
@@ -443,13 +385,13 @@ def _ccc(f: _Frame, left: bool, below=None):
     psi1 += quarter
     psi2 += quarter
     if left:
-        t, p, q = _mod(psi1), _mod_middle(psi1 - psi2), _mod(b - psi2)
+        t, p, q = mod_2pi(psi1), _mod_middle(psi1 - psi2), mod_2pi(b - psi2)
     else:
-        t, p, q = _mod(-psi1), _mod_middle(psi2 - psi1), _mod(psi2 - b)
+        t, p, q = mod_2pi(-psi1), _mod_middle(psi2 - psi1), mod_2pi(psi2 - b)
     # coincident outer circles: pure arc, or arc plus a loop of the middle circle
     same = _positions(idx, f.rare[f.d[row, f.rare] < SNAP])
     if same.size:
-        t[:, same] = _mod(b[same] if left else -b[same])
+        t[:, same] = mod_2pi(b[same] if left else -b[same])
         p[0, same], p[1, same] = 0.0, TWO_PI
         q[:, same] = 0.0
     return idx, t, p, q
@@ -495,9 +437,13 @@ def _all_words(f: _Frame):
     return t, p, q, lengths
 
 
-def _words(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> list:
-    """The eight candidates for goals ``(X, Y, b)`` (as :func:`relative` gives them) as a
-    list of ``(t, p, q)`` arrays, NaN where a word does not exist."""
+def words(X: np.ndarray, Y: np.ndarray, b: np.ndarray) -> list:
+    """The eight candidates of ``LABELS`` for goals ``(X, Y, b)`` (M,) in the starts' frames
+    at unit radius, as :func:`relative` gives them: a list of eight ``(t, p, q)`` tuples of
+    (M,) arrays (arc angles in radians, a straight in radii: the word's length is ``t + p
+    + q`` radii), NaN where a word does not exist. The batched
+    :func:`planners.words.word_params` (snapped: for an unsnapped family of goals it only
+    locates the cells of a root, as :mod:`planners.elongation` uses it)."""
     sb, cb = np.sin(b), np.cos(b)
     vx, vy, d = _offsets(X, Y, sb, cb)
     ahead = _ahead(X, Y, b)
@@ -572,17 +518,43 @@ def _pick(idx: np.ndarray, *arrays: np.ndarray) -> list:
     return [a.ravel().take(flat) for a in arrays]
 
 
+class ShortestWords(NamedTuple):
+    """The shortest word of each of M queries, at unit radius: ``index`` (M,) into
+    ``LABELS`` (the scalar tie-break: fewest non-zero segments, then ``LABELS`` order),
+    ``length`` (M,) in radii, and the word's ``t``, ``p``, ``q`` (M,): arc angles in
+    radians, a CSC's straight in radii."""
+
+    index: np.ndarray
+    length: np.ndarray
+    t: np.ndarray
+    p: np.ndarray
+    q: np.ndarray
+
+
+def shortest_words(starts, goals, radius=1.0) -> ShortestWords:
+    """The shortest word of every query with its arcs (:class:`ShortestWords`): the batched
+    ``planners.dubins.best(candidates(...))``, every word computed (a CCC word counts only
+    with a major middle arc). In one call, not split into blocks."""
+    s, g, r = as_queries(starts, goals, radius)
+    f = _frame(s, g, r)
+    t, p, q, contenders = _all_words(f)
+    _major(contenders[4:], p[4:], out=contenders[4:])
+    idx, lm = _best(f, contenders)
+    t, p, q = _pick(idx, t, p, q)
+    return ShortestWords(idx, lm, t, p, q)
+
+
 def shortest_lengths(starts, goals, radius=1.0, words: bool = False):
     """Shortest path lengths (M,) in distance units; with ``words=True`` also the candidate
     labels (M,) of the shortest paths (``"LSL"``, ..., ``"RLR-"``; the segments may include
     zero-length ones, as in :func:`planners.dubins_paths`)."""
-    s, g, r = _queries(starts, goals, radius)
+    s, g, r = as_queries(starts, goals, radius)
     lengths = np.empty(len(r))
     if not words:
-        _map_chunks(_shortest_chunk, s, g, r, [lengths])
+        map_blocks(_shortest_chunk, s, g, r, [lengths])
         return lengths
     labels = np.empty(len(r), dtype=np.asarray(LABELS).dtype)
-    _map_chunks(_shortest_words_chunk, s, g, r, [lengths, labels])
+    map_blocks(_shortest_words_chunk, s, g, r, [lengths, labels])
     return lengths, labels
 
 
@@ -620,7 +592,7 @@ def _nan_inf(a: np.ndarray) -> np.ndarray:
 
 def _ccc_short_long(t, p, q, lengths, lm, tie):
     """Each CCC word's short and long lengths (NaN where it does not exist), with the
-    scalar rule for the shortest path plus a loop (``ccc`` in ``planners.feasible._analyse``)."""
+    scalar rule for the shortest path plus a loop (``ccc`` in :func:`planners.feasible.analyse`)."""
     loop = lm + TWO_PI
     short, long_ = {}, {}
     for w, (i, j) in _CCC.items():
@@ -682,10 +654,10 @@ class FeasibleBatch(NamedTuple):
 
 def feasible_lengths(starts, goals, radius=1.0) -> FeasibleBatch:
     """Feasible length sets of M queries (see :func:`planners.feasible_lengths` for the theory)."""
-    s, g, r = _queries(starts, goals, radius)
+    s, g, r = as_queries(starts, goals, radius)
     m = len(r)
     out = FeasibleBatch(*(np.empty(m) for _ in range(3)), np.empty(m, dtype=np.int8), np.empty(m), np.empty(m), r.copy())
-    _map_chunks(_feasible_chunk, s, g, r, out[:6])
+    map_blocks(_feasible_chunk, s, g, r, out[:6])
     return out
 
 
@@ -741,55 +713,10 @@ def _feasible_chunk(s, g, r, out) -> None:
 
 
 def elongate(starts, goals, lengths, radius=1.0) -> list:
-    """Paths of exactly ``lengths[i]`` from ``starts[i]`` to ``goals[i]`` (a list of M
-    :class:`~planners.Path`), as :func:`planners.elongate` builds them.
+    """:func:`planners.batch_elongation.elongate` (paths of exactly ``lengths[i]``), under
+    its old name: kept only for ``dubins_env.policies``, which calls ``batch.elongate``;
+    to be removed once it calls the new module. The import is inside the function because
+    that module imports this one."""
+    from .batch_elongation import elongate as elongate_batch
 
-    The feasibility test and the choice of strategy are vectorised; the closed forms (the
-    shortest path itself, a stretched major arc of it, or the shortest path plus a stretched
-    loop) are then assembled directly, and only the remaining queries go through the scalar
-    :func:`planners.elongate` one by one. An infeasible length raises
-    :class:`~planners.InfeasibleLengthError` for the first such query, naming its index.
-    """
-    from .dubins import build_path
-    from .elongation import LENGTH_TOL, _with_loop, stretch
-    from .elongation import elongate as elongate_one
-    from .errors import InfeasibleLengthError
-    from .feasible import feasible_lengths as feasible_one
-    from .pose import Pose
-
-    s, g, r = _queries(starts, goals, radius)
-    want = real_array(lengths, "lengths")
-    if want.shape != (s.shape[0],) or not np.all(np.isfinite(want)) or np.any(want < 0):
-        raise ValueError(f"lengths must be {s.shape[0]} finite numbers >= 0")
-    fb = feasible_lengths(s, g, r)
-    bad = np.flatnonzero(~fb.contains(want))
-    if bad.size:
-        i = int(bad[0])
-        err = InfeasibleLengthError.for_length(float(want[i]), feasible_one(s[i], g[i], r[i]))
-        raise InfeasibleLengthError(f"query {i}: {err}", length=err.length, below=err.below, above=err.above,
-                                    feasible=err.feasible)
-    f = _frame(s, g, r)
-    t, p, q, contenders = _all_words(f)
-    _major(contenders[4:], p[4:], out=contenders[4:])
-    idx, lm = _best(f, contenders)
-    t, p, q = _pick(idx, t, p, q)
-    tol = LENGTH_TOL * np.maximum(want, r)
-    exact = np.abs(want - r * lm) <= tol
-    major = np.where(idx < 4, np.maximum(t, q), np.maximum(np.maximum(t, q), p)) >= np.pi - SNAP
-    looped = want >= r * (lm + TWO_PI) - tol
-    labels = np.asarray(LABELS)[idx]
-    out = []
-    for i in range(len(want)):
-        if exact[i] or major[i] or looped[i]:
-            start = Pose(float(s[i, 0]), float(s[i, 1]), float(s[i, 2]))
-            base = build_path(start, float(r[i]), labels[i][:3], (t[i], p[i], q[i]))
-            if exact[i]:
-                out.append(base)
-            elif major[i]:
-                out.append(stretch(base, max(float(want[i]) - base.length, 0.0)))
-            else:
-                loop = _with_loop(start, float(r[i]), base)
-                out.append(stretch(loop, max(float(want[i]) - loop.length, 0.0)))
-        else:
-            out.append(elongate_one(s[i], g[i], float(want[i]), float(r[i])))
-    return out
+    return elongate_batch(starts, goals, lengths, radius)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
-from typing import Optional, Sequence, Tuple
+from typing import Any, Callable, List, Optional, Sequence, Tuple
 
 
 import numpy as np
@@ -22,7 +22,7 @@ from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, feasible_lengths
 from .intervals import Intervals, earliest_common, intersect, intersect_all, scale
 from .path import Path
-from .pose import MAX_COORD, as_pose, per_vehicle, real
+from .pose import MAX_COORD, as_pose, is_real, per_vehicle, real
 from .separation import Separation, flights, pair_minima
 
 SEPARATION_HORIZON = 2.0  # a separated plan is looked for up to T = 2 t_m (or the window's end)
@@ -49,10 +49,32 @@ def _rows(value, name: str):
     return rows
 
 
+def arrival_times(sets: Sequence[FeasibleLengths], speeds) -> List[Intervals]:
+    """Per vehicle, the times at which it can be on its goal: its feasible set of lengths
+    ``sets[i]`` (distance units) with every bound divided by its speed ``speeds[i]``
+    (distance units per time unit; a number is every vehicle's): ``scale(intervals, 1.0 /
+    v)``, ``v`` as given (a numpy speed gives numpy bounds)."""
+    sets = list(sets)
+    if is_real(speeds):
+        speeds = [speeds] * len(sets)
+    return [scale(fs.intervals, 1.0 / v) for fs, v in zip(sets, speeds)]
+
+
+def earliest_arrival(sets: Sequence[FeasibleLengths], speeds, lower: float = 0.0) -> float:
+    """The earliest common arrival time ``T >= lower`` (time units) of a fleet: the
+    smallest ``T`` at which every vehicle ``i``, with feasible set of lengths ``sets[i]``
+    (distance units) and speed ``speeds[i]`` (distance per time unit; a number is every
+    vehicle's), can be on its goal, ``speeds[i] * T`` in ``sets[i]``. The intersection of
+    the :func:`arrival_times`, by :func:`~planners.intervals.earliest_common` (which raises
+    ``ValueError`` if it is empty: never, for sets that end in ``[l, inf)``)."""
+    return float(earliest_common(arrival_times(sets, speeds), lower=lower))
+
+
 def feasible_times(starts, goals, speeds, radii) -> Tuple[list, list]:
-    """Per vehicle, its :class:`FeasibleLengths` and the same set in time units (``/ v_i``)."""
+    """Per vehicle, its :class:`FeasibleLengths` and the same set in time units (``/ v_i``,
+    :func:`arrival_times`)."""
     sets = [feasible_lengths(s, g, ri) for s, g, ri in zip(starts, goals, radii)]
-    return sets, [scale(fs.intervals, 1.0 / vi) for fs, vi in zip(sets, speeds)]
+    return sets, arrival_times(sets, speeds)
 
 
 @dataclass(frozen=True)
@@ -151,7 +173,7 @@ def schedule_arrival(
     t = fleet.t_min if window is None else _in_window(window, fleet.common, fleet.times)
     if separation == 0.0:
         return fleet.elongated(t)
-    crowded = _crowded(fleet.goals, separation)
+    crowded = crowded_pairs(fleet.goals, separation)
     if crowded:  # every plan ends with these vehicles on their goals at T, closer than that
         best = fleet.farthest(t)
         raise InfeasibleLengthError(
@@ -160,7 +182,7 @@ def schedule_arrival(
             time=t, feasible=fleet.common, plan=best,
         )
     t_end = SEPARATION_HORIZON * t if window is None else min(float(window[1]), SEPARATION_HORIZON * t)
-    found = fleet.earliest(t, t_end, SEPARATION_STEP * fleet.t_min)
+    found = earliest_success(fleet.attempt, fleet.common, t, t_end, SEPARATION_STEP * fleet.t_min)
     if found is not None:
         return found
     best = fleet.best
@@ -221,9 +243,11 @@ def _gaps(poses) -> np.ndarray:
     return np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
 
 
-def _crowded(goals, separation: float) -> list:
-    """The pairs of goals closer than ``separation``."""
-    return [(int(i), int(j)) for i, j in zip(*np.nonzero(_gaps(goals) < separation)) if i < j]
+def crowded_pairs(poses: Sequence[Sequence[float]], separation: float) -> List[Tuple[int, int]]:
+    """The pairs ``(i, j)``, ``i < j``, of ``poses`` whose positions are closer than
+    ``separation`` (distance units), in row order: goals (or slots) that no plan can keep
+    that far apart, since every vehicle ends on its own."""
+    return [(int(i), int(j)) for i, j in zip(*np.nonzero(_gaps(poses) < separation)) if i < j]
 
 
 def _parting(starts, separation: float) -> np.ndarray:
@@ -277,37 +301,42 @@ class _Fleet:
         found = self.attempt(t)
         return found if found is not None else self.best
 
-    def earliest(self, t0: float, t_end: float, step: float) -> Optional[Schedule]:
-        """The first success on the grid ``t0 + k step`` (each moved up to the next common
-        time, none past ``t_end``), ``k`` doubling from 1, then bisected back to the earliest
-        success after the last failure; None when none up to ``t_end``."""
-        tried: dict = {}
 
-        def at(k: int):
-            t = t0 if k == 0 else min(earliest_common([self.common], lower=t0 + k * step), t_end)
-            if t not in tried:
-                tried[t] = self.attempt(t)
-            return t, tried[t]
+def earliest_success(attempt: Callable[[float], Optional[Any]], common: Intervals, t0: float, t_end: float,
+                     step: float) -> Optional[Any]:
+    """The first success of ``attempt(t)`` (anything but None) on the grid ``t0 + k step``
+    (times; each grid point moved up to the next time in ``common``, none past ``t_end``):
+    ``t0`` first, then ``k`` doubling from 1 to the first success, then bisected back to
+    the earliest success after the last failure (each time attempted once). None when
+    nothing succeeds up to ``t_end``. The search of a separated plan (``attempt``: a plan
+    kept apart at ``T = t``, or None)."""
+    tried: dict = {}
 
-        t, found = at(0)
-        if found is not None or not (step > 0.0 and t < t_end):
-            return found
-        failed, k = 0, 1
-        while True:
-            t, found = at(k)
-            if found is not None:
-                break
-            if t >= t_end:
-                return None
-            failed, k = k, 2 * k
-        while k - failed > 1:
-            mid = (failed + k) // 2
-            _, earlier = at(mid)
-            if earlier is None:
-                failed = mid
-            else:
-                k, found = mid, earlier
+    def at(k: int):
+        t = t0 if k == 0 else min(earliest_common([common], lower=t0 + k * step), t_end)
+        if t not in tried:
+            tried[t] = attempt(t)
+        return t, tried[t]
+
+    t, found = at(0)
+    if found is not None or not (step > 0.0 and t < t_end):
         return found
+    failed, k = 0, 1
+    while True:
+        t, found = at(k)
+        if found is not None:
+            break
+        if t >= t_end:
+            return None
+        failed, k = k, 2 * k
+    while k - failed > 1:
+        mid = (failed + k) // 2
+        _, earlier = at(mid)
+        if earlier is None:
+            failed = mid
+        else:
+            k, found = mid, earlier
+    return found
 
 
 def _fleet_minima(paths, v, t: float, separation: float):

@@ -36,6 +36,33 @@ def test_heterogeneous_speeds_and_radii():
         assert not all(v[i] * probe in feasible_lengths(starts[i], goals_[i], r[i]) for i in range(8))
 
 
+def test_earliest_arrival_is_the_formula_every_caller_wrote_to_the_bit():
+    # assignment, schedule, dubins_env.scenarios and dubins_env.cli each wrote
+    # earliest_common(scale(fs.intervals, 1 / v) ...): one function computes it now
+    from planners.intervals import earliest_common, scale
+    from planners.schedule import arrival_times, earliest_arrival
+
+    rng = np.random.default_rng(8)
+    for trial in range(40):
+        n = int(rng.integers(1, 7))
+        starts = np.column_stack([rng.uniform(-3, 3, (n, 2)), rng.uniform(-4, 4, n)])
+        goals_ = starts + np.column_stack([rng.uniform(-1.5, 1.5, (n, 2)), rng.uniform(-3, 3, n)])
+        sets = [feasible_lengths(s, g, 1.0) for s, g in zip(starts, goals_)]
+        speeds = rng.uniform(0.3, 2.0, n)
+        times = [scale(fs.intervals, 1.0 / float(v)) for fs, v in zip(sets, speeds)]
+        t_min = earliest_arrival(sets, speeds)
+        assert type(t_min) is float and t_min == earliest_common(times)
+        lower = float(rng.uniform(0.5, 2.0)) * t_min
+        assert earliest_arrival(sets, speeds, lower=lower) == earliest_common(times, lower=lower) >= lower
+        assert earliest_arrival(sets, 1.0) == earliest_common(fs.intervals for fs in sets)  # the cli's, at speed 1
+        assert arrival_times(sets, speeds) == times
+        if trial < 5:
+            assert schedule_arrival(starts, goals_, speeds=speeds).min_common_time == t_min
+    gap = feasible_lengths((-2.3376, 0.27, 0.2919), (0.0, 1.0, 0.0))  # the README's pair: [lm, l1] U [l2, inf)
+    inside = 0.5 * (gap.l1 + gap.l2)  # from inside the gap on: l2, at speed 2 in half the time
+    assert earliest_arrival([gap], 1.0, lower=inside) == gap.l2 and earliest_arrival([gap], [2.0]) == 0.5 * gap.lm
+
+
 def test_window_gives_the_earliest_common_time_inside_it():
     start, goal = CASES["B"], goals()
     free = schedule_arrival(start, goal)
@@ -161,23 +188,25 @@ def test_bad_separations_are_refused(bad):
 
 
 def test_the_separated_search_doubles_then_bisects_to_the_earliest_success_on_its_grid():
-    from planners.schedule import _Fleet
+    from planners.schedule import earliest_success
 
-    class Threshold(_Fleet):  # succeeds from t = 1.365 on: the grid is 1 + k / 100
-        def __init__(self):
-            self.tried, self.common = [], ((0.5, math.inf),)
+    tried = []
 
-        def attempt(self, t):
-            self.tried.append(round(t, 9))
-            return t if t >= 1.365 else None
+    def attempt(t):  # succeeds from t = 1.365 on: the grid is 1 + k / 100
+        tried.append(round(t, 9))
+        return t if t >= 1.365 else None
 
-    search = Threshold()
-    found = search.earliest(1.0, 2.0, 0.01)
+    common = ((0.5, math.inf),)
+    found = earliest_success(attempt, common, 1.0, 2.0, 0.01)
     assert found == pytest.approx(1.37)
     # 0, then strides 1, 2, 4, ..., 64 (success), then bisected back between 32 and 64
-    assert search.tried[:8] == [1.0, 1.01, 1.02, 1.04, 1.08, 1.16, 1.32, 1.64]
-    assert len(search.tried) == len(set(search.tried)) <= 14
-    assert Threshold().earliest(1.0, 1.3, 0.01) is None  # none up to the horizon
+    assert tried[:8] == [1.0, 1.01, 1.02, 1.04, 1.08, 1.16, 1.32, 1.64]
+    assert len(tried) == len(set(tried)) <= 14
+    assert earliest_success(attempt, common, 1.0, 1.3, 0.01) is None  # none up to the horizon
+    # grid points move up to the next common time: in a gap (1.1, 1.5) they land on 1.5
+    tried.clear()
+    assert earliest_success(attempt, ((0.5, 1.1), (1.5, math.inf)), 1.0, 2.0, 0.01) == 1.5
+    assert tried[:5] == [1.0, 1.01, 1.02, 1.04, 1.08] and 1.5 in tried and all(t <= 1.1 or t == 1.5 for t in tried)
 
 
 def test_schedule_at_without_separation_is_the_elongated_plan():
