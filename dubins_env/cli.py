@@ -20,7 +20,7 @@ import sys
 from typing import List, Optional
 
 from planners import InfeasibleLengthError, elongate, feasible_lengths
-from planners.intervals import earliest_common
+from planners.schedule import earliest_arrival
 from planners.paper import CASES, MIN_COMMON, RADIUS, TABLE4, goals
 
 from .task.scenarios import SCENARIOS
@@ -76,7 +76,7 @@ def cmd_paper(args: argparse.Namespace) -> int:
     print()
     print("Minimum common length (computed | paper), and who flies a gap-bounded set:")
     for c in CASES:
-        t = earliest_common(fs.intervals for fs in sets[c])
+        t = earliest_arrival(sets[c], 1.0)
         worst = max(worst, abs(t - MIN_COMMON[c]))
         gaps = [f"UAV {i + 1} ({fs.region}, gap ({fs.l1:.4f}, {fs.l2:.4f}))"
                 for i, fs in enumerate(sets[c]) if fs.has_gap]

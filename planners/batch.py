@@ -710,13 +710,3 @@ def _feasible_chunk(s, g, r, out) -> None:
     first_hi = np.where(coincident, 0.0, first_hi)
     second_lo = np.where(np.isinf(first_hi), inf, l2)
     l1_out[n], l2_out[n], hi_out[n], lo_out[n] = rn * l1, rn * l2, rn * first_hi, rn * second_lo
-
-
-def elongate(starts, goals, lengths, radius=1.0) -> list:
-    """:func:`planners.batch_elongation.elongate` (paths of exactly ``lengths[i]``), under
-    its old name: kept only for ``dubins_env.policies``, which calls ``batch.elongate``;
-    to be removed once it calls the new module. The import is inside the function because
-    that module imports this one."""
-    from .batch_elongation import elongate as elongate_batch
-
-    return elongate_batch(starts, goals, lengths, radius)

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 import struct
+from typing import Tuple
 
 import numpy as np
 
@@ -147,6 +148,22 @@ def arc_step(x, y, theta, ds, half):
     chord_ = chord(ds, half)
     mid = theta + half
     return x + chord_ * np.cos(mid), y + chord_ * np.sin(mid), mid + half
+
+
+def arc_rollout(x: float, y: float, theta: float, ds: np.ndarray, phi: np.ndarray
+                ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A flight of ``m`` arc steps from ``(x, y, theta)`` at once: step ``k`` flies arc
+    length ``ds[k]`` (distance) turning by ``phi[k]`` (radians, positive to the left).
+
+    Returns ``(z, heading, chords, mid)``: positions ``x + i y`` and headings (not wrapped)
+    before every step and at the end (m + 1,), and per step the chord length and the mean
+    heading (m,). Step ``k`` moves by ``chords[k] exp(i mid[k])``, as :func:`arc_step`; the
+    positions are its running sum, so they agree with stepping one at a time to rounding."""
+    heading = float(theta) + np.concatenate([[0.0], np.cumsum(phi)])
+    chords = chord(ds, 0.5 * phi)
+    mid = heading[:-1] + 0.5 * phi
+    z = complex(x, y) + np.concatenate([[0.0], np.cumsum(chords * np.exp(1j * mid))])
+    return z, heading, chords, mid
 
 
 def step_count(arrival_time: float, dt: float) -> int:

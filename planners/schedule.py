@@ -169,7 +169,7 @@ def schedule_arrival(
     with ``ValueError``. ``separation=0`` plans exactly as without it.
     """
     separation = check_separation(separation)
-    fleet = _Fleet(starts, goals, speeds, radii, separation)
+    fleet = _ScheduleSearch(starts, goals, speeds, radii, separation)
     t = fleet.t_min if window is None else _in_window(window, fleet.common, fleet.times)
     if separation == 0.0:
         return fleet.elongated(t)
@@ -212,7 +212,7 @@ def schedule_at(
     t = real(arrival_time, "arrival_time")
     if not (math.isfinite(t) and t > 0.0):
         raise ValueError(f"arrival_time must be a finite time > 0; got {arrival_time!r}")
-    fleet = _Fleet(starts, goals, speeds, radii, separation)
+    fleet = _ScheduleSearch(starts, goals, speeds, radii, separation)
     return fleet.elongated(t) if separation == 0.0 or len(fleet.starts) < 2 else fleet.farthest(t)
 
 
@@ -257,7 +257,7 @@ def _parting(starts, separation: float) -> np.ndarray:
     return np.where(_gaps(starts) < separation, separation, 0.0)
 
 
-class _Fleet:
+class _ScheduleSearch:
     """A checked fleet, its feasible sets and common times, and its plans: elongated alone,
     or kept ``separation`` apart arrival time by arrival time (``best`` is the attempt that
     came closest)."""

@@ -4,9 +4,6 @@ import pathlib
 
 PLANNERS = pathlib.Path(__file__).resolve().parents[1] / "planners"
 MODULES = {p.stem for p in PLANNERS.glob("*.py")}
-# batch.elongate imports planners.batch_elongation inside the function, only for
-# dubins_env.policies, which still calls it by that name: drop it (and this) once it does not
-SHIM = ("batch", "elongate", "batch_elongation")
 
 
 def _imports(module: str):
@@ -35,12 +32,11 @@ def _imports(module: str):
     return [(m, names, func) for m, names, func in out if m in MODULES and m != module], tree
 
 
-def _graph(skip_shim: bool):
+def _graph():
     graph = {m: set() for m in MODULES}
     for m in MODULES:
-        for target, _, func in _imports(m)[0]:
-            if not (skip_shim and (m, func, target) == SHIM):
-                graph[m].add(target)
+        for target, _, _ in _imports(m)[0]:
+            graph[m].add(target)
     return graph
 
 
@@ -69,10 +65,8 @@ def _cycle(graph):
 
 
 def test_no_import_cycle_among_planners_modules():
-    assert _cycle(_graph(skip_shim=True)) is None
-    # the shim is the one function-level import that closes a cycle, and it is still needed
-    assert _cycle(_graph(skip_shim=False)) is not None
-    assert any((m, func, t) == SHIM for m in MODULES for t, _, func in _imports(m)[0])
+    assert _cycle(_graph()) is None
+    assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]  # the search finds one
 
 
 def test_no_module_takes_a_private_name_from_another():

@@ -109,3 +109,20 @@ def test_path_headings_are_in_the_range():
     sampled = Path((0.0, 0.0, 3.0), 0.5, (Segment("L", 9.0, 0.5), Segment("S", 1.0, math.inf),
                                           Segment("R", 7.0, 0.5))).sample(0.01)
     assert np.all((sampled[:, 2] >= -PI) & (sampled[:, 2] < PI))
+
+
+def test_arc_rollout_is_the_arc_step_summed():
+    from planners.kinematics import arc_rollout, arc_step
+
+    rng = np.random.default_rng(4)
+    ds = rng.uniform(0.0, 0.2, 300)
+    phi = rng.uniform(-0.3, 0.3, 300)
+    phi[::7] = 0.0  # straights among the arcs
+    z, heading, chords, mid = arc_rollout(1.5, -2.0, 0.3, ds, phi)
+    assert z.shape == heading.shape == (301,) and chords.shape == mid.shape == (300,)
+    assert z[0] == complex(1.5, -2.0) and heading[0] == 0.3
+    x, y, th = 1.5, -2.0, 0.3
+    for k in range(300):  # one step at a time, as the env flies
+        x, y, th = arc_step(x, y, th, ds[k], 0.5 * phi[k])
+        assert abs(z[k + 1] - complex(x, y)) < 1e-12 and abs(heading[k + 1] - th) < 1e-12
+    assert np.allclose(np.abs(np.diff(z)), chords, rtol=0, atol=1e-13)  # differences of a running sum near 30

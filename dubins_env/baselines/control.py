@@ -15,7 +15,7 @@ from typing import Sequence, Tuple
 import numpy as np
 
 from planners import Path
-from planners.kinematics import chord
+from planners.kinematics import arc_rollout, wrap_angles
 
 SERIES_BELOW = 0.1  # |half turn| below which the chord's derivative is taken from its series
 _SERIES = (-1.0 / 6.0, 1.0 / 60.0, -1.0 / 1680.0, 1.0 / 90720.0)  # d(sin h / h)/dh / 2, in h, h^3, h^5, h^7
@@ -48,10 +48,7 @@ def rollout(pose: Sequence[float], speed: float, radius: float, commands: np.nda
     """
     ds = speed * np.asarray(durations, dtype=float)
     phi = ds * np.asarray(commands, dtype=float) / radius
-    theta = float(pose[2]) + np.concatenate([[0.0], np.cumsum(phi)])
-    chords = chord(ds, 0.5 * phi)
-    mid = theta[:-1] + 0.5 * phi
-    z = complex(pose[0], pose[1]) + np.concatenate([[0.0], np.cumsum(chords * np.exp(1j * mid))])
+    z, theta, chords, mid = arc_rollout(float(pose[0]), float(pose[1]), float(pose[2]), ds, phi)
     return z, theta, ds, phi, chords, mid
 
 
@@ -96,7 +93,7 @@ def shoot(pose: Sequence[float], target: Sequence[float], v: float, r: float, du
     tz = complex(target[0], target[1])
 
     def residual(z, theta):
-        dth = np.remainder(theta[-1] - target[2] + np.pi, 2 * np.pi) - np.pi
+        dth = wrap_angles(theta[-1] - target[2])
         return np.array([(z[-1] - tz).real, (z[-1] - tz).imag, r * dth])
 
     z, theta, ds, phi, chords, mid = rollout(pose, v, r, u, durations)

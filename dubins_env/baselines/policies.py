@@ -22,7 +22,7 @@ from typing import Any, Dict, Optional
 
 import numpy as np
 
-from planners import InfeasibleLengthError, Path, batch, elongate, schedule_at, shortest_path
+from planners import InfeasibleLengthError, Path, batch_elongation, elongate, schedule_at, shortest_path
 from planners.elongation import elongations
 from planners.pose import MAX_COORD, is_real
 from planners.separation import flights, pair_minima
@@ -175,7 +175,7 @@ class OraclePolicy(_PerEnv):
     ``deconflict=False`` plans every vehicle alone, as the paper does.
 
     On a :class:`~dubins_env.envs.formation_vector.FormationVectorEnv` the per-vehicle paths of
-    every env are planned in one batched call (:func:`planners.batch.elongate`), the
+    every env are planned in one batched call (:func:`planners.batch_elongation.elongate`), the
     deconflicted ones env by env, and ``plans`` is a list, one dict per env; each env is
     flown exactly as the single env would be.
     """
@@ -290,7 +290,7 @@ class OraclePolicy(_PerEnv):
         lengths = np.concatenate([view.speeds * view.arrival_time for view in views])
         radii = np.concatenate([view.radii for view in views])
         try:
-            paths = batch.elongate(starts, goals, lengths, radii)
+            paths = batch_elongation.elongate(starts, goals, lengths, radii)
         except InfeasibleLengthError:  # an arrival time some vehicle cannot make: plan env by env
             paths = [self.plan(view, i) for view in views for i in range(n)]
         self.plans = [{i: paths[e * n + i] for i in range(n)} for e in range(len(views))]

@@ -9,32 +9,17 @@ rounding whatever ``dt`` is. Headings are kept wrapped to ``[-pi, pi)``.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
-from planners.constants import TWO_PI
-from planners.kinematics import arc_step, last_duration, step_durations
+from planners.kinematics import arc_step, last_duration, step_durations, wrap_angles
 
 from .neighbours import nearest_by_rank
 
 NOT_YET = -1.0  # arrival times and spreads that are not defined (yet): a time no episode has
 SMALL = 256  # arrays up to which one costly call beats a few cheap passes that avoid it
 
-
-def wrap(theta: np.ndarray) -> np.ndarray:
-    """Angles wrapped to ``[-pi, pi)``: ``remainder(theta + pi, 2 pi) - pi``, the remainder
-    taken only where ``theta + pi`` is outside ``[0, 2 pi)`` (inside, it is the identity,
-    and it costs ten simple passes)."""
-    if np.size(theta) < SMALL:  # on a few angles, the passes cost more than the remainder
-        return np.remainder(theta + math.pi, TWO_PI) - math.pi
-    shifted = np.add(theta, math.pi)
-    outside = (shifted < 0.0) | (shifted >= TWO_PI)
-    if np.count_nonzero(outside):
-        shifted[outside] = np.remainder(shifted[outside], TWO_PI)
-    shifted -= math.pi
-    return shifted
 
 class Fleet:
     """State of ``num_envs`` x ``n_agents`` vehicles; every array's first axis is the env.
@@ -110,7 +95,7 @@ class Fleet:
         ds = self.speeds[envs] * dur
         half = (self._half_rate[envs] * dur) * commands  # half the turn angle
         x, y, theta = arc_step(poses[..., 0], poses[..., 1], poses[..., 2], ds, half)
-        poses[..., 0], poses[..., 1], poses[..., 2] = x, y, wrap(theta)
+        poses[..., 0], poses[..., 1], poses[..., 2] = x, y, wrap_angles(theta)
         if not isinstance(envs, slice):
             self.poses[envs] = poses
         self.steps[envs] += 1
@@ -120,7 +105,7 @@ class Fleet:
         """``(position_error, heading_error)``, each (E, N): distance to the slot and the
         absolute wrapped heading difference."""
         d = self.poses[envs] - self.slots[envs]
-        return np.hypot(d[..., 0], d[..., 1]), np.abs(wrap(d[..., 2]))
+        return np.hypot(d[..., 0], d[..., 1]), np.abs(wrap_angles(d[..., 2]))
 
     def record_arrivals(self, envs: Any = slice(None)) -> None:
         """Stamp the current time on vehicles that are within tolerance for the first time."""
@@ -138,7 +123,7 @@ class Fleet:
             return
         e, i = np.nonzero(maybe)
         new = ((np.hypot(dx[e, i], dy[e, i]) <= self.pos_tol)
-               & (np.abs(wrap(poses[e, i, 2] - slots[e, i, 2])) <= self.heading_tol) & ~self.arrived[envs][e, i])
+               & (np.abs(wrap_angles(poses[e, i, 2] - slots[e, i, 2])) <= self.heading_tol) & ~self.arrived[envs][e, i])
         if np.count_nonzero(new):
             rows = np.arange(self.num_envs)[envs][e[new]]  # env indices
             self.first_arrival[rows, i[new]] = self.time[rows]
@@ -160,7 +145,7 @@ class Fleet:
         """
         d = self.poses[envs] - self.slots[envs]
         pos = np.hypot(d[..., 0], d[..., 1])
-        head = np.abs(wrap(d[..., 2]))
+        head = np.abs(wrap_angles(d[..., 2]))
         n = self.n_agents  # means as np.mean takes them (the sum over the axis, then / n), without its overhead
         centred = d[..., :2] - np.add.reduce(d[..., :2], axis=1, keepdims=True) / n
         return {

@@ -13,12 +13,11 @@ from typing import Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from planners.intervals import earliest_common, scale
 from planners.paper import CASES
 from planners.pose import is_real
 from planners.batch import FeasibleBatch
 from planners.feasible import FeasibleLengths
-from planners.schedule import Schedule, schedule_apart
+from planners.schedule import Schedule, earliest_arrival, schedule_apart
 
 PAPER_SCENARIOS = {"paper-A": "A", "paper-B": "B", "paper-C": "C"}
 SCENARIOS = ("random",) + tuple(PAPER_SCENARIOS)
@@ -162,10 +161,9 @@ def resolve_arrival_time(spec: Union[str, float], slack: float, sets: Sequence, 
     number gives exactly that time, solvable or not. (``"separated"`` is planned by the
     caller with :func:`separated_plan`; here it reads as ``"min"``.)
     """
-    times = [scale(fs.intervals, 1.0 / float(v)) for fs, v in zip(sets, speeds)]
-    t_min = earliest_common(times)
+    t_min = earliest_arrival(sets, speeds)
     if isinstance(spec, str):
-        t = earliest_common(times, lower=(1.0 + slack) * t_min) if slack else t_min
+        t = earliest_arrival(sets, speeds, lower=(1.0 + slack) * t_min) if slack else t_min
     else:
         t = spec
     if not t > 0:
@@ -177,7 +175,7 @@ def _earliest_in_all(low: np.ndarray, high: np.ndarray, second: np.ndarray, lowe
     """Per fleet (rows), the smallest time ``>= lower`` in every vehicle's set of times
     ``[low, high] U [second, inf)`` (arrays (E, N); ``high = inf`` for one interval): the
     smallest of ``lower`` and the vehicles' lower bounds above it that lies in every set,
-    which is what :func:`planners.intervals.earliest_common` finds by intersecting."""
+    which is what :func:`planners.schedule.earliest_arrival` finds by intersecting."""
     cands = np.concatenate([lower[:, None], low, second], axis=1)  # (E, 2 N + 1)
     c = cands[:, :, None]
     inside = (((c >= low[:, None, :]) & (c <= high[:, None, :])) | (c >= second[:, None, :])).all(axis=2)
@@ -190,7 +188,7 @@ def resolve_arrival_times(spec: Union[str, float], slack: float, feasible: Feasi
     ``feasible`` is a :class:`planners.batch.FeasibleBatch` of E * N sets (fleet by fleet),
     ``speeds`` (E, N). Returns ``(T, T_min)``, each (E,)."""
     e, n = speeds.shape
-    factor = 1.0 / speeds  # lengths to times, as scale() does it
+    factor = 1.0 / speeds  # lengths to times, as planners.intervals.scale() does it
     low, high, second = (np.reshape(x, (e, n)) * factor for x in (feasible.lm, feasible.first_hi, feasible.second_lo))
     t_min = _earliest_in_all(low, high, second, np.zeros(e))
     if isinstance(spec, str):
