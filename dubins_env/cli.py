@@ -20,11 +20,10 @@ import sys
 from typing import List, Optional
 
 from planners import InfeasibleLengthError, elongate, feasible_lengths
-from planners.schedule import earliest_arrival
 from planners.paper import CASES, MIN_COMMON, RADIUS, TABLE4, goals
+from planners.schedule import earliest_arrival
 
 from .task.scenarios import SCENARIOS
-
 
 MAX_GIF_FRAMES = 2000  # a 640 x 640 GIF frame is 0.4 MB in the writer, which holds them all
 

@@ -16,12 +16,19 @@ from dataclasses import dataclass, field
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import batch
 from .batch import FeasibleBatch
 from .feasible import feasible_lengths
 from .pose import is_real
-from .schedule import as_fleet, check_separation, crowded_pairs, earliest_arrival, schedule_apart
+from .schedule import (
+    as_fleet,
+    check_separation,
+    crowded_pairs,
+    earliest_arrival,
+    schedule_apart,
+)
 
 _TOL = 1e-12  # relative, on times: membership of a candidate time in a pair's set
 
@@ -99,10 +106,10 @@ def _hopcroft_karp(adj: List[List[int]], n: int, match_l: List[int], match_r: Li
 
 
 def assign_slots(
-    starts: Sequence[Sequence[float]],
-    slots: Sequence[Sequence[float]],
-    speeds=1.0,
-    radii=1.0,
+    starts: ArrayLike,
+    slots: ArrayLike,
+    speeds: ArrayLike=1.0,
+    radii: ArrayLike=1.0,
     lower: float = 0.0,
     separation: float = 0.0,
 ) -> Assignment:
@@ -192,7 +199,7 @@ def _blind(starts, slots, v, r, lower: float) -> Assignment:
     raise AssertionError("unreachable: every feasible set ends in [l, inf)")  # pragma: no cover
 
 
-def assignment_time(starts, slots, slot_of: Sequence[int], speeds=1.0, radii=1.0) -> float:
+def assignment_time(starts: ArrayLike, slots: ArrayLike, slot_of: Sequence[int], speeds: ArrayLike=1.0, radii: ArrayLike=1.0) -> float:
     """The earliest common arrival time of a given assignment (vehicle ``i`` to ``slots[slot_of[i]]``)."""
     starts, slots, v, r = as_fleet(starts, slots, speeds, radii)
     if sorted(slot_of) != list(range(len(slots))):

@@ -19,20 +19,29 @@ element. Large batches are split into a few blocks on a thread pool (:mod:`plann
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Tuple
+from typing import Any, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .blocks import map_blocks
+from .constants import LOOP_ARC, MEMBER_TOL, REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the codes of FeasibleBatch.region)
 from .feasible import FeasibleLengths
 from .pose import MAX_COORD, MAX_HEADING, RADIUS_RANGE, is_real, real_array
-from .constants import LOOP_ARC, MEMBER_TOL, REGIONS, SHORTEST_TIE, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the codes of FeasibleBatch.region)
-from .words import CENTRE_SNAPS, CENTRE_WINDOW, LABELS, SNAP, STRAIGHT_SNAP, centre_offset, snap_centres
+from .words import (
+    CENTRE_SNAPS,
+    CENTRE_WINDOW,
+    LABELS,
+    SNAP,
+    STRAIGHT_SNAP,
+    centre_offset,
+    snap_centres,
+)
 
 _CCC = {"LRL": (4, 5), "RLR": (6, 7)}  # indices of the two solutions in LABELS
 
 
-def as_queries(starts, goals, radius) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+def as_queries(starts: ArrayLike, goals: ArrayLike, radius: ArrayLike) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A batch's input checked: ``(starts, goals, radius)`` as float arrays of shapes
     ``(M, 3)``, ``(M, 3)`` and ``(M,)`` (a number is repeated; arrays that already are float
     are not copied). Raises ``ValueError`` for other shapes, for anything but real numbers,
@@ -95,7 +104,7 @@ def _snap_bounds() -> Tuple[float, float]:
 MOD_LO, MOD_HI = _snap_bounds()
 
 
-def mod_2pi(a: np.ndarray, out=None, work=None) -> np.ndarray:
+def mod_2pi(a: np.ndarray, out: Optional[np.ndarray]=None, work: Optional[np.ndarray]=None) -> np.ndarray:
     """Angles ``a`` (radians) modulo 2 pi, ``a - 2 pi floor(a / 2 pi)`` (np.mod without its
     sign fix-ups), snapped to 0 within SNAP of 0 or 2 pi (:func:`snap_2pi`; a result that
     rounds to 2 pi is snapped with the rest): the words' outer arcs, as
@@ -148,7 +157,7 @@ class _Frame(NamedTuple):
 
     def at(self, rows: np.ndarray) -> "_Frame":
         """The frame of the queries ``rows`` (sorted) only."""
-        return _Frame(*(a[..., rows] for a in self[:-1]), _positions(rows, self.rare))
+        return _Frame._make([a[..., rows] for a in self[:-1]] + [_positions(rows, self.rare)])
 
 
 def _positions(rows: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -238,7 +247,7 @@ def _relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray):
     return X, Y, b, _Frame(dl, dr, wb, vx, vy, d, near)
 
 
-def relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray):
+def relative(starts: np.ndarray, goals: np.ndarray, r: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Goals in the starts' frames at unit radius: ``(X, Y, b)`` arrays, b in [0, 2 pi),
     canonical within SNAP as in :func:`planners.words.relative`."""
     return _relative(starts, goals, r)[:3]
@@ -519,19 +528,19 @@ def _pick(idx: np.ndarray, *arrays: np.ndarray) -> list:
 
 
 class ShortestWords(NamedTuple):
-    """The shortest word of each of M queries, at unit radius: ``index`` (M,) into
+    """The shortest word of each of M queries, at unit radius: ``word`` (M,), its index into
     ``LABELS`` (the scalar tie-break: fewest non-zero segments, then ``LABELS`` order),
     ``length`` (M,) in radii, and the word's ``t``, ``p``, ``q`` (M,): arc angles in
     radians, a CSC's straight in radii."""
 
-    index: np.ndarray
+    word: np.ndarray
     length: np.ndarray
     t: np.ndarray
     p: np.ndarray
     q: np.ndarray
 
 
-def shortest_words(starts, goals, radius=1.0) -> ShortestWords:
+def shortest_words(starts: ArrayLike, goals: ArrayLike, radius: ArrayLike=1.0) -> ShortestWords:
     """The shortest word of every query with its arcs (:class:`ShortestWords`): the batched
     ``planners.dubins.best(candidates(...))``, every word computed (a CCC word counts only
     with a major middle arc). In one call, not split into blocks."""
@@ -544,7 +553,7 @@ def shortest_words(starts, goals, radius=1.0) -> ShortestWords:
     return ShortestWords(idx, lm, t, p, q)
 
 
-def shortest_lengths(starts, goals, radius=1.0, words: bool = False):
+def shortest_lengths(starts: ArrayLike, goals: ArrayLike, radius: ArrayLike=1.0, words: bool = False) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
     """Shortest path lengths (M,) in distance units; with ``words=True`` also the candidate
     labels (M,) of the shortest paths (``"LSL"``, ..., ``"RLR-"``; the segments may include
     zero-length ones, as in :func:`planners.dubins_paths`)."""
@@ -641,7 +650,7 @@ class FeasibleBatch(NamedTuple):
         return out
 
     @classmethod
-    def of(cls, sets) -> "FeasibleBatch":
+    def of(cls, sets: Sequence[Any]) -> "FeasibleBatch":
         """The batch of the given :class:`planners.FeasibleLengths` (the inverse of :meth:`sets`)."""
         sets = list(sets)
         fields = [[fs.lm for fs in sets], [fs.l1 for fs in sets], [fs.l2 for fs in sets],
@@ -652,11 +661,11 @@ class FeasibleBatch(NamedTuple):
         return cls(*(np.array(f, dtype=np.int8 if k == 3 else float) for k, f in enumerate(fields)))
 
 
-def feasible_lengths(starts, goals, radius=1.0) -> FeasibleBatch:
+def feasible_lengths(starts: ArrayLike, goals: ArrayLike, radius: ArrayLike=1.0) -> FeasibleBatch:
     """Feasible length sets of M queries (see :func:`planners.feasible_lengths` for the theory)."""
     s, g, r = as_queries(starts, goals, radius)
     m = len(r)
-    out = FeasibleBatch(*(np.empty(m) for _ in range(3)), np.empty(m, dtype=np.int8), np.empty(m), np.empty(m), r.copy())
+    out = FeasibleBatch(np.empty(m), np.empty(m), np.empty(m), np.empty(m, dtype=np.int8), np.empty(m), np.empty(m), r.copy())
     map_blocks(_feasible_chunk, s, g, r, out[:6])
     return out
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import List
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import batch
 from .constants import LENGTH_TOL, TWO_PI
@@ -27,7 +28,7 @@ from .surgery import stretch, with_loop
 from .words import LABELS, SNAP
 
 
-def elongate(starts, goals, lengths, radius=1.0) -> List[Path]:
+def elongate(starts: ArrayLike, goals: ArrayLike, lengths: ArrayLike, radius: ArrayLike=1.0) -> List[Path]:
     """Paths of exactly ``lengths[i]`` from ``starts[i]`` to ``goals[i]`` (a list of M
     :class:`~planners.Path`), as :func:`planners.elongate` builds them.
 

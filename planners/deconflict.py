@@ -25,7 +25,7 @@ apart keeps them.
 from __future__ import annotations
 
 import math
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -45,7 +45,7 @@ class Compatibility:
     the exact one; ``inf`` for vehicles whose whole reach is that far apart), and
     ``apart[i, j] = distance[i, j] >= separation``, exact; both keyed by every ordered pair."""
 
-    def __init__(self, options: Sequence[Sequence], speeds: Sequence[float], horizon: float, separation: float,
+    def __init__(self, options: Sequence[Sequence], speeds: Union[Sequence[float], np.ndarray], horizon: float, separation: float,
                  parting: np.ndarray):
         n = len(options)
         self.sizes = [len(o) for o in options]

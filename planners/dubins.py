@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 from typing import Dict, List, Sequence, Tuple
 
+from .constants import SHORTEST_TIE as _TIE
 from .path import Path, Segment
 from .pose import Pose, as_pose, check_radius
-from .constants import SHORTEST_TIE as _TIE
 from .words import CSC_LABELS, LABELS, relative, word_params
 
 Candidate = Tuple[str, Tuple[float, float, float]]
@@ -21,7 +21,7 @@ def candidates(X: float, Y: float, b: float) -> List[Candidate]:
     return [(label, tpq) for label, tpq in word_params(X, Y, b).items() if tpq is not None]
 
 
-def can_be_shortest(label: str, tpq) -> bool:
+def can_be_shortest(label: str, tpq: Sequence[float]) -> bool:
     """A CCC word is shortest only with a major middle arc (Bui et al. 1994, Lemma 3); a CCC
     with a minor middle arc that looks shorter is an artifact of snapping a near-loop."""
     return label in _CSC or tpq[1] > math.pi
@@ -44,15 +44,16 @@ def best(cands: Sequence[Candidate]) -> Candidate:
             key = ((tpq[0] > 0.0) + (tpq[1] > 0.0) + (tpq[2] > 0.0), _ORDER[label])
             if chosen_key is None or key < chosen_key:
                 chosen, chosen_key = (label, tpq), key
+    assert chosen is not None  # the shortest candidate is within the limit
     return chosen
 
 
-def build_path(start: Pose, radius: float, label: str, tpq, simplify: bool = True) -> Path:
+def build_path(start: Pose, radius: float, label: str, tpq: Sequence[float], simplify: bool = True) -> Path:
     """The path of a normalised candidate, scaled back to ``radius``; with ``simplify``,
     zero-length segments are left out."""
     t, p, q = tpq
     middle = Segment("S", p * radius, math.inf) if label[1] == "S" else Segment(label[1], p * radius, radius)
-    segs = (Segment(label[0], t * radius, radius), middle, Segment(label[2], q * radius, radius))
+    segs: Tuple[Segment, ...] = (Segment(label[0], t * radius, radius), middle, Segment(label[2], q * radius, radius))
     if simplify:
         segs = tuple(seg for seg in segs if seg.length > 0.0)
     return Path._trusted(start, radius, segs)

@@ -63,7 +63,7 @@ class _Family(NamedTuple):
     where: str
     kind: str
 
-    def moved(self, t: float):
+    def moved(self, t: float) -> Tuple[Pose, Pose]:
         """The (start, goal) pair that the Dubins word joins once the arc C_t is taken off."""
         start, goal, r = self.start, self.goal, self.r
         if self.where == "start":
@@ -121,7 +121,8 @@ def _scan(start: Pose, goal: Pose, r: float, target: float):
                 for k in range(len(grid) - 1)
             ]
             for k, ok in enumerate(linked):
-                if ok and (values[k] == 0.0 or values[k] * values[k + 1] < 0.0):
+                a, b = values[k], values[k + 1]
+                if ok and a is not None and b is not None and (a == 0.0 or a * b < 0.0):  # ok: both are numbers
                     crossings.append((grid[k], fam, label, grid[k], grid[k + 1]))
                 elif not ok and (values[k] is not None or values[k + 1] is not None):
                     breaks.append((fam, label, k))

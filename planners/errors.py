@@ -31,7 +31,7 @@ class InfeasibleLengthError(ValueError):
         self.plan = plan
 
     @classmethod
-    def for_length(cls, length: float, feasible) -> "InfeasibleLengthError":
+    def for_length(cls, length: float, feasible: Any) -> "InfeasibleLengthError":
         """The error for one pose pair whose feasible set does not hold ``length``."""
         below = feasible.prev_feasible(length)
         above = feasible.next_feasible(length)

@@ -48,7 +48,6 @@ from .pose import Pose, as_pose, check_radius, is_real, real
 from .words import CCC_LABELS, CSC_LABELS, SNAP, centre_distances, relative
 
 
-
 @dataclass(frozen=True)
 class FeasibleLengths:
     """The feasible path lengths between two poses, in distance units.

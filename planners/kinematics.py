@@ -29,11 +29,13 @@ from __future__ import annotations
 
 import math
 import struct
-from typing import Tuple
+from typing import Any, Tuple, Union
 
 import numpy as np
 
 from .constants import TWO_PI
+
+Real = Union[float, np.ndarray]  # a number, or an array of them (broadcasting)
 
 FOLD = 1e-9  # a last step shorter than FOLD * dt is folded into the one before
 MAX_STEPS = 10**9  # steps an episode may take; step times are k * dt, exact far beyond this
@@ -111,13 +113,13 @@ def wrap_angles(theta: np.ndarray) -> np.ndarray:
     return shifted
 
 
-def straight_step(x, y, theta: float, ds):
+def straight_step(x: Real, y: Real, theta: float, ds: Real) -> Tuple[Any, Any, Any]:
     """The step along a straight: ``ds`` (distance, a number or an array) from ``(x, y)``
     in the heading ``theta`` (radians, a number). Returns ``(x, y, theta)``."""
     return x + ds * math.cos(theta), y + ds * math.sin(theta), theta
 
 
-def advance(x: float, y: float, theta: float, kind: str, length: float, radius: float):
+def advance(x: float, y: float, theta: float, kind: str, length: float, radius: float) -> Tuple[float, float, float]:
     """Move the pose ``(x, y, theta)`` along one segment ``(kind, length, radius)``: ``"L"``,
     ``"R"`` (arcs of ``radius``) or ``"S"`` (:func:`straight_step`). Returns ``(x, y,
     theta)``, an arc's heading wrapped to ``[-pi, pi)`` (a straight's is left as given).
@@ -132,7 +134,7 @@ def advance(x: float, y: float, theta: float, kind: str, length: float, radius: 
     return x + chord * math.cos(mid), y + chord * math.sin(mid), wrap_angle(mid + half)
 
 
-def chord(ds, half):
+def chord(ds: Real, half: Real) -> np.ndarray:
     """Length of the chord of an arc of length ``ds`` whose heading turns by ``2 half``:
     ``ds sin(half) / half`` (arrays, broadcasting); for a straight (``half = 0``) that is
     ``ds`` to rounding (``(ds sin t) / t`` with ``t = 1e-300``, not always ``ds`` to the
@@ -141,7 +143,7 @@ def chord(ds, half):
     return ds * np.sin(safe) / safe
 
 
-def arc_step(x, y, theta, ds, half):
+def arc_step(x: Real, y: Real, theta: Real, ds: Real, half: Real) -> Tuple[Any, Any, Any]:
     """The arc step on arrays (broadcasting): arc length ``ds``, half the heading change
     ``half`` (radians, positive to the left). Returns ``(x, y, theta)``; the heading is not
     wrapped."""
@@ -186,7 +188,7 @@ def step_count(arrival_time: float, dt: float) -> int:
     return max(1, math.ceil(ratio - max(FOLD, _ULPS * ratio)))
 
 
-def last_duration(arrival_time, dt, total_steps):
+def last_duration(arrival_time: Real, dt: Real, total_steps: Real) -> Any:
     """How long the last of ``total_steps`` steps lasts: what is left to ``T`` (arrays or scalars)."""
     return np.maximum(arrival_time - (total_steps - 1) * dt, 0.0)
 

@@ -6,6 +6,7 @@ Tables 1-3 give three random start configurations (cases A, B, C); Table 4 the l
 """
 
 import math
+from typing import Tuple
 
 SQ3 = math.sqrt(3.0)
 
@@ -40,6 +41,6 @@ MIN_COMMON = {"A": 9.7219, "B": 8.7279, "C": 8.0845}
 RADIUS = 1.0
 
 
-def goals(heading: float = 0.0):
+def goals(heading: float = 0.0) -> Tuple[Tuple[float, float, float], ...]:
     """The formation slots as goal poses."""
     return tuple((x, y, heading) for x, y in SLOTS)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping, NamedTuple, Sequence, Union
+from typing import Any, Iterable, Mapping, NamedTuple, Sequence, Union, overload
 
 import numpy as np
 
@@ -128,7 +128,13 @@ class Path:
         empty path, whose end is its start as given)."""
         return self._knots()[1][-1]
 
-    def pose_at(self, s: Union[float, Sequence[float], np.ndarray]):
+    @overload
+    def pose_at(self, s: float) -> Pose: ...
+
+    @overload
+    def pose_at(self, s: Union[Sequence[float], np.ndarray]) -> np.ndarray: ...
+
+    def pose_at(self, s: Union[float, Sequence[float], np.ndarray]) -> Union[Pose, np.ndarray]:
         """Pose(s) at arc length ``s`` from the start.
 
         A scalar gives a :class:`Pose`; an array of shape ``(K,)`` gives an array of shape

@@ -5,7 +5,10 @@ from __future__ import annotations
 import math
 import numbers
 import reprlib
-from typing import NamedTuple, Sequence
+from typing import TYPE_CHECKING, Any, NamedTuple, Sequence
+
+if TYPE_CHECKING:  # numpy is imported where it is used: a pose needs none
+    import numpy as np
 
 MAX_COORD = 1e100  # |x|, |y| of a pose: their squares stay far from overflow
 MAX_HEADING = 1e4  # |theta| in radians: beyond it float64 resolves the heading to worse than 2e-12
@@ -49,7 +52,7 @@ def real(value: object, name: str) -> float:
     return float(value)  # type: ignore[arg-type]
 
 
-def as_pose(value: object, name: str = "pose") -> Pose:
+def as_pose(value: Any, name: str = "pose") -> Pose:
     """Validate ``value`` as three finite numbers and return it as a :class:`Pose`.
 
     The heading is kept exactly as given (not wrapped), so nothing the caller passed is
@@ -111,7 +114,7 @@ def check_length(length: object, name: str = "length") -> float:
     return s
 
 
-def real_array(value, name: str, copy: bool = True):
+def real_array(value: Any, name: str, copy: bool = True) -> np.ndarray:
     """``value`` as a float array (new, or with ``copy=False`` the input itself when it is
     one), refusing anything but real numbers (no bools, strings, complex numbers or objects;
     numpy would cast or coerce them). Raises ``ValueError``."""
@@ -147,7 +150,7 @@ def _holds_bool(value) -> bool:
     return False
 
 
-def per_vehicle(value, n: int, name: str):
+def per_vehicle(value: Any, n: int, name: str) -> np.ndarray:
     """``value`` as an (n,) float array of positive finite numbers: a number is repeated,
     a sequence must have one entry per vehicle. Raises ``ValueError`` naming ``name``."""
     import numpy as np
@@ -162,7 +165,7 @@ def per_vehicle(value, n: int, name: str):
     return arr
 
 
-def pose_array(value, n: int, name: str):
+def pose_array(value: Any, n: int, name: str) -> np.ndarray:
     """``value`` as a new (n, 3) float array of finite poses: an array or nested sequence of
     real numbers (no bools, complex numbers, strings or other objects) of exactly that
     shape; one pose is not repeated. Raises ``ValueError`` naming ``name``."""

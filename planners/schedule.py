@@ -11,10 +11,10 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, List, Optional, Sequence, Tuple
-
+from typing import Any, Callable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .deconflict import Compatibility, choose, widest
 from .elongation import elongate, elongations
@@ -22,14 +22,14 @@ from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, feasible_lengths
 from .intervals import Intervals, earliest_common, intersect, intersect_all, scale
 from .path import Path
-from .pose import MAX_COORD, as_pose, is_real, per_vehicle, real
+from .pose import MAX_COORD, Pose, as_pose, is_real, per_vehicle, real
 from .separation import Separation, flights, pair_minima
 
 SEPARATION_HORIZON = 2.0  # a separated plan is looked for up to T = 2 t_m (or the window's end)
 SEPARATION_STEP = 0.01  # on a grid of 1% of t_m (each point moved up to the next common time)
 
 
-def as_fleet(starts, goals, speeds=1.0, radii=1.0):
+def as_fleet(starts: ArrayLike, goals: ArrayLike, speeds: ArrayLike=1.0, radii: ArrayLike=1.0) -> Tuple[List[Pose], List[Pose], np.ndarray, np.ndarray]:
     """Validate a fleet: ``(starts, goals, speeds, radii)`` as lists of poses and float arrays."""
     starts = [as_pose(p, f"starts[{i}]") for i, p in enumerate(_rows(starts, "starts"))]
     goals = [as_pose(p, f"goals[{i}]") for i, p in enumerate(_rows(goals, "goals"))]
@@ -49,7 +49,7 @@ def _rows(value, name: str):
     return rows
 
 
-def arrival_times(sets: Sequence[FeasibleLengths], speeds) -> List[Intervals]:
+def arrival_times(sets: Sequence[FeasibleLengths], speeds: Any) -> List[Intervals]:
     """Per vehicle, the times at which it can be on its goal: its feasible set of lengths
     ``sets[i]`` (distance units) with every bound divided by its speed ``speeds[i]``
     (distance units per time unit; a number is every vehicle's): ``scale(intervals, 1.0 /
@@ -60,7 +60,7 @@ def arrival_times(sets: Sequence[FeasibleLengths], speeds) -> List[Intervals]:
     return [scale(fs.intervals, 1.0 / v) for fs, v in zip(sets, speeds)]
 
 
-def earliest_arrival(sets: Sequence[FeasibleLengths], speeds, lower: float = 0.0) -> float:
+def earliest_arrival(sets: Sequence[FeasibleLengths], speeds: Any, lower: float = 0.0) -> float:
     """The earliest common arrival time ``T >= lower`` (time units) of a fleet: the
     smallest ``T`` at which every vehicle ``i``, with feasible set of lengths ``sets[i]``
     (distance units) and speed ``speeds[i]`` (distance per time unit; a number is every
@@ -70,7 +70,7 @@ def earliest_arrival(sets: Sequence[FeasibleLengths], speeds, lower: float = 0.0
     return float(earliest_common(arrival_times(sets, speeds), lower=lower))
 
 
-def feasible_times(starts, goals, speeds, radii) -> Tuple[list, list]:
+def feasible_times(starts: Sequence[Pose], goals: Sequence[Pose], speeds: Any, radii: Union[Sequence[float], np.ndarray]) -> Tuple[list, list]:
     """Per vehicle, its :class:`FeasibleLengths` and the same set in time units (``/ v_i``,
     :func:`arrival_times`)."""
     sets = [feasible_lengths(s, g, ri) for s, g, ri in zip(starts, goals, radii)]
@@ -136,10 +136,10 @@ class Schedule:
 
 
 def schedule_arrival(
-    starts: Sequence[Sequence[float]],
-    goals: Sequence[Sequence[float]],
-    speeds=1.0,
-    radii=1.0,
+    starts: ArrayLike,
+    goals: ArrayLike,
+    speeds: ArrayLike=1.0,
+    radii: ArrayLike=1.0,
     window: Optional[Tuple[float, float]] = None,
     separation: float = 0.0,
 ) -> Schedule:
@@ -185,21 +185,22 @@ def schedule_arrival(
     found = earliest_success(fleet.attempt, fleet.common, t, t_end, SEPARATION_STEP * fleet.t_min)
     if found is not None:
         return found
-    best = fleet.best
+    closest = fleet.best
+    assert closest is not None  # every attempt that fails is kept if it came closest
     raise InfeasibleLengthError(
         f"no plan keeps the vehicles {separation:.6g} apart for an arrival time up to {t_end:.6g}: the best, at "
-        f"T = {best.arrival_time:.6g}, keeps them {best.min_separation:.6g} apart; the pairs in conflict there: "
-        f"{sorted(best.conflicts)}",
-        time=best.arrival_time, feasible=fleet.common, plan=best,
+        f"T = {closest.arrival_time:.6g}, keeps them {closest.min_separation:.6g} apart; the pairs in conflict there: "
+        f"{sorted(closest.conflicts)}",
+        time=closest.arrival_time, feasible=fleet.common, plan=closest,
     )
 
 
 def schedule_at(
-    starts: Sequence[Sequence[float]],
-    goals: Sequence[Sequence[float]],
+    starts: ArrayLike,
+    goals: ArrayLike,
     arrival_time: float,
-    speeds=1.0,
-    radii=1.0,
+    speeds: ArrayLike=1.0,
+    radii: ArrayLike=1.0,
     separation: float = 0.0,
 ) -> Schedule:
     """A plan at the given common ``arrival_time`` ``T``, kept ``separation`` apart if any
@@ -216,7 +217,7 @@ def schedule_at(
     return fleet.elongated(t) if separation == 0.0 or len(fleet.starts) < 2 else fleet.farthest(t)
 
 
-def schedule_apart(starts, goals, speeds=1.0, radii=1.0, window: Optional[Tuple[float, float]] = None,
+def schedule_apart(starts: ArrayLike, goals: ArrayLike, speeds: ArrayLike=1.0, radii: ArrayLike=1.0, window: Optional[Tuple[float, float]] = None,
                    separation: float = 0.0) -> Schedule:
     """:func:`schedule_arrival` with ``separation``, except that when no plan keeps the fleet
     apart it returns the best one found (its ``min_separation`` short of ``separation``,
@@ -229,7 +230,7 @@ def schedule_apart(starts, goals, speeds=1.0, radii=1.0, window: Optional[Tuple[
         return err.plan
 
 
-def check_separation(separation) -> float:
+def check_separation(separation: Any) -> float:
     """``separation`` as a float distance in ``[0, MAX_COORD]``, else ``ValueError``."""
     separation = real(separation, "separation")
     if not (math.isfinite(separation) and 0.0 <= separation <= MAX_COORD):
@@ -299,7 +300,10 @@ class _ScheduleSearch:
     def farthest(self, t: float) -> Schedule:
         """The plan at ``t`` kept apart, or the one that keeps the fleet farthest apart."""
         found = self.attempt(t)
-        return found if found is not None else self.best
+        if found is not None:
+            return found
+        assert self.best is not None  # the failed attempt was kept, or a closer one
+        return self.best
 
 
 def earliest_success(attempt: Callable[[float], Optional[Any]], common: Intervals, t0: float, t_end: float,

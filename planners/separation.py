@@ -16,9 +16,10 @@ against dense sampling of random fleets find none.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Optional, Sequence, Tuple
+from typing import Any, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .path import Path
 from .pose import per_vehicle, real, real_array
@@ -103,8 +104,8 @@ def _end_time(p: _Pieces) -> float:
 
 def min_separation(
     paths: Sequence[Path],
-    speeds=1.0,
-    start_times=0.0,
+    speeds: ArrayLike=1.0,
+    start_times: ArrayLike=0.0,
     horizon: Optional[float] = None,
 ) -> Separation:
     """The closest approach of vehicles flying ``paths`` (see the module docstring).
@@ -155,7 +156,7 @@ def positions(moves: list, times: np.ndarray) -> np.ndarray:
     return np.stack([x, y], axis=-1).reshape(len(moves), len(times), 2)
 
 
-def pair_minima(moves: list, pairs: Sequence[Tuple[int, int]], horizon: float, leave=None):
+def pair_minima(moves: list, pairs: Sequence[Tuple[int, int]], horizon: float, leave: Optional[ArrayLike]=None) -> Any:
     """Per pair ``(i, j)`` of ``moves`` (see :func:`flights`), the smallest distance over
     ``[0, horizon]`` and when: two arrays, in one vectorised pass over every pair.
 

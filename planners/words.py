@@ -19,6 +19,7 @@ line, facing the same way, is straight ahead. A relative heading within SNAP of 
 from __future__ import annotations
 
 import math
+from typing import Any, Optional, Sequence, Tuple
 
 from .constants import TWO_PI
 
@@ -50,7 +51,7 @@ def _mod_middle(a: float, snap: float) -> float:
     return 0.0 if a < snap else a
 
 
-def relative(start, goal, radius: float, snap: float = SNAP):
+def relative(start: Sequence[float], goal: Sequence[float], radius: float, snap: float = SNAP) -> Tuple[float, float, float]:
     """The goal in the start's frame, scaled to unit radius: ``(X, Y, b)`` with b in [0, 2*pi).
 
     ``snap=0`` gives the raw geometry, for root finding that needs every length to vary
@@ -58,7 +59,7 @@ def relative(start, goal, radius: float, snap: float = SNAP):
     return _canonical(*_frame(start, goal, radius), snap)
 
 
-def _frame(start, goal, radius: float):
+def _frame(start: Sequence[float], goal: Sequence[float], radius: float) -> Tuple[float, float, float]:
     """The goal in the start's frame at unit radius, the heading difference in [-pi, pi]."""
     dx = (goal[0] - start[0]) / radius
     dy = (goal[1] - start[1]) / radius
@@ -69,7 +70,7 @@ def _frame(start, goal, radius: float):
     return c * dx + s * dy, -s * dx + c * dy, math.remainder(goal[2] - start[2], TWO_PI)
 
 
-def _canonical(X: float, Y: float, b: float, snap: float):
+def _canonical(X: float, Y: float, b: float, snap: float) -> Tuple[float, float, float]:
     b = 0.0 if abs(b) < snap else b % TWO_PI
     if snap == 0.0:
         return X, Y, b
@@ -79,7 +80,7 @@ def _canonical(X: float, Y: float, b: float, snap: float):
     return (*snap_centres(X, Y, b), b)
 
 
-def canonical_goal(start, goal, radius: float):
+def canonical_goal(start: Sequence[float], goal: Sequence[float], radius: float) -> Sequence[float]:
     """The goal as :func:`relative` sees it, back in world coordinates: ``goal`` itself
     unless a snap moved it (by less than 3 SNAP radii, or SNAP rad in heading)."""
     frame = _frame(start, goal, radius)
@@ -99,7 +100,7 @@ CENTRE_WINDOW = SNAP + 1e-14  # radii: centre distances this near 0, 2 or 4 are 
 CENTRE_SNAPS = (("L", "R", 2.0), ("R", "L", 2.0), ("L", "L", 0.0), ("R", "R", 0.0), ("L", "L", 4.0), ("R", "R", 4.0))
 
 
-def snap_centres(X: float, Y: float, b: float):
+def snap_centres(X: float, Y: float, b: float) -> Tuple[float, float]:
     """The goal position moved (by less than SNAP; 3 SNAP when two pairs are near tangent)
     so that a pair of turning circles whose centre distance is within SNAP of 0, 2 or 4 is
     exactly there.
@@ -121,7 +122,7 @@ def snap_centres(X: float, Y: float, b: float):
     return X, Y
 
 
-def _project_each(X, Y, sb, cb):
+def _project_each(X: float, Y: float, sb: float, cb: float) -> Tuple[float, float]:
     """The goal position projected onto each near pair's exact distance in turn."""
     for start_side, goal_side, distance in CENTRE_SNAPS:
         vx, vy = centre_offset(X, Y, sb, cb, start_side, goal_side)
@@ -146,7 +147,7 @@ def _right_is_nearer(X, Y, sb, cb, left):
     return right < left or (right == left and sb < 0.0)
 
 
-def centre_offset(X, Y, sb, cb, start_side: str, goal_side: str):
+def centre_offset(X: Any, Y: Any, sb: Any, cb: Any, start_side: str, goal_side: str) -> Tuple[Any, Any]:  # numbers or arrays
     """The goal's ``goal_side`` turning centre minus the start's ``start_side`` one (``"L"``
     or ``"R"``): ``(vx, vy)`` in radii, for the goal ``(X, Y)`` (radii, the start's frame)
     with heading ``b`` given as ``sb = sin(b)``, ``cb = cos(b)``. Numbers or arrays
@@ -171,7 +172,7 @@ def _near_tangencies(X, Y, sb, cb):
     return [] if exact or len(near) < 2 else near
 
 
-def _snap_jointly(X, Y, sb, cb, pairs):
+def _snap_jointly(X: float, Y: float, sb: float, cb: float, pairs: Sequence) -> Optional[Tuple[float, float]]:
     """The goal position moved so that two near tangencies ``pairs`` are both exact.
 
     Projecting onto one and then the other undoes the first when their centre lines are
@@ -281,7 +282,7 @@ def word_params(X: float, Y: float, b: float, snap: float = SNAP) -> dict:
     }
 
 
-def centre_distances(X: float, Y: float, b: float):
+def centre_distances(X: float, Y: float, b: float) -> Tuple[float, float]:
     """Distances (in radii) between the right centres and between the left centres of start and goal."""
     sb = math.sin(b)
     cb = math.cos(b)

@@ -1,7 +1,6 @@
 import os
 
 import pytest
-
 from hypothesis import HealthCheck, settings
 
 # Reproducible in CI, a fresh random search on a developer's machine.

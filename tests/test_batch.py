@@ -6,8 +6,8 @@ import pytest
 
 from planners import batch, batch_elongation, blocks, feasible_lengths, shortest_length
 from planners.dubins import best, candidates
-from planners.words import relative
 from planners.feasible import REGIONS
+from planners.words import relative
 
 from .helpers import left_arc_goal, right_arc_goal
 

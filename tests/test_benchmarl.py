@@ -16,10 +16,10 @@ REASON = ("the benchmarl extra is not installed: pip install torch==2.13.0 && pi
 pytest.importorskip("benchmarl", reason=REASON)
 torch = pytest.importorskip("torch", reason=REASON)
 
-from dubins_env.integrations import benchmarl as bt  # noqa: E402
 from dubins_env import formation_v0  # noqa: E402
 from dubins_env.baselines.evaluation import evaluate  # noqa: E402
 from dubins_env.envs.torchrl_env import FormationTorchEnv  # noqa: E402
+from dubins_env.integrations import benchmarl as bt  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 TINY = dict(on_policy_collected_frames_per_batch=200, on_policy_n_envs_per_worker=2, on_policy_minibatch_size=100,

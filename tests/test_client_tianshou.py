@@ -20,7 +20,6 @@ REASON = "the clients extra is not installed: pip install '.[clients]' (after to
 torch = pytest.importorskip("torch", reason=REASON)
 pytest.importorskip("tianshou", reason=REASON)
 import gymnasium as gym  # noqa: E402
-
 from tianshou.algorithm import PPO, MARLRandomDiscreteMaskedOffPolicyAlgorithm  # noqa: E402
 from tianshou.algorithm.algorithm_base import Policy  # noqa: E402
 from tianshou.algorithm.modelfree.reinforce import ProbabilisticActorPolicy  # noqa: E402

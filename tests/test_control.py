@@ -3,7 +3,14 @@ import math
 import numpy as np
 import pytest
 
-from dubins_env.baselines.control import SERIES_BELOW, chord_derivative, end_jacobian, rollout, shoot, turn_command
+from dubins_env.baselines.control import (
+    SERIES_BELOW,
+    chord_derivative,
+    end_jacobian,
+    rollout,
+    shoot,
+    turn_command,
+)
 from dubins_env.sim.fleet import Fleet
 from planners import Path, Segment, shortest_path
 

@@ -6,7 +6,13 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from planners import InfeasibleLengthError, elongate, feasible_lengths, shortest_path, verify_path
+from planners import (
+    InfeasibleLengthError,
+    elongate,
+    feasible_lengths,
+    shortest_path,
+    verify_path,
+)
 
 from .helpers import left_arc_goal, pose_pairs
 

@@ -7,7 +7,15 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from planners import Path, Segment, elongate, feasible_lengths, shortest_length, shortest_path, verify_path
+from planners import (
+    Path,
+    Segment,
+    elongate,
+    feasible_lengths,
+    shortest_length,
+    shortest_path,
+    verify_path,
+)
 
 from .helpers import left_arc_goal, pose_pairs, right_arc_goal
 

@@ -5,7 +5,14 @@ import numpy as np
 import pytest
 
 from planners import Path, Segment
-from planners.kinematics import SMALL, advance, straight_step, wrap_angle, wrap_angles, wrap_exact
+from planners.kinematics import (
+    SMALL,
+    advance,
+    straight_step,
+    wrap_angle,
+    wrap_angles,
+    wrap_exact,
+)
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi

@@ -13,8 +13,8 @@ import pytest
 pytest.importorskip("stable_baselines3", reason="the rl extra is not installed: pip install '.[rl]'")
 pytest.importorskip("supersuit", reason="the rl extra is not installed: pip install '.[rl]'")
 
-from dubins_env.integrations.sb3 import vehicle_vec_env  # noqa: E402
 from dubins_env.envs.formation_vector import FormationVectorEnv  # noqa: E402
+from dubins_env.integrations.sb3 import vehicle_vec_env  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 KEYS = {"policy", "scenario", "episodes", "formation_error", "success_rate", "arrival_spread", "collisions"}

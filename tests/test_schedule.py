@@ -4,8 +4,15 @@ import math
 import numpy as np
 import pytest
 
-from planners import (InfeasibleLengthError, elongate, feasible_lengths, min_separation, schedule_arrival, schedule_at,
-                      verify_path)
+from planners import (
+    InfeasibleLengthError,
+    elongate,
+    feasible_lengths,
+    min_separation,
+    schedule_arrival,
+    schedule_at,
+    verify_path,
+)
 from planners.paper import CASES, MIN_COMMON, goals
 
 

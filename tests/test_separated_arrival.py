@@ -9,7 +9,13 @@ from dubins_env import formation_v0
 from dubins_env.baselines.evaluation import evaluate, run_episode
 from dubins_env.baselines.policies import OraclePolicy
 from dubins_env.task.scenarios import SEPARATION_MARGIN, planned_separation
-from planners import InfeasibleLengthError, assign_slots, min_separation, schedule_arrival, schedule_at
+from planners import (
+    InfeasibleLengthError,
+    assign_slots,
+    min_separation,
+    schedule_arrival,
+    schedule_at,
+)
 from planners.paper import CASES, goals
 
 BLIND_CONTACTS = {"A": 1, "B": 2, "C": 3}  # the paper's per-vehicle paths at dt 0.05, radius 0.25

@@ -6,7 +6,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from dubins_env import formation_v0  # (importing dubins_env registers the Gymnasium ids)
+from dubins_env import (
+    formation_v0,  # (importing dubins_env registers the Gymnasium ids)
+)
 from dubins_env.envs.formation_vector import FormationVectorEnv
 from planners import feasible_lengths
 from planners.kinematics import step_count

@@ -4,7 +4,13 @@ import math
 import numpy as np
 import pytest
 
-from planners import dubins_paths, elongate, feasible_lengths, shortest_length, shortest_path
+from planners import (
+    dubins_paths,
+    elongate,
+    feasible_lengths,
+    shortest_length,
+    shortest_path,
+)
 
 GOOD = (0.0, 0.0, 0.0)
 BAD_POSES = [

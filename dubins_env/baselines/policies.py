@@ -22,13 +22,20 @@ from typing import Any, Dict, Optional
 
 import numpy as np
 
-from planners import InfeasibleLengthError, Path, batch_elongation, elongate, schedule_at, shortest_path
+from planners import (
+    InfeasibleLengthError,
+    Path,
+    batch_elongation,
+    elongate,
+    schedule_at,
+    shortest_path,
+)
 from planners.elongation import elongations
 from planners.pose import MAX_COORD, is_real
 from planners.separation import flights, pair_minima
 
-from .control import shoot, turn_command
 from ..task.scenarios import SEPARATION_MARGIN, planned_separation
+from .control import shoot, turn_command
 
 
 class Policy:

@@ -7,10 +7,10 @@ from typing import Any, Dict, Optional
 import numpy as np
 from gymnasium import logger
 
-from .rendering import Renderer
 from .. import checks
 from ..task.config import TaskConfig
 from ..task.formation_task import FormationTask
+from .rendering import Renderer
 
 RENDER_MODES = ["human", "rgb_array"]
 RESET_OPTIONS = ("starts", "slots", "arrival_time")

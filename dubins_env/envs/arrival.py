@@ -45,9 +45,9 @@ from planners import feasible_lengths
 from planners.pose import is_real, pose_array, real_array
 
 from .. import checks
-from .adapter import RENDER_MODES, SingleEnvAdapter
-from ..task.scenarios import check_arrival_time, draw_length
 from ..task.config import TaskConfig
+from ..task.scenarios import check_arrival_time, draw_length
+from .adapter import RENDER_MODES, SingleEnvAdapter
 
 ARRIVAL_MODES = ("random", "min", "gap")
 _NOT_HERE = ("n_agents", "formation", "scenario", "n_neighbours", "arrival_slack", "formation_spacing",

@@ -25,8 +25,8 @@ import gymnasium as gym
 import numpy as np
 
 from .. import checks
-from .adapter import RENDER_MODES, SingleEnvAdapter
 from ..task.config import TaskConfig
+from .adapter import RENDER_MODES, SingleEnvAdapter
 
 
 class FormationEnv(SingleEnvAdapter, gym.Env):

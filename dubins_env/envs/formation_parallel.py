@@ -135,9 +135,9 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from .. import checks
-from .adapter import RENDER_MODES, SingleEnvAdapter
 from ..task.config import TaskConfig
 from ..task.observations import observation_table
+from .adapter import RENDER_MODES, SingleEnvAdapter
 
 __doc__ = (__doc__ or "").replace("{observation_table}", observation_table())
 

@@ -51,10 +51,10 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .adapter import readonly
 from .. import checks
 from ..task.config import TaskConfig
 from ..task.formation_task import FormationTask
+from .adapter import readonly
 
 OBSERVATION_LAYOUTS = ("per_vehicle", "joint")
 PREPARE_AHEAD = 256  # envs whose next episodes are prepared together (see FormationVectorEnv._reset_envs)

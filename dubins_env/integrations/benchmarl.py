@@ -33,7 +33,6 @@ import os
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
-
 from benchmarl.environments import Task, TaskClass
 from benchmarl.experiment.callback import Callback
 

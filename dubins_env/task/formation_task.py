@@ -21,8 +21,15 @@ from ..sim.collisions import Collisions
 from ..sim.fleet import NOT_YET, Fleet
 from .config import MAX_VEHICLES, PER_VEHICLE, RESULTS, TaskConfig
 from .observations import FEATURE_CAP, SLOT
-from .scenarios import (check_arrival_time, paper_starts, planned_separation, random_starts, resolve_arrival_time,
-                        resolve_arrival_times, separated_plan)
+from .scenarios import (
+    check_arrival_time,
+    paper_starts,
+    planned_separation,
+    random_starts,
+    resolve_arrival_time,
+    resolve_arrival_times,
+    separated_plan,
+)
 
 
 def _check_scale(starts: np.ndarray, slots: np.ndarray, flight: float) -> None:

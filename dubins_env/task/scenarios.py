@@ -13,10 +13,10 @@ from typing import Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from planners.paper import CASES
-from planners.pose import is_real
 from planners.batch import FeasibleBatch
 from planners.feasible import FeasibleLengths
+from planners.paper import CASES
+from planners.pose import is_real
 from planners.schedule import Schedule, earliest_arrival, schedule_apart
 
 PAPER_SCENARIOS = {"paper-A": "A", "paper-B": "B", "paper-C": "C"}
