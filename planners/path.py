@@ -175,9 +175,9 @@ class Path:
     def tail(self, s: float) -> "Path":
         """The rest of the path from arc length ``s`` in ``[0, length]``: it starts at
         ``pose_at(s)`` and its segments are the remaining pieces (the one cut, shortened)."""
-        if not is_real(s) or not math.isfinite(float(s)):  # type: ignore[arg-type]
+        if not is_real(s) or not math.isfinite(float(s)):
             raise ValueError(f"s must be a finite number; got {s!r}")
-        s = float(s)  # type: ignore[arg-type]
+        s = float(s)
         start = self.pose_at(s)  # checks s against [0, length]
         s = min(max(s, 0.0), self.length)
         segs, acc = [], 0.0
@@ -189,9 +189,9 @@ class Path:
 
     def sample(self, step: float) -> np.ndarray:
         """Evenly spaced poses no more than ``step`` apart, both ends included: shape ``(K, 3)``."""
-        if not is_real(step) or not (math.isfinite(float(step)) and float(step) > 0.0):  # type: ignore[arg-type]
+        if not is_real(step) or not (math.isfinite(float(step)) and float(step) > 0.0):
             raise ValueError(f"step must be a positive finite number; got {step!r}")
-        step = float(step)  # type: ignore[arg-type]
+        step = float(step)
         if self.length / step > MAX_SAMPLES:
             raise ValueError(f"step {step!r} would sample this path of length {self.length:.6g} at more than "
                              f"{MAX_SAMPLES:,} poses; use a step >= {self.length / MAX_SAMPLES:.3g}")

@@ -68,7 +68,7 @@ def as_pose(value: Any, name: str = "pose") -> Pose:
     if isinstance(value, NOT_A_POSE):  # iterable, but not a sequence of coordinates
         raise ValueError(f"{name} must be a sequence of three numbers (x, y, theta); got {value!r}")
     try:
-        items = list(value)  # type: ignore[call-overload]
+        items = list(value)
     except TypeError:
         raise ValueError(
             f"{name} must be a sequence of three numbers (x, y, theta); got {value!r}"
