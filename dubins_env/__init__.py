@@ -29,9 +29,13 @@ import gymnasium
 __version__ = "0.2.0"
 
 for _id, _entry, _vector in (
-        ("dubins_env/Arrival-v0", "dubins_env.envs.arrival:ArrivalEnv", None),
-        ("dubins_env/Formation-v0", "dubins_env.envs.formation_env:FormationEnv",
-         "dubins_env.envs.formation_vector:make_vector_env")):
+    ("dubins_env/Arrival-v0", "dubins_env.envs.arrival:ArrivalEnv", None),
+    (
+        "dubins_env/Formation-v0",
+        "dubins_env.envs.formation_env:FormationEnv",
+        "dubins_env.envs.formation_vector:make_vector_env",
+    ),
+):
     if _id not in gymnasium.registry:
         gymnasium.register(id=_id, entry_point=_entry, vector_entry_point=_vector)
 

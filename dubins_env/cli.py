@@ -77,8 +77,9 @@ def cmd_paper(args: argparse.Namespace) -> int:
     for c in CASES:
         t = earliest_arrival(sets[c], 1.0)
         worst = max(worst, abs(t - MIN_COMMON[c]))
-        gaps = [f"UAV {i + 1} ({fs.region}, gap ({fs.l1:.4f}, {fs.l2:.4f}))"
-                for i, fs in enumerate(sets[c]) if fs.has_gap]
+        gaps = [
+            f"UAV {i + 1} ({fs.region}, gap ({fs.l1:.4f}, {fs.l2:.4f}))" for i, fs in enumerate(sets[c]) if fs.has_gap
+        ]
         print(f"  case {c}: {t:.4f} | {MIN_COMMON[c]:.4f}   " + ("; ".join(gaps) or "no gaps"))
     print(f"\nlargest difference from the printed values: {worst:.2e} (the paper prints 4 decimals)")
     if not args.no_figures:
@@ -100,7 +101,8 @@ def _table(result: dict) -> str:
     lines = [
         f"policy {result['policy']}, scenario {result['scenario']}, {result['episodes']} episodes, "
         f"dt {result['dt']}, seed {result['seed']}",
-        f"arrival time T (mean) {result['arrival_time']:.4f}, minimum common time (mean) {result['min_common_time']:.4f}",
+        f"arrival time T (mean) {result['arrival_time']:.4f}, "
+        f"minimum common time (mean) {result['min_common_time']:.4f}",
         f"{'metric':<18}{'mean':>12}{'std':>12}{'min':>12}{'max':>12}",
     ]
     for key in ("formation_error", "heading_rmse", "shape_error", "arrival_spread", "collisions"):
@@ -132,9 +134,11 @@ def _fleet(args) -> dict:
     if args.scenario.startswith("paper-"):
         given = [f"--{k.replace('_', '-')}" for k in ("n_agents", "formation") if getattr(args, k) is not None]
         if given:
-            raise UsageError(f"{' and '.join(given)} {'go' if len(given) > 1 else 'goes'} with --scenario random; "
-                             f"{args.scenario} has the paper's "
-                             "6 vehicles in the triangle formation")
+            raise UsageError(
+                f"{' and '.join(given)} {'go' if len(given) > 1 else 'goes'} with --scenario random; "
+                f"{args.scenario} has the paper's "
+                "6 vehicles in the triangle formation"
+            )
         return {}
     return {"n_agents": args.n_agents or 6, "formation": args.formation or "triangle"}
 
@@ -167,9 +171,17 @@ def cmd_plan(args: argparse.Namespace) -> int:
 def cmd_feasible(args: argparse.Namespace) -> int:
     fs = feasible_lengths(_pose(args.start, "start"), _pose(args.goal, "goal"), args.radius)
     if args.json:
-        print(json.dumps({"lm": fs.lm, "l1": None if fs.l1 == math.inf else fs.l1,
-                          "l2": None if fs.l2 == math.inf else fs.l2, "region": fs.region,
-                          "intervals": [[lo, None if hi == math.inf else hi] for lo, hi in fs.intervals]}))
+        print(
+            json.dumps(
+                {
+                    "lm": fs.lm,
+                    "l1": None if fs.l1 == math.inf else fs.l1,
+                    "l2": None if fs.l2 == math.inf else fs.l2,
+                    "region": fs.region,
+                    "intervals": [[lo, None if hi == math.inf else hi] for lo, hi in fs.intervals],
+                }
+            )
+        )
     else:
         spans = " U ".join(f"[{lo:.12g}, {'inf' if hi == math.inf else f'{hi:.12g}'}]" for lo, hi in fs.intervals)
         print(f"region {fs.region}: lm = {fs.lm:.12g}, l1 = {fs.l1:.12g}, l2 = {fs.l2:.12g}")
@@ -187,19 +199,25 @@ def cmd_render(args: argparse.Namespace) -> int:
     ext = os.path.splitext(out)[1].lower()
     if ext not in (".gif", ".png"):
         raise UsageError(f"--out must end in .gif (an animation) or .png (numbered frames); got {out!r}")
-    kwargs = dict(scenario=args.scenario, dt=args.dt, arrival_time=args.arrival_time, render_mode="rgb_array", **_fleet(args))
+    kwargs = dict(
+        scenario=args.scenario, dt=args.dt, arrival_time=args.arrival_time, render_mode="rgb_array", **_fleet(args)
+    )
     try:
         from PIL import Image
     except ImportError:
-        raise UsageError("render needs Pillow (it comes with the render extra): pip install 'dubins-env[render]'") from None
+        raise UsageError(
+            "render needs Pillow (it comes with the render extra): pip install 'dubins-env[render]'"
+        ) from None
     env = formation_v0.parallel_env(**kwargs)
     policy = make_policy(args.policy, seed=args.seed)
     obs, _ = env.reset(seed=args.seed)
     frames = -(-len(env.remaining_durations()) // args.every) + 1
     if ext == ".gif" and frames > MAX_GIF_FRAMES:
-        raise UsageError(f"the GIF would have {frames} frames (at most {MAX_GIF_FRAMES}, which the writer keeps in "
-                         f"memory): raise --every to {-(-frames * args.every // MAX_GIF_FRAMES)} or more, or write "
-                         ".png frames, which are written one at a time")
+        raise UsageError(
+            f"the GIF would have {frames} frames (at most {MAX_GIF_FRAMES}, which the writer keeps in "
+            f"memory): raise --every to {-(-frames * args.every // MAX_GIF_FRAMES)} or more, or write "
+            ".png frames, which are written one at a time"
+        )
     stem = out[:-4]
     kept = []  # GIF frames, palette-compressed (one byte a pixel); PNG frames go to disk at once
     written = 0
@@ -272,17 +290,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_paper)
 
     def episode_args(q, policy_default="oracle"):
-        q.add_argument("--policy", choices=("oracle", "shortest", "random"), default=policy_default,
-                       help="the baseline that flies")
+        q.add_argument(
+            "--policy", choices=("oracle", "shortest", "random"), default=policy_default, help="the baseline that flies"
+        )
         q.add_argument("--scenario", choices=SCENARIOS, default="paper-A", help="start configurations")
         q.add_argument("--dt", type=_positive_float, default=0.05, help="step duration")
         q.add_argument("--seed", type=_seed, default=0, help="episode k is reset with seed + k")
-        q.add_argument("--n-agents", type=_positive_int, default=None,
-                       help="vehicles, with --scenario random only (6 when not given)")
-        q.add_argument("--formation", choices=("triangle", "line", "wedge", "circle", "grid"), default=None,
-                       help="slots, with --scenario random only (triangle when not given)")
-        q.add_argument("--arrival-time", choices=("min", "separated"), default="min",
-                       help="T: the collision-blind minimum, or the earliest of a plan that keeps the vehicles apart")
+        q.add_argument(
+            "--n-agents",
+            type=_positive_int,
+            default=None,
+            help="vehicles, with --scenario random only (6 when not given)",
+        )
+        q.add_argument(
+            "--formation",
+            choices=("triangle", "line", "wedge", "circle", "grid"),
+            default=None,
+            help="slots, with --scenario random only (triangle when not given)",
+        )
+        q.add_argument(
+            "--arrival-time",
+            choices=("min", "separated"),
+            default="min",
+            help="T: the collision-blind minimum, or the earliest of a plan that keeps the vehicles apart",
+        )
 
     p = sub.add_parser("evaluate", help="run episodes of formation_v0 with a baseline policy and score them")
     episode_args(p)

@@ -22,8 +22,12 @@ def _pyplot():
 
 def _arrow(ax, pose, color, size=0.45):
     x, y, th = pose
-    ax.annotate("", xy=(x + size * math.cos(th), y + size * math.sin(th)), xytext=(x, y),
-                arrowprops=dict(arrowstyle="-|>", color=color, lw=1.5))
+    ax.annotate(
+        "",
+        xy=(x + size * math.cos(th), y + size * math.sin(th)),
+        xytext=(x, y),
+        arrowprops=dict(arrowstyle="-|>", color=color, lw=1.5),
+    )
 
 
 def plot_paper_case(case: str, out: str) -> float:
@@ -74,8 +78,11 @@ def plot_separation(case: str, out: str, separation: float = 0.55) -> tuple:
         for k in near.pair:  # both UAVs where they come closest, with their discs
             x, y, _ = plan.paths[k].pose_at(min(near.time * plan.speeds[k], plan.paths[k].length))
             ax.add_patch(plt.Circle((x, y), 0.5 * separation, fill=False, color="black", lw=1.2))
-        ax.set_title(f"{title}\nclosest approach {near.distance:.3f} (UAVs {near.pair[0] + 1}, {near.pair[1] + 1}) "
-                     f"at t = {near.time:.2f}", fontsize=9)
+        ax.set_title(
+            f"{title}\nclosest approach {near.distance:.3f} (UAVs {near.pair[0] + 1}, {near.pair[1] + 1}) "
+            f"at t = {near.time:.2f}",
+            fontsize=9,
+        )
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6, loc="best")

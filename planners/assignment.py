@@ -108,8 +108,8 @@ def _hopcroft_karp(adj: List[List[int]], n: int, match_l: List[int], match_r: Li
 def assign_slots(
     starts: ArrayLike,
     slots: ArrayLike,
-    speeds: ArrayLike=1.0,
-    radii: ArrayLike=1.0,
+    speeds: ArrayLike = 1.0,
+    radii: ArrayLike = 1.0,
     lower: float = 0.0,
     separation: float = 0.0,
 ) -> Assignment:
@@ -155,7 +155,9 @@ def _separated(starts, slots, v, r, lower: float, separation: float, blind: Assi
     best_of, (best_key, plan) = blind.slot_of, judge(blind.slot_of)
     if plan is None:
         raise ValueError(f"the fleet's flights are too long to plan {separation:.6g} apart (see planners.deconflict)")
-    for _ in range(0 if crowded_pairs(slots, separation) else SWAP_ROUNDS):  # slots closer than that: no assignment helps
+    for _ in range(
+        0 if crowded_pairs(slots, separation) else SWAP_ROUNDS
+    ):  # slots closer than that: no assignment helps
         if best_key[1] <= blind.arrival_time * (1.0 + 1e-9) and not best_key[0]:
             break  # kept apart at the blind optimum (the same time, computed twice): nothing to gain
         improved = False
@@ -199,7 +201,9 @@ def _blind(starts, slots, v, r, lower: float) -> Assignment:
     raise AssertionError("unreachable: every feasible set ends in [l, inf)")  # pragma: no cover
 
 
-def assignment_time(starts: ArrayLike, slots: ArrayLike, slot_of: Sequence[int], speeds: ArrayLike=1.0, radii: ArrayLike=1.0) -> float:
+def assignment_time(
+    starts: ArrayLike, slots: ArrayLike, slot_of: Sequence[int], speeds: ArrayLike = 1.0, radii: ArrayLike = 1.0
+) -> float:
     """The earliest common arrival time of a given assignment (vehicle ``i`` to ``slots[slot_of[i]]``)."""
     starts, slots, v, r = as_fleet(starts, slots, speeds, radii)
     if sorted(slot_of) != list(range(len(slots))):

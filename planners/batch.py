@@ -69,7 +69,9 @@ def as_queries(starts: ArrayLike, goals: ArrayLike, radius: ArrayLike) -> Tuple[
         raise ValueError(f"starts and goals must have |x|, |y| <= {MAX_COORD:.0e}")
     r_lo, r_hi = r.min(), r.max()
     if not (r_lo >= RADIUS_RANGE[0] and r_hi <= RADIUS_RANGE[1]):
-        raise ValueError(f"radius must lie in [{RADIUS_RANGE[0]:.0e}, {RADIUS_RANGE[1]:.0e}] (a number or one per query)")
+        raise ValueError(
+            f"radius must lie in [{RADIUS_RANGE[0]:.0e}, {RADIUS_RANGE[1]:.0e}] (a number or one per query)"
+        )
     if top > MAX_COORD * r_lo:  # the closed forms work in turning radii and square the offsets
         reach = np.maximum(np.abs(s[:, :2]).max(axis=1), np.abs(g[:, :2]).max(axis=1))
         if (reach / r).max() > MAX_COORD:
@@ -104,7 +106,7 @@ def _snap_bounds() -> Tuple[float, float]:
 MOD_LO, MOD_HI = _snap_bounds()
 
 
-def mod_2pi(a: np.ndarray, out: Optional[np.ndarray]=None, work: Optional[np.ndarray]=None) -> np.ndarray:
+def mod_2pi(a: np.ndarray, out: Optional[np.ndarray] = None, work: Optional[np.ndarray] = None) -> np.ndarray:
     """Angles ``a`` (radians) modulo 2 pi, ``a - 2 pi floor(a / 2 pi)`` (np.mod without its
     sign fix-ups), snapped to 0 within SNAP of 0 or 2 pi (:func:`snap_2pi`; a result that
     rounds to 2 pi is snapped with the rest): the words' outer arcs, as
@@ -440,7 +442,7 @@ def _all_words(f: _Frame):
     t[4:], p[4:], q[4:] = np.nan, np.nan, np.nan
     for row, left in ((4, True), (6, False)):
         idx, ti, pi, qi = _ccc(f, left)
-        t[row:row + 2, idx], p[row:row + 2, idx], q[row:row + 2, idx] = ti, pi, qi
+        t[row : row + 2, idx], p[row : row + 2, idx], q[row : row + 2, idx] = ti, pi, qi
     np.add(t, p, out=lengths)
     lengths += q
     return t, p, q, lengths
@@ -486,7 +488,7 @@ def _shortest(f: _Frame):
         idx, ti, pi, qi = _ccc(f, left, below)
         ti += pi
         ti += qi
-        lengths[row:row + 2, idx] = _major(ti, pi)
+        lengths[row : row + 2, idx] = _major(ti, pi)
     return t, p, q, lengths
 
 
@@ -540,7 +542,7 @@ class ShortestWords(NamedTuple):
     q: np.ndarray
 
 
-def shortest_words(starts: ArrayLike, goals: ArrayLike, radius: ArrayLike=1.0) -> ShortestWords:
+def shortest_words(starts: ArrayLike, goals: ArrayLike, radius: ArrayLike = 1.0) -> ShortestWords:
     """The shortest word of every query with its arcs (:class:`ShortestWords`): the batched
     ``planners.dubins.best(candidates(...))``, every word computed (a CCC word counts only
     with a major middle arc). In one call, not split into blocks."""
@@ -553,7 +555,9 @@ def shortest_words(starts: ArrayLike, goals: ArrayLike, radius: ArrayLike=1.0) -
     return ShortestWords(idx, lm, t, p, q)
 
 
-def shortest_lengths(starts: ArrayLike, goals: ArrayLike, radius: ArrayLike=1.0, words: bool = False) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
+def shortest_lengths(
+    starts: ArrayLike, goals: ArrayLike, radius: ArrayLike = 1.0, words: bool = False
+) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
     """Shortest path lengths (M,) in distance units; with ``words=True`` also the candidate
     labels (M,) of the shortest paths (``"LSL"``, ..., ``"RLR-"``; the segments may include
     zero-length ones, as in :func:`planners.dubins_paths`)."""
@@ -606,8 +610,9 @@ def _ccc_short_long(t, p, q, lengths, lm, tie):
     short, long_ = {}, {}
     for w, (i, j) in _CCC.items():
         a, b = lengths[i], lengths[j]
-        loop_a, loop_b = ((np.fmin(np.fmin(t[k], p[k]), q[k]) <= LOOP_ARC) & (np.abs(lengths[k] - loop) <= tie)
-                          for k in (i, j))
+        loop_a, loop_b = (
+            (np.fmin(np.fmin(t[k], p[k]), q[k]) <= LOOP_ARC) & (np.abs(lengths[k] - loop) <= tie) for k in (i, j)
+        )
         genuine = np.fmax(np.where(loop_a | (a <= lm + tie), np.nan, a), np.where(loop_b | (b <= lm + tie), np.nan, b))
         either = loop_a | loop_b
         short[w] = np.where(either, lm, np.fmin(a, b))
@@ -653,19 +658,25 @@ class FeasibleBatch(NamedTuple):
     def of(cls, sets: Sequence[Any]) -> "FeasibleBatch":
         """The batch of the given :class:`planners.FeasibleLengths` (the inverse of :meth:`sets`)."""
         sets = list(sets)
-        fields = [[fs.lm for fs in sets], [fs.l1 for fs in sets], [fs.l2 for fs in sets],
-                  [REGIONS.index(fs.region) for fs in sets],
-                  [fs.intervals[0][1] for fs in sets],
-                  [fs.intervals[1][0] if len(fs.intervals) > 1 else math.inf for fs in sets],
-                  [fs.radius for fs in sets]]
+        fields = [
+            [fs.lm for fs in sets],
+            [fs.l1 for fs in sets],
+            [fs.l2 for fs in sets],
+            [REGIONS.index(fs.region) for fs in sets],
+            [fs.intervals[0][1] for fs in sets],
+            [fs.intervals[1][0] if len(fs.intervals) > 1 else math.inf for fs in sets],
+            [fs.radius for fs in sets],
+        ]
         return cls(*(np.array(f, dtype=np.int8 if k == 3 else float) for k, f in enumerate(fields)))
 
 
-def feasible_lengths(starts: ArrayLike, goals: ArrayLike, radius: ArrayLike=1.0) -> FeasibleBatch:
+def feasible_lengths(starts: ArrayLike, goals: ArrayLike, radius: ArrayLike = 1.0) -> FeasibleBatch:
     """Feasible length sets of M queries (see :func:`planners.feasible_lengths` for the theory)."""
     s, g, r = as_queries(starts, goals, radius)
     m = len(r)
-    out = FeasibleBatch(np.empty(m), np.empty(m), np.empty(m), np.empty(m, dtype=np.int8), np.empty(m), np.empty(m), r.copy())
+    out = FeasibleBatch(
+        np.empty(m), np.empty(m), np.empty(m), np.empty(m, dtype=np.int8), np.empty(m), np.empty(m), r.copy()
+    )
     map_blocks(_feasible_chunk, s, g, r, out[:6])
     return out
 

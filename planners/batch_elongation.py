@@ -28,7 +28,7 @@ from .surgery import stretch, with_loop
 from .words import LABELS, SNAP
 
 
-def elongate(starts: ArrayLike, goals: ArrayLike, lengths: ArrayLike, radius: ArrayLike=1.0) -> List[Path]:
+def elongate(starts: ArrayLike, goals: ArrayLike, lengths: ArrayLike, radius: ArrayLike = 1.0) -> List[Path]:
     """Paths of exactly ``lengths[i]`` from ``starts[i]`` to ``goals[i]`` (a list of M
     :class:`~planners.Path`), as :func:`planners.elongate` builds them.
 
@@ -48,8 +48,9 @@ def elongate(starts: ArrayLike, goals: ArrayLike, lengths: ArrayLike, radius: Ar
     if bad.size:
         i = int(bad[0])
         err = InfeasibleLengthError.for_length(float(want[i]), feasible_one(s[i], g[i], r[i]))
-        raise InfeasibleLengthError(f"query {i}: {err}", length=err.length, below=err.below, above=err.above,
-                                    feasible=err.feasible)
+        raise InfeasibleLengthError(
+            f"query {i}: {err}", length=err.length, below=err.below, above=err.above, feasible=err.feasible
+        )
     idx, lm, t, p, q = batch.shortest_words(s, g, r)
     tol = LENGTH_TOL * np.maximum(want, r)
     exact = np.abs(want - r * lm) <= tol

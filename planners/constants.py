@@ -12,7 +12,9 @@ import math
 TWO_PI = 2.0 * math.pi
 REGIONS = ("CCC", "O1", "O2", "O3", "O4", "O5", "nablaO")  # feasible-set regions, the paper's names
 SHORTEST_TIE = 1e-12  # relative to 1 + length (radii): two words this close are equally short
-TWIN_TIE = 1e-9  # relative to 1 + lm (radii): a CSC this close to lm is the shortest path's twin (snapped sliver), and l1, l2 this close are equal
+# relative to 1 + lm (radii): a CSC this close to lm is the shortest path's twin (snapped sliver),
+# and l1, l2 this close are equal
+TWIN_TIE = 1e-9
 # radians: a CCC solution with an arc this small and a length within TWIN_TIE of lm + 2 pi
 # is the shortest path plus a full loop (circles a hair from tangent or coincident leave
 # arcs of about half their distance from it: up to ~5e-7 at the 1e-6 where this was seen)

@@ -45,8 +45,14 @@ class Compatibility:
     the exact one; ``inf`` for vehicles whose whole reach is that far apart), and
     ``apart[i, j] = distance[i, j] >= separation``, exact; both keyed by every ordered pair."""
 
-    def __init__(self, options: Sequence[Sequence], speeds: Union[Sequence[float], np.ndarray], horizon: float, separation: float,
-                 parting: np.ndarray):
+    def __init__(
+        self,
+        options: Sequence[Sequence],
+        speeds: Union[Sequence[float], np.ndarray],
+        horizon: float,
+        separation: float,
+        parting: np.ndarray,
+    ):
         n = len(options)
         self.sizes = [len(o) for o in options]
         moves = [flights(o, [float(v)] * len(o)) for o, v in zip(options, speeds)]
@@ -54,9 +60,11 @@ class Compatibility:
         h = band / (2.0 * float(np.max(speeds)))
         samples = horizon / h
         if not samples <= MAX_SAMPLES:
-            raise ValueError(f"a flight of T = {horizon:.6g} kept {separation:.6g} apart would be sampled {samples:.3g} "
-                             f"times (every {h:.3g}); at most {MAX_SAMPLES:,} are supported: shorten the flight or "
-                             f"raise the separation")
+            raise ValueError(
+                f"a flight of T = {horizon:.6g} kept {separation:.6g} apart would be sampled {samples:.3g} "
+                f"times (every {h:.3g}); at most {MAX_SAMPLES:,} are supported: shorten the flight or "
+                f"raise the separation"
+            )
         times = np.linspace(0.0, horizon, max(2, int(math.ceil(samples)) + 1))
         where = [positions(m, times) for m in moves]
         low = [w.reshape(-1, 2).min(axis=0) for w in where]
@@ -95,7 +103,7 @@ def _closest_samples(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     step = max(1, _BLOCK // (2 * len(a) * len(b)))
     out = np.full((len(a), len(b)), np.inf)
     for k in range(0, a.shape[1], step):
-        diff = a[:, None, k:k + step, :] - b[None, :, k:k + step, :]
+        diff = a[:, None, k : k + step, :] - b[None, :, k : k + step, :]
         np.minimum(out, np.einsum("abkc,abkc->abk", diff, diff).min(axis=2), out=out)
     return out
 

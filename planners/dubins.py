@@ -81,8 +81,9 @@ def shortest_length(start: Sequence[float], goal: Sequence[float], radius: float
     g = as_pose(goal, "goal")
     r = check_radius(radius)
     X, Y, b = relative(s, g, r)
-    return r * min(sum(tpq) for label, tpq in word_params(X, Y, b).items()
-                   if tpq is not None and can_be_shortest(label, tpq))
+    return r * min(
+        sum(tpq) for label, tpq in word_params(X, Y, b).items() if tpq is not None and can_be_shortest(label, tpq)
+    )
 
 
 def dubins_paths(start: Sequence[float], goal: Sequence[float], radius: float = 1.0) -> Dict[str, Path]:

@@ -96,7 +96,7 @@ def _continuous(p: Tuple[float, float, float], q: Tuple[float, float, float]) ->
 
 def _grid() -> List[float]:
     # uniform in [0, 2*pi], denser near both ends where narrow intervals [lm, l1] are reached
-    ends = [10.0 ** -j for j in range(1, 13)]
+    ends = [10.0**-j for j in range(1, 13)]
     uniform = [TWO_PI * k / _GRID for k in range(_GRID + 1)]
     return sorted(set(uniform + ends + [TWO_PI - e for e in ends]))
 
@@ -116,8 +116,7 @@ def _scan(start: Pose, goal: Pose, r: float, target: float):
         for label in rows[0]:
             values = [None if row[label] is None else t + sum(row[label]) - target for t, row in zip(grid, rows)]
             linked = [
-                values[k] is not None and values[k + 1] is not None
-                and _continuous(rows[k][label], rows[k + 1][label])
+                values[k] is not None and values[k + 1] is not None and _continuous(rows[k][label], rows[k + 1][label])
                 for k in range(len(grid) - 1)
             ]
             for k, ok in enumerate(linked):
@@ -163,6 +162,7 @@ def _arc_family_roots(start: Pose, goal: Pose, r: float, length: float, tol: flo
 def _false_position(fam: _Family, label: str, lo: float, hi: float, target: float, tol: float) -> Optional[Path]:
     """The family's path of length ``target`` (radii) to ``tol`` in the bracket ``[lo, hi]``
     (Illinois false position, unsnapped words); None if the bracket holds a jump."""
+
     def f(t):
         tpq = fam.words(t)[label]
         return (None, None) if tpq is None else (t + sum(tpq) - target, tpq)
@@ -218,6 +218,7 @@ def _arc_family(start: Pose, goal: Pose, r: float, length: float, tol: float) ->
 def _continuous_parts(fam: _Family, label: str, lo: float, hi: float):
     """The pieces ``[lo, b-]`` and ``[b+, hi]`` of a cell split at the word's break ``b``,
     each end found by bisection on "still continuous with this end"."""
+
     def params(t):
         return fam.words(t)[label]
 
@@ -241,6 +242,7 @@ def _continuous_parts(fam: _Family, label: str, lo: float, hi: float):
 def _refine(fam: _Family, label: str, lo: float, hi: float, target: float, tol: float) -> Optional[Path]:
     """The family's path whose length is ``target`` (radii) to ``tol`` (distance), by
     bisection of a sign change in ``[lo, hi]``; None when the bracket held a jump, not a root."""
+
     def f(t):
         tpq = fam.words(t)[label]
         return (None, None) if tpq is None else (t + sum(tpq) - target, tpq)
@@ -365,8 +367,10 @@ def _build(request: _Request) -> Path:
         path = _arc_family(s, canonical, r, want, SNAP * r)
         if path is None:
             ends = [(want - fs.lm, shortest)] + [
-                (abs(sum(tpq) * r - want), build_path(s, r, lab[:3], tpq)) for lab, tpq in cands
-                if abs(sum(tpq) * r - fs.l1) <= SNAP * r]
+                (abs(sum(tpq) * r - want), build_path(s, r, lab[:3], tpq))
+                for lab, tpq in cands
+                if abs(sum(tpq) * r - fs.l1) <= SNAP * r
+            ]
             path = min(ends, key=lambda end: end[0])[1]
     if path is None:
         raise RuntimeError(

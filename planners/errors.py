@@ -18,9 +18,17 @@ class InfeasibleLengthError(ValueError):
     else ``None``.
     """
 
-    def __init__(self, message: str, *, length: Optional[float] = None, below: Optional[float] = None,
-                 above: Optional[float] = None, feasible: Any = None, time: Optional[float] = None,
-                 plan: Any = None):
+    def __init__(
+        self,
+        message: str,
+        *,
+        length: Optional[float] = None,
+        below: Optional[float] = None,
+        above: Optional[float] = None,
+        feasible: Any = None,
+        time: Optional[float] = None,
+        plan: Any = None,
+    ):
         super().__init__(message)
         if length is not None and time is not None:
             raise ValueError("an InfeasibleLengthError is about a length or a time, not both")
@@ -40,5 +48,8 @@ class InfeasibleLengthError(ValueError):
         return cls(
             f"no curvature-bounded path has length {length!r}: the feasible lengths are {spans}; "
             f"nearest feasible below: {below_txt}, above: {above:.12g}",
-            length=length, below=below, above=above, feasible=feasible,
+            length=length,
+            below=below,
+            above=above,
+            feasible=feasible,
         )

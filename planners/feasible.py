@@ -217,4 +217,3 @@ def feasible_lengths(start: Sequence[float], goal: Sequence[float], radius: floa
     turning radius. See the module docstring for the theory and its two extensions.
     """
     return analyse(start, goal, radius).feasible
-

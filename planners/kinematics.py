@@ -152,8 +152,9 @@ def arc_step(x: Real, y: Real, theta: Real, ds: Real, half: Real) -> Tuple[Any, 
     return x + chord_ * np.cos(mid), y + chord_ * np.sin(mid), mid + half
 
 
-def arc_rollout(x: float, y: float, theta: float, ds: np.ndarray, phi: np.ndarray
-                ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def arc_rollout(
+    x: float, y: float, theta: float, ds: np.ndarray, phi: np.ndarray
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """A flight of ``m`` arc steps from ``(x, y, theta)`` at once: step ``k`` flies arc
     length ``ds[k]`` (distance) turning by ``phi[k]`` (radians, positive to the left).
 
@@ -182,8 +183,10 @@ def step_count(arrival_time: float, dt: float) -> int:
     except OverflowError:  # a dt far below the float range of T
         ratio = math.inf
     if not ratio <= MAX_STEPS:
-        raise ValueError(f"an episode of T = {arrival_time:.6g} at dt = {dt:.6g} would take {ratio:.3g} steps; "
-                         f"at most {MAX_STEPS:.0e} are supported: raise dt or lower T")
+        raise ValueError(
+            f"an episode of T = {arrival_time:.6g} at dt = {dt:.6g} would take {ratio:.3g} steps; "
+            f"at most {MAX_STEPS:.0e} are supported: raise dt or lower T"
+        )
     # T / dt of T = k dt is k to a few ulps of k: beyond 2**24 steps those exceed FOLD
     return max(1, math.ceil(ratio - max(FOLD, _ULPS * ratio)))
 

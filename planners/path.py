@@ -37,9 +37,7 @@ def _check_segment(seg: Any, radius: float, index: int) -> Segment:
     try:
         kind, length, seg_radius = seg
     except (TypeError, ValueError):
-        raise ValueError(
-            f"segment {index} must be (kind, length, radius); got {seg!r}"
-        ) from None
+        raise ValueError(f"segment {index} must be (kind, length, radius); got {seg!r}") from None
     if kind not in KINDS:
         raise ValueError(f"segment {index} kind must be 'L', 'R' or 'S'; got {kind!r}")
     length = float(length)
@@ -51,8 +49,7 @@ def _check_segment(seg: Any, radius: float, index: int) -> Segment:
             raise ValueError(f"segment {index} is straight, its radius must be math.inf; got {seg_radius!r}")
     elif not (math.isfinite(seg_radius) and seg_radius >= radius * (1.0 - _RADIUS_SLACK)):
         raise ValueError(
-            f"segment {index} radius must be finite and >= the turning radius {radius!r}; "
-            f"got {seg_radius!r}"
+            f"segment {index} radius must be finite and >= the turning radius {radius!r}; got {seg_radius!r}"
         )
     return Segment(kind, length, seg_radius)
 
@@ -193,8 +190,10 @@ class Path:
             raise ValueError(f"step must be a positive finite number; got {step!r}")
         step = float(step)
         if self.length / step > MAX_SAMPLES:
-            raise ValueError(f"step {step!r} would sample this path of length {self.length:.6g} at more than "
-                             f"{MAX_SAMPLES:,} poses; use a step >= {self.length / MAX_SAMPLES:.3g}")
+            raise ValueError(
+                f"step {step!r} would sample this path of length {self.length:.6g} at more than "
+                f"{MAX_SAMPLES:,} poses; use a step >= {self.length / MAX_SAMPLES:.3g}"
+            )
         count = max(1, math.ceil(self.length / step)) + 1
         return self.pose_at(np.linspace(0.0, self.length, count))
 
@@ -226,8 +225,7 @@ class Path:
         """Inverse of :meth:`to_dict`."""
         try:
             segments: Iterable = [
-                (s["kind"], s["length"], math.inf if s.get("radius") is None else s["radius"])
-                for s in data["segments"]
+                (s["kind"], s["length"], math.inf if s.get("radius") is None else s["radius"]) for s in data["segments"]
             ]
             return cls(data["start"], data["radius"], tuple(segments))
         except (KeyError, TypeError, IndexError) as exc:

@@ -70,13 +70,9 @@ def as_pose(value: Any, name: str = "pose") -> Pose:
     try:
         items = list(value)
     except TypeError:
-        raise ValueError(
-            f"{name} must be a sequence of three numbers (x, y, theta); got {value!r}"
-        ) from None
+        raise ValueError(f"{name} must be a sequence of three numbers (x, y, theta); got {value!r}") from None
     if len(items) != 3:
-        raise ValueError(
-            f"{name} must have exactly three entries (x, y, theta); got {len(items)}: {value!r}"
-        )
+        raise ValueError(f"{name} must have exactly three entries (x, y, theta); got {len(items)}: {value!r}")
     if not all(is_real(v) for v in items):  # no bools, strings, complex numbers or nested sequences
         raise ValueError(f"{name} entries must be real numbers; got {value!r}")
     x, y, theta = (float(v) for v in items)
@@ -89,8 +85,10 @@ def _pose_in_range(x: float, y: float, theta: float, name: str, value: object) -
     if abs(x) > MAX_COORD or abs(y) > MAX_COORD:
         raise ValueError(f"{name} must have |x|, |y| <= {MAX_COORD:.0e}; got {value!r}")
     if abs(theta) > MAX_HEADING:
-        raise ValueError(f"{name} heading must lie within +-{MAX_HEADING:.0e} rad (wrap it first: float64 holds "
-                         f"larger angles too coarsely); got {value!r}")
+        raise ValueError(
+            f"{name} heading must lie within +-{MAX_HEADING:.0e} rad (wrap it first: float64 holds "
+            f"larger angles too coarsely); got {value!r}"
+        )
     return Pose(x, y, theta)
 
 
@@ -100,7 +98,9 @@ def check_radius(radius: object, name: str = "radius") -> float:
         raise ValueError(f"{name} must be a positive finite number; got {radius!r}")
     r = float(radius)  # type: ignore[arg-type]
     if not (math.isfinite(r) and RADIUS_RANGE[0] <= r <= RADIUS_RANGE[1]):
-        raise ValueError(f"{name} must be a positive number in [{RADIUS_RANGE[0]:.0e}, {RADIUS_RANGE[1]:.0e}]; got {radius!r}")
+        raise ValueError(
+            f"{name} must be a positive number in [{RADIUS_RANGE[0]:.0e}, {RADIUS_RANGE[1]:.0e}]; got {radius!r}"
+        )
     return r
 
 

@@ -29,7 +29,9 @@ SEPARATION_HORIZON = 2.0  # a separated plan is looked for up to T = 2 t_m (or t
 SEPARATION_STEP = 0.01  # on a grid of 1% of t_m (each point moved up to the next common time)
 
 
-def as_fleet(starts: ArrayLike, goals: ArrayLike, speeds: ArrayLike=1.0, radii: ArrayLike=1.0) -> Tuple[List[Pose], List[Pose], np.ndarray, np.ndarray]:
+def as_fleet(
+    starts: ArrayLike, goals: ArrayLike, speeds: ArrayLike = 1.0, radii: ArrayLike = 1.0
+) -> Tuple[List[Pose], List[Pose], np.ndarray, np.ndarray]:
     """Validate a fleet: ``(starts, goals, speeds, radii)`` as lists of poses and float arrays."""
     starts = [as_pose(p, f"starts[{i}]") for i, p in enumerate(_rows(starts, "starts"))]
     goals = [as_pose(p, f"goals[{i}]") for i, p in enumerate(_rows(goals, "goals"))]
@@ -70,7 +72,9 @@ def earliest_arrival(sets: Sequence[FeasibleLengths], speeds: Any, lower: float 
     return float(earliest_common(arrival_times(sets, speeds), lower=lower))
 
 
-def feasible_times(starts: Sequence[Pose], goals: Sequence[Pose], speeds: Any, radii: Union[Sequence[float], np.ndarray]) -> Tuple[list, list]:
+def feasible_times(
+    starts: Sequence[Pose], goals: Sequence[Pose], speeds: Any, radii: Union[Sequence[float], np.ndarray]
+) -> Tuple[list, list]:
     """Per vehicle, its :class:`FeasibleLengths` and the same set in time units (``/ v_i``,
     :func:`arrival_times`)."""
     sets = [feasible_lengths(s, g, ri) for s, g, ri in zip(starts, goals, radii)]
@@ -138,8 +142,8 @@ class Schedule:
 def schedule_arrival(
     starts: ArrayLike,
     goals: ArrayLike,
-    speeds: ArrayLike=1.0,
-    radii: ArrayLike=1.0,
+    speeds: ArrayLike = 1.0,
+    radii: ArrayLike = 1.0,
     window: Optional[Tuple[float, float]] = None,
     separation: float = 0.0,
 ) -> Schedule:
@@ -179,7 +183,9 @@ def schedule_arrival(
         raise InfeasibleLengthError(
             f"no plan keeps the vehicles {separation:.6g} apart: the goals of vehicles {crowded} are closer than that; "
             f"the plan at T = {t:.6g} that keeps them farthest apart comes to {best.min_separation:.6g}",
-            time=t, feasible=fleet.common, plan=best,
+            time=t,
+            feasible=fleet.common,
+            plan=best,
         )
     t_end = SEPARATION_HORIZON * t if window is None else min(float(window[1]), SEPARATION_HORIZON * t)
     found = earliest_success(fleet.attempt, fleet.common, t, t_end, SEPARATION_STEP * fleet.t_min)
@@ -191,7 +197,9 @@ def schedule_arrival(
         f"no plan keeps the vehicles {separation:.6g} apart for an arrival time up to {t_end:.6g}: the best, at "
         f"T = {closest.arrival_time:.6g}, keeps them {closest.min_separation:.6g} apart; the pairs in conflict there: "
         f"{sorted(closest.conflicts)}",
-        time=closest.arrival_time, feasible=fleet.common, plan=closest,
+        time=closest.arrival_time,
+        feasible=fleet.common,
+        plan=closest,
     )
 
 
@@ -199,8 +207,8 @@ def schedule_at(
     starts: ArrayLike,
     goals: ArrayLike,
     arrival_time: float,
-    speeds: ArrayLike=1.0,
-    radii: ArrayLike=1.0,
+    speeds: ArrayLike = 1.0,
+    radii: ArrayLike = 1.0,
     separation: float = 0.0,
 ) -> Schedule:
     """A plan at the given common ``arrival_time`` ``T``, kept ``separation`` apart if any
@@ -217,8 +225,14 @@ def schedule_at(
     return fleet.elongated(t) if separation == 0.0 or len(fleet.starts) < 2 else fleet.farthest(t)
 
 
-def schedule_apart(starts: ArrayLike, goals: ArrayLike, speeds: ArrayLike=1.0, radii: ArrayLike=1.0, window: Optional[Tuple[float, float]] = None,
-                   separation: float = 0.0) -> Schedule:
+def schedule_apart(
+    starts: ArrayLike,
+    goals: ArrayLike,
+    speeds: ArrayLike = 1.0,
+    radii: ArrayLike = 1.0,
+    window: Optional[Tuple[float, float]] = None,
+    separation: float = 0.0,
+) -> Schedule:
     """:func:`schedule_arrival` with ``separation``, except that when no plan keeps the fleet
     apart it returns the best one found (its ``min_separation`` short of ``separation``,
     its ``conflicts`` the pairs) instead of raising; every other error is raised."""
@@ -275,13 +289,25 @@ class _ScheduleSearch:
         self.best: Optional[Schedule] = None
 
     def plan(self, t: float, paths, minima=None) -> Schedule:
-        return Schedule(float(t), float(self.t_min), tuple(float(vi * t) for vi in self.v), tuple(self.sets),
-                        tuple(self.times), self.common, tuple(paths), tuple(map(float, self.v)),
-                        tuple(map(float, self.r)), self.separation, minima)
+        return Schedule(
+            float(t),
+            float(self.t_min),
+            tuple(float(vi * t) for vi in self.v),
+            tuple(self.sets),
+            tuple(self.times),
+            self.common,
+            tuple(paths),
+            tuple(map(float, self.v)),
+            tuple(map(float, self.r)),
+            self.separation,
+            minima,
+        )
 
     def elongated(self, t: float) -> Schedule:
         """Every vehicle's :func:`~planners.elongate` path of ``v_i t``, each planned alone."""
-        return self.plan(t, (elongate(s, g, vi * t, ri) for s, g, vi, ri in zip(self.starts, self.goals, self.v, self.r)))
+        return self.plan(
+            t, (elongate(s, g, vi * t, ri) for s, g, vi, ri in zip(self.starts, self.goals, self.v, self.r))
+        )
 
     def attempt(self, t: float) -> Optional[Schedule]:
         """The plan at ``t`` when paths of exactly ``v_i t`` keep the fleet apart, else None
@@ -306,8 +332,9 @@ class _ScheduleSearch:
         return self.best
 
 
-def earliest_success(attempt: Callable[[float], Optional[Any]], common: Intervals, t0: float, t_end: float,
-                     step: float) -> Optional[Any]:
+def earliest_success(
+    attempt: Callable[[float], Optional[Any]], common: Intervals, t0: float, t_end: float, step: float
+) -> Optional[Any]:
     """The first success of ``attempt(t)`` (anything but None) on the grid ``t0 + k step``
     (times; each grid point moved up to the next time in ``common``, none past ``t_end``):
     ``t0`` first, then ``k`` doubling from 1 to the first success, then bisected back to
@@ -368,12 +395,18 @@ def _in_window(window, common: Intervals, times) -> float:
     below = max((min(hi, t_lo) for lo, hi in common if lo <= t_lo), default=None)
     above = min((lo for lo, _ in common if lo >= t_hi), default=None)
     blockers = [i for i, ti in enumerate(times) if not intersect(ti, ((t_lo, t_hi),))]
-    why = (f"vehicles {blockers} cannot arrive at any time in the window" if blockers else
-           "every vehicle can arrive in the window on its own, but not at a common time")
+    why = (
+        f"vehicles {blockers} cannot arrive at any time in the window"
+        if blockers
+        else "every vehicle can arrive in the window on its own, but not at a common time"
+    )
     below_txt = "none" if below is None else f"{below:.12g}"
     above_txt = "none" if above is None else f"{above:.12g}"
     raise InfeasibleLengthError(
         f"no common arrival time in the window [{t_lo:.12g}, {t_hi:.12g}]: {why}; "
         f"nearest common times: below {below_txt}, above {above_txt}",
-        time=t_lo, below=below, above=above, feasible=common,
+        time=t_lo,
+        below=below,
+        above=above,
+        feasible=common,
     )

@@ -82,8 +82,18 @@ class _Moving(NamedTuple):
         sign = p.sign[k]
         turning = sign != 0.0
         th = p.theta[k]
-        return cls(p.t0[k], p.x[k], p.y[k], th, np.sin(th), np.cos(th), sign,
-                   np.where(turning, p.radius[k], 1.0), p.speed[k], turning)
+        return cls(
+            p.t0[k],
+            p.x[k],
+            p.y[k],
+            th,
+            np.sin(th),
+            np.cos(th),
+            sign,
+            np.where(turning, p.radius[k], 1.0),
+            p.speed[k],
+            turning,
+        )
 
     def take(self, rows: np.ndarray) -> "_Moving":
         return _Moving(*(field[rows] for field in self))
@@ -104,8 +114,8 @@ def _end_time(p: _Pieces) -> float:
 
 def min_separation(
     paths: Sequence[Path],
-    speeds: ArrayLike=1.0,
-    start_times: ArrayLike=0.0,
+    speeds: ArrayLike = 1.0,
+    start_times: ArrayLike = 0.0,
     horizon: Optional[float] = None,
 ) -> Separation:
     """The closest approach of vehicles flying ``paths`` (see the module docstring).
@@ -156,7 +166,9 @@ def positions(moves: list, times: np.ndarray) -> np.ndarray:
     return np.stack([x, y], axis=-1).reshape(len(moves), len(times), 2)
 
 
-def pair_minima(moves: list, pairs: Sequence[Tuple[int, int]], horizon: float, leave: Optional[ArrayLike]=None) -> Any:
+def pair_minima(
+    moves: list, pairs: Sequence[Tuple[int, int]], horizon: float, leave: Optional[ArrayLike] = None
+) -> Any:
     """Per pair ``(i, j)`` of ``moves`` (see :func:`flights`), the smallest distance over
     ``[0, horizon]`` and when: two arrays, in one vectorised pass over every pair.
 
@@ -193,7 +205,6 @@ def _per_pair(table: _Pieces, ka, kb, t_lo, t_hi, owner, n: int):
     return np.sqrt(np.maximum(best, 0.0)), when
 
 
-
 def _cuts(a: _Pieces, b: _Pieces, a_first: int, b_first: int, horizon: float):
     """The cuts ``[t_lo, t_hi]`` of a pair's motion over ``[0, horizon]`` and the pieces
     (rows of the joint table) each vehicle is on there."""
@@ -204,8 +215,9 @@ def _cuts(a: _Pieces, b: _Pieces, a_first: int, b_first: int, horizon: float):
     ka = np.searchsorted(a.t0, mid, side="right") - 1
     kb = np.searchsorted(b.t0, mid, side="right") - 1
     # cut again so that no arc turns by more than MAX_TURN within a cut
-    turn = np.maximum(a.speed[ka] * np.abs(a.sign[ka]) / a.radius[ka],
-                      b.speed[kb] * np.abs(b.sign[kb]) / b.radius[kb]) * (hi - lo)
+    turn = np.maximum(
+        a.speed[ka] * np.abs(a.sign[ka]) / a.radius[ka], b.speed[kb] * np.abs(b.sign[kb]) / b.radius[kb]
+    ) * (hi - lo)
     parts = np.maximum(1, np.ceil(turn / MAX_TURN)).astype(np.int64)
     rep = np.repeat(np.arange(len(lo)), parts)
     step = np.arange(len(rep)) - np.repeat(np.cumsum(parts) - parts, parts)

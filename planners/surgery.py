@@ -60,7 +60,7 @@ def _phi_for_bump(extra: float, r: float) -> float:
     lo, hi = 0.0, 0.5 * math.pi
     for _ in range(200):
         mid = 0.5 * (lo + hi)
-        g = mid ** 3 / 6.0 - mid ** 5 / 120.0 + mid ** 7 / 5040.0 if mid < 1e-2 else mid - math.sin(mid)
+        g = mid**3 / 6.0 - mid**5 / 120.0 + mid**7 / 5040.0 if mid < 1e-2 else mid - math.sin(mid)
         if g < target:
             lo = mid
         else:

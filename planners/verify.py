@@ -56,9 +56,7 @@ def verify_path(
         if seg.kind not in ("L", "R"):
             raise ValueError(f"segment {i} has unknown kind {seg.kind!r}")
         if not seg.radius >= r * (1 - 1e-12):
-            raise ValueError(
-                f"segment {i} ({seg.kind}) has radius {seg.radius!r} below the turning radius {r!r}"
-            )
+            raise ValueError(f"segment {i} ({seg.kind}) has radius {seg.radius!r} below the turning radius {r!r}")
         kappa = (1.0 if seg.kind == "L" else -1.0) / seg.radius
         # position along a circle: z + (exp(i(h + k s)) - exp(i h)) / (i k)
         z += (cmath.exp(1j * (heading + kappa * seg.length)) - cmath.exp(1j * heading)) / (1j * kappa)
@@ -68,8 +66,7 @@ def verify_path(
     miss = abs(z - complex(g.x, g.y))
     if miss > tol:
         raise ValueError(
-            f"path ends at ({end.x!r}, {end.y!r}), {miss:.3g} from goal ({g.x!r}, {g.y!r}); "
-            f"allowed {tol:.3g}"
+            f"path ends at ({end.x!r}, {end.y!r}), {miss:.3g} from goal ({g.x!r}, {g.y!r}); allowed {tol:.3g}"
         )
     turn = abs(math.remainder(heading - g.theta, 2 * math.pi))
     if turn > TOL * max(1.0, abs(heading)):

@@ -51,7 +51,9 @@ def _mod_middle(a: float, snap: float) -> float:
     return 0.0 if a < snap else a
 
 
-def relative(start: Sequence[float], goal: Sequence[float], radius: float, snap: float = SNAP) -> Tuple[float, float, float]:
+def relative(
+    start: Sequence[float], goal: Sequence[float], radius: float, snap: float = SNAP
+) -> Tuple[float, float, float]:
     """The goal in the start's frame, scaled to unit radius: ``(X, Y, b)`` with b in [0, 2*pi).
 
     ``snap=0`` gives the raw geometry, for root finding that needs every length to vary
@@ -96,7 +98,9 @@ def canonical_goal(start: Sequence[float], goal: Sequence[float], radius: float)
 # (start circle, goal circle, distance of their centres where words are born or die):
 # tangent circles (LSR, RSL: straight 0; an LR or RL path), coincident circles (the goal
 # on a turning circle) and centres 4 apart (LRL, RLR: middle circle tangent to both).
-CENTRE_WINDOW = SNAP + 1e-14  # radii: centre distances this near 0, 2 or 4 are snapped (a few ulps of 4 wider than SNAP)
+CENTRE_WINDOW = (
+    SNAP + 1e-14
+)  # radii: centre distances this near 0, 2 or 4 are snapped (a few ulps of 4 wider than SNAP)
 CENTRE_SNAPS = (("L", "R", 2.0), ("R", "L", 2.0), ("L", "L", 0.0), ("R", "R", 0.0), ("L", "L", 4.0), ("R", "R", 4.0))
 
 
@@ -147,7 +151,9 @@ def _right_is_nearer(X, Y, sb, cb, left):
     return right < left or (right == left and sb < 0.0)
 
 
-def centre_offset(X: Any, Y: Any, sb: Any, cb: Any, start_side: str, goal_side: str) -> Tuple[Any, Any]:  # numbers or arrays
+def centre_offset(
+    X: Any, Y: Any, sb: Any, cb: Any, start_side: str, goal_side: str
+) -> Tuple[Any, Any]:  # numbers or arrays
     """The goal's ``goal_side`` turning centre minus the start's ``start_side`` one (``"L"``
     or ``"R"``): ``(vx, vy)`` in radii, for the goal ``(X, Y)`` (radii, the start's frame)
     with heading ``b`` given as ``sb = sin(b)``, ``cb = cos(b)``. Numbers or arrays

@@ -79,8 +79,15 @@ def end_jacobian(z: np.ndarray, ds: np.ndarray, phi: np.ndarray, chords: np.ndar
     return own + 1j * (z[-1] - z[1:])
 
 
-def shoot(pose: Sequence[float], target: Sequence[float], v: float, r: float, durations: np.ndarray, guess: np.ndarray,
-          iterations: int = 20) -> Tuple[np.ndarray, float]:
+def shoot(
+    pose: Sequence[float],
+    target: Sequence[float],
+    v: float,
+    r: float,
+    durations: np.ndarray,
+    guess: np.ndarray,
+    iterations: int = 20,
+) -> Tuple[np.ndarray, float]:
     """Commands (m,) in [-1, 1] for the next m steps that end as close as possible to ``target``.
 
     Projected Gauss-Newton with minimum-norm steps on three residuals (x, y, and ``r``

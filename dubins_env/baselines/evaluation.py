@@ -94,17 +94,19 @@ def evaluate(
     rows = []
     for k in range(episodes):
         info = run_episode(env, policy, seed=seed + k)
-        rows.append({
-            "seed": seed + k,
-            "arrival_time": info["arrival_time"],
-            "min_common_time": info["min_common_time"],
-            **{key: info[key] for key in SCORES},
-            # the env says -1.0 (with all_arrived False) where the spread is not defined
-            "arrival_spread": info["arrival_spread"] if info["all_arrived"] else math.nan,
-            "success": bool(info["success"]),
-            "success_at": graded_success(info, env.config.radii),
-            "collisions": int(info["collisions"]),
-        })
+        rows.append(
+            {
+                "seed": seed + k,
+                "arrival_time": info["arrival_time"],
+                "min_common_time": info["min_common_time"],
+                **{key: info[key] for key in SCORES},
+                # the env says -1.0 (with all_arrived False) where the spread is not defined
+                "arrival_spread": info["arrival_spread"] if info["all_arrived"] else math.nan,
+                "success": bool(info["success"]),
+                "success_at": graded_success(info, env.config.radii),
+                "collisions": int(info["collisions"]),
+            }
+        )
         if report:
             report(k + 1, episodes)
     env.close()
@@ -120,8 +122,9 @@ def evaluate(
         "min_common_time": float(np.mean([row["min_common_time"] for row in rows])),
         **{key: spread[key]["mean"] for key in SCORES},
         "success_rate": float(np.mean([row["success"] for row in rows])),
-        "success_rates": {key: float(np.mean([row["success_at"][key] for row in rows]))
-                          for key in rows[0]["success_at"]},
+        "success_rates": {
+            key: float(np.mean([row["success_at"][key] for row in rows])) for key in rows[0]["success_at"]
+        },
         "collisions": float(np.mean([row["collisions"] for row in rows])),
         "collision_free_rate": float(np.mean([row["collisions"] == 0 for row in rows])),
         "safe_success_rate": float(np.mean([row["success"] and row["collisions"] == 0 for row in rows])),

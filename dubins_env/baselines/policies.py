@@ -122,8 +122,10 @@ class _PerEnv(Policy):
 
     def act(self, env: Any, observations: Any) -> Any:  # a dict per agent, or an array (num_envs, N)
         if not _is_vector(env):
-            return {agent: np.array([self._act_one(env, env.possible_agents.index(agent))], dtype=np.float32)
-                    for agent in env.agents}
+            return {
+                agent: np.array([self._act_one(env, env.possible_agents.index(agent))], dtype=np.float32)
+                for agent in env.agents
+            }
         steps = np.array([view.steps for view in self._views])
         for e in np.flatnonzero(steps < self._seen):  # a new episode began in env e
             self._reset_env(self._views[e])
@@ -169,8 +171,8 @@ class OraclePolicy(_PerEnv):
     re-elongated from the current pose with the remaining time (``replans`` counts those),
     falling back to the nearest feasible length when drift has put that length outside the
     feasible set (``fallbacks``); a deconflicting oracle takes, among the paths of that
-    length, the one farthest from the rest of the others' paths. ``plans`` holds the paths planned at reset (``env.set_planned_paths(plans)``
-    draws them).
+    length, the one farthest from the rest of the others' paths. ``plans`` holds the paths
+    planned at reset (``env.set_planned_paths(plans)`` draws them).
 
     **Deconfliction.** With collisions on (``collision_radius > 0``) and ``deconflict=True``
     (the default) the paths are chosen together, kept ``separation = 2 * collision_radius +
@@ -249,9 +251,11 @@ class OraclePolicy(_PerEnv):
         _require_continuous(env, "oracle")
         durations = env.remaining_durations()  # the env's own step schedule
         if len(durations) < MIN_STEPS:
-            raise ValueError(f"dt = {env.dt} is too coarse for the oracle: this episode (T = {env.arrival_time:.6g}) has "
-                             f"{len(durations)} step(s), and one turn command a step needs at least {MIN_STEPS} to "
-                             f"steer x, y and heading onto the slot; use dt <= {env.arrival_time / MIN_STEPS:.6g}")
+            raise ValueError(
+                f"dt = {env.dt} is too coarse for the oracle: this episode (T = {env.arrival_time:.6g}) has "
+                f"{len(durations)} step(s), and one turn command a step needs at least {MIN_STEPS} to "
+                f"steer x, y and heading onto the slot; use dt <= {env.arrival_time / MIN_STEPS:.6g}"
+            )
         return durations
 
     def _start(self, env, plans: Dict[int, Path]) -> dict:
@@ -389,4 +393,13 @@ def make_policy(name: str, seed: Optional[int] = None) -> Policy:
     return RandomPolicy(seed) if name == "random" else POLICIES[name]()
 
 
-__all__ = ["Policy", "EnvView", "OraclePolicy", "ShortestPolicy", "RandomPolicy", "make_policy", "turn_command", "shoot"]
+__all__ = [
+    "Policy",
+    "EnvView",
+    "OraclePolicy",
+    "ShortestPolicy",
+    "RandomPolicy",
+    "make_policy",
+    "turn_command",
+    "shoot",
+]

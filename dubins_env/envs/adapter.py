@@ -104,7 +104,9 @@ class SingleEnvAdapter:
                 saved.bit_generator.state = state
             raise
 
-    def _begin(self, rng: np.random.Generator, options: Optional[Dict[str, Any]], known=RESET_OPTIONS, **overrides) -> None:
+    def _begin(
+        self, rng: np.random.Generator, options: Optional[Dict[str, Any]], known=RESET_OPTIONS, **overrides
+    ) -> None:
         """Reset the task from ``options`` (keys in ``known``) or ``overrides``; set up the view."""
         options = checks.options(options, f"keys {', '.join(known) or 'none'}")
         given = {k: options.pop(k) for k in known if k in options}
@@ -133,9 +135,15 @@ class SingleEnvAdapter:
         if self._renderer is None:
             return None
         f = self.task.fleet
-        return self._renderer.draw(f.poses[0], f.slots[0], self.config.obstacles, self.config.collision_radius,
-                                   float(f.time[0]), float(f.arrival_time[0] - f.time[0]),
-                                   f"collisions = {int(self.task.collisions.counts[0])}")
+        return self._renderer.draw(
+            f.poses[0],
+            f.slots[0],
+            self.config.obstacles,
+            self.config.collision_radius,
+            float(f.time[0]),
+            float(f.arrival_time[0] - f.time[0]),
+            f"collisions = {int(self.task.collisions.counts[0])}",
+        )
 
     def close(self) -> None:
         if self._renderer is not None:

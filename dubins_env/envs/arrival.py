@@ -50,8 +50,16 @@ from ..task.scenarios import check_arrival_time, draw_length
 from .adapter import RENDER_MODES, SingleEnvAdapter
 
 ARRIVAL_MODES = ("random", "min", "gap")
-_NOT_HERE = ("n_agents", "formation", "scenario", "n_neighbours", "arrival_slack", "formation_spacing",
-             "formation_heading", "min_separation")
+_NOT_HERE = (
+    "n_agents",
+    "formation",
+    "scenario",
+    "n_neighbours",
+    "arrival_slack",
+    "formation_spacing",
+    "formation_heading",
+    "min_separation",
+)
 
 
 def _random_pose(rng: np.random.Generator, x0: float, x1: float, y0: float, y1: float) -> np.ndarray:
@@ -69,8 +77,13 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
 
     metadata = {"render_modes": RENDER_MODES, "render_fps": SingleEnvAdapter.render_fps}
 
-    def __init__(self, render_mode: Optional[str] = None, arrival_time: Any = "random",
-                 max_extra_length: float = 2 * math.pi, **kwargs: Any):
+    def __init__(
+        self,
+        render_mode: Optional[str] = None,
+        arrival_time: Any = "random",
+        max_extra_length: float = 2 * math.pi,
+        **kwargs: Any,
+    ):
         bad = [k for k in kwargs if k in _NOT_HERE]
         if bad:
             raise ValueError(f"Arrival-v0 has one vehicle and no formation; it takes no {bad}")
@@ -95,7 +108,9 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
             fs = feasible_lengths(start, goal, r)
             length = mode * v if not isinstance(mode, str) else draw_length(mode, fs, rng, self.max_extra_length * r)
             if length is None:
-                raise ValueError(f"arrival_time 'gap': the pair given has no gap in its feasible lengths {fs.intervals}")
+                raise ValueError(
+                    f"arrival_time 'gap': the pair given has no gap in its feasible lengths {fs.intervals}"
+                )
             return start, goal, length, fs
         for _ in range(10000):
             start = _random_pose(rng, x0, x1, y0, y1)
@@ -106,8 +121,9 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
                 return start, goal, length, fs
         raise ValueError("no start/goal pair with a gap was found in start_region")  # pragma: no cover
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
-              ) -> Tuple[np.ndarray, Dict[str, Any]]:
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[np.ndarray, Dict[str, Any]]:
         options = checks.options(options, "keys starts, slots, arrival_time")
         seed = checks.seed(seed)
         mode = check_arrival_time(options.pop("arrival_time", self.arrival_mode), ARRIVAL_MODES)
@@ -118,8 +134,15 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
             start, goal, length, fs = self._draw_problem(mode, *given)
             if length <= 0:
                 length = self.max_extra_length * float(self.config.radii[0])  # start on the goal: fly a loop's worth
-            self._begin(self.np_random, options, known=(), starts=start[None], slots=goal[None],
-                        arrival_time=length / float(self.config.speeds[0]), sets=[fs])
+            self._begin(
+                self.np_random,
+                options,
+                known=(),
+                starts=start[None],
+                slots=goal[None],
+                arrival_time=length / float(self.config.speeds[0]),
+                sets=[fs],
+            )
             return float(length)
 
         self.length_drawn = self._atomically(begin)  # a refused reset keeps the running episode's

@@ -39,8 +39,9 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
         self.observation_space = self.config.fleet_observation_space()
         self.action_space = self.config.fleet_action_space()
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
-              ) -> Tuple[np.ndarray, Dict[str, Any]]:
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[np.ndarray, Dict[str, Any]]:
         seed = checks.seed(seed)
 
         def begin():

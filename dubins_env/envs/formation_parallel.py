@@ -145,8 +145,12 @@ __doc__ = (__doc__ or "").replace("{observation_table}", observation_table())
 class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
     """The ``formation_v0`` parallel environment (see the module docstring)."""
 
-    metadata = {"render_modes": RENDER_MODES, "name": "formation_v0", "render_fps": SingleEnvAdapter.render_fps,
-                "is_parallelizable": True}
+    metadata = {
+        "render_modes": RENDER_MODES,
+        "name": "formation_v0",
+        "render_fps": SingleEnvAdapter.render_fps,
+        "is_parallelizable": True,
+    }
 
     def __init__(self, render_mode: Optional[str] = None, **kwargs: Any):
         self._setup(render_mode, TaskConfig(**kwargs))
@@ -185,8 +189,9 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
     def action_space(self, agent: str) -> spaces.Space:
         return self._action_spaces[agent]
 
-    def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
-              ) -> Tuple[Dict[str, np.ndarray], Dict[str, Dict[str, Any]]]:
+    def reset(
+        self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[Dict[str, np.ndarray], Dict[str, Dict[str, Any]]]:
         seed = checks.seed(seed)
 
         def begin():
@@ -230,8 +235,9 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
             raise ValueError(f"actions must be numbers; got {actions!r}")
         return values.reshape(1, -1)
 
-    def step(self, actions: Dict[str, Any]) -> Tuple[Dict[str, np.ndarray], Dict[str, float], Dict[str, bool],
-                                                      Dict[str, bool], Dict[str, Dict[str, Any]]]:
+    def step(
+        self, actions: Dict[str, Any]
+    ) -> Tuple[Dict[str, np.ndarray], Dict[str, float], Dict[str, bool], Dict[str, bool], Dict[str, Dict[str, Any]]]:
         if not self.agents:
             raise ValueError("step() called on a finished episode; call reset() first")
         raw = self._action_array(actions)

@@ -60,8 +60,16 @@ OBSERVATION_LAYOUTS = ("per_vehicle", "joint")
 PREPARE_AHEAD = 256  # envs whose next episodes are prepared together (see FormationVectorEnv._reset_envs)
 # episode results (and, as before, the arrival time): their ``_key`` mask is True only where
 # the episode ended in this step
-MASKED_BY_FINAL = ("formation_error", "heading_rmse", "shape_error", "success", "position_errors", "heading_errors",
-           "arrival_spread", "arrival_time")
+MASKED_BY_FINAL = (
+    "formation_error",
+    "heading_rmse",
+    "shape_error",
+    "success",
+    "position_errors",
+    "heading_errors",
+    "arrival_spread",
+    "arrival_time",
+)
 
 
 def _seeds(seed, num_envs: int) -> list:
@@ -75,8 +83,10 @@ def _seeds(seed, num_envs: int) -> list:
         ok = all(s is None or (checks.is_integer(s) and s >= 0) for s in seeds)
         if len(seeds) == num_envs and ok:
             return [None if s is None else int(s) for s in seeds]
-    raise ValueError(f"seed must be None, a non-negative int or a list of num_envs={num_envs} non-negative ints or Nones; "
-                     f"got {seed!r}")
+    raise ValueError(
+        f"seed must be None, a non-negative int or a list of num_envs={num_envs} non-negative ints or Nones; "
+        f"got {seed!r}"
+    )
 
 
 class FormationVectorEnv(VectorEnv):
@@ -84,8 +94,15 @@ class FormationVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
-    def __init__(self, num_envs: int, n_agents: int = 6, observation_layout: str = "per_vehicle",
-                 autoreset_mode: Any = AutoresetMode.NEXT_STEP, render_mode: Optional[str] = None, **kwargs: Any):
+    def __init__(
+        self,
+        num_envs: int,
+        n_agents: int = 6,
+        observation_layout: str = "per_vehicle",
+        autoreset_mode: Any = AutoresetMode.NEXT_STEP,
+        render_mode: Optional[str] = None,
+        **kwargs: Any,
+    ):
         checks.count(num_envs, "num_envs", 1, allowed="a positive integer")
         if observation_layout not in OBSERVATION_LAYOUTS:
             raise ValueError(f"observation_layout must be one of {OBSERVATION_LAYOUTS}; got {observation_layout!r}")
@@ -94,14 +111,17 @@ class FormationVectorEnv(VectorEnv):
         try:
             self.autoreset_mode = AutoresetMode(autoreset_mode)
         except ValueError:
-            raise ValueError(f"autoreset_mode must be one of {[m.value for m in AutoresetMode]}; "
-                             f"got {autoreset_mode!r}") from None
+            raise ValueError(
+                f"autoreset_mode must be one of {[m.value for m in AutoresetMode]}; got {autoreset_mode!r}"
+            ) from None
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
         self.num_envs = int(num_envs)
         self.observation_layout = observation_layout
         self.config = TaskConfig(n_agents=n_agents, **kwargs)
         self.task = FormationTask(self.config, num_envs=self.num_envs)
-        self.single_observation_space = self.config.fleet_observation_space(per_vehicle=observation_layout == "per_vehicle")
+        self.single_observation_space = self.config.fleet_observation_space(
+            per_vehicle=observation_layout == "per_vehicle"
+        )
         self.single_action_space = self.config.fleet_action_space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
@@ -127,10 +147,13 @@ class FormationVectorEnv(VectorEnv):
             raise ValueError(f"FormationVectorEnv.reset takes only the option 'reset_mask'; got {sorted(options)}")
         if mask is None:
             mask = self._ones
-        elif not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (self.num_envs,)
-                  and mask.any()):
-            raise ValueError(f"options['reset_mask'] must be a numpy bool array of shape ({self.num_envs},) with "
-                             f"at least one True; got {mask!r}")
+        elif not (
+            isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (self.num_envs,) and mask.any()
+        ):
+            raise ValueError(
+                f"options['reset_mask'] must be a numpy bool array of shape ({self.num_envs},) with "
+                f"at least one True; got {mask!r}"
+            )
         if isinstance(seed, (int, np.integer)):
             self.action_space.seed(int(seed))
         chosen = np.flatnonzero(mask)
@@ -151,8 +174,10 @@ class FormationVectorEnv(VectorEnv):
         commands = self.task.commands(actions)  # refuse bad actions before any env is reset or stepped
         mode = self.autoreset_mode
         if mode == AutoresetMode.DISABLED and self.task.done.any():
-            raise ValueError(f"the episodes of envs {np.flatnonzero(self.task.done).tolist()} have ended and "
-                             "autoreset_mode is DISABLED: reset them first (reset(options={'reset_mask': mask}))")
+            raise ValueError(
+                f"the episodes of envs {np.flatnonzero(self.task.done).tolist()} have ended and "
+                "autoreset_mode is DISABLED: reset them first (reset(options={'reset_mask': mask}))"
+            )
         # NEXT_STEP: the envs whose episodes ended reset now, their actions ignored. Their next
         # episodes are found first (the only part that can raise); then every env is stepped
         # at once (views of the arrays, no gathering: the ended envs' flights touch nothing
@@ -219,7 +244,7 @@ class FormationVectorEnv(VectorEnv):
             taken[list(self._ahead)] = True
             taken[envs] = True
             others = np.flatnonzero(~taken)
-            soon = others[np.argsort(left[others], kind="stable")[:max(0, PREPARE_AHEAD - len(missing))]].tolist()
+            soon = others[np.argsort(left[others], kind="stable")[: max(0, PREPARE_AHEAD - len(missing))]].tolist()
             mine = [fresh.get(e, self._rngs[e]) for e in missing]
             try:
                 chosen = missing + soon
@@ -278,8 +303,9 @@ class FormationVectorEnv(VectorEnv):
         return self.task.fleet.arrival_time.copy()
 
 
-def make_vector_env(num_envs: int = 1, observation_layout: str = "joint", max_episode_steps: Optional[int] = None,
-                    **kwargs: Any) -> FormationVectorEnv:
+def make_vector_env(
+    num_envs: int = 1, observation_layout: str = "joint", max_episode_steps: Optional[int] = None, **kwargs: Any
+) -> FormationVectorEnv:
     """The ``vector_entry_point`` of ``dubins_env/Formation-v0``: Formation-v0's single spaces
     by default (``observation_layout="per_vehicle"`` for parameter-shared training).
     ``max_episode_steps`` (which ``gymnasium.make_vec`` may pass) is the env's ``max_cycles``."""

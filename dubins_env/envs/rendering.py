@@ -13,8 +13,18 @@ from typing import Any, Dict, Optional, Sequence
 
 import numpy as np
 
-COLORS = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
-          (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
+COLORS = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+]
 
 
 class Renderer:
@@ -39,7 +49,9 @@ class Renderer:
         centre = (lo + hi) / 2
         self._bounds = (centre[0] - span / 2, centre[0] + span / 2, centre[1] - span / 2, centre[1] + span / 2)
 
-    def start_episode(self, poses: np.ndarray, slots: np.ndarray, obstacles: Sequence[np.ndarray], radius: float) -> None:
+    def start_episode(
+        self, poses: np.ndarray, slots: np.ndarray, obstacles: Sequence[np.ndarray], radius: float
+    ) -> None:
         """Fit the view to starts, slots and obstacles (plus two turning radii); clear trails and plans."""
         self._margin = 2.0 * radius
         self._points = [poses[:, :2], slots[:, :2]] + [np.asarray(o) for o in obstacles]
@@ -69,8 +81,16 @@ class Renderer:
         c, s = math.cos(th), math.sin(th)
         return [self._to_screen(x + scale * (c * a - s * b), y + scale * (s * a + c * b)) for a, b in pts]
 
-    def draw(self, poses: np.ndarray, slots: np.ndarray, obstacles: Sequence[np.ndarray], collision_radius: float,
-             time: float, time_to_go: float, text: Optional[str] = None) -> Optional[np.ndarray]:
+    def draw(
+        self,
+        poses: np.ndarray,
+        slots: np.ndarray,
+        obstacles: Sequence[np.ndarray],
+        collision_radius: float,
+        time: float,
+        time_to_go: float,
+        text: Optional[str] = None,
+    ) -> Optional[np.ndarray]:
         import pygame  # lazy: only rendering needs it
 
         if self._screen is None:
@@ -104,7 +124,9 @@ class Renderer:
             color = COLORS[i % len(COLORS)]
             pygame.draw.polygon(surf, color, self._marker(pose, scale))
             if collision_radius > 0:
-                pygame.draw.circle(surf, color, self._to_screen(pose[0], pose[1]), max(1, int(collision_radius * px)), 1)
+                pygame.draw.circle(
+                    surf, color, self._to_screen(pose[0], pose[1]), max(1, int(collision_radius * px)), 1
+                )
         label = f"t = {time:6.3f}   time to go = {time_to_go:6.3f}" + (f"   {text}" if text else "")
         surf.blit(self._font.render(label, True, (0, 0, 0)), (8, 8))
         if self.mode == "human":

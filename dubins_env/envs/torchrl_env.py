@@ -48,8 +48,10 @@ class FormationTorchEnv(EnvBase):
 
     def __init__(self, num_envs: int = 1, device: Any = "cpu", seed: Optional[int] = None, **kwargs: Any):
         if "autoreset_mode" in kwargs or "observation_layout" in kwargs:
-            raise ValueError("FormationTorchEnv sets autoreset_mode and observation_layout itself; "
-                             f"got {sorted(k for k in kwargs if k in ('autoreset_mode', 'observation_layout'))}")
+            raise ValueError(
+                "FormationTorchEnv sets autoreset_mode and observation_layout itself; "
+                f"got {sorted(k for k in kwargs if k in ('autoreset_mode', 'observation_layout'))}"
+            )
         self.envs = FormationVectorEnv(num_envs, observation_layout="per_vehicle", autoreset_mode="Disabled", **kwargs)
         super().__init__(device=device, batch_size=torch.Size([self.envs.num_envs]))
         config = self.envs.config
@@ -58,27 +60,59 @@ class FormationTorchEnv(EnvBase):
         obs_space, act_space, state_space = config.observation_space(), config.action_space(), config.state_space()
         self.discrete = config.action_type == "discrete"
         self.group_map = {GROUP: [f"{GROUP}_{i}" for i in range(n)]}
-        info = Composite({k: Unbounded((e, n), dtype=torch.float32, device=self.device) for k in INFO_KEYS},
-                         shape=(e, n), device=self.device)
-        self.observation_spec = Composite({
-            GROUP: Composite({"observation": Unbounded((e, n, *obs_space.shape), dtype=torch.float32, device=self.device),
-                              "info": info}, shape=(e, n), device=self.device),
-            "state": Unbounded((e, *state_space.shape), dtype=torch.float32, device=self.device),
-        }, shape=(e,), device=self.device)
+        info = Composite(
+            {k: Unbounded((e, n), dtype=torch.float32, device=self.device) for k in INFO_KEYS},
+            shape=(e, n),
+            device=self.device,
+        )
+        self.observation_spec = Composite(
+            {
+                GROUP: Composite(
+                    {
+                        "observation": Unbounded((e, n, *obs_space.shape), dtype=torch.float32, device=self.device),
+                        "info": info,
+                    },
+                    shape=(e, n),
+                    device=self.device,
+                ),
+                "state": Unbounded((e, *state_space.shape), dtype=torch.float32, device=self.device),
+            },
+            shape=(e,),
+            device=self.device,
+        )
         if isinstance(act_space, spaces.Discrete):
             action = Categorical(int(act_space.n), shape=(e, n), dtype=torch.int64, device=self.device)
         else:
             assert isinstance(act_space, spaces.Box)
-            action = Bounded(float(act_space.low[0]), float(act_space.high[0]), shape=(e, n, *act_space.shape),
-                             dtype=torch.float32, device=self.device)
-        self.action_spec = Composite({GROUP: Composite({"action": action}, shape=(e, n), device=self.device)},
-                                     shape=(e,), device=self.device)
-        self.reward_spec = Composite({GROUP: Composite({"reward": Unbounded((e, n, 1), dtype=torch.float32,
-                                                                             device=self.device)},
-                                                       shape=(e, n), device=self.device)},
-                                     shape=(e,), device=self.device)
-        self.done_spec = Composite({k: Categorical(2, shape=(e, 1), dtype=torch.bool, device=self.device)
-                                    for k in ("done", "terminated", "truncated")}, shape=(e,), device=self.device)
+            action = Bounded(
+                float(act_space.low[0]),
+                float(act_space.high[0]),
+                shape=(e, n, *act_space.shape),
+                dtype=torch.float32,
+                device=self.device,
+            )
+        self.action_spec = Composite(
+            {GROUP: Composite({"action": action}, shape=(e, n), device=self.device)}, shape=(e,), device=self.device
+        )
+        self.reward_spec = Composite(
+            {
+                GROUP: Composite(
+                    {"reward": Unbounded((e, n, 1), dtype=torch.float32, device=self.device)},
+                    shape=(e, n),
+                    device=self.device,
+                )
+            },
+            shape=(e,),
+            device=self.device,
+        )
+        self.done_spec = Composite(
+            {
+                k: Categorical(2, shape=(e, 1), dtype=torch.bool, device=self.device)
+                for k in ("done", "terminated", "truncated")
+            },
+            shape=(e,),
+            device=self.device,
+        )
         self._started = False
         if seed is not None:
             self.set_seed(seed)
@@ -95,8 +129,10 @@ class FormationTorchEnv(EnvBase):
         if tensordict is not None and "_reset" in tensordict.keys():
             given = tensordict.get("_reset")
             if given.dtype != torch.bool or given.numel() != self.envs.num_envs:
-                raise ValueError(f"'_reset' must be a bool mask of one entry per env, shape ({self.envs.num_envs}, 1) "
-                                 f"or ({self.envs.num_envs},); got {given.dtype} of shape {tuple(given.shape)}")
+                raise ValueError(
+                    f"'_reset' must be a bool mask of one entry per env, shape ({self.envs.num_envs}, 1) "
+                    f"or ({self.envs.num_envs},); got {given.dtype} of shape {tuple(given.shape)}"
+                )
             mask = given.reshape(self.envs.num_envs).cpu().numpy()
             if mask.all():
                 mask = None
@@ -118,25 +154,39 @@ class FormationTorchEnv(EnvBase):
             raise ValueError(f"('{GROUP}', 'action') must have shape {expected}; got {action.shape}")
         ended = np.flatnonzero(self.envs.task.done)
         if ended.size:
-            raise ValueError(f"the episodes of envs {ended.tolist()} have ended: reset them first "
-                             "(a '_reset' mask, as TorchRL's rollouts and collectors do)")
+            raise ValueError(
+                f"the episodes of envs {ended.tolist()} have ended: reset them first "
+                "(a '_reset' mask, as TorchRL's rollouts and collectors do)"
+            )
         self._started = False  # a reset after steps draws new episodes, even just after a seed
         obs, _, terminated, truncated, info = self.envs.step(action.reshape(e, n))
         return self._out(obs, info, terminated, truncated, rewards=info["agent_rewards"])
 
-    def _out(self, obs: np.ndarray, info, terminated: np.ndarray, truncated: np.ndarray,
-             rewards: Optional[np.ndarray]):
+    def _out(self, obs: np.ndarray, info, terminated: np.ndarray, truncated: np.ndarray, rewards: Optional[np.ndarray]):
         # obs: what the vector env just returned (its observations are computed once a step)
         e, n = self.envs.num_envs, self.n_agents
-        per_vehicle = {k: torch.as_tensor(np.broadcast_to(np.asarray(info[k], dtype=np.float32)[:, None], (e, n)).copy(),
-                                          device=self.device) for k in INFO_KEYS}
-        group = {"observation": torch.as_tensor(obs, device=self.device),
-                 "info": TensorDict(per_vehicle, batch_size=(e, n), device=self.device)}
+        per_vehicle = {
+            k: torch.as_tensor(
+                np.broadcast_to(np.asarray(info[k], dtype=np.float32)[:, None], (e, n)).copy(), device=self.device
+            )
+            for k in INFO_KEYS
+        }
+        group = {
+            "observation": torch.as_tensor(obs, device=self.device),
+            "info": TensorDict(per_vehicle, batch_size=(e, n), device=self.device),
+        }
         if rewards is not None:
             group["reward"] = torch.as_tensor(rewards, dtype=torch.float32, device=self.device).unsqueeze(-1)
         term = torch.as_tensor(terminated, device=self.device).unsqueeze(-1)
         trunc = torch.as_tensor(truncated, device=self.device).unsqueeze(-1)
-        return TensorDict({GROUP: TensorDict(group, batch_size=(e, n), device=self.device),
-                           "state": torch.as_tensor(self.envs.state(), device=self.device),
-                           "done": term | trunc, "terminated": term, "truncated": trunc},
-                          batch_size=self.batch_size, device=self.device)
+        return TensorDict(
+            {
+                GROUP: TensorDict(group, batch_size=(e, n), device=self.device),
+                "state": torch.as_tensor(self.envs.state(), device=self.device),
+                "done": term | trunc,
+                "terminated": term,
+                "truncated": trunc,
+            },
+            batch_size=self.batch_size,
+            device=self.device,
+        )

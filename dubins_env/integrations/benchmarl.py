@@ -44,8 +44,15 @@ from ..envs.torchrl_env import GROUP, FormationTorchEnv
 ENV_NAME = "dubins_formation"
 # every task: the RL protocol's observation layout (two neighbours, so one policy fits any N),
 # the best PPO variant's reward and features, and a step cap above any episode's T / dt
-COMMON = dict(dt=0.1, n_neighbours=2, reward="shaped", shaping_gamma=0.995, feasibility_features=True,
-              max_cycles=300, normalize_observations=True)
+COMMON = dict(
+    dt=0.1,
+    n_neighbours=2,
+    reward="shaped",
+    shaping_gamma=0.995,
+    feasibility_features=True,
+    max_cycles=300,
+    normalize_observations=True,
+)
 # keys of a task config that are not formation_v0 arguments
 TASK_OPTIONS = ("normalize_observations",)
 STATS_ENVS, STATS_STEPS, STATS_SEED = 64, 300, 0  # the random-action rollout the normalisation is fitted on
@@ -69,14 +76,17 @@ class FormationTaskClass(TaskClass):
         super().__init__(name, config)
         check_config(self.config)
 
-    def get_env_fun(self, num_envs: int, continuous_actions: bool, seed: Optional[int],
-                    device: Any) -> Callable[[], FormationTorchEnv]:
+    def get_env_fun(
+        self, num_envs: int, continuous_actions: bool, seed: Optional[int], device: Any
+    ) -> Callable[[], FormationTorchEnv]:
         config = env_kwargs(self.config)
         chosen = "continuous" if continuous_actions else "discrete"
         if config.get("action_type", chosen) != chosen:
-            raise ValueError(f"the task's action_type is {config['action_type']!r} but BenchMARL asks for {chosen} "
-                             "actions (the algorithm's or prefer_continuous_actions' choice): leave action_type out "
-                             "of the task config or make them agree")
+            raise ValueError(
+                f"the task's action_type is {config['action_type']!r} but BenchMARL asks for {chosen} "
+                "actions (the algorithm's or prefer_continuous_actions' choice): leave action_type out "
+                "of the task config or make them agree"
+            )
         config["action_type"] = chosen
         return lambda: FormationTorchEnv(num_envs=num_envs, device=device, seed=seed, **config)
 
@@ -92,10 +102,20 @@ class FormationTaskClass(TaskClass):
         from torchrl.envs import ObservationNorm
 
         (obs_loc, obs_scale), (state_loc, state_scale) = observation_statistics(**env_kwargs(self.config))
-        return [ObservationNorm(loc=torch.as_tensor(obs_loc), scale=torch.as_tensor(obs_scale),
-                                in_keys=[(GROUP, "observation")], standard_normal=True),
-                ObservationNorm(loc=torch.as_tensor(state_loc), scale=torch.as_tensor(state_scale),
-                                in_keys=["state"], standard_normal=True)]
+        return [
+            ObservationNorm(
+                loc=torch.as_tensor(obs_loc),
+                scale=torch.as_tensor(obs_scale),
+                in_keys=[(GROUP, "observation")],
+                standard_normal=True,
+            ),
+            ObservationNorm(
+                loc=torch.as_tensor(state_loc),
+                scale=torch.as_tensor(state_scale),
+                in_keys=["state"],
+                standard_normal=True,
+            ),
+        ]
 
     def supports_continuous_actions(self) -> bool:
         return True
@@ -106,8 +126,10 @@ class FormationTaskClass(TaskClass):
     def max_steps(self, env: FormationTorchEnv) -> int:
         cycles = env.envs.config.max_cycles
         if cycles is None:
-            raise ValueError("a BenchMARL formation task needs max_cycles in its config (evaluation rollouts "
-                             "run that many steps); set it above the longest episode's T / dt")
+            raise ValueError(
+                "a BenchMARL formation task needs max_cycles in its config (evaluation rollouts "
+                "run that many steps); set it above the longest episode's T / dt"
+            )
         return int(cycles)
 
     def has_render(self, env: FormationTorchEnv) -> bool:
@@ -150,8 +172,10 @@ class FormationTaskClass(TaskClass):
         ended = info.get("episode_end")[..., 0].bool()
         if not ended.any():
             return {}
-        return {f"collection/{GROUP}/episode/{k}": float(info.get(k)[..., 0][ended].mean())
-                for k in ("formation_error", "heading_rmse", "success", "collisions")}
+        return {
+            f"collection/{GROUP}/episode/{k}": float(info.get(k)[..., 0][ended].mean())
+            for k in ("formation_error", "heading_rmse", "success", "collisions")
+        }
 
 
 def check_config(config: Any) -> None:
@@ -280,9 +304,17 @@ class BenchMARLPolicy(Policy):
 
     name = "benchmarl"
 
-    def __init__(self, module: Any, n_agents: int, shared: bool = True, discrete: bool = False,
-                 deterministic: bool = True, name: str = "benchmarl", normalization: Any = None,
-                 obs_dim: Optional[int] = None):
+    def __init__(
+        self,
+        module: Any,
+        n_agents: int,
+        shared: bool = True,
+        discrete: bool = False,
+        deterministic: bool = True,
+        name: str = "benchmarl",
+        normalization: Any = None,
+        obs_dim: Optional[int] = None,
+    ):
         n_agents = count(n_agents, "n_agents", 1)
         obs_dim = None if obs_dim is None else count(obs_dim, "obs_dim", 1)
         for value, what in ((shared, "shared"), (discrete, "discrete"), (deterministic, "deterministic")):
@@ -309,12 +341,22 @@ class BenchMARLPolicy(Policy):
             if not hasattr(env, "base_env"):
                 raise ValueError(f"the experiment's env is not a formation task: {type(experiment.test_env).__name__}")
             env = env.base_env
-        norms = [t for t in getattr(experiment.test_env, "transform", [])
-                 if isinstance(t, ObservationNorm) and (GROUP, "observation") in t.in_keys]
+        norms = [
+            t
+            for t in getattr(experiment.test_env, "transform", [])
+            if isinstance(t, ObservationNorm) and (GROUP, "observation") in t.in_keys
+        ]
         normalization = None if not norms else (norms[0].loc.cpu().numpy(), norms[0].scale.cpu().numpy())
-        return cls(experiment.policy, n_agents=env.n_agents, shared=experiment.config.share_policy_params,
-                   discrete=env.discrete, deterministic=deterministic, name=name, normalization=normalization,
-                   obs_dim=env.envs.config.obs_dim)
+        return cls(
+            experiment.policy,
+            n_agents=env.n_agents,
+            shared=experiment.config.share_policy_params,
+            discrete=env.discrete,
+            deterministic=deterministic,
+            name=name,
+            normalization=normalization,
+            obs_dim=env.envs.config.obs_dim,
+        )
 
     def act(self, env: Any, observations: Dict[str, np.ndarray]) -> Dict[str, Any]:
         import torch
@@ -323,9 +365,11 @@ class BenchMARLPolicy(Policy):
 
         config = getattr(env, "config", None)
         if config is not None and (config.action_type == "discrete") != self.discrete:
-            raise ValueError(f"this policy gives {'discrete' if self.discrete else 'continuous'} actions and the env "
-                             f"takes {config.action_type} ones: score it with action_type="
-                             f"{'discrete' if self.discrete else 'continuous'!r}")
+            raise ValueError(
+                f"this policy gives {'discrete' if self.discrete else 'continuous'} actions and the env "
+                f"takes {config.action_type} ones: score it with action_type="
+                f"{'discrete' if self.discrete else 'continuous'!r}"
+            )
         agents = list(observations)
         n, k = len(agents), self.n_agents
         if not n:
@@ -333,21 +377,31 @@ class BenchMARLPolicy(Policy):
         if not self.shared:  # one network per trained vehicle: vehicle_i gets network i
             trained = [f"{GROUP}_{i}" for i in range(k)]
             if sorted(agents) != sorted(trained):
-                raise ValueError(f"this policy has one network per vehicle for {k} vehicles ({trained[0]} .. "
-                                 f"{trained[-1]}); the env has {n}: {agents[:3]}... (train with "
-                                 "share_policy_params=True to act on fleets of any size)")
+                raise ValueError(
+                    f"this policy has one network per vehicle for {k} vehicles ({trained[0]} .. "
+                    f"{trained[-1]}); the env has {n}: {agents[:3]}... (train with "
+                    "share_policy_params=True to act on fleets of any size)"
+                )
             agents = trained
         obs = np.stack([np.asarray(observations[a], dtype=np.float32).reshape(-1) for a in agents])
         if self.obs_dim is not None and obs.shape[1] != self.obs_dim:
-            raise ValueError(f"this policy reads observations of {self.obs_dim} numbers; these have {obs.shape[1]} "
-                             "(a fleet needs more vehicles than n_neighbours, and the task's layout)")
+            raise ValueError(
+                f"this policy reads observations of {self.obs_dim} numbers; these have {obs.shape[1]} "
+                "(a fleet needs more vehicles than n_neighbours, and the task's layout)"
+            )
         if self.normalization is not None:  # as the task's ObservationNorm: (obs - loc) / scale
             obs = (obs - self.normalization[0]) / self.normalization[1]
         blocks = -(-n // k)
         padded = np.zeros((blocks * k, obs.shape[1]), dtype=np.float32)
         padded[:n] = obs
-        td = TensorDict({GROUP: TensorDict({"observation": torch.from_numpy(padded).reshape(blocks, k, -1)},
-                                           batch_size=(blocks, k))}, batch_size=(blocks,))
+        td = TensorDict(
+            {
+                GROUP: TensorDict(
+                    {"observation": torch.from_numpy(padded).reshape(blocks, k, -1)}, batch_size=(blocks, k)
+                )
+            },
+            batch_size=(blocks,),
+        )
         mode = ExplorationType.DETERMINISTIC if self.deterministic else ExplorationType.RANDOM
         with torch.no_grad(), set_exploration_type(mode):
             out = self.module(td)
@@ -401,10 +455,18 @@ def _override(config: Any, overrides: Optional[Dict[str, Any]]) -> Any:
     return config
 
 
-def experiment(algorithm: str, task_name_: str = "random-6", seed: int = 0, frames: int = 333_334,
-               out_dir: str = "out/benchmarl", experiment_overrides: Optional[Dict[str, Any]] = None,
-               task_overrides: Optional[Dict[str, Any]] = None, callbacks: Sequence[Any] = (),
-               restore: Optional[str] = None, algorithm_overrides: Optional[Dict[str, Any]] = None):
+def experiment(
+    algorithm: str,
+    task_name_: str = "random-6",
+    seed: int = 0,
+    frames: int = 333_334,
+    out_dir: str = "out/benchmarl",
+    experiment_overrides: Optional[Dict[str, Any]] = None,
+    task_overrides: Optional[Dict[str, Any]] = None,
+    callbacks: Sequence[Any] = (),
+    restore: Optional[str] = None,
+    algorithm_overrides: Optional[Dict[str, Any]] = None,
+):
     """A BenchMARL ``Experiment`` of ``algorithm`` (one of :data:`ALGORITHMS`) on the formation
     task ``task_name_``, for ``frames`` env steps (a frame is one step of one env, all its
     vehicles: 333,334 frames of 6 vehicles are 2M vehicle-steps).
@@ -423,8 +485,11 @@ def experiment(algorithm: str, task_name_: str = "random-6", seed: int = 0, fram
     from benchmarl.models.mlp import MlpConfig
 
     frames, seed = count(frames, "frames", 1), count(seed, "seed", 0)
-    for overrides, what in ((experiment_overrides, "experiment_overrides"), (algorithm_overrides, "algorithm_overrides"),
-                            (task_overrides, "task_overrides")):
+    for overrides, what in (
+        (experiment_overrides, "experiment_overrides"),
+        (algorithm_overrides, "algorithm_overrides"),
+        (task_overrides, "task_overrides"),
+    ):
         if overrides is not None and not isinstance(overrides, dict):
             raise ValueError(f"{what} must be a dict of field names to values; got {overrides!r}")
     if "restore_file" in (experiment_overrides or {}):
@@ -445,13 +510,25 @@ def experiment(algorithm: str, task_name_: str = "random-6", seed: int = 0, fram
     _override(config, experiment_overrides)
     config.restore_file = None if restore is None else os.path.abspath(restore)
     os.makedirs(config.save_folder, exist_ok=True)
-    return Experiment(task=the_task, algorithm_config=algorithm_config, model_config=MlpConfig.get_from_yaml(),
-                      critic_model_config=MlpConfig.get_from_yaml(), seed=seed, config=config,
-                      callbacks=list(callbacks))
+    return Experiment(
+        task=the_task,
+        algorithm_config=algorithm_config,
+        model_config=MlpConfig.get_from_yaml(),
+        critic_model_config=MlpConfig.get_from_yaml(),
+        seed=seed,
+        config=config,
+        callbacks=list(callbacks),
+    )
 
 
-def train(algorithm: str, task_name_: str = "random-6", seed: int = 0, frames: int = 333_334,
-          out_dir: str = "out/benchmarl", **kwargs: Any):
+def train(
+    algorithm: str,
+    task_name_: str = "random-6",
+    seed: int = 0,
+    frames: int = 333_334,
+    out_dir: str = "out/benchmarl",
+    **kwargs: Any,
+):
     """Build :func:`experiment` (same arguments), run it, and return ``(experiment, policy)``
     with ``policy`` its :class:`BenchMARLPolicy`."""
     exp = experiment(algorithm, task_name_, seed, frames, out_dir, **kwargs)
@@ -462,8 +539,10 @@ def train(algorithm: str, task_name_: str = "random-6", seed: int = 0, frames: i
 def checkpoint_of(exp: Any) -> str:
     """The newest checkpoint file an experiment saved."""
     folder = os.path.join(str(exp.folder_name), "checkpoints")
-    files = sorted((f for f in os.listdir(folder) if f.endswith(".pt")),
-                   key=lambda f: int("".join(c for c in f if c.isdigit()) or 0))
+    files = sorted(
+        (f for f in os.listdir(folder) if f.endswith(".pt")),
+        key=lambda f: int("".join(c for c in f if c.isdigit()) or 0),
+    )
     if not files:
         raise ValueError(f"no checkpoint in {folder}")
     return os.path.join(folder, files[-1])

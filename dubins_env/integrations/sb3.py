@@ -138,7 +138,7 @@ def save_curve(rows: Sequence[tuple], csv_path: str, png_path: str, title: str) 
         ax.plot(t, r, ".", alpha=0.3, ms=3, label="episode return")
         w = max(1, len(r) // 20)
         if len(r) >= w:
-            ax.plot(t[w - 1:], np.convolve(r, np.ones(w) / w, mode="valid"), "-", label=f"mean of {w}")
+            ax.plot(t[w - 1 :], np.convolve(r, np.ones(w) / w, mode="valid"), "-", label=f"mean of {w}")
         ax.legend(fontsize=8)
     ax.set_xlabel("timesteps")
     ax.set_ylabel("episode return")

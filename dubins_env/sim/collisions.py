@@ -28,8 +28,11 @@ def check_obstacles(obstacles: Any) -> List[np.ndarray]:
     """Validate obstacles: a sequence of polygons, each an (M >= 3, 2) array of finite vertices."""
     if obstacles is None:
         return []
-    if (isinstance(obstacles, (str, bytes, dict, set)) or not hasattr(obstacles, "__iter__")
-            or (isinstance(obstacles, np.ndarray) and obstacles.ndim == 0)):
+    if (
+        isinstance(obstacles, (str, bytes, dict, set))
+        or not hasattr(obstacles, "__iter__")
+        or (isinstance(obstacles, np.ndarray) and obstacles.ndim == 0)
+    ):
         raise ValueError(f"obstacles must be a sequence of polygons, each an (M >= 3, 2) array; got {obstacles!r}")
     out = []
     for k, poly in enumerate(obstacles):
@@ -105,8 +108,15 @@ class Collisions:
     vehicles once each).
     """
 
-    def __init__(self, num_envs: int, n_agents: int, collision_radius: float, obstacles: Sequence[np.ndarray],
-                 top_speeds: np.ndarray, track_hits: bool = False):
+    def __init__(
+        self,
+        num_envs: int,
+        n_agents: int,
+        collision_radius: float,
+        obstacles: Sequence[np.ndarray],
+        top_speeds: np.ndarray,
+        track_hits: bool = False,
+    ):
         self.radius = float(collision_radius)
         self.on = self.radius > 0.0
         self.n_agents = int(n_agents)
@@ -143,7 +153,9 @@ class Collisions:
         """The contacts in progress in ``env``: ``(i, j)`` for vehicles, ``(i, -1 - k)`` for obstacle ``k``."""
         owner, i, j = self._split(self.keys)
         mine = owner == env
-        return [(a, b if b < self.n_agents else self.n_agents - 1 - b) for a, b in zip(i[mine].tolist(), j[mine].tolist())]
+        return [
+            (a, b if b < self.n_agents else self.n_agents - 1 - b) for a, b in zip(i[mine].tolist(), j[mine].tolist())
+        ]
 
     def due(self, envs: np.ndarray, durations: Optional[np.ndarray]) -> np.ndarray:
         """Which of ``envs`` must be checked after flying ``durations`` (None: all of them)."""
@@ -154,8 +166,9 @@ class Collisions:
             self.clearance[sel] -= self.closing_speed[sel] * durations
         return (self.clearance[sel] <= 0.0) | self.touching[sel]
 
-    def began(self, positions: np.ndarray, envs: np.ndarray, durations: Optional[np.ndarray] = None,
-              count: bool = True) -> np.ndarray:
+    def began(
+        self, positions: np.ndarray, envs: np.ndarray, durations: Optional[np.ndarray] = None, count: bool = True
+    ) -> np.ndarray:
         """Check ``envs`` and return the contacts that began in each (counts, (len(envs),));
         ``positions`` (E, N, 2) are every env's vehicles; ``durations`` what each of ``envs``
         flew since its last call. With ``count``, they are added to ``counts`` and, when
@@ -166,7 +179,9 @@ class Collisions:
             self.counts[slice(None) if len(envs) == len(self.counts) else envs] += out
         return out
 
-    def _began(self, positions: np.ndarray, envs: np.ndarray, durations: Optional[np.ndarray], track: bool) -> np.ndarray:
+    def _began(
+        self, positions: np.ndarray, envs: np.ndarray, durations: Optional[np.ndarray], track: bool
+    ) -> np.ndarray:
         out = np.zeros(len(envs), dtype=np.int64)
         hits = np.zeros((len(envs), self.n_agents)) if track else None
         store = self.hits if track else None
@@ -190,8 +205,9 @@ class Collisions:
             assert self.world is not None
             near = near[self.world.contacts(where, near)]
         n, width = self.n_agents, self.width
-        base = (checked[np.concatenate([pairs[:, 0], near[:, 0]])] * n
-                + np.concatenate([pairs[:, 1], near[:, 1]])) * width
+        base = (
+            checked[np.concatenate([pairs[:, 0], near[:, 0]])] * n + np.concatenate([pairs[:, 1], near[:, 1]])
+        ) * width
         now = np.sort(base + np.concatenate([pairs[:, 2], n + near[:, 2]]))
         checked_env = np.zeros(len(self.clearance), dtype=bool)
         checked_env[checked] = True
@@ -239,7 +255,7 @@ def _square(positions: np.ndarray, reach: float):
     dx = x[:, :, None] - x[:, None, :]  # the full N x N square: broadcasting beats gathering pairs
     dy = y[:, :, None] - y[:, None, :]
     d2 = dx * dx + dy * dy
-    d2.reshape(e_count, n * n)[:, ::n + 1] = np.inf  # a vehicle and itself
+    d2.reshape(e_count, n * n)[:, :: n + 1] = np.inf  # a vehicle and itself
     clearance = np.sqrt(np.minimum.reduce(d2.reshape(e_count, n * n), axis=1)) - reach
     close = d2 < reach * reach
     if not np.count_nonzero(close):

@@ -31,8 +31,16 @@ class Fleet:
     (E, N; the first such time, ``NOT_YET`` = -1.0 while ``arrived`` is False).
     """
 
-    def __init__(self, num_envs: int, n_agents: int, dt: float, pos_tol: float, heading_tol: float,
-                 speeds: Any = 1.0, radii: Any = 1.0):
+    def __init__(
+        self,
+        num_envs: int,
+        n_agents: int,
+        dt: float,
+        pos_tol: float,
+        heading_tol: float,
+        speeds: Any = 1.0,
+        radii: Any = 1.0,
+    ):
         self.num_envs, self.n_agents = int(num_envs), int(n_agents)
         shape = (self.num_envs, self.n_agents)
         self.dt = float(dt)
@@ -122,8 +130,11 @@ class Fleet:
         if not np.count_nonzero(maybe):  # the common case: nobody is at a slot
             return
         e, i = np.nonzero(maybe)
-        new = ((np.hypot(dx[e, i], dy[e, i]) <= self.pos_tol)
-               & (np.abs(wrap_angles(poses[e, i, 2] - slots[e, i, 2])) <= self.heading_tol) & ~self.arrived[envs][e, i])
+        new = (
+            (np.hypot(dx[e, i], dy[e, i]) <= self.pos_tol)
+            & (np.abs(wrap_angles(poses[e, i, 2] - slots[e, i, 2])) <= self.heading_tol)
+            & ~self.arrived[envs][e, i]
+        )
         if np.count_nonzero(new):
             rows = np.arange(self.num_envs)[envs][e[new]]  # env indices
             self.first_arrival[rows, i[new]] = self.time[rows]

@@ -9,8 +9,9 @@ from typing import Any, Tuple
 import numpy as np
 
 
-def bin_cells(x: np.ndarray, y: np.ndarray, x0: Any, y0: Any, side: Any, ring: int
-              ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def bin_cells(
+    x: np.ndarray, y: np.ndarray, x0: Any, y0: Any, side: Any, ring: int
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Square cells for the positions ``x, y`` (E, N) of E fleets: env ``e``'s cells have
     side ``side[e]`` from the corner ``(x0[e], y0[e])`` (each (E, 1), or numbers), with
     ``ring`` empty cells around its fleet, so that a vehicle's neighbouring cells exist.

@@ -64,7 +64,7 @@ def _nearest_dense(z: np.ndarray, k: int, block: int) -> np.ndarray:
     e, n = z.shape
     if e * n * n <= FEW_PAIRS:  # one sort call beats rounds of passes on a few pairs
         dist = np.abs(z[:, None, :] - z[:, :, None])  # [e, i, j]: |z_j - z_i|
-        dist.reshape(e, n * n)[:, ::n + 1] = np.inf  # not oneself
+        dist.reshape(e, n * n)[:, :: n + 1] = np.inf  # not oneself
         return dist.argsort(axis=2, kind="stable")[:, :, :k].transpose(2, 0, 1)
     if k > FEW_ROUNDS or e * n * n > block:
         return _nearest_of_rows(z, np.arange(n), k, block)
@@ -95,16 +95,16 @@ def _nearest_of_rows(z: np.ndarray, rows: np.ndarray, k: int, block: int) -> np.
     out = np.empty((k, e, len(rows)), dtype=np.intp)
     step = max(1, block // max(e * n, 1))
     for a in range(0, len(rows), step):
-        r = rows[a:a + step]
+        r = rows[a : a + step]
         own = np.arange(len(r))
         dist = np.abs(z[:, None, :] - z[:, r, None])  # [e, i, j]: |z_j - z_i|
         dist[:, own, r] = np.inf  # not oneself
         if k > FEW_ROUNDS:  # many neighbours: a partial selection per row
-            out[:, :, a:a + step] = _select_rows(dist.reshape(-1, n), k).reshape(e, len(r), k).transpose(2, 0, 1)
+            out[:, :, a : a + step] = _select_rows(dist.reshape(-1, n), k).reshape(e, len(r), k).transpose(2, 0, 1)
         else:  # rounds of argmin along each row: the first least entry, ties by index
             envs, mine = np.arange(e)[:, None], own[None, :]
             for s in range(k):
-                out[s, :, a:a + step] = nearest = dist.argmin(axis=2)
+                out[s, :, a : a + step] = nearest = dist.argmin(axis=2)
                 if s + 1 < k:
                     dist[envs, mine, nearest] = np.inf
     return out
@@ -126,7 +126,9 @@ def _smallest_by_index(dist: np.ndarray, cand: np.ndarray, k: int) -> np.ndarray
     return out
 
 
-def _from_runs(z: np.ndarray, order: np.ndarray, mine: np.ndarray, lo: np.ndarray, hi: np.ndarray, k: int) -> np.ndarray:
+def _from_runs(
+    z: np.ndarray, order: np.ndarray, mine: np.ndarray, lo: np.ndarray, hi: np.ndarray, k: int
+) -> np.ndarray:
     """The ``k`` nearest (k, m) to the vehicles ``mine`` (m,) among the candidates
     ``order[lo[r]:hi[r]]`` of each of their runs ``r`` (``lo``, ``hi``: (R, m)), ties by
     index, ``NO_VEHICLE`` where fewer than ``k`` were found."""
@@ -183,7 +185,7 @@ def _nearest_grid(z: np.ndarray, k: int, block: int) -> np.ndarray:
             continue
         low = high
         for a in range(0, len(group), GRID_CHUNK):  # in cell order: their runs lie close together
-            chunk = group[a:a + GRID_CHUNK]
+            chunk = group[a : a + GRID_CHUNK]
             found[:, order[chunk]] = _from_runs(z, order, order[chunk], lo_all[:, chunk], hi_all[:, chunk], k)
     # binning rounds positions by a few ulps of the fleet's extent; distances by a few ulps
     margin = 1e-12 * (w + h + side)

@@ -24,13 +24,18 @@ ON_COLLISION = ("count", "terminate")
 ASSIGNMENTS = ("fixed", "optimal")
 # episode results, defined at the end of an episode; before it (``episode_end`` False) they hold these
 # placeholders, -1.0 being no error or time any episode can have
-RESULTS = {"formation_error": NOT_YET, "heading_rmse": NOT_YET, "shape_error": NOT_YET, "success": False,
-           "position_errors": NOT_YET, "heading_errors": NOT_YET}
+RESULTS = {
+    "formation_error": NOT_YET,
+    "heading_rmse": NOT_YET,
+    "shape_error": NOT_YET,
+    "success": False,
+    "position_errors": NOT_YET,
+    "heading_errors": NOT_YET,
+}
 PER_VEHICLE = ("position_errors", "heading_errors")
 MAX_AGENTS = 10_000  # vehicles in one env
 MAX_VEHICLES = 10_000_000  # vehicles in one core (num_envs * n_agents): about 1.1 kB of state each
 STATE_PER_VEHICLE = 10  # x, y, sin, cos of the pose; x, y, sin, cos of the slot; speed; radius
-
 
 
 @dataclass
@@ -148,8 +153,11 @@ class TaskConfig:
         inf = np.inf
         low = np.array([-inf, -inf, -1, -1, -inf, -inf, -1, -1, 0, 0])
         high = np.array([inf, inf, 1, 1, inf, inf, 1, 1, inf, inf])
-        return spaces.Box(np.append(np.tile(low, self.n_agents), 0.0).astype(np.float32),
-                          np.append(np.tile(high, self.n_agents), inf).astype(np.float32), dtype=np.float32)
+        return spaces.Box(
+            np.append(np.tile(low, self.n_agents), 0.0).astype(np.float32),
+            np.append(np.tile(high, self.n_agents), inf).astype(np.float32),
+            dtype=np.float32,
+        )
 
     @property
     def state_dim(self) -> int:

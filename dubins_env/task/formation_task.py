@@ -36,8 +36,10 @@ def _check_scale(starts: np.ndarray, slots: np.ndarray, flight: float) -> None:
     """Refuse episodes whose poses (any shape (..., 3)) or longest flight exceed ``MAX_MAGNITUDE``."""
     reach = max(float(np.abs(starts[..., :2]).max()), float(np.abs(slots[..., :2]).max()))
     if not (reach <= MAX_MAGNITUDE and flight <= MAX_MAGNITUDE):
-        raise ValueError(f"the episode reaches beyond the supported scale ({MAX_MAGNITUDE:.0e}): poses up to "
-                         f"{reach:.3g} from the origin, flights of {flight:.3g}")
+        raise ValueError(
+            f"the episode reaches beyond the supported scale ({MAX_MAGNITUDE:.0e}): poses up to "
+            f"{reach:.3g} from the origin, flights of {flight:.3g}"
+        )
 
 
 class _Episode(NamedTuple):
@@ -59,13 +61,21 @@ class FormationTask:
         self.config = config
         self.num_envs = int(num_envs)
         if self.num_envs * config.n_agents > MAX_VEHICLES:
-            raise ValueError(f"num_envs * n_agents = {self.num_envs * config.n_agents:,} vehicles; one core holds at "
-                             f"most {MAX_VEHICLES:,}")
+            raise ValueError(
+                f"num_envs * n_agents = {self.num_envs * config.n_agents:,} vehicles; one core holds at "
+                f"most {MAX_VEHICLES:,}"
+            )
         n = config.n_agents
         self.fleet = Fleet(self.num_envs, n, config.dt, config.pos_tol, config.heading_tol, config.speeds, config.radii)
         self._k = config.k
-        self.collisions = Collisions(self.num_envs, n, config.collision_radius, config.obstacles,
-                                     self.fleet.speeds.max(axis=1), track_hits=bool(config.collision_penalty))
+        self.collisions = Collisions(
+            self.num_envs,
+            n,
+            config.collision_radius,
+            config.obstacles,
+            self.fleet.speeds.max(axis=1),
+            track_hits=bool(config.collision_penalty),
+        )
         self.cycles = np.zeros(self.num_envs, dtype=np.int64)
         self.min_common_time = np.zeros(self.num_envs)
         self.plans: list = [None] * self.num_envs  # per env, the separated plan its T came from
@@ -79,14 +89,22 @@ class FormationTask:
         self._obs[..., self._layout.speed] = self.fleet.speeds
         self._obs[..., self._layout.radius] = self.fleet.radii
         self._placeholders = {k: v for k, v in RESULTS.items() if k not in PER_VEHICLE}
-        self._result_placeholders = {k: np.full((self.num_envs, n) if k in PER_VEHICLE else self.num_envs, v)
-                                     for k, v in RESULTS.items()}  # copied into every infos()
+        self._result_placeholders = {
+            k: np.full((self.num_envs, n) if k in PER_VEHICLE else self.num_envs, v) for k, v in RESULTS.items()
+        }  # copied into every infos()
         self._minus_ones = np.full(n, NOT_YET)
 
     # -- episodes ---------------------------------------------------------------------------
 
-    def reset(self, env: int, rng: np.random.Generator, starts: Any = None, slots: Any = None, arrival_time: Any = None,
-              sets: Optional[list] = None) -> None:
+    def reset(
+        self,
+        env: int,
+        rng: np.random.Generator,
+        starts: Any = None,
+        slots: Any = None,
+        arrival_time: Any = None,
+        sets: Optional[list] = None,
+    ) -> None:
         """Start a new episode in ``env``; ``starts``, ``slots`` (N, 3), ``arrival_time``
         override the config; ``sets`` are the vehicles' feasible sets of lengths when the
         caller has them (Arrival-v0 draws its problem from them), not computed again.
@@ -128,7 +146,9 @@ class FormationTask:
         try:
             if self.prepares_in_batches and len(idx) > 1:
                 return self._fixed_episodes(idx, rngs)
-            return [self._episode(e, rng, None, cfg.slots, cfg.arrival_time, None) for e, rng in zip(idx.tolist(), rngs)]
+            return [
+                self._episode(e, rng, None, cfg.slots, cfg.arrival_time, None) for e, rng in zip(idx.tolist(), rngs)
+            ]
         except BaseException:
             for rng, state in zip(rngs, saved):
                 rng.bit_generator.state = state
@@ -142,9 +162,18 @@ class FormationTask:
         speeds = f.speeds[envs]
         t, t_min = resolve_arrival_times(cfg.arrival_time, cfg.arrival_slack, fb, speeds)
         _check_scale(starts, cfg.slots, float((t * speeds.max(axis=1)).max()))
-        return [_Episode(starts[k], cfg.slots, tk, tm, step_count(tk, cfg.dt), None,
-                         FeasibleBatch(*(x[k * n:(k + 1) * n] for x in fb)) if self._tracks_sets else None)
-                for k, (tk, tm) in enumerate(zip(t.tolist(), t_min.tolist()))]
+        return [
+            _Episode(
+                starts[k],
+                cfg.slots,
+                tk,
+                tm,
+                step_count(tk, cfg.dt),
+                None,
+                FeasibleBatch(*(x[k * n : (k + 1) * n] for x in fb)) if self._tracks_sets else None,
+            )
+            for k, (tk, tm) in enumerate(zip(t.tolist(), t_min.tolist()))
+        ]
 
     def _starts(self, rng: np.random.Generator) -> np.ndarray:
         cfg = self.config
@@ -189,7 +218,9 @@ class FormationTask:
         f = self.fleet
         f.poses[envs] = [ep.starts for ep in episodes]
         f.place_slots(envs, np.array([ep.slots for ep in episodes]))
-        f.start_episode(envs, np.array([ep.arrival_time for ep in episodes]), np.array([ep.total_steps for ep in episodes]))
+        f.start_episode(
+            envs, np.array([ep.arrival_time for ep in episodes]), np.array([ep.total_steps for ep in episodes])
+        )
         f.reset_arrivals(envs)
         self.min_common_time[envs] = [ep.min_common_time for ep in episodes]
         for e, ep in zip(envs.tolist(), episodes):
@@ -210,13 +241,17 @@ class FormationTask:
             return
         n = cfg.n_agents
         if fb is None:
-            fb = batch.feasible_lengths(f.poses[envs].reshape(-1, 3), f.slots[envs].reshape(-1, 3),
-                                        f.radii[envs].reshape(-1))
+            fb = batch.feasible_lengths(
+                f.poses[envs].reshape(-1, 3), f.slots[envs].reshape(-1, 3), f.radii[envs].reshape(-1)
+            )
         budget = (f.speeds[envs] * (f.arrival_time[envs] - f.time[envs])[:, None]).reshape(-1)
         self._feasible[envs] = np.stack([fb.lm, fb.l1, fb.l2], axis=-1).reshape(len(envs), n, 3)
         in_gap = (budget > fb.first_hi) & (budget < fb.second_lo)
-        dist = np.where(budget < fb.lm, fb.lm - budget,
-                        np.where(in_gap, np.minimum(budget - fb.first_hi, fb.second_lo - budget), 0.0))
+        dist = np.where(
+            budget < fb.lm,
+            fb.lm - budget,
+            np.where(in_gap, np.minimum(budget - fb.first_hi, fb.second_lo - budget), 0.0),
+        )
         self._potential[envs] = (-dist / f.radii[envs].reshape(-1)).reshape(len(envs), n)
 
     @property
@@ -231,7 +266,9 @@ class FormationTask:
         if self.config.action_type == "discrete":
             if not np.issubdtype(a.dtype, np.integer):
                 if not np.all(np.isfinite(a.astype(float))) or np.any(a != np.round(a)):
-                    raise ValueError(f"discrete actions must be integers 0, 1, 2 (right, straight, left); got {actions!r}")
+                    raise ValueError(
+                        f"discrete actions must be integers 0, 1, 2 (right, straight, left); got {actions!r}"
+                    )
             if np.any((a < 0) | (a > 2)):
                 raise ValueError(f"discrete actions must be 0, 1 or 2 (right, straight, left); got {actions!r}")
             return a.astype(float) - 1.0
@@ -240,8 +277,9 @@ class FormationTask:
             raise ValueError(f"actions must be finite turn commands in [-1, 1]; got {actions!r}")
         return np.minimum(np.maximum(a, -1.0, out=a), 1.0, out=a)
 
-    def step(self, actions: np.ndarray, envs: Optional[np.ndarray] = None, commands: Optional[np.ndarray] = None
-             ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def step(
+        self, actions: np.ndarray, envs: Optional[np.ndarray] = None, commands: Optional[np.ndarray] = None
+    ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Step ``envs`` (default: all not done) with raw ``actions`` (len(envs), N), or with
         ``commands``, what :meth:`commands` made of them, when the caller has it.
 
@@ -309,9 +347,19 @@ class FormationTask:
         cos``, its speed and radius; then the time to go ``T - t``."""
         f = self.fleet
         p, s = f.poses[envs], f.slots[envs]
-        per = np.concatenate([p[..., :2], np.sin(p[..., 2:]), np.cos(p[..., 2:]),
-                              s[..., :2], np.sin(s[..., 2:]), np.cos(s[..., 2:]),
-                              f.speeds[envs][..., None], f.radii[envs][..., None]], axis=-1)
+        per = np.concatenate(
+            [
+                p[..., :2],
+                np.sin(p[..., 2:]),
+                np.cos(p[..., 2:]),
+                s[..., :2],
+                np.sin(s[..., 2:]),
+                np.cos(s[..., 2:]),
+                f.speeds[envs][..., None],
+                f.radii[envs][..., None],
+            ],
+            axis=-1,
+        )
         ttg = (f.arrival_time[envs] - f.time[envs])[:, None]
         return np.concatenate([per.reshape(len(ttg), -1), ttg], axis=1).astype(np.float32)
 

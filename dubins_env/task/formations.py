@@ -65,7 +65,9 @@ def formation_slots(
         elif formation == "wedge":
             rank = (np.arange(n) + 1) // 2
             side = np.where(np.arange(n) % 2 == 1, 1.0, -1.0)
-            xy = np.column_stack([-rank * spacing * math.cos(math.pi / 6), side * rank * spacing * math.sin(math.pi / 6)])
+            xy = np.column_stack(
+                [-rank * spacing * math.cos(math.pi / 6), side * rank * spacing * math.sin(math.pi / 6)]
+            )
             xy[:, 0] -= xy[:, 0].mean()
         elif formation == "circle":
             if n == 1:

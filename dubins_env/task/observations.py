@@ -39,15 +39,27 @@ def observation_table() -> str:
     """The observation table of the env docstrings, from :class:`ObservationLayout`."""
     base = ObservationLayout.make(0, False)
     rows = [
-        (f"{base.slot.start}, {base.slot.start + 1}", "slot position in the vehicle's frame (x forward, y left)", "distance"),
+        (
+            f"{base.slot.start}, {base.slot.start + 1}",
+            "slot position in the vehicle's frame (x forward, y left)",
+            "distance",
+        ),
         (f"{base.slot.start + 2}, {base.slot.stop - 1}", "sin, cos of slot heading minus own heading", "-"),
         (f"{base.time_to_go}", "time to go, ``T - t``", "time"),
         (f"{base.speed}, {base.radius}", "own speed ``v_i``, own turning radius ``r_i``", "distance/time, distance"),
-        (f"{base.neighbours.start} + 4j ... {base.neighbours.start + 3} + 4j",
-         "neighbour ``j`` (nearest first): x, y in own frame, sin, cos of relative heading", "distance, -"),
-        ("last 3 (``feasibility_features=True``)",
-         "``(lm - b) / r_i``, ``(l1 - b) / r_i``, ``(l2 - b) / r_i`` of the remaining problem (own pose to slot), "
-         f"``b = v_i (T - t)``; clipped to ``[-{FEATURE_CAP:g}, {FEATURE_CAP:g}]``, ``+{FEATURE_CAP:g}`` for ``+inf``",
-         "turning radii"),
+        (
+            f"{base.neighbours.start} + 4j ... {base.neighbours.start + 3} + 4j",
+            "neighbour ``j`` (nearest first): x, y in own frame, sin, cos of relative heading",
+            "distance, -",
+        ),
+        (
+            "last 3 (``feasibility_features=True``)",
+            "``(lm - b) / r_i``, ``(l1 - b) / r_i``, ``(l2 - b) / r_i`` of the remaining problem (own pose to slot), "
+            f"``b = v_i (T - t)``; clipped to ``[-{FEATURE_CAP:g}, {FEATURE_CAP:g}]``, "
+            f"``+{FEATURE_CAP:g}`` for ``+inf``",
+            "turning radii",
+        ),
     ]
-    return "\n".join(["| index | observation | unit |", "| --- | --- | --- |"] + [f"| {a} | {b} | {c} |" for a, b, c in rows])
+    return "\n".join(
+        ["| index | observation | unit |", "| --- | --- | --- |"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    )

@@ -60,8 +60,10 @@ def random_starts(
     capacity = start_capacity(region, min_separation)
     advice = "enlarge start_region or lower min_separation"
     if n > capacity:
-        raise ValueError(f"start_region {tuple(region)} holds about {int(capacity)} vehicles {min_separation} apart "
-                         f"when they are placed at random; {n} were asked for: {advice}")
+        raise ValueError(
+            f"start_region {tuple(region)} holds about {int(capacity)} vehicles {min_separation} apart "
+            f"when they are placed at random; {n} were asked for: {advice}"
+        )
     out = np.empty((n, 3))
     placed = 0
     sep2 = min_separation * min_separation
@@ -87,8 +89,10 @@ def random_starts(
         placed += 1
         if placed == n:
             return out
-    raise ValueError(f"could not place {n} vehicles {min_separation} apart in start_region {tuple(region)} "
-                     f"(placed {placed}); {advice}")
+    raise ValueError(
+        f"could not place {n} vehicles {min_separation} apart in start_region {tuple(region)} "
+        f"(placed {placed}); {advice}"
+    )
 
 
 def _uniform(rng: np.random.Generator):
@@ -124,8 +128,14 @@ def planned_separation(collision_radius: float, margin: float = SEPARATION_MARGI
     return 2.0 * float(collision_radius) + float(margin) if collision_radius > 0 else 0.0
 
 
-def separated_plan(starts: np.ndarray, slots: np.ndarray, speeds: np.ndarray, radii: np.ndarray, separation: float,
-                   lower: Optional[float] = None) -> Schedule:
+def separated_plan(
+    starts: np.ndarray,
+    slots: np.ndarray,
+    speeds: np.ndarray,
+    radii: np.ndarray,
+    separation: float,
+    lower: Optional[float] = None,
+) -> Schedule:
     """:func:`planners.schedule_arrival` kept ``separation`` apart from time ``lower`` on;
     when no plan up to its horizon keeps the fleet apart, the best one found (its
     ``min_separation`` then falls short of ``separation``)."""
@@ -151,7 +161,9 @@ def check_arrival_time(spec: Any, modes: Sequence[str] = FLEET_ARRIVAL_MODES) ->
     return t
 
 
-def resolve_arrival_time(spec: Union[str, float], slack: float, sets: Sequence, speeds: np.ndarray) -> Tuple[float, float]:
+def resolve_arrival_time(
+    spec: Union[str, float], slack: float, sets: Sequence, speeds: np.ndarray
+) -> Tuple[float, float]:
     """``(T, T_min)``: the episode's arrival time and the minimum common time of vehicles
     whose feasible sets of lengths are ``sets`` (one :class:`planners.FeasibleLengths` per
     vehicle, computed once by the caller) at ``speeds``.
@@ -182,8 +194,9 @@ def _earliest_in_all(low: np.ndarray, high: np.ndarray, second: np.ndarray, lowe
     return np.where(inside & (cands >= lower[:, None]), cands, np.inf).min(axis=1)
 
 
-def resolve_arrival_times(spec: Union[str, float], slack: float, feasible: FeasibleBatch,
-                          speeds: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+def resolve_arrival_times(
+    spec: Union[str, float], slack: float, feasible: FeasibleBatch, speeds: np.ndarray
+) -> Tuple[np.ndarray, np.ndarray]:
     """:func:`resolve_arrival_time` for E fleets at once, the same times to the bit:
     ``feasible`` is a :class:`planners.batch.FeasibleBatch` of E * N sets (fleet by fleet),
     ``speeds`` (E, N). Returns ``(T, T_min)``, each (E,)."""
