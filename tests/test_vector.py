@@ -219,3 +219,60 @@ def test_autoresets_of_many_touching_envs_drop_their_contacts_at_once():
     envs.step(zeros)  # autoresets every env
     keys = envs.task.collisions.keys
     assert np.array_equal(np.unique(keys // envs.task.collisions.stride), np.arange(2000))  # only the new contacts
+
+
+def _refusing(task, refusals):
+    """Make ``task.prepare`` refuse its next ``refusals`` calls (as an episode beyond the supported scale is)."""
+    real, left = task.prepare, [refusals]
+
+    def prepare(envs, rngs):
+        if left[0]:
+            left[0] -= 1
+            raise ValueError("the episode reaches beyond the supported scale (1e+09): a test's refusal")
+        return real(envs, rngs)
+
+    task.prepare = prepare
+    return left
+
+
+def test_same_step_starts_the_envs_a_masked_reset_left_unstarted():
+    envs = FormationVectorEnv(3, n_agents=2, autoreset_mode=AutoresetMode.SAME_STEP, max_cycles=4)
+    envs.reset(seed=0, options={"reset_mask": np.array([True, False, True])})
+    actions = np.zeros((3, 2), dtype=np.float32)
+    obs, rew, term, trunc, info = envs.step(actions)  # raised TypeError before
+    assert info["time"].tolist() == [envs.config.dt, 0.0, envs.config.dt] and rew[1] == 0.0 and not term[1]
+    for _ in range(3):
+        obs, rew, term, trunc, info = envs.step(actions)
+    assert trunc.tolist() == [True, False, True] and info["_final_obs"].tolist() == [True, False, True]
+    assert info["time"].tolist() == [0.0, 3 * envs.config.dt, 0.0]  # 0 and 2 began again in the same step
+    never = FormationVectorEnv(2, n_agents=2, autoreset_mode=AutoresetMode.SAME_STEP)  # never reset at all
+    assert never.step(np.zeros((2, 2)))[4]["time"].tolist() == [0.0, 0.0]
+
+
+def test_a_refused_autoreset_changes_nothing_in_same_step_mode():
+    envs = FormationVectorEnv(2, n_agents=2, autoreset_mode=AutoresetMode.SAME_STEP, max_cycles=2)
+    envs.reset(seed=1)
+    actions = np.zeros((2, 2), dtype=np.float32)
+    envs.step(actions)
+    before = (envs.task.fleet.poses.copy(), envs.task.fleet.time.copy(), [r.bit_generator.state for r in envs._rngs])
+    _refusing(envs.task, 10**6)  # every episode refused: the last step's autoreset cannot be made
+    with pytest.raises(ValueError, match="env 0: its next episode and the 20 drawn after it were refused"):
+        with pytest.warns(UserWarning, match="drawing another"):
+            envs.step(actions)
+    assert np.array_equal(envs.task.fleet.poses, before[0]) and np.array_equal(envs.task.fleet.time, before[1])
+    assert [r.bit_generator.state for r in envs._rngs] == before[2]
+
+
+def test_a_refused_next_episode_is_drawn_anew_not_again_at_every_step():
+    envs = FormationVectorEnv(2, n_agents=2, max_cycles=2)  # NEXT_STEP
+    envs.reset(seed=2)
+    actions = np.zeros((2, 2), dtype=np.float32)
+    envs.step(actions)
+    _, _, _, trunc, _ = envs.step(actions)
+    assert trunc.all()
+    left = _refusing(envs.task, 3)  # the first draws of the next episodes are refused
+    with pytest.warns(UserWarning, match="its next episode was refused"):
+        _, _, _, _, info = envs.step(actions)  # stuck before: the same refused draw at every step
+    assert left == [0] and info["time"].tolist() == [0.0, 0.0] and not envs.task.done.any()
+    envs.step(actions)  # and on it goes
+    assert envs.task.fleet.time.tolist() == [envs.config.dt] * 2

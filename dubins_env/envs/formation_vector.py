@@ -11,7 +11,7 @@ num_envs=8)`` builds it with Formation-v0's single spaces:
 | ``single_observation_space`` | ``observation_layout="per_vehicle"`` (the class's default, for parameter-shared training): ``Box(-inf, inf, (N, D), float32)``, the per-vehicle observations of ``formation_v0``; ``"joint"`` (the default of ``make_vec``): ``Box(-inf, inf, (N * D,), float32)``, exactly Formation-v0's |
 | ``single_action_space`` | ``Box(-1, 1, (N,), float32)`` turn commands (``action_type="discrete"``: ``MultiDiscrete([3] * N)``), as Formation-v0 |
 | reward | (num_envs,) sum over the env's vehicles, as Formation-v0; per-vehicle rewards in ``info["agent_rewards"]`` (num_envs, N) |
-| autoreset | ``AutoresetMode.NEXT_STEP``: the step after an episode ends resets that env (its action is ignored, reward 0) |
+| autoreset | ``autoreset_mode``: ``AutoresetMode.NEXT_STEP`` (default): the step after an episode ends resets that env (its action is ignored, reward 0); ``SAME_STEP``: the step in which it ends resets it, its last observation and info in ``info["final_obs"]`` and ``info["final_info"]`` (an env a masked reset left unstarted starts at the next step, as in ``NEXT_STEP``); ``DISABLED``: ``step`` refuses to run while an episode has ended, until ``reset(options={"reset_mask": mask})``. A next episode that is refused (it reaches beyond the supported scale) is drawn anew, with a warning, up to ``AUTORESET_TRIES`` times in a row; the episodes a step may need are drawn before it, so a step that raises changes nothing |
 | reset | ``seed``: None, an int (env ``i`` gets ``seed + i``) or a list of ``num_envs`` ints or Nones; ``options={"reset_mask": mask}`` (bool, (num_envs,)) resets only the masked envs and leaves the others running |
 | info | Formation-v0's info batched over envs, the same keys at every step, each with its ``_key`` mask (see below) |
 
@@ -48,6 +48,7 @@ from __future__ import annotations
 from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
+from gymnasium import logger
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -57,7 +58,8 @@ from ..task.formation_task import FormationTask
 from .adapter import readonly
 
 OBSERVATION_LAYOUTS = ("per_vehicle", "joint")
-PREPARE_AHEAD = 256  # envs whose next episodes are prepared together (see FormationVectorEnv._reset_envs)
+PREPARE_AHEAD = 256  # envs whose next episodes are prepared together (see FormationVectorEnv._next_episodes)
+AUTORESET_TRIES = 20  # refused next episodes an env may draw anew in a row before its autoreset fails
 # episode results (and, as before, the arrival time): their ``_key`` mask is True only where
 # the episode ended in this step
 MASKED_BY_FINAL = (
@@ -178,16 +180,21 @@ class FormationVectorEnv(VectorEnv):
                 f"the episodes of envs {np.flatnonzero(self.task.done).tolist()} have ended and "
                 "autoreset_mode is DISABLED: reset them first (reset(options={'reset_mask': mask}))"
             )
-        # NEXT_STEP: the envs whose episodes ended reset now, their actions ignored. Their next
-        # episodes are found first (the only part that can raise); then every env is stepped
-        # at once (views of the arrays, no gathering: the ended envs' flights touch nothing
-        # but their own rows, which their new episodes then overwrite), then they begin.
-        resetting = np.flatnonzero(self.task.done)  # ended in the last step, or never reset
-        episodes = self._next_episodes(resetting) if mode == AutoresetMode.NEXT_STEP else None
+        # The envs whose episodes ended in the last step (or were never reset) reset now, their
+        # actions ignored: NEXT_STEP's rule, and SAME_STEP's for envs a masked reset left
+        # unstarted. The episodes every env may need in this step are drawn first (the only
+        # part that can raise: then nothing has changed); then every env is stepped at once
+        # (views of the arrays, no gathering: the ended envs' flights touch nothing but their
+        # own rows, which their new episodes then overwrite); then the new episodes begin.
+        resetting = np.flatnonzero(self.task.done)
+        if mode == AutoresetMode.SAME_STEP:
+            self._claim(np.union1d(resetting, self._may_end()), autoreset=True)
+        elif mode == AutoresetMode.NEXT_STEP:
+            self._claim(resetting, autoreset=True)
         rewards, terminated, truncated = self.task.step(actions, envs=self._all, commands=commands)
         if len(resetting):
             rewards[resetting], terminated[resetting], truncated[resetting] = 0.0, False, False
-            self._begin(resetting, episodes)
+            self._start(resetting)
         ended = terminated | truncated
         if mode != AutoresetMode.SAME_STEP or not ended.any():
             return self._observe(), rewards.sum(axis=1), terminated, truncated, self._info(rewards, ended)
@@ -199,7 +206,7 @@ class FormationVectorEnv(VectorEnv):
             final_obs[e] = last[e]
         final_info = self._info(rewards, ended, only=ended)
         total = rewards.sum(axis=1)
-        self.reset_finished()
+        self._start(np.flatnonzero(ended))  # drawn before the step (every env that could end)
         rewards[ended] = 0.0  # the info of a reset env is its reset info
         info = self._info(rewards, np.zeros(self.num_envs, dtype=bool))
         info.update(final_obs=final_obs, _final_obs=ended.copy(), final_info=final_info, _final_info=ended.copy())
@@ -208,65 +215,116 @@ class FormationVectorEnv(VectorEnv):
     def reset_finished(self) -> np.ndarray:
         """Reset now the envs whose episodes ended in the last step (rather than at the next
         step, for libraries that expect same-step autoreset); returns the observations."""
-        self._reset_envs(np.flatnonzero(self.task.done))
+        self._reset_envs(np.flatnonzero(self.task.done), autoreset=True)
         return self._observe()
 
-    def _reset_envs(self, envs: np.ndarray, fresh: Optional[Dict[int, np.random.Generator]] = None) -> None:
-        """Start new episodes in ``envs`` (:meth:`_next_episodes`, then :meth:`_begin`). A call
-        that raises changes no env, no generator and nothing prepared."""
-        self._begin(envs, self._next_episodes(envs, fresh))
+    def _may_end(self) -> np.ndarray:
+        """The envs whose episodes may end in the next step: at their last step, at
+        ``max_cycles``, or every env when a contact ends an episode."""
+        task, cfg = self.task, self.config
+        if cfg.on_collision == "terminate" and cfg.collision_radius > 0.0:
+            return self._all
+        f = task.fleet
+        soon = f.steps + 1 >= f.total_steps
+        if cfg.max_cycles is not None:
+            soon |= task.cycles + 1 >= cfg.max_cycles
+        return np.flatnonzero(soon)
 
-    def _next_episodes(self, envs: np.ndarray, fresh: Optional[Dict[int, np.random.Generator]] = None):
-        """The next episodes of ``envs``, from episodes prepared ahead where there are some;
-        nothing changes but the generators and what is prepared (``(episodes, prepared)``,
-        to give to :meth:`_begin`).
+    def _reset_envs(
+        self, envs: np.ndarray, fresh: Optional[Dict[int, np.random.Generator]] = None, autoreset: bool = False
+    ) -> None:
+        """Start new episodes in ``envs`` (:meth:`_claim`, then :meth:`_start`). A call that
+        raises changes no env, no generator and nothing prepared."""
+        self._claim(envs, fresh, autoreset)
+        self._start(envs)
+
+    def _claim(
+        self, envs: np.ndarray, fresh: Optional[Dict[int, np.random.Generator]] = None, autoreset: bool = False
+    ) -> None:
+        """Have the next episode of each of ``envs`` ready (:meth:`_next_episodes`): a call
+        that raises changes nothing; otherwise the generators have moved on by what was drawn,
+        which is kept until those envs start."""
+        self._ahead.update(self._next_episodes(envs, fresh, autoreset))
+
+    def _start(self, envs: np.ndarray) -> None:
+        """Begin in ``envs`` the episodes :meth:`_claim` has ready for them."""
+        if len(envs):
+            self.task.begin(envs, [self._ahead.pop(e) for e in envs.tolist()])
+
+    def _next_episodes(
+        self, envs: np.ndarray, fresh: Optional[Dict[int, np.random.Generator]] = None, autoreset: bool = False
+    ) -> Dict[int, Any]:
+        """The episodes drawn for ``envs`` that have none ready (env -> episode); nothing
+        changes but the generators.
 
         An env's generator serves only its own resets, so an episode drawn from it early is
-        the episode its next reset would draw. When some env has none ready, the next episodes
-        of up to ``PREPARE_AHEAD`` envs (those whose episodes end soonest) are prepared
-        together, one feasible-set call for all of them. ``fresh`` gives new generators to
-        some of ``envs`` (a reseed): their episodes come from those, none prepared before is
-        used, and nothing is prepared ahead from them. A call that raises changes no
-        generator and nothing prepared."""
-        if not len(envs):
-            return [], {}
+        the episode its next reset would draw. When some env has none ready and episodes are
+        prepared in batches, the next episodes of up to ``PREPARE_AHEAD`` envs (those whose
+        episodes end soonest) are drawn together, one feasible-set call for all of them.
+        ``fresh`` gives new generators to some of ``envs`` (a reseed): their episodes come
+        from those, none prepared before is used, and nothing is prepared ahead from them.
+        With ``autoreset``, an episode that is refused (one that reaches beyond the supported
+        scale) is drawn anew, with a warning, up to ``AUTORESET_TRIES`` times in a row. A
+        call that raises changes no generator."""
         fresh = fresh or {}
-        task = self.task
-        if not task.prepares_in_batches:
-            return task.prepare(envs, [fresh.get(int(e), self._rngs[e]) for e in envs]), {}
         missing = [int(e) for e in envs if e in fresh or e not in self._ahead]
-        if missing:
-            f = task.fleet
-            left = f.total_steps - f.steps
-            if self.config.max_cycles is not None:
-                left = np.minimum(left, self.config.max_cycles - task.cycles)
-            taken = np.zeros(self.num_envs, dtype=bool)
-            taken[list(self._ahead)] = True
-            taken[envs] = True
-            others = np.flatnonzero(~taken)
-            soon = others[np.argsort(left[others], kind="stable")[: max(0, PREPARE_AHEAD - len(missing))]].tolist()
-            mine = [fresh.get(e, self._rngs[e]) for e in missing]
-            try:
-                chosen = missing + soon
-                episodes = task.prepare(chosen, mine + [self._rngs[e] for e in soon])
-            except ValueError:  # let only an env being reset now raise, and at its own reset
-                chosen = missing
-                episodes = task.prepare(chosen, mine)
-            ready = dict(zip(chosen, episodes))
-        else:
-            ready = {}
-        return [ready[e] if e in ready else self._ahead[e] for e in envs.tolist()], ready
+        if not missing:
+            return {}
+        task = self.task
+        mine = [fresh.get(e, self._rngs[e]) for e in missing]
+        if not task.prepares_in_batches:
+            return dict(zip(missing, self._prepare(missing, mine, autoreset)))
+        f = task.fleet
+        left = f.total_steps - f.steps
+        if self.config.max_cycles is not None:
+            left = np.minimum(left, self.config.max_cycles - task.cycles)
+        taken = np.zeros(self.num_envs, dtype=bool)
+        taken[list(self._ahead)] = True
+        taken[envs] = True
+        others = np.flatnonzero(~taken)
+        soon = others[np.argsort(left[others], kind="stable")[: max(0, PREPARE_AHEAD - len(missing))]].tolist()
+        try:
+            chosen = missing + soon
+            episodes = task.prepare(chosen, mine + [self._rngs[e] for e in soon])
+        except ValueError:  # let only an env being reset now raise, and at its own reset
+            chosen = missing
+            episodes = self._prepare(chosen, mine, autoreset)
+        return dict(zip(chosen, episodes))
 
-    def _begin(self, envs: np.ndarray, next_episodes) -> None:
-        """Start in ``envs`` the episodes :meth:`_next_episodes` found for them."""
-        episodes, ready = next_episodes
-        if not len(envs):
-            return
-        self.task.begin(envs, episodes)
-        started = envs.tolist()
-        for e in started:  # used up, or drawn from a generator a reseed replaced
-            self._ahead.pop(e, None)
-        self._ahead.update((e, ep) for e, ep in ready.items() if e not in started)
+    def _prepare(self, envs: list, rngs: list, autoreset: bool) -> list:
+        """:meth:`FormationTask.prepare`; with ``autoreset``, a refused episode is drawn anew
+        (its generator moves past it) rather than drawn again at every step."""
+        try:
+            return self.task.prepare(envs, rngs)
+        except ValueError:
+            if not autoreset:
+                raise
+        saved = [rng.bit_generator.state for rng in rngs]
+        try:
+            return [self._redraw(e, rng) for e, rng in zip(envs, rngs)]
+        except BaseException:
+            for rng, state in zip(rngs, saved):
+                rng.bit_generator.state = state
+            raise
+
+    def _redraw(self, env: int, rng: np.random.Generator) -> Any:
+        """The next episode of ``env`` from ``rng``, drawn anew while it is refused."""
+        try:  # among several envs, this one's may be fine
+            return self.task.prepare([env], [rng])[0]
+        except ValueError as err:
+            refused = err
+        for _ in range(AUTORESET_TRIES):
+            logger.warn(f"env {env}: its next episode was refused ({refused}); drawing another")
+            rng.random()  # move past the refused draw: the next one differs
+            try:
+                return self.task.prepare([env], [rng])[0]
+            except ValueError as err:
+                refused = err
+        raise ValueError(
+            f"env {env}: its next episode and the {AUTORESET_TRIES} drawn after it were refused (the last: "
+            f"{refused}); change the arguments that make its episodes so (start_region, formation_spacing, "
+            "speed, arrival_time, arrival_slack), or reset it with another seed"
+        )
 
     def _observe(self) -> np.ndarray:
         obs = self.task.observe()
