@@ -10,7 +10,7 @@ from typing import Any, Dict, Optional, Sequence
 
 import numpy as np
 
-from planners.pose import real
+from planners.pose import holds_bool, real
 
 MAX_MAGNITUDE = 1e9  # lengths, speeds and times an argument may have (float32 observations keep 7 digits)
 
@@ -66,6 +66,23 @@ def choice(value: Any, allowed: Sequence[Any], name: str) -> Any:
     if value not in allowed:
         raise ValueError(f"{name} must be one of {allowed}; got {value!r}")
     return value
+
+
+NUMBER_KINDS = "iuf"  # numpy dtype kinds of real numbers: signed and unsigned integers, floats
+
+
+def numbers(value: Any, name: str) -> np.ndarray:
+    """``value`` as an array of real numbers (integers or floats, as given: not converted);
+    refuses bools, strings, complex numbers, dates, objects and ``None``, naming the dtype."""
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError, OverflowError):  # ragged nestings
+        raise ValueError(f"{name} must be numbers; got {value!r}") from None
+    if arr.dtype.kind not in NUMBER_KINDS:
+        raise ValueError(f"{name} must be numbers (integers or floats); got dtype {arr.dtype}: {value!r}")
+    if isinstance(value, (list, tuple)) and holds_bool(value):  # numpy made them 1 or 0 beside the numbers
+        raise ValueError(f"{name} must be numbers (integers or floats), not bools; got {value!r}")
+    return arr
 
 
 def flag(value: Any, name: str) -> bool:

@@ -128,12 +128,12 @@ def real_array(value: Any, name: str, copy: bool = True) -> np.ndarray:
         raise ValueError(f"{name} must be an array of real numbers; got {value!r}") from None
     if arr.dtype.kind not in "iuf":
         raise ValueError(f"{name} must hold real numbers; got dtype {arr.dtype} from {value!r}")
-    if isinstance(value, (list, tuple)) and _holds_bool(value):  # numpy made it 1.0 or 0.0 beside the numbers
+    if isinstance(value, (list, tuple)) and holds_bool(value):  # numpy made it 1.0 or 0.0 beside the numbers
         raise ValueError(f"{name} must hold real numbers, not bools; got {reprlib.repr(value)}")
     return arr.astype(float, copy=copy)
 
 
-def _holds_bool(value) -> bool:
+def holds_bool(value: Any) -> bool:
     """Whether nested lists or tuples hold a bool (Python's, numpy's, or an array of them)."""
     import numpy as np
 

@@ -263,3 +263,94 @@ def _bad_calls():
 def test_hostile_input_gets_a_value_error(name):
     with pytest.raises(ValueError):
         _bad_calls()[name]()
+
+
+from dubins_env import formation_v0  # noqa: E402
+
+NOT_NUMBERS = [
+    "0.5", b"1", True, np.True_, np.array([True]), np.array(["0.5"]), np.array([0.5], dtype=object),
+    0.5 + 0j, np.array([1j]), np.datetime64("2020-01-01"), np.timedelta64(1, "s"), None, [None], 10**400,
+]
+
+
+def _dtype_error():
+    return pytest.raises(ValueError, match=r"must be numbers|must be one number|actions must have shape")
+
+
+@pytest.mark.parametrize("action", NOT_NUMBERS, ids=repr)
+@pytest.mark.parametrize("action_type", ["continuous", "discrete"])
+def test_actions_that_are_not_numbers_are_refused_by_every_front_end(action, action_type):
+    import gymnasium as gym
+
+    from dubins_env.envs.formation_vector import FormationVectorEnv
+
+    par = formation_v0.parallel_env(n_agents=2, action_type=action_type)
+    par.reset(seed=0)
+    before = par.task.fleet.poses.copy()
+    with _dtype_error():
+        par.step({"vehicle_0": action, "vehicle_1": 1})
+    assert np.array_equal(par.task.fleet.poses, before)  # no vehicle moved
+    aec = formation_v0.env(n_agents=2, action_type=action_type)
+    aec.reset(seed=0)
+    with pytest.raises(ValueError, match="vehicle_0"):
+        aec.step(action)
+    for env_id, shape in (("dubins_env/Formation-v0", 2), ("dubins_env/Arrival-v0", 1)):
+        env = gym.make(env_id, action_type=action_type, **({"n_agents": 2} if shape == 2 else {})).unwrapped
+        env.reset(seed=0)
+        with _dtype_error():
+            env.step(action if shape == 1 else [action, 1])
+        assert env.task.fleet.time[0] == 0.0
+    vec = FormationVectorEnv(2, n_agents=2, action_type=action_type)
+    vec.reset(seed=0)
+    bad = np.empty((2, 2), dtype=object)
+    bad[:] = 1
+    bad[0, 0] = action
+    for actions in (bad, np.full((2, 2), action) if np.ndim(action) == 0 and action is not None else bad):
+        with _dtype_error():
+            vec.step(actions)
+    assert vec.task.fleet.time.tolist() == [0.0, 0.0]
+
+
+def test_a_refused_action_names_its_dtype():
+    env = formation_v0.parallel_env(n_agents=1)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action of vehicle_0 must be numbers \(integers or floats\); got dtype bool"):
+        env.step({"vehicle_0": True})
+    discrete = formation_v0.parallel_env(n_agents=1, action_type="discrete")
+    discrete.reset(seed=0)
+    with pytest.raises(ValueError, match="got dtype <U3"):  # a ValueError, not numpy's ufunc TypeError
+        discrete.step({"vehicle_0": "two"})
+
+
+def test_evaluate_refuses_a_policy_whose_actions_are_not_numbers():
+    from dubins_env import evaluate
+    from dubins_env.baselines.policies import Policy
+
+    class Strings(Policy):
+        name = "strings"
+
+        def act(self, env, observations):
+            return {agent: "0.1" for agent in env.agents}
+
+    with pytest.raises(ValueError, match="must be numbers"):
+        evaluate(Strings(), episodes=1, n_agents=2)
+
+
+def test_the_aec_env_refuses_a_bad_action_at_its_agents_turn_and_goes_on():
+    env = formation_v0.env(n_agents=3)
+    env.reset(seed=0)
+    env.step(np.zeros(1, dtype=np.float32))  # vehicle_0
+    assert env.agent_selection == "vehicle_1"
+    with pytest.raises(ValueError, match="action of vehicle_1: actions must be finite"):
+        env.step(np.array([np.nan], dtype=np.float32))  # refused at its own turn (was: at vehicle_2's, then stuck)
+    assert env.agent_selection == "vehicle_1"  # not taken: vehicle_1 acts again
+    env.step(np.zeros(1, dtype=np.float32))
+    env.step(np.zeros(1, dtype=np.float32))  # vehicle_2 closes the cycle: the fleet flies
+    assert env.unwrapped.task.fleet.time[0] == pytest.approx(env.unwrapped.config.dt)
+    steps = 0
+    while env.agents:
+        agent = env.agent_selection
+        done = env.terminations[agent] or env.truncations[agent]
+        env.step(None if done else np.zeros(1, dtype=np.float32))
+        steps += 1
+    assert steps > 3

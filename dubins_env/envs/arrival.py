@@ -157,10 +157,9 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         if self.task.done[0]:
             raise ValueError("step() called on a finished episode; call reset() first")
-        try:
-            raw = np.asarray(action, dtype=float).reshape(-1)
-        except (TypeError, ValueError, OverflowError):
-            raise ValueError(f"action must be one number; got {action!r}") from None
+        raw = (
+            checks.numbers(action, "action").astype(float).reshape(-1)
+        )  # refuses anything but numbers, naming its dtype
         if raw.size != 1:
             raise ValueError(f"action must be one number (shape (1,)); got shape {np.shape(action)}")
         rewards, terminated, truncated = self.task.step(raw.reshape(1, 1), envs=np.array([0]))

@@ -59,10 +59,9 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         if self.task.done[0]:
             raise ValueError("step() called on a finished episode; call reset() first")
-        try:
-            raw = np.asarray(action, dtype=float).reshape(1, -1)
-        except (TypeError, ValueError, OverflowError):
-            raise ValueError(f"action must be {self.config.n_agents} numbers; got {action!r}") from None
+        raw = (
+            checks.numbers(action, "action").astype(float).reshape(1, -1)
+        )  # refuses anything but numbers, naming its dtype
         if raw.shape[1] != self.config.n_agents:
             raise ValueError(f"action must have {self.config.n_agents} entries (one per vehicle); got {raw.shape[1]}")
         rewards, terminated, truncated = self.task.step(raw, envs=np.array([0]))

@@ -223,17 +223,30 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
             missing = [a for a in agents if a not in actions]
             extra = [a for a in actions if a not in self._agent_set]
             raise ValueError(f"actions must have one entry per live agent; missing {missing}, unknown {extra}")
+        given = [actions[a] for a in agents]
         try:  # the common case in one call: one number (or a (1,) array) per agent
-            values = np.array([actions[a] for a in agents], dtype=float).reshape(len(agents), -1)
-        except (TypeError, ValueError, OverflowError):
+            values = checks.numbers(given, "actions")  # (bools among numbers are refused too)
+        except ValueError:
             values = None
-        if values is None or values.shape[1] != 1:
-            for a in agents:
-                shape = np.shape(actions[a]) if not isinstance(actions[a], (str, bytes)) else None
-                if shape is None or int(np.prod(shape)) != 1:
-                    raise ValueError(f"action of {a} must be one number; got {actions[a]!r}")
-            raise ValueError(f"actions must be numbers; got {actions!r}")
-        return values.reshape(1, -1)
+        if values is None or values.size != len(agents):
+            # one at a time: name the agent whose action is wrong (or take numbers of mixed shapes)
+            values = np.concatenate([self._one_number(a, actions[a]).reshape(-1) for a in agents])
+        return values.astype(float).reshape(1, -1)
+
+    def _one_number(self, agent: str, action: Any) -> np.ndarray:
+        arr = checks.numbers(action, f"action of {agent}")
+        if arr.size != 1:
+            raise ValueError(f"action of {agent} must be one number; got {action!r}")
+        return arr.reshape(1, 1)
+
+    def check_action(self, agent: str, action: Any) -> None:
+        """Refuse ``action`` of ``agent`` (a ``ValueError`` naming the agent) as :meth:`step`
+        would: the AEC env checks each action at its agent's turn."""
+        try:
+            self.task.commands(self._one_number(agent, action))
+        except ValueError as err:
+            message = str(err)
+            raise ValueError(message if message.startswith("action of") else f"action of {agent}: {message}") from None
 
     def step(
         self, actions: Dict[str, Any]
@@ -241,7 +254,13 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         if not self.agents:
             raise ValueError("step() called on a finished episode; call reset() first")
         raw = self._action_array(actions)
-        rewards, terminated, truncated = self.task.step(raw, envs=self._env0)
+        try:
+            commands = self.task.commands(raw)
+        except ValueError:
+            for agent in self.agents:  # name the agent whose action is refused
+                self.check_action(agent, actions[agent])
+            raise
+        rewards, terminated, truncated = self.task.step(raw, envs=self._env0, commands=commands)
         term, trunc = bool(terminated[0]), bool(truncated[0])
         obs = self.task.observe()[0]
         agents = self.agents
@@ -272,6 +291,14 @@ class raw_env(parallel_to_aec_wrapper):
 
     def __init__(self, render_mode: Optional[str] = None, **kwargs: Any):
         super().__init__(FormationParallelEnv(render_mode=render_mode, **kwargs))
+
+    def step(self, action: Any) -> None:
+        """PettingZoo's AEC step, with ``action`` checked at its own agent's turn: a refused
+        action (``ValueError`` naming the agent) is not taken, and that agent may act again."""
+        agent = self.agent_selection
+        if not (self.terminations.get(agent) or self.truncations.get(agent)):
+            self.env.check_action(agent, action)
+        super().step(action)
 
 
 raw_env.__doc__ = (raw_env.__doc__ or "") + "\n" + (__doc__ or "")

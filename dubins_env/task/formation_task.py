@@ -16,6 +16,7 @@ from planners.batch import FeasibleBatch
 from planners.kinematics import step_count
 from planners.pose import pose_array
 
+from .. import checks
 from ..checks import MAX_MAGNITUDE
 from ..sim.collisions import Collisions
 from ..sim.fleet import NOT_YET, Fleet
@@ -261,8 +262,9 @@ class FormationTask:
         return self._potential.copy()
 
     def commands(self, actions: np.ndarray) -> np.ndarray:
-        """Turn commands in [-1, 1] from raw actions (E, N): clipped, or mapped from Discrete(3)."""
-        a = np.asarray(actions)
+        """Turn commands in [-1, 1] from raw actions (E, N): clipped, or mapped from Discrete(3).
+        Anything but real numbers (bools, strings, complex numbers, objects) is refused."""
+        a = checks.numbers(actions, "actions")
         if self.config.action_type == "discrete":
             if not np.issubdtype(a.dtype, np.integer):
                 if not np.all(np.isfinite(a.astype(float))) or np.any(a != np.round(a)):
