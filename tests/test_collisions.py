@@ -301,3 +301,62 @@ def test_the_collisions_object_keeps_the_episode_counts_and_each_vehicles_hits()
     contacts.reset(0)
     assert contacts.counts.tolist() == [0, 1] and not contacts.hits[0].any()
     assert Collisions(1, 2, 0.25, [], np.array([1.0])).hits is None  # not tracked unless asked
+
+
+def _disc_touches_polygon(c, r, poly) -> bool:
+    """Reference: a disc touches a simple polygon when its centre is inside or an edge is nearer than r."""
+    x, y = c
+    inside = False
+    for (x1, y1), (x2, y2) in zip(poly, np.roll(poly, -1, axis=0)):
+        if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
+            inside = not inside
+        d = np.array([x2 - x1, y2 - y1])
+        t = np.clip(np.dot([x - x1, y - y1], d) / np.dot(d, d), 0.0, 1.0)
+        if np.hypot(x - x1 - t * d[0], y - y1 - t * d[1]) < r:
+            return True
+    return inside
+
+
+CONCAVE = {
+    "L": [[0.0, 0.0], [3.0, 0.0], [3.0, 1.0], [1.0, 1.0], [1.0, 3.0], [0.0, 3.0]],
+    "U clockwise": [[0.0, 0.0], [0.0, 3.0], [1.0, 3.0], [1.0, 1.0], [2.0, 1.0], [2.0, 3.0], [3.0, 3.0], [3.0, 0.0]],
+    "star": [[np.cos(a) * (2.0 if k % 2 == 0 else 0.7), np.sin(a) * (2.0 if k % 2 == 0 else 0.7)]
+             for k, a in enumerate(np.linspace(0.0, 2 * np.pi, 10, endpoint=False))],
+}
+
+
+@pytest.mark.parametrize("name", sorted(CONCAVE))
+def test_concave_obstacles_are_exact_not_their_convex_hull(name):
+    from dubins_env.sim.collisions import ObstacleWorld
+
+    poly = np.array(CONCAVE[name])
+    world = ObstacleWorld(0.25, [poly])
+    rng = np.random.default_rng(5)
+    lo, hi = poly.min(axis=0) - 0.5, poly.max(axis=0) + 0.5
+    points = rng.uniform(lo, hi, size=(2000, 2))
+    agree = [bool(world.touching(p)) == _disc_touches_polygon(p, 0.25, poly) for p in points]
+    margin = [abs(min(np.hypot(*(p - v)) for v in poly) - 0.25) > 1e-9 for p in points]  # away from ties
+    assert all(a for a, m in zip(agree, margin) if m)
+    assert world.touching((poly[:, 0].mean(), 10.0)) == []
+
+
+def test_a_vehicle_in_the_notch_of_an_l_shaped_wall_touches_nothing():
+    wall = CONCAVE["L"]
+    env = formation_v0.parallel_env(n_agents=1, formation=np.array([[1.5, 1.5, 0.0]]), obstacles=[wall],
+                                    arrival_time=2.0, collision_radius=0.25)
+    # straight into the notch, down its diagonal: into the convex hull, never nearer the wall than 0.58
+    env.reset(seed=0, options={"starts": np.array([[3.0, 3.0, -0.75 * np.pi]])})
+    while env.agents:
+        _, _, _, _, infos = env.step({"vehicle_0": np.zeros(1)})
+    assert env.task.fleet.poses[0, 0, 0] == pytest.approx(3.0 - np.sqrt(2.0))
+    assert infos["vehicle_0"]["collisions"] == 0  # one contact was counted against the convex hull
+
+
+@pytest.mark.parametrize("poly, message", [
+    ([[0, 0], [2, 2], [2, 0], [0, 2]], "edges 0 and 2 cross"),  # a bow tie
+    ([[0, 0], [4, 0], [4, 4], [0, 4], [2, 0]], "must be a simple polygon"),  # a vertex on an edge
+    ([[0, 0], [1, 1], [2, 2]], "positive area"),
+])
+def test_self_intersecting_and_flat_obstacles_are_refused(poly, message):
+    with pytest.raises(ValueError, match=message):
+        formation_v0.parallel_env(obstacles=[poly])

@@ -109,7 +109,7 @@ time to go are ``>= 0``. ``env(...)`` (AEC) has the same ``state()`` and ``state
 | ``pos_tol``, ``heading_tol`` | 0.1, 0.1 | arrival tolerances (distance, radians) |
 | ``collision_radius`` | 0.25 | vehicle disc radius in pymunk (0 disables collisions) |
 | ``collision_penalty`` | 0.0 | reward each vehicle gets taken off per contact it begins |
-| ``obstacles`` | () | static polygons, each an ``(M, 2)`` array |
+| ``obstacles`` | () | static polygons, each an ``(M, 2)`` array of vertices in order, simple (edges meet only at shared vertices; a self-intersecting or flat one is refused), convex or concave (a concave one is the exact union of convex parts) |
 | ``on_collision`` | ``"count"`` | or ``"terminate"`` |
 | ``start_region``, ``min_separation`` | ``(-5, 5, -5, 5)``, 1.0 | random starts |
 | ``formation_spacing``, ``formation_heading`` | 2.0, 0.0 | slot spacing and heading |

@@ -18,6 +18,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import pymunk
+from pymunk.autogeometry import convex_decomposition
 
 from planners.pose import real_array
 
@@ -42,8 +43,59 @@ def check_obstacles(obstacles: Any) -> List[np.ndarray]:
             arr = np.zeros((0,))
         if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 3 or not np.all(np.isfinite(arr)):
             raise ValueError(f"obstacle {k} must be a polygon: an (M >= 3, 2) array of finite vertices")
+        crossing = self_crossing(arr)
+        if crossing is not None:
+            raise ValueError(
+                f"obstacle {k} must be a simple polygon (its edges meet only at shared vertices); "
+                f"edges {crossing[0]} and {crossing[1]} cross"
+            )
+        if not abs(signed_area(arr)) > 0.0:
+            raise ValueError(f"obstacle {k} must be a polygon of positive area; its vertices {arr.tolist()} have none")
         out.append(arr)
     return out
+
+
+def signed_area(poly: np.ndarray) -> float:
+    """The signed area of the polygon ``poly`` (M, 2) (shoelace): positive when its vertices
+    run counter-clockwise."""
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def self_crossing(poly: np.ndarray) -> Optional[Tuple[int, int]]:
+    """Two edges of the polygon ``poly`` (M, 2) that meet although they are not neighbours
+    (edge ``i`` joins vertices ``i`` and ``i + 1``; touching counts as meeting), or None for a
+    simple polygon. Exact orientation tests on the vertices as given, all pairs at once."""
+    m = len(poly)
+    a, b = poly, np.roll(poly, -1, axis=0)
+    i, j = np.triu_indices(m, 2)
+    keep = (j - i) % m != m - 1  # the last edge is a neighbour of the first
+    i, j = i[keep], j[keep]
+
+    def orient(p, q, r):
+        return np.sign((q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0]))
+
+    def between(p, q, r):  # r on the segment p q, given that the three are collinear
+        return (np.minimum(p, q) <= r).all(axis=1) & (r <= np.maximum(p, q)).all(axis=1)
+
+    p1, q1, p2, q2 = a[i], b[i], a[j], b[j]
+    o1, o2, o3, o4 = orient(p1, q1, p2), orient(p1, q1, q2), orient(p2, q2, p1), orient(p2, q2, q1)
+    meet = ((o1 * o2 < 0) & (o3 * o4 < 0)) | ((o1 == 0) & between(p1, q1, p2)) | ((o2 == 0) & between(p1, q1, q2))
+    meet |= ((o3 == 0) & between(p2, q2, p1)) | ((o4 == 0) & between(p2, q2, q1))
+    hit = np.flatnonzero(meet)
+    return (int(i[hit[0]]), int(j[hit[0]])) if len(hit) else None
+
+
+def convex_parts(poly: np.ndarray) -> List[List[Tuple[float, float]]]:
+    """The polygon ``poly`` (simple, M x 2) as convex polygons whose union it is exactly: the
+    polygon itself when it is convex, else pymunk's convex decomposition at tolerance 0."""
+    ccw = poly if signed_area(poly) > 0 else poly[::-1]
+    edges = np.roll(ccw, -1, axis=0) - ccw
+    turns = edges[:, 0] * np.roll(edges[:, 1], -1) - edges[:, 1] * np.roll(edges[:, 0], -1)
+    if np.all(turns >= 0.0):
+        return [[tuple(v) for v in poly.tolist()]]
+    closed = [tuple(v) for v in ccw.tolist()] + [tuple(ccw[0].tolist())]
+    return [[(float(p[0]), float(p[1])) for p in part[:-1]] for part in convex_decomposition(closed, 0.0)]
 
 
 def disc_contacts(positions: np.ndarray, pairs: np.ndarray, radius: float) -> np.ndarray:
@@ -62,10 +114,11 @@ class ObstacleWorld:
     def __init__(self, radius: float, obstacles: Sequence[np.ndarray]):
         self.space = pymunk.Space()
         self.ids: Dict[Any, int] = {}
-        for k, poly in enumerate(obstacles):
-            shape = pymunk.Poly(self.space.static_body, [tuple(v) for v in poly])
-            self.space.add(shape)
-            self.ids[shape] = k
+        for k, poly in enumerate(obstacles):  # a concave obstacle is the union of convex parts
+            for part in convex_parts(poly):
+                shape = pymunk.Poly(self.space.static_body, part)
+                self.space.add(shape)
+                self.ids[shape] = k
         # the probe is not in the space: shape_query places it by its body's transform
         self.probe_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self.probe = pymunk.Circle(self.probe_body, radius)
@@ -74,7 +127,7 @@ class ObstacleWorld:
         """The obstacles a disc at ``position`` (x, y) touches (shape_query reports only
         shapes that really touch: Shape.shapes_collide fails on a near miss)."""
         self.probe_body.position = (float(position[0]), float(position[1]))
-        return [self.ids[hit.shape] for hit in self.space.shape_query(self.probe)]
+        return list(dict.fromkeys(self.ids[hit.shape] for hit in self.space.shape_query(self.probe)))
 
     def contacts(self, positions: np.ndarray, near: np.ndarray) -> np.ndarray:
         """Which of ``near`` (K, 3) = (env, vehicle, obstacle) touch: a bool (K,)."""
