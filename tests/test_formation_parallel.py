@@ -69,3 +69,18 @@ def test_read_only_state():
             getattr(env, name)[0] = 1.0
     assert env.dt == 0.05 and env.time == 0.0 and env.arrival_time > 0
     assert env.poses.shape == (6, 3) and env.slots.shape == (6, 3)
+
+
+def test_set_planned_paths_refuses_unknown_agents_and_values_that_are_not_paths():
+    from planners import shortest_path
+
+    env = formation_v0.parallel_env(n_agents=2)  # not rendering: refused all the same
+    env.reset(seed=0)
+    path = shortest_path((0.0, 0.0, 0.0), (3.0, 0.0, 0.0), 1.0)
+    env.set_planned_paths({"vehicle_0": path, 1: path})
+    with pytest.raises(ValueError, match="must be a planners.Path; got str"):
+        env.set_planned_paths({"vehicle_0": "x"})  # was AttributeError
+    with pytest.raises(ValueError, match=r"unknown agents \['vehicle_7'\]"):
+        env.set_planned_paths({"vehicle_7": path})  # was ignored
+    with pytest.raises(ValueError, match="vehicle index 0 to 1; got 5"):
+        env.set_planned_paths({5: path})

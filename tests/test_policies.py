@@ -129,3 +129,28 @@ def test_graded_success_tells_near_misses_apart_and_its_finest_is_the_success_ra
     assert rates["0.5"] > rates["0.1"] == blurred["success_rate"]
     exact = evaluate("oracle", episodes=3, scenario="random", dt=0.1)
     assert exact["success_rates"]["0.1"] == exact["success_rate"] == 1.0
+
+
+@pytest.mark.parametrize("seed", ["x", 1.5, True, -1, [1]])
+def test_make_policy_refuses_a_bad_seed_at_the_call(seed):
+    from dubins_env.baselines.policies import RandomPolicy, make_policy
+
+    for name in ("random", "oracle", "shortest"):
+        with pytest.raises(ValueError, match="seed must be None or an integer >= 0"):
+            make_policy(name, seed=seed)  # (a random policy failed only at its reset)
+    with pytest.raises(ValueError, match="seed must be"):
+        RandomPolicy(seed)
+
+
+def test_a_policy_reset_on_one_env_refuses_to_act_on_another():
+    one = formation_v0.parallel_env(n_agents=2)
+    other = formation_v0.parallel_env(n_agents=4)
+    obs, _ = one.reset(seed=0)
+    other.reset(seed=0)
+    policy = OraclePolicy()
+    with pytest.raises(ValueError, match="call reset\\(env\\) with this env"):
+        policy.act(one, obs)  # never reset
+    policy.reset(one)
+    with pytest.raises(ValueError, match="OraclePolicy plans for the env it was reset on"):
+        policy.act(other, obs)  # was IndexError
+    assert set(policy.act(one, obs)) == {"vehicle_0", "vehicle_1"}

@@ -18,6 +18,7 @@ samples the action spaces. A learned policy only needs ``act`` (``reset`` may do
 
 from __future__ import annotations
 
+import weakref
 from typing import Any, Dict, Optional
 
 import numpy as np
@@ -34,6 +35,7 @@ from planners.elongation import elongations
 from planners.pose import MAX_COORD, is_real
 from planners.separation import flights, pair_minima
 
+from .. import checks
 from ..task.scenarios import SEPARATION_MARGIN, planned_separation
 from .control import shoot, turn_command
 
@@ -113,6 +115,7 @@ class _PerEnv(Policy):
     back) is reset in the policy at the next ``act``."""
 
     def reset(self, env: Any) -> None:
+        self._env = weakref.ref(env)  # act() must be asked of this env
         if not _is_vector(env):
             self._reset_one(env)
             return
@@ -121,6 +124,12 @@ class _PerEnv(Policy):
         self._seen = np.array([view.steps for view in self._views])
 
     def act(self, env: Any, observations: Any) -> Any:  # a dict per agent, or an array (num_envs, N)
+        reset_on = getattr(self, "_env", None)
+        if reset_on is None or reset_on() is not env:
+            raise ValueError(
+                f"{type(self).__name__} plans for the env it was reset on: call reset(env) with this env "
+                "before act(env, observations)"
+            )
         if not _is_vector(env):
             return {
                 agent: np.array([self._act_one(env, env.possible_agents.index(agent))], dtype=np.float32)
@@ -366,7 +375,7 @@ class RandomPolicy(Policy):
     name = "random"
 
     def __init__(self, seed: Optional[int] = None) -> None:
-        self.seed = seed
+        self.seed = checks.seed(seed)
         self._episode = 0
 
     def reset(self, env: Any) -> None:
@@ -390,6 +399,7 @@ def make_policy(name: str, seed: Optional[int] = None) -> Policy:
     """A baseline by name: ``"oracle"``, ``"shortest"`` or ``"random"``."""
     if name not in POLICIES:
         raise ValueError(f"policy must be one of {sorted(POLICIES)}; got {name!r}")
+    seed = checks.seed(seed)  # refused at the call, whichever policy it is for
     return RandomPolicy(seed) if name == "random" else POLICIES[name]()
 
 

@@ -7,6 +7,8 @@ from typing import Any, Dict, Optional
 import numpy as np
 from gymnasium import logger
 
+from planners import Path
+
 from .. import checks
 from ..task.config import TaskConfig
 from ..task.formation_task import FormationTask
@@ -127,7 +129,16 @@ class SingleEnvAdapter:
             self.render()
 
     def set_planned_paths(self, paths: Dict[int, Any]) -> None:
-        """Show planned paths (vehicle index -> ``planners.Path``) in renders."""
+        """Show planned paths (vehicle index -> ``planners.Path``) in renders. Refuses other
+        keys and values with a ``ValueError``, rendering or not."""
+        if not isinstance(paths, dict):
+            raise ValueError(f"paths must be a dict from vehicle index to planners.Path; got {type(paths).__name__}")
+        n = self.config.n_agents
+        for key, path in paths.items():
+            if not (checks.is_integer(key) and 0 <= key < n):
+                raise ValueError(f"paths must be keyed by vehicle index 0 to {n - 1}; got {key!r}")
+            if not isinstance(path, Path):
+                raise ValueError(f"the path of vehicle {key} must be a planners.Path; got {type(path).__name__}")
         if self._renderer is not None:
             self._renderer.set_planned_paths(paths)
 

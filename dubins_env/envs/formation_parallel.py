@@ -277,8 +277,14 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         return result
 
     def set_planned_paths(self, paths: Dict[Any, Any]) -> None:
-        """Show planned paths (agent name or vehicle index -> ``planners.Path``) in renders."""
-        super().set_planned_paths({self._index.get(a, a): p for a, p in paths.items()})
+        """Show planned paths (agent name or vehicle index -> ``planners.Path``) in renders;
+        an unknown agent or a value that is not a path is refused (``ValueError``)."""
+        if not isinstance(paths, dict):
+            raise ValueError(f"paths must be a dict from agent name to planners.Path; got {type(paths).__name__}")
+        unknown = [a for a in paths if isinstance(a, str) and a not in self._index]
+        if unknown:
+            raise ValueError(f"set_planned_paths got unknown agents {unknown}; the agents are {self.possible_agents}")
+        super().set_planned_paths({self._index[a] if isinstance(a, str) else a: p for a, p in paths.items()})
 
 
 FormationParallelEnv.__doc__ = __doc__  # help() on an env shows its tables
