@@ -16,8 +16,10 @@ import json
 import math
 import os
 import re
+import shutil
 import sys
-from typing import List, Optional
+import tempfile
+from typing import Any, Dict, List, Optional, Tuple
 
 from planners import InfeasibleLengthError, elongate, feasible_lengths
 from planners.paper import CASES, MIN_COMMON, RADIUS, TABLE4, goals
@@ -26,6 +28,7 @@ from planners.schedule import earliest_arrival
 from .task.scenarios import SCENARIOS
 
 MAX_GIF_FRAMES = 2000  # a 640 x 640 GIF frame is 0.4 MB in the writer, which holds them all
+MAX_GIF_FRAME_MS = 655_350  # a GIF frame's delay is 16 bits of hundredths of a second
 
 
 class UsageError(Exception):
@@ -190,7 +193,6 @@ def cmd_feasible(args: argparse.Namespace) -> int:
 
 
 def cmd_render(args: argparse.Namespace) -> int:
-    import numpy as np
 
     from . import formation_v0
     from .baselines.policies import make_policy
@@ -218,17 +220,62 @@ def cmd_render(args: argparse.Namespace) -> int:
             f"memory): raise --every to {-(-frames * args.every // MAX_GIF_FRAMES)} or more, or write "
             ".png frames, which are written one at a time"
         )
+    frame_ms = int(1000 * args.dt * args.every)
+    if ext == ".gif" and frame_ms > MAX_GIF_FRAME_MS:
+        raise UsageError(
+            f"each GIF frame would last {frame_ms / 1000:g} s (--dt {args.dt:g} x --every {args.every}); a GIF "
+            f"frame lasts at most {MAX_GIF_FRAME_MS / 1000:g} s: lower --every, or write .png frames"
+        )
     stem = out[:-4]
+    folder, base = os.path.split(os.path.abspath(stem))
+    if not os.path.isdir(folder):
+        raise UsageError(f"--out {out!r}: the folder {folder!r} does not exist")
+    # frames go to a fresh folder beside the output and are moved into place only when all are
+    # written: an interrupted or failed run leaves no partial set and no earlier frame changed
+    work = tempfile.mkdtemp(prefix=f".{base}-frames-", dir=folder)
+    try:
+        written, info = _render_frames(env, policy, obs, args, ext, Image, work)
+        if ext == ".gif":
+            os.replace(os.path.join(work, "out.gif"), out)
+            print(f"wrote {out} ({written} frames)")
+        else:
+            stale = _frames_of(folder, base)
+            for name in stale:
+                os.remove(os.path.join(folder, name))
+            for k in range(written):
+                os.replace(os.path.join(work, f"{k:04d}.png"), f"{stem}_{k:04d}.png")
+            gone = [n for n in stale if n not in {f"{base}_{k:04d}.png" for k in range(written)}]
+            removed = f"; removed {len(gone)} frames of an earlier run beyond these" if gone else ""
+            print(f"wrote {written} frames {stem}_0000.png ... {stem}_{written - 1:04d}.png{removed}")
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    print(f"formation error {info['formation_error']:.3e} at T = {info['arrival_time']:.4f}")
+    return 0
+
+
+def _frames_of(folder: str, base: str) -> List[str]:
+    """The numbered frames ``base_NNNN.png`` in ``folder`` (an earlier run's, before a new one)."""
+    pattern = re.compile(re.escape(base) + r"_\d{4,}\.png")
+    return sorted(name for name in os.listdir(folder) if pattern.fullmatch(name))
+
+
+def _render_frames(
+    env: Any, policy: Any, obs: Any, args: argparse.Namespace, ext: str, image_type: Any, work: str
+) -> Tuple[int, Dict[str, Any]]:
+    """Fly one episode and write its frames into ``work`` (``NNNN.png``, or ``out.gif``):
+    their count and the last step's info."""
+    import numpy as np
+
     kept = []  # GIF frames, palette-compressed (one byte a pixel); PNG frames go to disk at once
     written = 0
 
-    def keep(frame) -> None:
+    def keep(frame: Any) -> None:
         nonlocal written
-        image = Image.fromarray(np.asarray(frame))
+        image = image_type.fromarray(np.asarray(frame))
         if ext == ".gif":
-            kept.append(image.convert("P", palette=Image.Palette.ADAPTIVE))
+            kept.append(image.convert("P", palette=image_type.Palette.ADAPTIVE))
         else:
-            image.save(f"{stem}_{written:04d}.png")
+            image.save(os.path.join(work, f"{written:04d}.png"))
         written += 1
 
     policy.reset(env)
@@ -243,13 +290,9 @@ def cmd_render(args: argparse.Namespace) -> int:
         if step % args.every == 0 or not env.agents:
             keep(env.render())
     if ext == ".gif":
-        kept[0].save(out, save_all=True, append_images=kept[1:], duration=int(1000 * args.dt * args.every), loop=0)
-        print(f"wrote {out} ({written} frames)")
-    else:
-        print(f"wrote {written} frames {stem}_0000.png ... {stem}_{written - 1:04d}.png")
-    info = next(iter(infos.values()))
-    print(f"formation error {info['formation_error']:.3e} at T = {info['arrival_time']:.4f}")
-    return 0
+        duration = int(1000 * args.dt * args.every)
+        kept[0].save(os.path.join(work, "out.gif"), save_all=True, append_images=kept[1:], duration=duration, loop=0)
+    return written, next(iter(infos.values()))
 
 
 def _positive_float(text: str) -> float:
@@ -358,6 +401,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     except ValueError as exc:  # bad input reaches the user as one line
         print(f"dubins-env: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C: what was being written is not left half-done
+        print("dubins-env: interrupted", file=sys.stderr)
+        return 130
     except OSError as exc:  # an output that cannot be written
         print(f"dubins-env: error: cannot write {exc.filename or 'the output'}: {exc.strerror or exc}", file=sys.stderr)
         return 2

@@ -74,6 +74,7 @@ def test_render_gif(tmp_path, capsys):
         ["plan", "--start", "0", "0", "0", "--goal", "4", "3", "1.57", "--length", "9", "--plot", "/proc/x/p.png"],
         ["render", "--scenario", "paper-B", "--dt", "0.5", "--out", "/proc/no/such/dir/e.gif"],
         ["render", "--scenario", "paper-B", "--dt", "2e-3", "--every", "1", "--out", "too_many_frames.gif"],
+        ["render", "--dt", "1.0", "--every", "700", "--out", "long_frames.gif"],  # was PIL's OverflowError
     ],
 )
 def test_bad_arguments_are_one_line_and_exit_2(argv):
@@ -111,3 +112,31 @@ def test_evaluate_reports_safety_and_takes_the_separated_arrival_time(capsys):
     assert main(["evaluate", "--policy", "shortest", "--scenario", "paper-B", "--episodes", "1"]) == 0
     out = capsys.readouterr().out
     assert "collision_free_rate" in out and "safe_success_rate" in out
+
+
+def test_png_frames_of_an_earlier_run_do_not_stay_beside_the_new_ones(tmp_path, capsys):
+    out = str(tmp_path / "f.png")
+    assert main(["render", "--policy", "shortest", "--dt", "1.0", "--every", "2", "--out", out]) == 0
+    first = sorted(p.name for p in tmp_path.iterdir())
+    assert main(["render", "--policy", "shortest", "--dt", "1.0", "--every", "4", "--out", out]) == 0
+    second = sorted(p.name for p in tmp_path.iterdir())
+    assert len(second) < len(first) and second == [f"f_{k:04d}.png" for k in range(len(second))]
+    assert f"removed {len(first) - len(second)} frames of an earlier run" in capsys.readouterr().out
+
+
+def test_ctrl_c_leaves_no_partial_frames_and_exits_130(tmp_path):
+    import signal
+    import time
+
+    (tmp_path / "f_0000.png").write_bytes(b"an earlier frame")
+    proc = subprocess.Popen([sys.executable, "-m", "dubins_env.cli", "render", "--dt", "0.01", "--every", "1",
+                             "--out", str(tmp_path / "f.png")], stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not any(p.name.startswith(".f-frames-") and any(p.iterdir()) for p in tmp_path.iterdir()):
+        assert time.monotonic() < deadline and proc.poll() is None
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and err.strip() == "dubins-env: interrupted"
+    assert [p.name for p in tmp_path.iterdir()] == ["f_0000.png"]  # no partial set, no temporary folder
+    assert (tmp_path / "f_0000.png").read_bytes() == b"an earlier frame"
