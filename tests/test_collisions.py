@@ -311,7 +311,7 @@ def _disc_touches_polygon(c, r, poly) -> bool:
         if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
             inside = not inside
         d = np.array([x2 - x1, y2 - y1])
-        t = np.clip(np.dot([x - x1, y - y1], d) / np.dot(d, d), 0.0, 1.0)
+        t = np.clip(np.dot([x - x1, y - y1], d) / max(np.dot(d, d), 1e-300), 0.0, 1.0)  # a repeated vertex: a point
         if np.hypot(x - x1 - t * d[0], y - y1 - t * d[1]) < r:
             return True
     return inside

@@ -156,3 +156,90 @@ def test_paths_and_samples_refuse_clearly_or_answer(start, radius, segments, ste
     except ValueError:
         return
     assert poses.shape[1] == 3 and np.isfinite(poses).all()
+
+
+action_values = st.one_of(
+    values, st.sampled_from([np.True_, np.array([True]), np.array(["0.5"]), np.array([0.5], dtype=object),
+                             np.array([1j]), np.datetime64("2020-01-01"), np.timedelta64(1, "s"), 10**400]),
+    st.floats(-2, 2), st.integers(0, 2), st.just(np.zeros(1, np.float32)),
+)
+
+
+def _is_a_number(action) -> bool:
+    from planners.pose import holds_bool
+
+    try:
+        arr = np.asarray(action)
+    except (TypeError, ValueError, OverflowError):
+        return False
+    return arr.dtype.kind in "iuf" and arr.size == 1 and not (isinstance(action, (list, tuple)) and holds_bool(action))
+
+
+@given(action=action_values, action_type=st.sampled_from(["continuous", "discrete"]),
+       front_end=st.sampled_from(["parallel", "aec", "Formation-v0", "Arrival-v0", "vector"]))
+def test_every_front_end_flies_only_actions_that_are_numbers(action, action_type, front_end):
+    import gymnasium as gym
+
+    from dubins_env import FormationVectorEnv
+
+    kw = dict(n_agents=2, formation="line", action_type=action_type)
+    if front_end == "parallel":
+        env = formation_v0.parallel_env(**kw)
+        env.reset(seed=0)
+        fly = lambda: env.step({a: action for a in env.agents})  # noqa: E731
+        task = env.task
+    elif front_end == "aec":
+        env = formation_v0.env(**kw)
+        env.reset(seed=0)
+        fly = lambda: env.step(action)  # noqa: E731
+        task = env.unwrapped.task
+    elif front_end == "vector":
+        env = FormationVectorEnv(1, **kw)
+        env.reset(seed=0)
+        grid = np.empty((1, 2), dtype=object)
+        grid[0, 0] = grid[0, 1] = action
+        fly = lambda: env.step(grid.astype(float) if _is_a_number(action) else grid)  # noqa: E731
+        task = env.task
+    else:
+        kw = dict(kw, n_agents=1) if front_end == "Arrival-v0" else kw
+        kw.pop("formation") if front_end == "Arrival-v0" else None
+        kw.pop("n_agents") if front_end == "Arrival-v0" else None
+        env = gym.make(f"dubins_env/{front_end}", **kw).unwrapped
+        env.reset(seed=0)
+        fly = lambda: env.step(action if front_end == "Arrival-v0" else [action, action])  # noqa: E731
+        task = env.task
+    poses = task.fleet.poses.copy()
+    try:
+        fly()
+    except ValueError:
+        assert np.array_equal(task.fleet.poses, poses)  # a refused action moves nothing
+        return
+    assert _is_a_number(action), f"{front_end} flew {action!r}"
+    assert np.isfinite(task.fleet.poses).all()
+
+
+simple_polygons = st.integers(3, 9).flatmap(lambda m: st.lists(
+    st.tuples(st.floats(-3, 3, allow_nan=False), st.floats(-3, 3, allow_nan=False)), min_size=m, max_size=m))
+
+
+@given(poly=simple_polygons, points=st.lists(st.tuples(st.floats(-4, 4), st.floats(-4, 4)), min_size=1, max_size=20))
+def test_obstacles_are_refused_unless_simple_and_then_touched_exactly(poly, points):
+    from dubins_env.sim.collisions import ObstacleWorld, check_obstacles
+
+    from .test_collisions import _disc_touches_polygon
+
+    try:
+        (arr,) = check_obstacles([poly])
+    except ValueError as err:
+        assert "simple polygon" in str(err) or "positive area" in str(err)
+        return
+    world = ObstacleWorld(0.25, [arr])
+    for p in points:
+        near_a_tie = min(abs(np.hypot(*(np.array(p) - v)) - 0.25) for v in arr) < 1e-6
+        if not near_a_tie:
+            edges = np.roll(arr, -1, axis=0) - arr
+            lengths = np.maximum(np.einsum("ij,ij->i", edges, edges), 1e-300)  # a repeated vertex: a point
+            t = np.clip(np.einsum("ij,ij->i", np.array(p) - arr, edges) / lengths, 0, 1)
+            gap = np.hypot(*(np.array(p) - arr - t[:, None] * edges).T).min()
+            if abs(gap - 0.25) > 1e-6:
+                assert bool(world.touching(p)) == _disc_touches_polygon(p, 0.25, arr), (poly, p)
