@@ -156,7 +156,7 @@ class FormationVectorEnv(VectorEnv):
                 f"options['reset_mask'] must be a numpy bool array of shape ({self.num_envs},) with "
                 f"at least one True; got {mask!r}"
             )
-        if isinstance(seed, (int, np.integer)):
+        if checks.is_integer(seed):
             self.action_space.seed(int(seed))
         chosen = np.flatnonzero(mask)
         # the new generators take over only once every reset has succeeded

@@ -14,6 +14,8 @@ import numpy as np
 from planners.paper import SLOTS as PAPER_SLOTS
 from planners.pose import real_array
 
+from .. import checks
+
 NAMES = ("triangle", "line", "wedge", "circle", "grid")
 
 
@@ -51,8 +53,7 @@ def formation_slots(
     - ``"grid"``: rows of ``ceil(sqrt(N))`` abreast, ``spacing`` apart;
     - an array of shape ``(N, 2)`` (heading 0) or ``(N, 3)``: custom slots.
     """
-    if not isinstance(n_agents, (int, np.integer)) or n_agents < 1:
-        raise ValueError(f"n_agents must be a positive integer; got {n_agents!r}")
+    checks.count(n_agents, "n_agents", 1, allowed="a positive integer")
     if not (math.isfinite(spacing) and spacing > 0):
         raise ValueError(f"formation spacing must be positive and finite; got {spacing!r}")
     n = int(n_agents)
