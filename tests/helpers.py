@@ -33,3 +33,11 @@ def right_arc_goal(start, angle_, radius=1.0):
     cx, cy = x + radius * math.sin(th), y - radius * math.cos(th)
     th2 = th - angle_
     return (cx - radius * math.sin(th2), cy + radius * math.cos(th2), th2)
+
+
+def twins(make):
+    """Two envs from ``make()``, each reset with seed 3: one to be tried, one to compare with."""
+    a, b = make(), make()
+    a.reset(seed=3)
+    b.reset(seed=3)
+    return a, b

@@ -1,4 +1,4 @@
-"""The batched simulation core: exact arc integration and the neighbour features."""
+"""sim.fleet: the batched simulation core, exact arc integration, the frame features and the arrival record."""
 import math
 
 import numpy as np
@@ -69,3 +69,13 @@ def test_frame_features_match_a_plain_loop(n, k):
             others = sorted((math.dist(p[i, :2], p[j, :2]), j) for j in range(n) if j != i)[:k]
             want = seen(p[i], fleet.slots[e, i]) + [v for _, j in others for v in seen(p[i], p[j])]
             assert got[e, i] == pytest.approx(want, abs=1e-12)
+
+
+def test_arrival_times_are_recorded_when_vehicles_reach_their_slots():
+    env = formation_v0.parallel_env(n_agents=1, formation=np.array([[2.0, 0.0, 0.0]]), arrival_time=3.0)
+    env.reset(seed=0, options={"starts": np.array([[0.0, 0.0, 0.0]])})
+    while env.agents:
+        _, _, _, _, infos = env.step({a: np.zeros(1) for a in env.agents})
+    info = infos["vehicle_0"]
+    assert info["arrival_times"][0] == pytest.approx(1.9, abs=1e-9)  # first step end within 0.1 of x = 2
+    assert info["arrival_spread"] == 0.0 and info["success"] is False
