@@ -18,24 +18,33 @@ import pytest
 
 REASON = "the clients extra is not installed: pip install '.[clients]' (after torch, see the README)"
 torch = pytest.importorskip("torch", reason=REASON)
-pytest.importorskip("tianshou", reason=REASON)
 import gymnasium as gym  # noqa: E402
 
-from tianshou.algorithm import PPO, MARLRandomDiscreteMaskedOffPolicyAlgorithm  # noqa: E402
-from tianshou.algorithm.algorithm_base import Policy  # noqa: E402
-from tianshou.algorithm.modelfree.reinforce import ProbabilisticActorPolicy  # noqa: E402
-from tianshou.algorithm.multiagent.marl import (  # noqa: E402
-    MultiAgentOffPolicyAlgorithm,
-    MultiAgentPolicy,
-)
-from tianshou.algorithm.optim import AdamOptimizerFactory  # noqa: E402
-from tianshou.data import Batch, Collector, CollectStats, VectorReplayBuffer  # noqa: E402
-from tianshou.env import DummyVectorEnv, PettingZooEnv  # noqa: E402
-from tianshou.trainer import OnPolicyTrainerParams  # noqa: E402
-from tianshou.utils.net.common import Net  # noqa: E402
-from tianshou.utils.net.continuous import ContinuousActorProbabilistic, ContinuousCritic  # noqa: E402
-from tianshou.utils.torch_utils import policy_within_training_step  # noqa: E402
-from torch.distributions import Independent, Normal  # noqa: E402
+# Tianshou's few numba functions (buffer indices, returns) run as the Python they are written
+# in: compiling them took 15 of this file's 17 seconds, for buffers of a few hundred steps.
+# Only Tianshou's are affected (numba decides when a function is decorated), and the same
+# Tianshou code runs on the same arrays.
+numba = pytest.importorskip("numba", reason=REASON)
+_jit_was_disabled, numba.config.DISABLE_JIT = numba.config.DISABLE_JIT, True
+try:
+    pytest.importorskip("tianshou", reason=REASON)
+    from tianshou.algorithm import PPO, MARLRandomDiscreteMaskedOffPolicyAlgorithm  # noqa: E402
+    from tianshou.algorithm.algorithm_base import Policy  # noqa: E402
+    from tianshou.algorithm.modelfree.reinforce import ProbabilisticActorPolicy  # noqa: E402
+    from tianshou.algorithm.multiagent.marl import (  # noqa: E402
+        MultiAgentOffPolicyAlgorithm,
+        MultiAgentPolicy,
+    )
+    from tianshou.algorithm.optim import AdamOptimizerFactory  # noqa: E402
+    from tianshou.data import Batch, Collector, CollectStats, VectorReplayBuffer  # noqa: E402
+    from tianshou.env import DummyVectorEnv, PettingZooEnv  # noqa: E402
+    from tianshou.trainer import OnPolicyTrainerParams  # noqa: E402
+    from tianshou.utils.net.common import Net  # noqa: E402
+    from tianshou.utils.net.continuous import ContinuousActorProbabilistic, ContinuousCritic  # noqa: E402
+    from tianshou.utils.torch_utils import policy_within_training_step  # noqa: E402
+    from torch.distributions import Independent, Normal  # noqa: E402
+finally:
+    numba.config.DISABLE_JIT = _jit_was_disabled
 
 import dubins_env  # noqa: E402,F401  (registers the Gymnasium ids)
 from dubins_env import formation_v0  # noqa: E402
