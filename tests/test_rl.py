@@ -28,23 +28,31 @@ def _run(script, *args, tmp):
 
 
 def test_ppo_on_arrival_end_to_end(tmp_path):
-    result = _run("train_sb3_arrival.py", "--timesteps", "1024", "--episodes", "2", tmp=tmp_path)
+    # one rollout of 64 steps of 0.5: a few whole episodes (each a row of the learning curve)
+    result = _run("train_sb3_arrival.py", "--timesteps", "64", "--dt", "0.5", "--episodes", "2", tmp=tmp_path)
     assert KEYS <= set(result) and result["episodes"] == 2 and result["n_agents"] == 1
     assert (tmp_path / "model.zip").exists() and (tmp_path / "learning_curve.png").exists()
     assert (tmp_path / "vecnormalize.pkl").exists()
-    assert (tmp_path / "learning_curve.csv").read_text().startswith("timesteps,episode_return")
+    curve = (tmp_path / "learning_curve.csv").read_text().splitlines()
+    assert curve[0] == "timesteps,episode_return" and len(curve) > 1
 
 
 @pytest.mark.parametrize("backend", ["supersuit", "vector"])
 def test_parameter_shared_ppo_on_formation_end_to_end(tmp_path, backend):
-    result = _run("train_sb3_formation.py", "--backend", backend, "--timesteps", "2000", "--num-envs", "2",
-                  "--episodes", "1", tmp=tmp_path)
+    # one rollout of 33 steps of 0.5 for each of the 12 vehicles: whole episodes, ended and reset
+    result = _run("train_sb3_formation.py", "--backend", backend, "--timesteps", "400", "--num-envs", "2",
+                  "--dt", "0.5", "--episodes", "1", tmp=tmp_path)
     assert KEYS <= set(result) and result["policy"] == f"ppo-{backend}"
     assert (tmp_path / f"model_{backend}.zip").exists() and (tmp_path / f"vecnormalize_{backend}.pkl").exists()
+    assert len((tmp_path / f"learning_curve_{backend}.csv").read_text().splitlines()) > 1
 
 
 def test_rl_benchmark_protocol_end_to_end(tmp_path):
-    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "rl_benchmark.py"), "--timesteps", "2000",
+    # the protocol on a smoke-test budget: its training on 2 envs at a time instead of 16 (one
+    # rollout of 256 steps still) and its learning-curve points on 1 episode instead of 10
+    small = ("import sys; sys.path.insert(0, 'benchmarks'); import rl_benchmark as b; "
+             "assert (b.NUM_ENVS, b.CURVE_EPISODES) == (16, 10); b.NUM_ENVS, b.CURVE_EPISODES = 2, 1; b.main()")
+    proc = subprocess.run([sys.executable, "-c", small, "--timesteps", "2000",
                            "--seeds", "0", "--variants", "shaped+feat", "--episodes", "1", "--out-dir", str(tmp_path)],
                           capture_output=True, text=True, cwd=ROOT, timeout=900)
     assert proc.returncode == 0, proc.stderr[-2000:]
