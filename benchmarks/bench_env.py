@@ -228,7 +228,7 @@ def state_bytes_per_vehicle(num_envs: int = 1024) -> float:
     env = FormationVectorEnv(num_envs=num_envs, n_agents=6)
     f = env.task.fleet
     arrays = [f.poses, f.slots, f.speeds, f.radii, f.first_arrival, env.task._potential, env.task._feasible]
-    per_env = [f.time, f.arrival_time, env.task.collisions, env.task.cycles, env.task.min_common_time]
+    per_env = [f.time, f.arrival_time, env.task.collisions.counts, env.task.cycles, env.task.min_common_time]
     total = sum(a.nbytes for a in arrays) + sum(a.nbytes for a in per_env)
     return total / (num_envs * 6)
 
