@@ -18,14 +18,15 @@ def test_oracle_meets_the_formation_on_the_paper_cases(case):
 
 
 def test_oracle_error_shrinks_with_dt():
-    coarse = np.mean([evaluate("oracle", episodes=1, scenario=f"paper-{c}", dt=0.2)["formation_error"] for c in "ABC"])
-    fine = np.mean([evaluate("oracle", episodes=1, scenario=f"paper-{c}", dt=0.025)["formation_error"] for c in "ABC"])
+    # dt 8 times finer (0.8 -> 0.1: a fine run costs its steps, 400 of 0.025 were 3 of the 4.6 s)
+    coarse = np.mean([evaluate("oracle", episodes=1, scenario=f"paper-{c}", dt=0.8)["formation_error"] for c in "ABC"])
+    fine = np.mean([evaluate("oracle", episodes=1, scenario=f"paper-{c}", dt=0.1)["formation_error"] for c in "ABC"])
     assert fine < coarse / 4
 
 
 def test_oracle_on_random_formations_with_heterogeneous_vehicles():
     env = formation_v0.parallel_env(n_agents=4, formation="line", speed=[1.0, 1.5, 0.8, 1.2], radius=[1.0, 0.7, 1.3, 1.0],
-                                    start_region=(-8, 8, -8, 8))
+                                    start_region=(-8, 8, -8, 8), dt=0.1)
     for seed in range(3):
         info = run_episode(env, OraclePolicy(), seed=seed)
         assert info["formation_error"] <= 1e-3, seed
