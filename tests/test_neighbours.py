@@ -67,5 +67,6 @@ def test_the_neighbour_grid_is_exact_on_clustered_fleets_with_strays():
         z = centres[rng.integers(0, m, n)] + rng.normal(0, rng.uniform(0.2, 3), n) + 1j * rng.normal(0, rng.uniform(0.2, 3), n)
         stray = rng.random(n) < 0.05
         z[stray] = rng.uniform(-60, 60, stray.sum()) + 1j * rng.uniform(-60, 60, stray.sum())
+        every = _nearest_by_sorting(z[None], 4)  # sorted once: its first k columns are the k nearest
         for k in (1, 2, 3, 4):
-            assert np.array_equal(nearest(z[None], k), _nearest_by_sorting(z[None], k)), (trial, k)
+            assert np.array_equal(nearest(z[None], k), every[:, :, :k]), (trial, k)
