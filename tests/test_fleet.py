@@ -39,11 +39,11 @@ def test_long_flights_do_not_drift_and_headings_stay_wrapped():
     fleet = Fleet(1, 1, 0.05, 0.1, 0.1)
     fleet.poses[0, 0] = (3.0, -2.0, 0.5)
     u, d = np.ones((1, 1)), np.full(1, 0.05)
-    for _ in range(100000):
+    for _ in range(20000):  # 1,000 rad, about 160 turns; within 1e-14 a step (the rounding is about 1.5e-16)
         fleet.integrate(u, d)
-    th = 0.5 + 0.05 * 100000
+    th = 0.5 + 0.05 * 20000
     cx, cy = 3.0 - math.sin(0.5), -2.0 + math.cos(0.5)
-    assert fleet.poses[0, 0, :2] == pytest.approx((cx + math.sin(th), cy - math.cos(th)), abs=1e-9)
+    assert fleet.poses[0, 0, :2] == pytest.approx((cx + math.sin(th), cy - math.cos(th)), abs=2e-10)
     assert -math.pi <= fleet.poses[0, 0, 2] < math.pi
 
 
