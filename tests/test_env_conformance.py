@@ -81,9 +81,10 @@ def test_raw_env_is_the_unwrapped_aec_env_and_help_shows_the_tables():
     import pydoc
 
     from pettingzoo import AECEnv
+    from pettingzoo.utils.wrappers import BaseWrapper
 
     raw = formation_v0.raw_env(n_agents=3, formation="line")
-    assert isinstance(raw, AECEnv) and not hasattr(raw, "_has_reset")  # not order-enforcing
+    assert isinstance(raw, AECEnv) and not isinstance(raw, BaseWrapper)  # not order-enforcing (nor any wrapper)
     wrapped = formation_v0.env(n_agents=3, formation="line")
     assert type(wrapped.env) is formation_v0.raw_env
     text = pydoc.render_doc(formation_v0.raw_env, renderer=pydoc.plaintext)
