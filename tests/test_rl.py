@@ -13,8 +13,8 @@ import pytest
 pytest.importorskip("stable_baselines3", reason="the rl extra is not installed: pip install '.[rl]'")
 pytest.importorskip("supersuit", reason="the rl extra is not installed: pip install '.[rl]'")
 
-from dubins_env.integrations.sb3 import vehicle_vec_env  # noqa: E402
 from dubins_env.envs.formation_vector import FormationVectorEnv  # noqa: E402
+from dubins_env.integrations.sb3 import vehicle_vec_env  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 KEYS = {"policy", "scenario", "episodes", "formation_error", "success_rate", "arrival_spread", "collisions"}
@@ -117,7 +117,8 @@ def test_supersuit_frame_skip_over_whole_episodes(frames):
         env.reset(seed=seed)
         steps, infos = 0, {}
         while env.agents:
-            _, rewards, terms, truncs, infos = env.step({a: rng.uniform(-1, 1, 1).astype(np.float32) for a in env.agents})
+            actions = {a: rng.uniform(-1, 1, 1).astype(np.float32) for a in env.agents}
+            _, rewards, terms, truncs, infos = env.step(actions)
             steps += 1
         assert all(terms.values()) and infos["vehicle_0"]["episode_end"] and infos["vehicle_0"]["time_to_go"] == 0.0
         assert steps < 8.73 / 0.2  # several frames a step
