@@ -1,4 +1,4 @@
-"""The batched simulation core: exact arc integration and the neighbour features."""
+"""sim.fleet: the batched simulation core, exact arc integration, the frame features and the arrival record."""
 import math
 
 import numpy as np
@@ -39,11 +39,11 @@ def test_long_flights_do_not_drift_and_headings_stay_wrapped():
     fleet = Fleet(1, 1, 0.05, 0.1, 0.1)
     fleet.poses[0, 0] = (3.0, -2.0, 0.5)
     u, d = np.ones((1, 1)), np.full(1, 0.05)
-    for _ in range(100000):
+    for _ in range(20000):  # 1,000 rad, about 160 turns; within 1e-14 a step (the rounding is about 1.5e-16)
         fleet.integrate(u, d)
-    th = 0.5 + 0.05 * 100000
+    th = 0.5 + 0.05 * 20000
     cx, cy = 3.0 - math.sin(0.5), -2.0 + math.cos(0.5)
-    assert fleet.poses[0, 0, :2] == pytest.approx((cx + math.sin(th), cy - math.cos(th)), abs=1e-9)
+    assert fleet.poses[0, 0, :2] == pytest.approx((cx + math.sin(th), cy - math.cos(th)), abs=2e-10)
     assert -math.pi <= fleet.poses[0, 0, 2] < math.pi
 
 
@@ -69,3 +69,13 @@ def test_frame_features_match_a_plain_loop(n, k):
             others = sorted((math.dist(p[i, :2], p[j, :2]), j) for j in range(n) if j != i)[:k]
             want = seen(p[i], fleet.slots[e, i]) + [v for _, j in others for v in seen(p[i], p[j])]
             assert got[e, i] == pytest.approx(want, abs=1e-12)
+
+
+def test_arrival_times_are_recorded_when_vehicles_reach_their_slots():
+    env = formation_v0.parallel_env(n_agents=1, formation=np.array([[2.0, 0.0, 0.0]]), arrival_time=3.0)
+    env.reset(seed=0, options={"starts": np.array([[0.0, 0.0, 0.0]])})
+    while env.agents:
+        _, _, _, _, infos = env.step({a: np.zeros(1) for a in env.agents})
+    info = infos["vehicle_0"]
+    assert info["arrival_times"][0] == pytest.approx(1.9, abs=1e-9)  # first step end within 0.1 of x = 2
+    assert info["arrival_spread"] == 0.0 and info["success"] is False
