@@ -360,3 +360,17 @@ def test_a_vehicle_in_the_notch_of_an_l_shaped_wall_touches_nothing():
 def test_self_intersecting_and_flat_obstacles_are_refused(poly, message):
     with pytest.raises(ValueError, match=message):
         formation_v0.parallel_env(obstacles=[poly])
+
+
+def test_ear_triangles_tile_a_concave_polygon_exactly():
+    from dubins_env.sim.collisions import ear_triangles, signed_area
+
+    for name, poly in CONCAVE.items():
+        ccw = np.array(poly) if signed_area(np.array(poly)) > 0 else np.array(poly)[::-1]
+        tris = ear_triangles(ccw)
+        assert len(tris) == len(ccw) - 2, name
+        assert sum(signed_area(ccw[list(t)]) for t in tris) == pytest.approx(signed_area(ccw), rel=1e-12)
+        assert all(signed_area(ccw[list(t)]) > 0 for t in tris)
+    # a vertex in line with its neighbours is dropped, not made a flat triangle
+    with_collinear = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 2.0], [1.0, 1.0], [0.0, 2.0]])
+    assert all(signed_area(with_collinear[list(t)]) > 0 for t in ear_triangles(with_collinear))

@@ -18,7 +18,6 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import pymunk
-from pymunk.autogeometry import convex_decomposition
 
 from planners.pose import real_array
 
@@ -88,14 +87,52 @@ def self_crossing(poly: np.ndarray) -> Optional[Tuple[int, int]]:
 
 def convex_parts(poly: np.ndarray) -> List[List[Tuple[float, float]]]:
     """The polygon ``poly`` (simple, M x 2) as convex polygons whose union it is exactly: the
-    polygon itself when it is convex, else pymunk's convex decomposition at tolerance 0."""
+    polygon itself when it is convex, else triangles (:func:`ear_triangles`)."""
     ccw = poly if signed_area(poly) > 0 else poly[::-1]
     edges = np.roll(ccw, -1, axis=0) - ccw
     turns = edges[:, 0] * np.roll(edges[:, 1], -1) - edges[:, 1] * np.roll(edges[:, 0], -1)
     if np.all(turns >= 0.0):
         return [[tuple(v) for v in poly.tolist()]]
-    closed = [tuple(v) for v in ccw.tolist()] + [tuple(ccw[0].tolist())]
-    return [[(float(p[0]), float(p[1])) for p in part[:-1]] for part in convex_decomposition(closed, 0.0)]
+    return [[tuple(ccw[k].tolist()) for k in tri] for tri in ear_triangles(ccw)]
+
+
+def _cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> Any:
+    return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - (a[..., 1] - o[..., 1]) * (b[..., 0] - o[..., 0])
+
+
+def ear_triangles(ccw: np.ndarray) -> List[Tuple[int, int, int]]:
+    """Triangles (vertex indices) that tile the simple counter-clockwise polygon ``ccw``
+    (M, 2) exactly, by ear clipping: a vertex whose triangle with its neighbours turns left
+    and holds no other vertex (on its edges included) is cut off, until three are left; a
+    vertex in line with its neighbours is dropped (the outline is the same without it).
+    O(M^2) numpy passes; a simple polygon always has an ear (two, by the two-ears theorem)."""
+    left = list(range(len(ccw)))
+    out: List[Tuple[int, int, int]] = []
+    while len(left) > 3:
+        m = len(left)
+        for k in range(m):
+            a, b, c = left[k - 1], left[k], left[(k + 1) % m]
+            turn = _cross(ccw[a], ccw[b], ccw[c])
+            if turn == 0.0:  # b lies on the segment a c: drop it
+                del left[k]
+                break
+            if turn < 0.0:  # a reflex corner is no ear
+                continue
+            others = ccw[[v for v in left if v not in (a, b, c)]]
+            inside = (
+                (_cross(ccw[a], ccw[b], others) >= 0.0)
+                & (_cross(ccw[b], ccw[c], others) >= 0.0)
+                & (_cross(ccw[c], ccw[a], others) >= 0.0)
+            )
+            if not inside.any():
+                out.append((a, b, c))
+                del left[k]
+                break
+        else:  # pragma: no cover - cannot happen for a simple polygon (check_obstacles refuses the rest)
+            raise ValueError("an obstacle could not be split into triangles: it is not a simple polygon")
+    if _cross(ccw[left[0]], ccw[left[1]], ccw[left[2]]) > 0.0:
+        out.append((left[0], left[1], left[2]))
+    return out
 
 
 def disc_contacts(positions: np.ndarray, pairs: np.ndarray, radius: float) -> np.ndarray:
