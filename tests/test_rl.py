@@ -4,7 +4,7 @@ Skipped, with the reason, when the extra is not installed.
 """
 import json
 import pathlib
-import subprocess
+import runpy
 import sys
 
 import numpy as np
@@ -20,14 +20,39 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 KEYS = {"policy", "scenario", "episodes", "formation_error", "success_rate", "arrival_spread", "collisions"}
 
 
-def _run(script, *args, tmp):
-    proc = subprocess.run([sys.executable, str(ROOT / "examples" / script), *args, "--out-dir", str(tmp)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+@pytest.fixture
+def in_process(monkeypatch, capsys):
+    """Runs a script's command line in this process (as ``python script args`` from the repository's
+    root would), sparing each test a Python and torch start-up; the scripts set torch's threads to 1,
+    put back afterwards."""
+    import torch
+
+    threads = torch.get_num_threads()
+    monkeypatch.chdir(ROOT)
+
+    def run(argv, main=None):
+        monkeypatch.setattr(sys, "argv", [str(a) for a in argv])
+        capsys.readouterr()
+        if main is None:
+            runpy.run_path(str(argv[0]), run_name="__main__")
+        else:
+            main()
+        return capsys.readouterr().out
+
+    yield run
+    torch.set_num_threads(threads)
 
 
-def test_ppo_on_arrival_end_to_end(tmp_path):
+@pytest.fixture
+def _run(in_process):
+    def run(script, *args, tmp):
+        out = in_process([ROOT / "examples" / script, *args, "--out-dir", tmp])
+        return json.loads(out.strip().splitlines()[-1])
+
+    return run
+
+
+def test_ppo_on_arrival_end_to_end(tmp_path, _run):
     # one rollout of 64 steps of 0.5: a few whole episodes (each a row of the learning curve)
     result = _run("train_sb3_arrival.py", "--timesteps", "64", "--dt", "0.5", "--episodes", "2", tmp=tmp_path)
     assert KEYS <= set(result) and result["episodes"] == 2 and result["n_agents"] == 1
@@ -38,7 +63,7 @@ def test_ppo_on_arrival_end_to_end(tmp_path):
 
 
 @pytest.mark.parametrize("backend", ["supersuit", "vector"])
-def test_parameter_shared_ppo_on_formation_end_to_end(tmp_path, backend):
+def test_parameter_shared_ppo_on_formation_end_to_end(tmp_path, backend, _run):
     # one rollout of 33 steps of 0.5 for each of the 12 vehicles: whole episodes, ended and reset
     result = _run("train_sb3_formation.py", "--backend", backend, "--timesteps", "400", "--num-envs", "2",
                   "--dt", "0.5", "--episodes", "1", tmp=tmp_path)
@@ -47,15 +72,18 @@ def test_parameter_shared_ppo_on_formation_end_to_end(tmp_path, backend):
     assert len((tmp_path / f"learning_curve_{backend}.csv").read_text().splitlines()) > 1
 
 
-def test_rl_benchmark_protocol_end_to_end(tmp_path):
+def test_rl_benchmark_protocol_end_to_end(tmp_path, in_process, monkeypatch):
     # the protocol on a smoke-test budget: its training on 2 envs at a time instead of 16 (one
     # rollout of 256 steps still) and its learning-curve points on 1 episode instead of 10
-    small = ("import sys; sys.path.insert(0, 'benchmarks'); import rl_benchmark as b; "
-             "assert (b.NUM_ENVS, b.CURVE_EPISODES) == (16, 10); b.NUM_ENVS, b.CURVE_EPISODES = 2, 1; b.main()")
-    proc = subprocess.run([sys.executable, "-c", small, "--timesteps", "2000",
-                           "--seeds", "0", "--variants", "shaped+feat", "--episodes", "1", "--out-dir", str(tmp_path)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=900)
-    assert proc.returncode == 0, proc.stderr[-2000:]
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    monkeypatch.delitem(sys.modules, "rl_benchmark", raising=False)
+    import rl_benchmark as b
+
+    assert (b.NUM_ENVS, b.CURVE_EPISODES) == (16, 10)
+    monkeypatch.setattr(b, "NUM_ENVS", 2)
+    monkeypatch.setattr(b, "CURVE_EPISODES", 1)
+    in_process(["rl_benchmark.py", "--timesteps", "2000", "--seeds", "0", "--variants", "shaped+feat",
+                "--episodes", "1", "--out-dir", tmp_path], main=b.main)
     results = json.loads((tmp_path / "results.json").read_text())
     rows = results["results"]
     assert list(rows) == ["random", "shortest", "oracle", "PPO shaped+feat (2k)"]
