@@ -1,22 +1,32 @@
 """The examples run as documented."""
 import pathlib
+import runpy
 import subprocess
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
-def test_plot_elongation_writes_a_png(tmp_path):
+def _run_in_process(monkeypatch, capsys, script, *args):
+    """``python script args`` from the repository's root, in this process (no fresh interpreter
+    to start and no numpy or matplotlib to import again); returns what it printed."""
+    monkeypatch.chdir(ROOT)
+    monkeypatch.setattr(sys, "argv", [str(script), *map(str, args)])
+    capsys.readouterr()
+    runpy.run_path(str(script), run_name="__main__")
+    return capsys.readouterr().out
+
+
+def test_plot_elongation_writes_a_png(tmp_path, monkeypatch, capsys):
     out = tmp_path / "fig.png"
-    subprocess.run([sys.executable, str(ROOT / "examples" / "plot_elongation.py"), "--out", str(out)],
-                   check=True, cwd=ROOT)
+    _run_in_process(monkeypatch, capsys, ROOT / "examples" / "plot_elongation.py", "--out", out)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 20000
 
 
-def test_bench_planners_runs_on_a_small_budget():
-    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_planners.py"), "--queries", "200", "--batch", "2000"],
-                          check=True, cwd=ROOT, capture_output=True, text=True)
-    assert "planners.shortest_path" in proc.stdout and "queries/s" in proc.stdout
+def test_bench_planners_runs_on_a_small_budget(monkeypatch, capsys):
+    out = _run_in_process(monkeypatch, capsys, ROOT / "benchmarks" / "bench_planners.py", "--queries", "200",
+                          "--batch", "2000")
+    assert "planners.shortest_path" in out and "queries/s" in out
 
 
 def test_bench_env_runs_on_a_small_budget():
