@@ -151,7 +151,9 @@ def schedule_arrival(
 
     ``starts`` and ``goals`` are sequences of poses ``(x, y, theta)``; ``speeds`` and
     ``radii`` a number or one per vehicle. With ``window=(t_lo, t_hi)`` the arrival time is
-    the earliest common time inside the window; when there is none,
+    the earliest common time inside the window (one that misses the common times by no more
+    than the sets' membership tolerance, ``MEMBER_TOL`` relative to ``max(v_i T, r_i)``, the
+    rule :func:`schedule_at` applies, gets its end nearest them); when there is none,
     :class:`InfeasibleLengthError` names the nearest common times outside the window and the
     vehicles that cannot arrive inside it at all.
 
@@ -174,7 +176,7 @@ def schedule_arrival(
     """
     separation = check_separation(separation)
     fleet = _ScheduleSearch(starts, goals, speeds, radii, separation)
-    t = fleet.t_min if window is None else _in_window(window, fleet.common, fleet.times)
+    t = fleet.t_min if window is None else _in_window(window, fleet.common, fleet.times, fleet.accepts)
     if separation == 0.0:
         return fleet.elongated(t)
     crowded = crowded_pairs(fleet.goals, separation)
@@ -288,6 +290,12 @@ class _ScheduleSearch:
         self.parting = _parting(self.starts, separation)
         self.best: Optional[Schedule] = None
 
+    def accepts(self, t: float) -> bool:
+        """Whether every vehicle can arrive at ``t``: ``v_i t in F_i`` with the membership
+        tolerance of the sets (``MEMBER_TOL``), the test :func:`schedule_at` applies (through
+        :func:`~planners.elongate`)."""
+        return all(vi * t in fs for fs, vi in zip(self.sets, self.v))
+
     def plan(self, t: float, paths, minima=None) -> Schedule:
         return Schedule(
             float(t),
@@ -382,7 +390,11 @@ def _fleet_minima(paths, v, t: float, separation: float):
     return pairs, distance, when
 
 
-def _in_window(window, common: Intervals, times) -> float:
+def _in_window(window, common: Intervals, times, accepts: Callable[[float], bool]) -> float:
+    """The earliest common time in ``window``; a window that misses ``common`` by no more
+    than the sets' membership tolerance (``accepts``, the rule of :func:`schedule_at`) gets
+    its end nearest the common times (its start, else its end), so that one rule decides
+    for windows and sets. Else :class:`InfeasibleLengthError`."""
     try:
         t_lo, t_hi = (real(w, "window") for w in window)
     except (TypeError, ValueError):
@@ -392,6 +404,9 @@ def _in_window(window, common: Intervals, times) -> float:
     for lo, hi in common:
         if hi >= t_lo and lo <= t_hi:
             return max(lo, t_lo)
+    for t in (t_lo, t_hi):  # a window just past an interval's end, or just before its start
+        if math.isfinite(t) and t > 0.0 and accepts(t):
+            return t
     below = max((min(hi, t_lo) for lo, hi in common if lo <= t_lo), default=None)
     above = min((lo for lo, _ in common if lo >= t_hi), default=None)
     blockers = [i for i, ti in enumerate(times) if not intersect(ti, ((t_lo, t_hi),))]

@@ -156,3 +156,25 @@ def test_paths_and_samples_refuse_clearly_or_answer(start, radius, segments, ste
     except ValueError:
         return
     assert poses.shape[1] == 3 and np.isfinite(poses).all()
+
+
+@given(seed=st.integers(0, 2**32 - 1), ulps=st.integers(-20_000, 20_000), n=st.integers(1, 4))
+def test_a_window_and_schedule_at_accept_the_same_times(seed, ulps, n):
+    # one tolerance rule for windows and sets: (T, T) near the earliest common time is a
+    # window schedule_arrival takes exactly when schedule_at takes T (1e-12 is ~4500 ulps)
+    from planners import schedule_arrival, schedule_at
+    rng = np.random.default_rng(seed)
+    starts = np.column_stack([rng.uniform(-3, 3, (n, 2)), rng.uniform(-4, 4, n)])
+    goals = np.column_stack([rng.uniform(-3, 3, (n, 2)), rng.uniform(-4, 4, n)])
+    speeds = rng.uniform(0.5, 2.0, n)
+    t_m = schedule_arrival(starts, goals, speeds).arrival_time
+    t = t_m + ulps * math.ulp(t_m)
+    try:
+        at = schedule_at(starts, goals, t, speeds).arrival_time
+    except InfeasibleLengthError:
+        at = None
+    try:
+        windowed = schedule_arrival(starts, goals, speeds, window=(t, t)).arrival_time
+    except InfeasibleLengthError:
+        windowed = None
+    assert at == windowed and at in (None, t)

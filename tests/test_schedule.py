@@ -86,6 +86,34 @@ def test_window_gives_the_earliest_common_time_inside_it():
         schedule_arrival(start, goal, window=(5.0, 1.0))
 
 
+def test_a_window_and_schedule_at_accept_the_same_times():
+    # one tolerance rule (MEMBER_TOL, relative to max(v T, r)) for windows and sets: a window
+    # (T, T) one ulp below the earliest common time t_m is accepted as schedule_at(T) is,
+    # with the same plan, and a T beyond the tolerance is refused by both
+    start, goal = CASES["A"], goals()
+    t_m = schedule_arrival(start, goal).arrival_time
+    below = math.nextafter(t_m, 0.0)
+    plan, at = schedule_arrival(start, goal, window=(below, below)), schedule_at(start, goal, below)
+    assert plan.arrival_time == at.arrival_time == below and plan.lengths == at.lengths and plan.paths == at.paths
+    far = t_m * (1.0 - 1e-9)
+    with pytest.raises(InfeasibleLengthError):
+        schedule_arrival(start, goal, window=(far, far))
+    with pytest.raises(InfeasibleLengthError):
+        schedule_at(start, goal, far)
+    # the other way: a window that starts one ulp above the end of a first interval [lm, l1]
+    # (UAV 2 of case B: the gap (2.7219, 8.7279)) takes that time, as schedule_at does
+    s, g = [CASES["B"][1]], [goals()[1]]
+    l1 = feasible_lengths(s[0], g[0]).l1
+    above = math.nextafter(l1, math.inf)
+    plan, at = schedule_arrival(s, g, window=(above, 5.0)), schedule_at(s, g, above)
+    assert plan.arrival_time == at.arrival_time == above and plan.paths == at.paths
+    assert plan.paths[0].length == pytest.approx(l1, rel=1e-12)
+    with pytest.raises(InfeasibleLengthError):
+        schedule_arrival(s, g, window=(l1 * (1.0 + 1e-9), 5.0))
+    with pytest.raises(InfeasibleLengthError):
+        schedule_at(s, g, l1 * (1.0 + 1e-9))
+
+
 def test_bad_fleets_are_rejected():
     with pytest.raises(ValueError, match="same number"):
         schedule_arrival([(0, 0, 0)], [(1, 1, 1), (2, 2, 2)])
