@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping, NamedTuple, Sequence, Union, overload
+from typing import Any, Iterable, Mapping, NamedTuple, Sequence, Tuple, Union, overload
 
 import numpy as np
 
@@ -20,17 +20,61 @@ MAX_SAMPLES = 100_000_000  # poses one sample() call may return (24 bytes each)
 _RADIUS_SLACK = 1e-12  # relative: an arc radius may fall this far below the turning radius
 
 
-class Segment(NamedTuple):
-    """One piece of a path.
-
-    ``kind`` is ``"L"`` (counter-clockwise arc), ``"R"`` (clockwise arc) or ``"S"``
-    (straight). ``length`` is the arc length in distance units (>= 0). ``radius`` is the
-    arc's radius (>= the path's turning radius), ``math.inf`` for ``"S"``.
-    """
-
+class _SegmentFields(NamedTuple):
     kind: str
     length: float
     radius: float
+
+
+class Segment(_SegmentFields):
+    """One piece of a path.
+
+    ``kind`` is ``"L"`` (counter-clockwise arc), ``"R"`` (clockwise arc) or ``"S"``
+    (straight). ``length`` is the arc length in distance units (a finite number >= 0).
+    ``radius`` is the arc's radius (a positive finite number; a path needs it >= its
+    turning radius), ``math.inf`` for ``"S"``. Anything else (a string, a bool, an int
+    beyond the float range, a missing radius) raises ``ValueError`` naming the field; a
+    number is kept as given if it is a float, else made one.
+    """
+
+    __slots__ = ()
+
+    def __new__(cls, kind: str, length: float, radius: float) -> "Segment":
+        # the common case, kept fast (this package builds many): floats, checked inline
+        if type(length) in _FLOATS and type(radius) in _FLOATS and type(kind) is str and 0.0 <= length < math.inf:
+            if (radius == math.inf) if kind == "S" else (kind in _ARCS and 0.0 < radius < math.inf):
+                return tuple.__new__(cls, (kind, length, radius))
+        return tuple.__new__(cls, _segment_fields(kind, length, radius, "segment"))
+
+
+_FLOATS = (float, np.float64)
+_ARCS = ("L", "R")
+
+
+def _segment_fields(kind: Any, length: Any, radius: Any, name: str) -> Tuple[str, float, float]:
+    """``(kind, length, radius)`` checked (see :class:`Segment`), the numbers as floats
+    (a float, numpy's included, is kept as it is). ``ValueError`` names ``name``'s field."""
+    if not (isinstance(kind, str) and kind in KINDS):
+        raise ValueError(f"{name} kind must be 'L', 'R' or 'S'; got {kind!r}")
+    if not is_real(length):
+        raise ValueError(f"{name} length must be a finite number >= 0 (not a string or bool); got {length!r}")
+    if not isinstance(length, float):
+        length = float(length)
+    if not (math.isfinite(length) and length >= 0.0):
+        raise ValueError(f"{name} length must be finite and >= 0; got {length!r}")
+    if radius is None:
+        what = "math.inf" if kind == "S" else "the arc's radius, a positive finite number"
+        raise ValueError(f"{name} radius is missing: a {kind!r} segment needs {what}")
+    if not is_real(radius):
+        raise ValueError(f"{name} radius must be a number (not a string or bool); got {radius!r}")
+    if not isinstance(radius, float):
+        radius = float(radius)
+    if kind == "S":
+        if radius != math.inf:
+            raise ValueError(f"{name} is straight, its radius must be math.inf; got {radius!r}")
+    elif not (math.isfinite(radius) and radius > 0.0):
+        raise ValueError(f"{name} radius must be a positive finite number; got {radius!r}")
+    return kind, length, radius
 
 
 def _check_segment(seg: Any, radius: float, index: int) -> Segment:
@@ -38,20 +82,13 @@ def _check_segment(seg: Any, radius: float, index: int) -> Segment:
         kind, length, seg_radius = seg
     except (TypeError, ValueError):
         raise ValueError(f"segment {index} must be (kind, length, radius); got {seg!r}") from None
-    if kind not in KINDS:
-        raise ValueError(f"segment {index} kind must be 'L', 'R' or 'S'; got {kind!r}")
-    length = float(length)
-    if not (math.isfinite(length) and length >= 0.0):
-        raise ValueError(f"segment {index} length must be finite and >= 0; got {length!r}")
-    seg_radius = float(seg_radius)
-    if kind == "S":
-        if seg_radius != math.inf:
-            raise ValueError(f"segment {index} is straight, its radius must be math.inf; got {seg_radius!r}")
-    elif not (math.isfinite(seg_radius) and seg_radius >= radius * (1.0 - _RADIUS_SLACK)):
+    kind, length, seg_radius = _segment_fields(kind, length, seg_radius, f"segment {index}")
+    length, seg_radius = float(length), float(seg_radius)
+    if kind != "S" and not seg_radius >= radius * (1.0 - _RADIUS_SLACK):
         raise ValueError(
             f"segment {index} radius must be finite and >= the turning radius {radius!r}; got {seg_radius!r}"
         )
-    return Segment(kind, length, seg_radius)
+    return tuple.__new__(Segment, (kind, length, seg_radius))
 
 
 @dataclass(frozen=True)
@@ -71,7 +108,16 @@ class Path:
     def __post_init__(self) -> None:
         start = as_pose(self.start, "start")
         radius = check_radius(self.radius)
-        segments = tuple(_check_segment(s, radius, i) for i, s in enumerate(self.segments))
+        try:
+            items = list(self.segments)
+        except TypeError:
+            raise ValueError(f"segments must be a sequence of (kind, length, radius); got {self.segments!r}") from None
+        segments = tuple(_check_segment(s, radius, i) for i, s in enumerate(items))
+        if not math.isfinite(sum(seg.length for seg in segments)):
+            raise ValueError(
+                f"the segments' total length must be finite; got {len(segments)} segments whose lengths add up "
+                f"beyond the float range (the longest {max(seg.length for seg in segments):.6g})"
+            )
         set_ = object.__setattr__
         set_(self, "start", start)
         set_(self, "radius", radius)
@@ -224,9 +270,24 @@ class Path:
     def from_dict(cls, data: Mapping[str, Any]) -> "Path":
         """Inverse of :meth:`to_dict`."""
         try:
-            segments: Iterable = [
-                (s["kind"], s["length"], math.inf if s.get("radius") is None else s["radius"]) for s in data["segments"]
-            ]
-            return cls(data["start"], data["radius"], tuple(segments))
-        except (KeyError, TypeError, IndexError) as exc:
+            segments: Iterable = [_segment_of_dict(s, i) for i, s in enumerate(data["segments"])]
+            start, radius = data["start"], data["radius"]
+        except (KeyError, TypeError, IndexError, AttributeError) as exc:
             raise ValueError(f"not a path dict (needs start, radius, segments): {exc!r}") from None
+        return cls(start, radius, tuple(segments))
+
+
+def _segment_of_dict(seg: Any, index: int) -> tuple:
+    """``(kind, length, radius)`` of one of :meth:`Path.to_dict`'s segments: a straight's
+    radius may be ``None`` or left out (``math.inf``), an arc's may not."""
+    if not isinstance(seg, Mapping):
+        raise ValueError(f"segment {index} must be a dict with kind, length and radius; got {seg!r}")
+    for key in ("kind", "length"):
+        if key not in seg:
+            raise ValueError(f"segment {index} {key} is missing: {seg!r}")
+    radius = seg.get("radius")
+    if radius is None:
+        if seg["kind"] != "S":
+            raise ValueError(f"segment {index} radius is missing: a {seg['kind']!r} segment needs the arc's radius")
+        radius = math.inf
+    return seg["kind"], seg["length"], radius

@@ -178,3 +178,33 @@ def test_a_window_and_schedule_at_accept_the_same_times(seed, ulps, n):
     except InfeasibleLengthError:
         windowed = None
     assert at == windowed and at in (None, t)
+
+
+raw_segments = st.lists(st.tuples(st.sampled_from(["L", "R", "S"]),
+                                  st.one_of(scalars, st.integers(10**300, 10**400), st.floats(0, 1e308)),
+                                  st.one_of(scalars, st.just(math.inf), st.floats(0.5, 1e308))), max_size=4)
+
+
+@given(segments=raw_segments)
+def test_segments_paths_and_dicts_refuse_anything_but_numbers(segments):
+    # strings, bools, ints beyond the float range, a missing radius, an infinite total:
+    # a ValueError, or a path of float fields and a finite length (the same by every door)
+    from planners import Path, Segment
+    doors = {
+        "Segment": lambda: Path((0.0, 0.0, 0.0), 0.5, [Segment(*s) for s in segments]),
+        "Path": lambda: Path((0.0, 0.0, 0.0), 0.5, segments),
+        "from_dict": lambda: Path.from_dict({"start": [0.0, 0.0, 0.0], "radius": 0.5, "segments": [
+            {"kind": k, "length": length, "radius": r} for k, length, r in segments]}),
+    }
+    outcomes = {}
+    for door, build in doors.items():
+        try:
+            path = build()
+        except ValueError:
+            outcomes[door] = None
+            continue
+        assert all(type(x) is float for seg in path.segments for x in seg[1:]) and math.isfinite(path.length)
+        outcomes[door] = path
+    # None is a straight's radius in a dict (to_dict writes it), not in a Segment
+    if not any(r is None for _, _, r in segments):
+        assert len({None if p is None else p for p in outcomes.values()}) == 1

@@ -70,6 +70,50 @@ def test_bad_segments_are_rejected(segments, match):
         Path((0, 0, 0), 1.0, segments)
 
 
+NOT_NUMBERS = [
+    (("S", "1.5", math.inf), "length"),
+    (("L", True, 1.0), "length"),
+    (("S", 10**400, math.inf), "length"),
+    (("L", 1.0, "1.0"), "radius"),
+    (("S", 1.0, "inf"), "radius"),
+    (("L", 1.0, True), "radius"),
+    (("R", 1.0, 10**400), "radius"),
+    (("L", 1.0, None), "radius"),
+]
+
+
+@pytest.mark.parametrize("segment, field", NOT_NUMBERS)
+def test_segments_paths_and_dicts_refuse_what_is_not_a_number_naming_the_field(segment, field):
+    # strings, bools and ints beyond the float range were cast by float() (or raised
+    # OverflowError); an arc without a radius was reported as "got inf"
+    with pytest.raises(ValueError, match=f"segment {field}"):
+        Segment(*segment)
+    with pytest.raises(ValueError, match=f"segment 0 {field}"):
+        Path((0, 0, 0), 1.0, [segment])
+    kind, length, radius = segment
+    data = {"start": [0, 0, 0], "radius": 1.0, "segments": [{"kind": kind, "length": length, "radius": radius}]}
+    with pytest.raises(ValueError, match=f"segment 0 {field}") as info:
+        Path.from_dict(data)
+    assert "got inf" not in str(info.value)
+
+
+def test_an_arc_without_its_radius_and_an_overflowing_total_are_refused():
+    with pytest.raises(ValueError, match="segment 0 radius is missing") as info:
+        Path.from_dict({"start": [0, 0, 0], "radius": 1.0, "segments": [{"kind": "L", "length": 1.0}]})
+    assert "inf" not in str(info.value)
+    # a straight's radius may be left out (to_dict writes None)
+    assert Path.from_dict({"start": [0, 0, 0], "radius": 1.0, "segments": [{"kind": "S", "length": 1.0}]}).length == 1.0
+    huge = [("S", 1e308, math.inf), ("S", 1e308, math.inf)]
+    with pytest.raises(ValueError, match="total length"):
+        Path((0, 0, 0), 1.0, huge)
+    with pytest.raises(ValueError, match="total length"):
+        Path.from_dict(Path((0, 0, 0), 1.0, huge[:1]).to_dict() | {"segments": [{"kind": "S", "length": 1e308}] * 2})
+    for bad in ([["S", 1.0, None]], ["S"], [{"kind": "S"}]):
+        with pytest.raises(ValueError, match="segment"):
+            Path.from_dict({"start": [0, 0, 0], "radius": 1.0, "segments": bad})
+    assert Segment("L", 2, 1) == ("L", 2.0, 1.0) and type(Segment("L", 2, 1).length) is float
+
+
 def test_pose_at_outside_the_path_is_an_error():
     path = shortest_path((0, 0, 0), (4, 3, 1.0))
     with pytest.raises(ValueError, match="must lie in"):
