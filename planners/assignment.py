@@ -142,19 +142,25 @@ SWAP_ROUNDS = 3  # rounds of swaps a separated assignment tries
 
 
 def _separated(starts, slots, v, r, lower: float, separation: float, blind: Assignment) -> Assignment:
+    refused = []
+
     def judge(slot_of):
         goals = [slots[j] for j in slot_of]
         window = None if lower == 0.0 else (lower, math.inf)
         try:
             plan = schedule_apart(starts, goals, v, r, window=window, separation=separation)
-        except ValueError:  # a flight too long to plan apart (see planners.deconflict): never this one
+        except ValueError as err:  # a flight too long to plan apart (see planners.deconflict): never this one
+            refused.append(err)
             return (True, math.inf, 0.0), None
         apart = plan.min_separation >= separation
         return (not apart, plan.arrival_time, -plan.min_separation), plan
 
     best_of, (best_key, plan) = blind.slot_of, judge(blind.slot_of)
     if plan is None:
-        raise ValueError(f"the fleet's flights are too long to plan {separation:.6g} apart (see planners.deconflict)")
+        raise ValueError(
+            f"the fleet's flights are too long to plan separation={separation:.6g} apart (see planners.deconflict): "
+            f"{refused[-1]}"
+        ) from refused[-1]
     for _ in range(
         0 if crowded_pairs(slots, separation) else SWAP_ROUNDS
     ):  # slots closer than that: no assignment helps

@@ -57,6 +57,11 @@ def as_queries(starts: ArrayLike, goals: ArrayLike, radius: ArrayLike) -> Tuple[
         raise ValueError(f"radius must be a number or one per query ({s.shape[0]}); got shape {r.shape}")
     r = np.ascontiguousarray(np.broadcast_to(r, (s.shape[0],)))
     if not s.shape[0]:
+        given = real_array(radius, "radius", copy=False)  # a number given for no query is checked too
+        if given.size and not (given.min() >= RADIUS_RANGE[0] and given.max() <= RADIUS_RANGE[1]):
+            raise ValueError(
+                f"radius must lie in [{RADIUS_RANGE[0]:.0e}, {RADIUS_RANGE[1]:.0e}] (a number or one per query)"
+            )
         return s, g, r
     # flat reductions are the fast ones; NaN propagates through numpy's min and max (the
     # builtin max would drop a NaN that is not its first argument)

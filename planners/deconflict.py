@@ -58,7 +58,9 @@ class Compatibility:
         moves = [flights(o, [float(v)] * len(o)) for o, v in zip(options, speeds)]
         band = BAND * separation
         h = band / (2.0 * float(np.max(speeds)))
-        samples = horizon / h
+        # Python floats: a step that underflows to 0 (a separation of 5e-324) or a count beyond
+        # the float range is inf samples, refused below, not a numpy warning first
+        samples = float(horizon) / h if h > 0.0 else math.inf
         if not samples <= MAX_SAMPLES:
             raise ValueError(
                 f"a flight of T = {horizon:.6g} kept {separation:.6g} apart would be sampled {samples:.3g} "

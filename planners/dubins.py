@@ -7,7 +7,7 @@ from typing import Dict, List, Sequence, Tuple
 
 from .constants import SHORTEST_TIE as _TIE
 from .path import Path, Segment
-from .pose import Pose, as_pose, check_radius
+from .pose import Pose, as_pose, check_radius, check_reach
 from .words import CSC_LABELS, LABELS, relative, word_params
 
 Candidate = Tuple[str, Tuple[float, float, float]]
@@ -71,6 +71,7 @@ def shortest_path(start: Sequence[float], goal: Sequence[float], radius: float =
     s = as_pose(start, "start")
     g = as_pose(goal, "goal")
     r = check_radius(radius)
+    check_reach(s, g, r)
     label, tpq = best(candidates(*relative(s, g, r)))
     return build_path(s, r, label, tpq)  # coincident poses: every segment is 0, none is kept
 
@@ -80,6 +81,7 @@ def shortest_length(start: Sequence[float], goal: Sequence[float], radius: float
     s = as_pose(start, "start")
     g = as_pose(goal, "goal")
     r = check_radius(radius)
+    check_reach(s, g, r)
     X, Y, b = relative(s, g, r)
     return r * min(
         sum(tpq) for label, tpq in word_params(X, Y, b).items() if tpq is not None and can_be_shortest(label, tpq)
@@ -98,6 +100,7 @@ def dubins_paths(start: Sequence[float], goal: Sequence[float], radius: float = 
     s = as_pose(start, "start")
     g = as_pose(goal, "goal")
     r = check_radius(radius)
+    check_reach(s, g, r)
     params = word_params(*relative(s, g, r))
     out: Dict[str, Path] = {}
     for label in CSC_LABELS:

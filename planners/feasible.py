@@ -44,7 +44,7 @@ from typing import NamedTuple, Optional, Sequence, Tuple
 
 from .constants import LOOP_ARC, MEMBER_TOL, REGIONS, TWIN_TIE, TWO_PI  # noqa: F401  (REGIONS: the names of FeasibleLengths.region)
 from .dubins import best, candidates
-from .pose import Pose, as_pose, check_radius, is_real, real
+from .pose import Pose, as_pose, check_radius, check_reach, is_real, real
 from .words import CCC_LABELS, CSC_LABELS, SNAP, centre_distances, relative
 
 
@@ -141,6 +141,7 @@ def analyse(start: Sequence[float], goal: Sequence[float], radius: float = 1.0) 
     s = as_pose(start, "start")
     g = as_pose(goal, "goal")
     r = check_radius(radius)
+    check_reach(s, g, r)
     X, Y, b = relative(s, g, r)
     cands = candidates(X, Y, b)
     label, (t, d, q) = best(cands)

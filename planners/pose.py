@@ -13,6 +13,9 @@ if TYPE_CHECKING:  # numpy is imported where it is used: a pose needs none
 MAX_COORD = 1e100  # |x|, |y| of a pose: their squares stay far from overflow
 MAX_HEADING = 1e4  # |theta| in radians: beyond it float64 resolves the heading to worse than 2e-12
 RADIUS_RANGE = (1e-100, 1e100)  # turning radii the closed forms evaluate without under- or overflow
+# speeds (distance per time unit) of the fleet planners and min_separation: lengths (<= ~1e106)
+# over speeds, and speeds times distances, stay far inside the float range
+SPEED_RANGE = (1e-100, 1e100)
 
 
 class Pose(NamedTuple):
@@ -163,6 +166,29 @@ def per_vehicle(value: Any, n: int, name: str) -> np.ndarray:
     if not (np.all(np.isfinite(arr)) and np.all(arr > 0)):
         raise ValueError(f"{name} must be positive and finite; got {value!r}")
     return arr
+
+
+def check_speeds(speeds: np.ndarray, name: str = "speeds") -> np.ndarray:
+    """``speeds`` (an array of positive finite numbers, as :func:`per_vehicle` gives them)
+    if every one lies in ``SPEED_RANGE``, else ``ValueError`` naming ``name``."""
+    lo, hi = SPEED_RANGE
+    if speeds.size and not (speeds.min() >= lo and speeds.max() <= hi):
+        raise ValueError(f"{name} must lie in [{lo:.0e}, {hi:.0e}] (distance per time unit); got {speeds!r}")
+    return speeds
+
+
+def check_reach(start: Pose, goal: Pose, radius: float) -> None:
+    """``ValueError`` unless ``start`` and ``goal`` (checked poses) lie within ``MAX_COORD``
+    turning radii ``radius`` of the origin: the domain of :func:`planners.batch.as_queries`,
+    tested as it does (so that the scalar and the batched planners refuse the same queries)."""
+    top = max(abs(start.x), abs(start.y), abs(start.theta), abs(goal.x), abs(goal.y), abs(goal.theta))
+    if top > MAX_COORD * radius:  # the batch's first test (headings, below MAX_COORD, are in its maximum)
+        reach = max(abs(start.x), abs(start.y), abs(goal.x), abs(goal.y))
+        if reach / radius > MAX_COORD:
+            raise ValueError(
+                f"start and goal must lie within {MAX_COORD:.0e} turning radii of the origin; got "
+                f"{reach:.6g} from it at radius {radius:.6g} ({reach / radius:.3g} radii)"
+            )
 
 
 def pose_array(value: Any, n: int, name: str) -> np.ndarray:

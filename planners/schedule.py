@@ -22,7 +22,7 @@ from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, feasible_lengths
 from .intervals import Intervals, earliest_common, intersect, intersect_all, scale
 from .path import Path
-from .pose import MAX_COORD, Pose, as_pose, is_real, per_vehicle, real
+from .pose import MAX_COORD, Pose, as_pose, check_speeds, is_real, per_vehicle, real
 from .separation import Separation, flights, pair_minima
 
 SEPARATION_HORIZON = 2.0  # a separated plan is looked for up to T = 2 t_m (or the window's end)
@@ -40,7 +40,7 @@ def as_fleet(
     if not starts:
         raise ValueError("the fleet is empty: give at least one start and one goal")
     n = len(starts)
-    return starts, goals, per_vehicle(speeds, n, "speeds"), per_vehicle(radii, n, "radii")
+    return starts, goals, check_speeds(per_vehicle(speeds, n, "speeds")), per_vehicle(radii, n, "radii")
 
 
 def _rows(value, name: str):

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .path import Path
-from .pose import per_vehicle, real, real_array
+from .pose import check_speeds, per_vehicle, real, real_array
 
 MAX_TURN = 0.1  # radians an arc may turn within one cut
 _BISECTIONS = 64  # halvings of a cut: below the resolution of its times
@@ -131,7 +131,7 @@ def min_separation(
     if len(paths) < 2 or not all(isinstance(p, Path) for p in paths):
         raise ValueError(f"paths must be two or more planners.Path; got {len(paths)} item(s)")
     n = len(paths)
-    v = per_vehicle(speeds, n, "speeds")
+    v = check_speeds(per_vehicle(speeds, n, "speeds"))
     t_start = real_array(start_times, "start_times")
     t_start = np.full(n, float(t_start)) if t_start.ndim == 0 else t_start
     if t_start.shape != (n,) or not np.all(np.isfinite(t_start)) or np.any(t_start < 0):

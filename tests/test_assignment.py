@@ -1,5 +1,6 @@
 """planners.assign_slots: the bottleneck assignment of vehicles to slots."""
 import itertools
+import warnings
 
 import numpy as np
 import pytest
@@ -64,3 +65,14 @@ def test_slots_closer_than_the_separation_are_said_at_once():
     assert time.perf_counter() - began < 5.0  # no search over swaps (it took 12 s)
     assert got.min_separation < 1.5 and got.slot_of == assign_slots(starts, slots).slot_of
     assert assign_slots(starts, slots).min_separation is None
+
+
+@pytest.mark.parametrize("kw", [dict(separation=5e-324), dict(separation=1e-310), dict(speeds=5e-324),
+                                dict(speeds=1e308)])
+def test_tiny_separations_and_speeds_are_refused_without_a_warning(kw):
+    # separation=5e-324 warned (a division by its underflowed sampling step), speeds=5e-324
+    # overflowed the times and ended in an AssertionError
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="separation|speeds"):
+            assign_slots(CASES["A"], goals(), **kw)

@@ -1,5 +1,6 @@
 """planners.batch agrees with the scalar API to 1e-12, on random and degenerate inputs."""
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -347,3 +348,22 @@ def test_the_mod_shortcuts_agree_to_the_bit_with_the_general_rule():
     assert np.array_equal(batch.mod_2pi(wide), general(wide))
     assert np.array_equal(batch.snap_2pi((a < 0) * (2 * np.pi) + a), general(a))
     assert np.array_equal(batch.snap_2pi((a > 0) * (2 * np.pi) - a), general(-a))
+
+
+@pytest.mark.parametrize("radius", [-1.0, math.nan, 0.0, math.inf, 1e101, 1e-101, [1.0, -1.0]])
+@pytest.mark.parametrize("m", [0, 1])
+def test_a_bad_radius_is_refused_by_empty_batches_too(radius, m):
+    # an empty batch returned before the radius was checked
+    starts, goals = np.zeros((m, 3)), np.ones((m, 3))
+    calls = (batch.shortest_lengths, batch.feasible_lengths, batch.shortest_words,
+             lambda s, g, radius: batch_elongation.elongate(s, g, np.full(m, 10.0), radius))
+    for call in calls:
+        with pytest.raises(ValueError, match="radius"):
+            call(starts, goals, radius=radius)
+
+
+def test_empty_batches_with_a_good_radius_answer_empty():
+    empty = np.zeros((0, 3))
+    assert batch.shortest_lengths(empty, empty, radius=2.0).shape == (0,)
+    assert batch.feasible_lengths(empty, empty, radius=np.zeros(0)).lm.shape == (0,)
+    assert batch_elongation.elongate(empty, empty, np.zeros(0), 1.0) == []

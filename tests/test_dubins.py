@@ -5,7 +5,16 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from planners import dubins_paths, shortest_length, shortest_path, verify_path
+from planners import (
+    batch,
+    batch_elongation,
+    dubins_paths,
+    elongate,
+    feasible_lengths,
+    shortest_length,
+    shortest_path,
+    verify_path,
+)
 
 from .helpers import left_arc_goal, pose_pairs, poses, right_arc_goal
 
@@ -150,3 +159,21 @@ def test_shortest_is_no_longer_than_any_sampled_candidate_after_rotation(a, b):
     c, s = math.cos(rot), math.sin(rot)
     turned = [(c * p[0] - s * p[1], s * p[0] + c * p[1], p[2] + rot) for p in (a, b)]
     assert shortest_length(*turned) == pytest.approx(shortest_length(a, b), rel=1e-9, abs=1e-9)
+
+
+@pytest.mark.parametrize("start, goal, radius", [
+    ((1e100, 0.0, 0.0), (1e100, 1.0, 0.0), 1e-10),  # 1e110 radii from the origin
+    ((0.0, 0.0, 0.0), (-1e90, 3.0, 1.0), 1e-11),
+    ((2e6, 0.0, 0.0), (0.0, 0.0, 1.0), 1e-95),
+])
+def test_the_scalar_planners_have_the_batch_domain(start, goal, radius):
+    # the batch refuses poses beyond MAX_COORD turning radii of the origin; the scalar API answered
+    for call in (shortest_length, shortest_path, dubins_paths, feasible_lengths):
+        with pytest.raises(ValueError, match="turning radii"):
+            call(start, goal, radius)
+    with pytest.raises(ValueError, match="turning radii"):
+        elongate(start, goal, 1e-3, radius)
+    with pytest.raises(ValueError, match="turning radii"):
+        batch.shortest_lengths([start], [goal], radius)
+    with pytest.raises(ValueError, match="turning radii"):
+        batch_elongation.elongate([start], [goal], [1e-3], radius)

@@ -208,3 +208,53 @@ def test_segments_paths_and_dicts_refuse_anything_but_numbers(segments):
     # None is a straight's radius in a dict (to_dict writes it), not in a Segment
     if not any(r is None for _, _, r in segments):
         assert len({None if p is None else p for p in outcomes.values()}) == 1
+
+
+def _refuses(call) -> bool:
+    try:
+        call()
+    except ValueError:
+        return True
+    return False
+
+
+@given(radius=st.one_of(scalars, st.floats(1e-110, 1e110), st.floats().map(np.float64)))
+def test_empty_batches_refuse_the_radii_that_one_query_refuses(radius):
+    # one number for every query (a list is one per query: it cannot fit both batches)
+    from planners import batch, batch_elongation
+    one, empty = (np.zeros((1, 3)), np.ones((1, 3))), (np.zeros((0, 3)), np.zeros((0, 3)))
+    for call in (batch.shortest_lengths, batch.feasible_lengths):
+        assert _refuses(lambda: call(*empty, radius)) == _refuses(lambda: call(*one, radius))
+    assert _refuses(lambda: batch_elongation.elongate(*empty, np.zeros(0), radius)) == _refuses(
+        lambda: batch.feasible_lengths(*one, radius))
+
+
+exponents = st.integers(-120, 110)
+
+
+@given(xy=st.lists(st.tuples(st.floats(-1, 1), exponents), min_size=4, max_size=4), r_exp=exponents,
+       headings=st.tuples(st.floats(-3, 3), st.floats(-3, 3)))
+def test_the_scalar_and_the_batched_planners_refuse_the_same_poses(xy, r_exp, headings):
+    # one domain: poses within MAX_COORD of the origin and within MAX_COORD turning radii of it
+    from planners import batch, shortest_length
+    (x0, y0, x1, y1) = (m * 10.0**e for m, e in xy)
+    start, goal, radius = (x0, y0, headings[0]), (x1, y1, headings[1]), 10.0**r_exp
+    scalar = _refuses(lambda: shortest_length(start, goal, radius))
+    assert scalar == _refuses(lambda: feasible_lengths(start, goal, radius))
+    assert scalar == _refuses(lambda: batch.shortest_lengths([start], [goal], radius))
+
+
+@given(separation=st.one_of(st.floats(0.0, 1e-290), st.sampled_from([5e-324, 1e-310, 0.5])),
+       speeds=st.one_of(st.just(1.0), st.floats(1e-320, 1e-90), st.floats(1e90, 1e308)))
+def test_extreme_separations_and_speeds_are_refused_without_a_warning(separation, speeds):
+    import warnings
+
+    from planners import assign_slots, min_separation, schedule_arrival, shortest_path
+    starts, goals = [(0.0, 0.0, 0.0), (4.0, 0.0, 1.0), (0.0, 4.0, 2.0)], [(1.0, 1.0, 0.0), (3.0, 1.0, 0.0), (2.0, 3.0, 0.0)]
+    paths = [shortest_path(s, g) for s, g in zip(starts, goals)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for call in (lambda: schedule_arrival(starts, goals, speeds, separation=separation),
+                     lambda: assign_slots(starts, goals, speeds, separation=separation),
+                     lambda: min_separation(paths, speeds)):
+            _refuses(call)

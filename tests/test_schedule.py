@@ -1,5 +1,6 @@
 """Cooperative planning: schedule_arrival."""
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -274,3 +275,24 @@ def test_a_separated_plan_with_other_radii_stretches_without_rounding_below_zero
     plan = schedule_at([s0, (100.0, 100.0, 0.0)], [g0, (130.0, 100.0, 0.0)], 31.0,
                        radii=[0.8924917760125824, 1.0], separation=0.55)
     assert plan.min_separation >= 0.55
+
+
+@pytest.mark.parametrize("separation", [5e-324, 1e-310, 1e-200])
+def test_a_separation_too_small_to_keep_is_refused_without_a_warning(separation):
+    # its sampling step underflowed to 0 and the division by it warned before the ValueError
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="apart"):
+            schedule_arrival(CASES["A"], goals(), separation=separation)
+        with pytest.raises(ValueError, match="apart"):
+            schedule_at(CASES["A"], goals(), 12.0, separation=separation)
+
+
+@pytest.mark.parametrize("speeds", [5e-324, 1e-101, 1e101, 1e308])
+def test_speeds_beyond_the_float_range_of_the_times_are_refused_without_a_warning(speeds):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="speeds"):
+            schedule_arrival(CASES["A"], goals(), speeds=speeds)
+        with pytest.raises(ValueError, match="speeds"):
+            schedule_at(CASES["A"], goals(), 12.0, speeds=speeds)

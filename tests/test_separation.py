@@ -1,6 +1,7 @@
 """planners.min_separation: closest approach per pair of pieces, against closed forms and
 dense sampling."""
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -115,3 +116,12 @@ def test_a_late_clock_does_not_cost_precision_and_bad_paths_are_refused():
     for bad in (None, 3, [a]):
         with pytest.raises(ValueError, match="paths"):
             min_separation(bad)
+
+
+@pytest.mark.parametrize("speeds", [5e-324, 1e-310, 1e-101, 1e101, 1e308, [1.0, 1e308]])
+def test_speeds_whose_flights_leave_the_float_range_are_refused_without_a_warning(speeds):
+    a, b = shortest_path((0, 0, 0), (3, 1, 1)), shortest_path((0, 2, 0), (3, 4, 1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="speeds"):
+            min_separation([a, b], speeds=speeds)
