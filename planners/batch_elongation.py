@@ -17,14 +17,15 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import batch
-from .constants import LENGTH_TOL, TWO_PI
+from .constants import LENGTH_TOL, MAX_LENGTH_RATIO, TWO_PI
 from .dubins import build_path
 from .elongation import elongate as elongate_one
+from .elongation import length_bound_message
 from .errors import InfeasibleLengthError
 from .feasible import feasible_lengths as feasible_one
 from .path import Path
 from .pose import Pose, real_array
-from .surgery import stretch, with_loop
+from .surgery import stretch, stretches_exactly, with_loop
 from .words import LABELS, SNAP
 
 
@@ -37,12 +38,19 @@ def elongate(starts: ArrayLike, goals: ArrayLike, lengths: ArrayLike, radius: Ar
     loop) are then assembled directly, and only the remaining queries go through the scalar
     :func:`planners.elongate` one by one. An infeasible length raises
     :class:`~planners.InfeasibleLengthError` for the first such query, naming its index;
-    ``lengths`` that are not M finite numbers >= 0 raise ``ValueError``.
+    ``lengths`` that are not M finite numbers >= 0, or beyond ``MAX_LENGTH_RATIO`` times a
+    query's problem scale (as :func:`planners.elongate`), raise ``ValueError``.
     """
     s, g, r = batch.as_queries(starts, goals, radius)
     want = real_array(lengths, "lengths")
     if want.shape != (s.shape[0],) or not np.all(np.isfinite(want)) or np.any(want < 0):
         raise ValueError(f"lengths must be {s.shape[0]} finite numbers >= 0")
+    # the scalar elongate's bound (MAX_LENGTH_RATIO times each query's problem scale), the same doubles
+    scale = np.maximum(np.maximum(r, np.abs(s[:, :2]).max(axis=1)), np.abs(g[:, :2]).max(axis=1))
+    long_ = np.flatnonzero(want > MAX_LENGTH_RATIO * scale)
+    if long_.size:
+        i = int(long_[0])
+        raise ValueError(f"query {i}: {length_bound_message(float(want[i]), float(scale[i]))}")
     fb = batch.feasible_lengths(s, g, r)
     bad = np.flatnonzero(~fb.contains(want))
     if bad.size:
@@ -65,6 +73,8 @@ def elongate(starts: ArrayLike, goals: ArrayLike, lengths: ArrayLike, radius: Ar
             base = build_path(start, float(r[i]), labels[i][:3], (t[i], p[i], q[i]))
             if exact[i]:
                 out.append(base)
+            elif major[i] and not stretches_exactly(base, max(float(want[i]) - base.length, 0.0)):
+                out.append(elongate_one(s[i], g[i], float(want[i]), float(r[i])))  # a hair-short semicircle
             elif major[i]:
                 out.append(stretch(base, max(float(want[i]) - base.length, 0.0)))
             else:

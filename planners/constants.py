@@ -21,3 +21,11 @@ TWIN_TIE = 1e-9
 LOOP_ARC = 1e-6
 MEMBER_TOL = 1e-12  # relative to max(s, r): a length this close to an interval end is in the set
 LENGTH_TOL = 1e-12  # relative to max(length, r): what counts as "exactly" a requested length
+# the longest path elongate (scalar and batched, and the schedules through it) builds, as a
+# multiple of the problem's scale max(radius, |x|, |y|) (planners.pose.problem_scale). Its
+# extra length goes into straights (two anti-parallel ones of L/2 each, around a
+# semicircle), which float64 holds only to their ulp: the end misses the goal by about
+# 5.7e-16 L (measured on 1,200 random pairs over scales 1e-3..1e6: worst 5.7e-11 of the
+# scale at L = 1e5 scale, 5.7e-10 at 1e6, 5.5e-9 at 1e7), past verify_path's 1e-9 of the
+# scale from L ~ 1.8e6 scale on. 1e5 keeps a margin of 18 below it.
+MAX_LENGTH_RATIO = 1e5

@@ -30,14 +30,14 @@ from typing import List, NamedTuple, Optional, Sequence, Tuple
 import numpy as np
 
 from . import batch
-from .constants import LENGTH_TOL, TWO_PI
+from .constants import LENGTH_TOL, MAX_LENGTH_RATIO, TWO_PI
 from .dubins import build_path
 from .errors import InfeasibleLengthError
 from .feasible import Analysis, FeasibleLengths, analyse
 from .kinematics import advance, arc_step
 from .path import Path, Segment
-from .pose import Pose, check_length
-from .surgery import bump, bump_fits, stretch, stretchable, with_loop
+from .pose import Pose, check_length, problem_scale
+from .surgery import bump, bump_fits, stretch, stretchable, stretches_exactly, with_loop
 from .verify import verify_path
 from .words import LABELS, SNAP, canonical_goal, relative, word_params
 
@@ -299,15 +299,42 @@ def elongate(start: Sequence[float], goal: Sequence[float], length: float, radiu
     """A curvature-bounded path from ``start`` to ``goal`` of exactly ``length``.
 
     Works for every length in :func:`feasible_lengths` (interval ends included, with the
-    membership tolerance stated there); the path's length equals ``length`` to 1e-12
-    relative (to ``max(length, radius)``) and it ends on the goal to 1e-9 of the problem's
-    scale. One exception: inside a first interval ``[lm, l1]`` narrower than ``SLIVER =
-    2 SNAP = 2e-10`` radii (pairs within about SNAP of tangent or coincident circles, whose
-    snapped words resolve lengths only to SNAP), the length is exact to SNAP radii. Raises
-    :class:`InfeasibleLengthError` (a ``ValueError``) outside the set, naming the nearest
-    feasible lengths, and ``ValueError`` for a NaN, negative or infinite ``length``.
+    membership tolerance stated there) up to ``MAX_LENGTH_RATIO`` (1e5) times the problem's
+    scale ``max(radius, |x|, |y|)`` (:func:`max_length`); the path's length equals
+    ``length`` to 1e-12 relative (to ``max(length, radius)``) and it ends on the goal to
+    1e-9 of the problem's scale. One exception: inside a first interval ``[lm, l1]``
+    narrower than ``SLIVER = 2 SNAP = 2e-10`` radii (pairs within about SNAP of tangent or
+    coincident circles, whose snapped words resolve lengths only to SNAP), the length is
+    exact to SNAP radii. Raises :class:`InfeasibleLengthError` (a ``ValueError``) outside
+    the set, naming the nearest feasible lengths, and ``ValueError`` for a NaN, negative or
+    infinite ``length`` and for one beyond :func:`max_length` (float64 would put the end
+    of so long a path further than 1e-9 of the scale from the goal).
     """
     return _build(_request(start, goal, length, radius))
+
+
+def max_length(start: Pose, goal: Pose, radius: float) -> float:
+    """The longest path (distance units) :func:`elongate` builds between the (checked) poses
+    ``start`` and ``goal`` at turning radius ``radius``: ``MAX_LENGTH_RATIO`` (1e5) times the
+    problem's scale :func:`~planners.pose.problem_scale`, where its end still lies within
+    1e-9 of the scale of the goal (see :mod:`planners.constants`)."""
+    return MAX_LENGTH_RATIO * problem_scale(start, goal, radius)
+
+
+def length_bound_message(length: float, scale: float) -> str:
+    """Why a ``length`` beyond ``MAX_LENGTH_RATIO * scale`` is refused (for the ValueError)."""
+    return (
+        f"length {length!r} is too long to be flown to the stated accuracy: at most {MAX_LENGTH_RATIO:.0e} times "
+        f"the problem's scale max(radius, |x|, |y|) = {scale:.6g}, i.e. {MAX_LENGTH_RATIO * scale:.6g} "
+        f"(beyond it float64 rounding moves the path's end by more than 1e-9 of the scale)"
+    )
+
+
+def check_length_bound(length: float, start: Pose, goal: Pose, radius: float) -> None:
+    """``ValueError`` when ``length`` exceeds :func:`max_length` (not an
+    :class:`InfeasibleLengthError`: the length is feasible, float64 cannot fly it exactly)."""
+    if length > max_length(start, goal, radius):
+        raise ValueError(length_bound_message(length, problem_scale(start, goal, radius)))
 
 
 class _Request(NamedTuple):
@@ -324,6 +351,7 @@ def _request(start, goal, length, radius) -> _Request:
     problem = analyse(start, goal, radius)
     fs, r = problem.feasible, problem.radius
     want = check_length(length)
+    check_length_bound(want, problem.start, problem.goal, r)
     if want not in fs:
         raise InfeasibleLengthError.for_length(want, fs)
     # a length accepted within the membership tolerance just outside an interval is built
@@ -347,13 +375,14 @@ def _build(request: _Request) -> Path:
             word = build_path(s, r, cand_label[:3], tpq)
             if abs(word.length - want) <= tol:
                 return word
-    if stretchable(shortest):
+    # (a semicircle a hair short of pi stretched by 2 pi r or more would move the end: the loop below)
+    if stretchable(shortest) and stretches_exactly(shortest, extra):
         return stretch(shortest, extra)
     if bump_fits(shortest, extra):
         return bump(shortest, extra)
     if fs.has_gap and want >= fs.l2 - tol:
         p2 = _realising_l2(fs, s, r, cands, shortest, want)
-        if p2 is not None:
+        if p2 is not None and stretches_exactly(p2, max(want - p2.length, 0.0)):
             return stretch(p2, max(want - p2.length, 0.0))
     if want >= fs.lm + TWO_PI * r - tol:
         looped = with_loop(s, r, shortest)

@@ -17,12 +17,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .deconflict import Compatibility, choose, widest
-from .elongation import elongate, elongations
+from .elongation import elongate, elongations, length_bound_message, max_length
 from .errors import InfeasibleLengthError
 from .feasible import FeasibleLengths, feasible_lengths
 from .intervals import Intervals, earliest_common, intersect, intersect_all, scale
 from .path import Path
-from .pose import MAX_COORD, Pose, as_pose, check_speeds, is_real, per_vehicle, real
+from .pose import MAX_COORD, Pose, as_pose, check_speeds, is_real, per_vehicle, problem_scale, real
 from .separation import Separation, flights, pair_minima
 
 SEPARATION_HORIZON = 2.0  # a separated plan is looked for up to T = 2 t_m (or the window's end)
@@ -173,10 +173,16 @@ def schedule_arrival(
     before it first parts, and one that never parts counts over the whole flight. A
     flight longer than ``MAX_SAMPLES`` samples (:mod:`planners.deconflict`) is refused
     with ``ValueError``. ``separation=0`` plans exactly as without it.
+
+    An arrival time that asks a vehicle for a longer path than :func:`~planners.elongate`
+    builds (``MAX_LENGTH_RATIO`` times its problem's scale, see
+    :func:`~planners.elongation.max_length`) raises ``ValueError``; the separated search
+    looks no later than that.
     """
     separation = check_separation(separation)
     fleet = _ScheduleSearch(starts, goals, speeds, radii, separation)
     t = fleet.t_min if window is None else _in_window(window, fleet.common, fleet.times, fleet.accepts)
+    fleet.check_time(t)
     if separation == 0.0:
         return fleet.elongated(t)
     crowded = crowded_pairs(fleet.goals, separation)
@@ -190,6 +196,7 @@ def schedule_arrival(
             plan=best,
         )
     t_end = SEPARATION_HORIZON * t if window is None else min(float(window[1]), SEPARATION_HORIZON * t)
+    t_end = min(t_end, fleet.t_max)  # no later than the paths can be built (MAX_LENGTH_RATIO)
     found = earliest_success(fleet.attempt, fleet.common, t, t_end, SEPARATION_STEP * fleet.t_min)
     if found is not None:
         return found
@@ -218,12 +225,15 @@ def schedule_at(
     farthest apart (``plan.min_separation < separation`` then says so; nothing is raised
     for it). Every ``v_i T`` must be feasible (within the membership tolerance of
     :func:`~planners.feasible_lengths`): :class:`InfeasibleLengthError` otherwise. This is
-    the planner of a flight whose ``T`` is already fixed, as the oracle's is."""
+    the planner of a flight whose ``T`` is already fixed, as the oracle's is. A ``T`` whose
+    lengths exceed what :func:`~planners.elongate` builds raises ``ValueError`` (as in
+    :func:`schedule_arrival`)."""
     separation = check_separation(separation)
     t = real(arrival_time, "arrival_time")
     if not (math.isfinite(t) and t > 0.0):
         raise ValueError(f"arrival_time must be a finite time > 0; got {arrival_time!r}")
     fleet = _ScheduleSearch(starts, goals, speeds, radii, separation)
+    fleet.check_time(t)
     return fleet.elongated(t) if separation == 0.0 or len(fleet.starts) < 2 else fleet.farthest(t)
 
 
@@ -286,9 +296,27 @@ class _ScheduleSearch:
         if not self.common:  # cannot happen (every set ends in [l, inf)), kept as a guard against bad sets
             raise InfeasibleLengthError("the vehicles have no common feasible arrival time", feasible=self.common)
         self.t_min = self.common[0][0]
+        # the longest path elongate builds for each vehicle, and the latest time they all allow
+        self.scales = [problem_scale(s, g, ri) for s, g, ri in zip(self.starts, self.goals, self.r)]
+        self.limits = [max_length(s, g, ri) for s, g, ri in zip(self.starts, self.goals, self.r)]
+        t_max = min(lim / vi for lim, vi in zip(self.limits, self.v))
+        while any(vi * t_max > lim for lim, vi in zip(self.limits, self.v)):  # the rounding of the quotient
+            t_max = math.nextafter(t_max, 0.0)
+        self.t_max = float(t_max)
         self.separation = separation
         self.parting = _parting(self.starts, separation)
         self.best: Optional[Schedule] = None
+
+    def check_time(self, t: float) -> None:
+        """``ValueError`` when an arrival at ``t`` asks a vehicle for a longer path than
+        :func:`~planners.elongate` builds (``MAX_LENGTH_RATIO`` times its problem's scale),
+        naming the vehicle and the latest time that can be planned."""
+        for i, (vi, lim, size) in enumerate(zip(self.v, self.limits, self.scales)):
+            if vi * t > lim:
+                raise ValueError(
+                    f"arrival time {t!r} is too late to plan: for vehicle {i} (speed {vi:g}) the "
+                    f"{length_bound_message(float(vi * t), size)}; arrival times up to {self.t_max:.6g} can be planned"
+                )
 
     def accepts(self, t: float) -> bool:
         """Whether every vehicle can arrive at ``t``: ``v_i t in F_i`` with the membership

@@ -31,6 +31,19 @@ def stretchable(path: Path) -> bool:
     return any(_arc_angle(seg) >= math.pi - SNAP for seg in path.segments)
 
 
+def stretches_exactly(path: Path, extra: float) -> bool:
+    """Whether :func:`stretch` keeps ``path``'s end where it is (to rounding) when it adds
+    ``extra``: its semicircle (in the first arc of at least pi - SNAP) is a whole one, so
+    its two straights are anti-parallel; or ``extra < 2 pi r``. On an arc short of pi by a
+    hair ``d`` (up to SNAP = 1e-10 rad) the straights are ``d`` off anti-parallel and the end
+    moves by ``d * extra / 2``: at most ``pi r SNAP`` (3.2e-10 r) below ``2 pi r``, beyond
+    it without bound (a path plus a loop, whose semicircle is whole, is stretched instead)."""
+    for seg in path.segments:
+        if _arc_angle(seg) >= math.pi - SNAP:
+            return seg.length >= math.pi * seg.radius or extra < TWO_PI * path.radius
+    return False
+
+
 def stretch(path: Path, extra: float, where: float = 0.5) -> Path:
     """``path`` lengthened by ``extra`` >= 0 by pulling a semicircle of its first major arc
     out along two anti-parallel straights of length ``extra / 2`` each (an arc short of pi

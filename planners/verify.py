@@ -26,8 +26,10 @@ def verify_path(
     """Check that ``path`` is a curvature-bounded path from ``start`` to ``goal``.
 
     Checks: the path starts at ``start``; every arc radius is >= ``radius``; the
-    integrated end lies on ``goal`` to ``1e-9 * scale`` in position (scale: the largest of
-    ``radius``, the coordinates and the path length) and ``1e-9`` rad in heading; and, if
+    integrated end lies on ``goal`` to ``1e-9 * scale`` in position (scale: the problem's,
+    :func:`~planners.pose.problem_scale`, the largest of ``radius`` and the coordinates of
+    ``start`` and ``goal``; not the path's length, so a long path is held to the same
+    accuracy) and ``1e-9`` rad in heading; and, if
     ``length`` is given, the path length equals it to ``1e-9`` relative. Raises
     ``ValueError`` naming what is wrong; returns the integrated end pose.
     """
@@ -36,7 +38,7 @@ def verify_path(
     s = as_pose(start, "start")
     g = as_pose(goal, "goal")
     r = check_radius(radius)
-    scale = max(problem_scale(s, g, r), path.length)
+    scale = problem_scale(s, g, r)  # not the path's length: a long path must end as close
     tol = TOL * scale
 
     p0 = complex(path.start.x, path.start.y)

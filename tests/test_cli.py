@@ -62,6 +62,7 @@ def test_render_gif(tmp_path, capsys):
         ["plan", "--start", "0", "0", "--goal", "1", "1", "1", "--length", "3"],
         ["plan", "--start", "-2.3376", "0.27", "0.2919", "--goal", "0", "1", "0", "--length", "5"],
         ["plan", "--start", "0", "0", "0", "--goal", "1", "1", "1", "--length", "nan"],
+        ["plan", "--start", "0", "0", "0", "--goal", "4", "3", "1.57", "--length", "1e20"],
         ["evaluate", "--dt", "-1"],
         ["evaluate", "--episodes", "0"],
         ["evaluate", "--policy", "genius"],

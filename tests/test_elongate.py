@@ -16,6 +16,11 @@ from planners import (
 
 from .helpers import left_arc_goal, pose_pairs
 
+try:  # the bound of item 7; before it there was none (the tests below then fail)
+    from planners.constants import MAX_LENGTH_RATIO
+except ImportError:
+    MAX_LENGTH_RATIO = 1e5
+
 TWO_PI = 2 * math.pi
 
 
@@ -158,3 +163,31 @@ def test_elongations_are_distinct_exact_paths_elongates_first(goal, s):
     for path in paths:
         verify_path(path, (0, 0, 0), goal, 1.0, length=s)
         assert abs(path.length - s) <= 1e-12 * max(s, 1.0)
+
+
+@pytest.mark.parametrize("start, goal, radius", [
+    ((0.0, 0.0, 0.0), (3.0, 1.0, 2.0), 1.0),
+    ((1e6, -1e6, 0.4), (1e6 + 3.0, -1e6 + 1.0, 2.0), 1.0),
+    ((0.0, 0.0, 0.0), (0.2, 0.1, 1.0), 1e-3),
+    ((0.0, 0.0, 1e-12), (-2.0, 0.0, 0.0), 1.0),  # semicircles 1e-12 short of pi: stretched, they moved the end
+])
+def test_lengths_beyond_the_accuracy_bound_are_refused_and_those_within_end_on_the_goal(start, goal, radius):
+    # elongate's end missed the goal by 1e-4 at a length of 1e12 (1e34 at 1e50) and
+    # verify_path passed it, its tolerance growing with the length: now lengths up to
+    # MAX_LENGTH_RATIO times the problem's scale end within 1e-9 of it, longer ones are refused
+    from planners import batch_elongation
+    from planners.pose import problem_scale
+
+    scale = problem_scale(start, goal, radius)
+    bound = MAX_LENGTH_RATIO * scale
+    for length in (math.nextafter(bound, math.inf), 1e12 * scale, 1e20, 1e50):
+        with pytest.raises(ValueError, match="at most 1e\\+05 times the problem's scale") as info:
+            elongate(start, goal, length, radius)
+        assert not isinstance(info.value, InfeasibleLengthError)  # a limit of the arithmetic, not of the geometry
+        with pytest.raises(ValueError, match="query 0: .*at most 1e\\+05 times"):
+            batch_elongation.elongate([start], [goal], [length], radius)
+    for length in (bound, 0.5 * bound):
+        for path in (elongate(start, goal, length, radius), batch_elongation.elongate([start], [goal], [length], radius)[0]):
+            end = verify_path(path, start, goal, radius, length=length)
+            assert math.hypot(end.x - goal[0], end.y - goal[1]) <= 1e-9 * scale
+            assert math.hypot(path.end.x - goal[0], path.end.y - goal[1]) <= 1e-9 * scale

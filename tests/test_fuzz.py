@@ -258,3 +258,26 @@ def test_extreme_separations_and_speeds_are_refused_without_a_warning(separation
                      lambda: assign_slots(starts, goals, speeds, separation=separation),
                      lambda: min_separation(paths, speeds)):
             _refuses(call)
+
+
+@given(pair=st.tuples(st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7)),
+                      st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7))),
+       radius=st.floats(0.01, 100), log_ratio=st.floats(-1, 60))
+def test_huge_lengths_are_refused_or_end_on_the_goal(pair, radius, log_ratio):
+    # a length of up to 1e60 times the problem's scale: a ValueError, or a path that ends
+    # within 1e-9 of the scale of the goal (verify_path's tolerance no longer grows with it)
+    from planners import batch_elongation, schedule_at
+    from planners.pose import problem_scale
+    start, goal = pair
+    scale = problem_scale(start, goal, radius)
+    length = scale * 10.0**log_ratio
+    for build in (lambda: elongate(start, goal, length, radius),
+                  lambda: batch_elongation.elongate([start], [goal], [length], radius)[0],
+                  lambda: schedule_at([start], [goal], length, radii=radius).paths[0]):
+        try:
+            path = build()
+        except ValueError:
+            continue
+        end = verify_path(path, start, goal, radius, length=length)
+        assert math.hypot(end.x - goal[0], end.y - goal[1]) <= 1e-9 * scale
+        assert math.hypot(path.end.x - goal[0], path.end.y - goal[1]) <= 1e-9 * scale

@@ -138,6 +138,17 @@ def test_verify_path_names_what_is_wrong():
         verify_path(path, (0, 0.1, 0), (4, 3, 1.0), 1.0)
 
 
+def test_verify_path_measures_the_end_against_the_problem_not_the_path_length():
+    # two anti-parallel straights of 5e11 around a semicircle: the end is 2 above the start
+    # only to ~1e-4 (float64 holds 5e11 to 6e-5); the tolerance was 1e-9 of the path length
+    path = Path((0.0, 0.0, 0.0), 1.0, [("S", 5e11, math.inf), ("L", math.pi, 1.0), ("S", 5e11, math.inf)])
+    goal = (0.0, 2.0, math.pi)
+    with pytest.raises(ValueError, match="from goal"):
+        verify_path(path, (0.0, 0.0, 0.0), goal, 1.0)
+    short = Path((0.0, 0.0, 0.0), 1.0, [("S", 5.0, math.inf), ("L", math.pi, 1.0), ("S", 5.0, math.inf)])
+    verify_path(short, (0.0, 0.0, 0.0), goal, 1.0, length=10.0 + math.pi)
+
+
 def test_tail_is_the_rest_of_the_path():
     path = shortest_path((0.0, 0.0, 0.3), (2.0, -3.0, 2.0), 0.7)
     for s in (0.0, 0.4, path.segments[0].length, 0.5 * path.length, path.length):

@@ -258,7 +258,7 @@ def test_schedule_at_without_separation_is_the_elongated_plan():
 
 def test_flights_too_long_to_sample_and_absurd_separations_are_refused():
     starts, goals_ = [(0.0, 0.0, 0.0), (0.0, 3.0, 0.0)], [(6.0, 0.0, 0.0), (6.0, 3.0, 0.0)]
-    for call in (lambda: schedule_at(starts, goals_, 1e6, separation=0.5),
+    for call in (lambda: schedule_at(starts, goals_, 1e4, separation=0.5),
                  lambda: schedule_arrival(starts, goals_, window=(1e5, math.inf), separation=0.5),
                  lambda: schedule_arrival(starts, goals_, separation=1e-6)):
         with pytest.raises(ValueError, match="sampled .* at most 20,000"):
@@ -296,3 +296,21 @@ def test_speeds_beyond_the_float_range_of_the_times_are_refused_without_a_warnin
             schedule_arrival(CASES["A"], goals(), speeds=speeds)
         with pytest.raises(ValueError, match="speeds"):
             schedule_at(CASES["A"], goals(), 12.0, speeds=speeds)
+
+
+def test_arrival_times_whose_lengths_pass_the_accuracy_bound_are_refused():
+    # schedule_at and a window elongated to any length, whose paths then missed their goals
+    from planners.constants import MAX_LENGTH_RATIO
+
+    start, goal = CASES["A"], goals()
+    scale = min(max(1.0, abs(s[0]), abs(s[1]), abs(g[0]), abs(g[1])) for s, g in zip(start, goal))
+    t_max = MAX_LENGTH_RATIO * scale  # at speed 1
+    for call in (lambda: schedule_at(start, goal, 1e20), lambda: schedule_arrival(start, goal, window=(1e20, math.inf)),
+                 lambda: schedule_at(start, goal, 2.0 * t_max, separation=0.5),
+                 lambda: schedule_at(start, goal, 1e12, speeds=2.0)):
+        with pytest.raises(ValueError, match="arrival time .* at most 1e\\+05 times") as info:
+            call()
+        assert not isinstance(info.value, InfeasibleLengthError)
+    plan = schedule_at(start, goal, 1e3)
+    for s, g, path in zip(start, goal, plan.paths):
+        verify_path(path, s, g, 1.0, length=1e3)
