@@ -17,6 +17,7 @@ from .pose import Pose, as_pose, check_radius, is_real, real_array
 
 KINDS = ("L", "S", "R")
 MAX_SAMPLES = 100_000_000  # poses one sample() call may return (24 bytes each)
+_CHUNK = 1 << 16  # poses evaluated at once by pose_at and sample (their temporaries: a few MB)
 _RADIUS_SLACK = 1e-12  # relative: an arc radius may fall this far below the turning radius
 
 
@@ -193,6 +194,15 @@ class Path:
             raise ValueError(f"s must lie in [0, {total!r}] (the path length); got {s!r}")
         arr = np.clip(arr, 0.0, total)
         out = np.empty((arr.size, 3))
+        for k in range(0, arr.size, _CHUNK):
+            self._fill(arr[k : k + _CHUNK], out[k : k + _CHUNK])
+        if scalar:
+            return Pose(float(out[0, 0]), float(out[0, 1]), float(out[0, 2]))
+        return out
+
+    def _fill(self, arr: np.ndarray, out: np.ndarray) -> None:
+        """The poses at the arc lengths ``arr`` (in ``[0, length]``) into ``out`` (K, 3):
+        one chunk of :meth:`pose_at` (every pose on its own, so chunks change no bit)."""
         if not self.segments:
             out[:] = self.start
         else:
@@ -211,9 +221,6 @@ class Path:
                     half = (0.5 if seg.kind == "L" else -0.5) * u / seg.radius
                     out[mask, 0], out[mask, 1], out[mask, 2] = arc_step(x0, y0, th0, u, half)
         out[:, 2] = wrap_exact(out[:, 2])  # the same wrap as `end`, to the bit
-        if scalar:
-            return Pose(float(out[0, 0]), float(out[0, 1]), float(out[0, 2]))
-        return out
 
     def tail(self, s: float) -> "Path":
         """The rest of the path from arc length ``s`` in ``[0, length]``: it starts at
@@ -241,7 +248,25 @@ class Path:
                 f"{MAX_SAMPLES:,} poses; use a step >= {self.length / MAX_SAMPLES:.3g}"
             )
         count = max(1, math.ceil(self.length / step)) + 1
-        return self.pose_at(np.linspace(0.0, self.length, count))
+        # np.linspace(0, length, count), a chunk at a time, its arithmetic to the bit (k * step,
+        # or k / div * length for a step that underflows; the last is length), and the poses
+        # of each chunk written into the result: the peak is the result and a few chunks
+        total, div = self.length, count - 1
+        delta = np.float64(total)
+        spacing = delta / div
+        out = np.empty((count, 3))
+        for k in range(0, count, _CHUNK):
+            at = np.arange(k, min(k + _CHUNK, count), dtype=float)
+            if spacing == 0:
+                at /= div
+                at *= delta
+            else:
+                at *= spacing
+            at += 0.0
+            if k + len(at) == count:
+                at[-1] = total
+            self._fill(np.clip(at, 0.0, total), out[k : k + len(at)])
+        return out
 
     def simplified(self) -> "Path":
         """The same curve with zero-length segments dropped and equal neighbours merged."""

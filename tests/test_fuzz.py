@@ -281,3 +281,26 @@ def test_huge_lengths_are_refused_or_end_on_the_goal(pair, radius, log_ratio):
         end = verify_path(path, start, goal, radius, length=length)
         assert math.hypot(end.x - goal[0], end.y - goal[1]) <= 1e-9 * scale
         assert math.hypot(path.end.x - goal[0], path.end.y - goal[1]) <= 1e-9 * scale
+
+
+@given(pair=st.tuples(st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7)),
+                      st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7))),
+       extra=st.floats(0, 40), count=st.integers(1, 200_000))
+def test_sample_is_pose_at_of_linspace_in_bounded_memory(pair, extra, count):
+    # sample is evaluated a chunk at a time: the same poses to the bit as pose_at of the
+    # whole np.linspace, and a peak within 1.5x the result (it was 3.6x)
+    import tracemalloc
+    start, goal = pair
+    fs = feasible_lengths(start, goal)
+    path = elongate(start, goal, fs.next_feasible(fs.lm + extra))
+    if path.length == 0.0:
+        return
+    step = path.length / (count + 0.5)
+    tracemalloc.start()
+    try:
+        poses = path.sample(step)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert np.array_equal(poses, path.pose_at(np.linspace(0.0, path.length, len(poses))))
+    assert peak <= 1.5 * poses.nbytes + (8 << 20)  # + one chunk's temporaries (~5 MB)

@@ -40,6 +40,24 @@ def test_sample_includes_both_ends_and_respects_the_step():
     assert Path((0, 0, 0), 1.0, ()).sample(0.5).shape == (2, 3)
 
 
+def test_sample_peaks_near_its_result_and_equals_pose_at_of_linspace_to_the_bit():
+    # 4e7 poses peaked at 3.6x their 960 MB (pose_at's temporaries over every pose at once)
+    import tracemalloc
+
+    path = elongate((0, 0, 0), (3, 1, 2.0), 30.0)
+    step = path.length / 1_000_000.5
+    tracemalloc.start()
+    try:
+        poses = path.sample(step)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert len(poses) == 1_000_002 and peak <= 1.5 * poses.nbytes
+    assert np.array_equal(poses, path.pose_at(np.linspace(0.0, path.length, len(poses))))
+    for p in (Path((1.0, 2.0, 3.0), 1.0, ()), Path((0.0, 0.0, 0.0), 1.0, [("S", 5e-324, math.inf)])):
+        assert np.array_equal(p.sample(1.0), p.pose_at(np.linspace(0.0, p.length, 2)))
+
+
 def test_dict_round_trip_is_exact_and_json_ready():
     path = elongate((0, 0, 0), (3, 1, 2.0), 9.0)
     text = json.dumps(path.to_dict(), allow_nan=False)
