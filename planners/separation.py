@@ -11,6 +11,12 @@ not sampling. Tolerance: the distance is exact to ``1e-9`` of the scale (the lar
 coordinate, path length or distance involved); a dip narrower than one cut that does not
 show in the sign of ``f'`` at its ends is the one thing this can miss, and the tests
 against dense sampling of random fleets find none.
+
+Cost: about 1 us a cut, at most ``MAX_CUTS`` (1e6) cuts a pair (``ValueError`` beyond);
+a stretch on which the pair's relative motion repeats (both turning at one rate, or one
+turning and the other still) is cut over one period only once it lasts more than
+``_REPEATS`` (8) of them; pairs and cuts are evaluated in groups, so memory does not grow
+with the flights' lengths.
 """
 
 from __future__ import annotations
@@ -21,11 +27,18 @@ from typing import Any, NamedTuple, Optional, Sequence, Tuple
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .constants import TWO_PI
 from .path import Path
 from .pose import check_speeds, per_vehicle, real, real_array
 
 MAX_TURN = 0.1  # radians an arc may turn within one cut
+# cuts of one pair's motion (about 1 us each): two vehicles turning against each other at
+# different rates through more than MAX_CUTS * MAX_TURN = 1e5 rad (16,000 turns) are refused
+MAX_CUTS = 1_000_000
 _BISECTIONS = 64  # halvings of a cut: below the resolution of its times
+_REPEATS = 8  # periods of a repeating relative motion beyond which only its first is looked at
+_GROUP = 1 << 18  # cuts of the pairs evaluated together (memory: ~100 bytes a cut)
+_ROWS = 1 << 16  # cuts whose motions are gathered at once (the bisection's temporaries)
 
 
 class Separation(NamedTuple):
@@ -170,24 +183,47 @@ def pair_minima(
     moves: list, pairs: Sequence[Tuple[int, int]], horizon: float, leave: Optional[ArrayLike] = None
 ) -> Any:
     """Per pair ``(i, j)`` of ``moves`` (see :func:`flights`), the smallest distance over
-    ``[0, horizon]`` and when: two arrays, in one vectorised pass over every pair.
+    ``[0, horizon]`` and when: two arrays, in vectorised passes over groups of pairs.
 
     ``leave`` (one distance per pair, 0 for none) starts a pair's look only once its
     distance has first reached that much: for vehicles that start in contact, what counts
     is touching again after they have parted (as with the envs' contacts at the start). A
-    pair that never parts by the horizon gets its smallest distance over the whole of it."""
+    pair that never parts by the horizon gets its smallest distance over the whole of it.
+
+    Cost: a pair's motion is cut into at most ``MAX_CUTS`` pieces (``ValueError`` beyond:
+    two vehicles that turn against each other through more than ``MAX_CUTS * MAX_TURN``
+    rad, which no closed form shortens; see :func:`_cuts`); pairs are evaluated some
+    ``_GROUP`` cuts at a time and the cuts ``_ROWS`` at a time, so memory is bounded by
+    those, not by the length of the flights."""
     table = _Pieces(*(np.concatenate(col) for col in zip(*moves)))
     first = np.cumsum([0] + [len(m.t0) for m in moves])
-    cuts = [_cuts(moves[i], moves[j], first[i], first[j], horizon) for i, j in pairs]
-    owner = np.repeat(np.arange(len(pairs)), [len(c[0]) for c in cuts])
+    parting = None if leave is None or not np.any(np.asarray(leave) > 0.0) else np.asarray(leave, dtype=float) ** 2
+    distance, when = np.full(len(pairs), np.inf), np.zeros(len(pairs))
+    group: list = []
+    size = 0
+    for k, (i, j) in enumerate(pairs):
+        group.append((k, _cuts(moves[i], moves[j], first[i], first[j], horizon, (i, j))))
+        size += len(group[-1][1][0])
+        if size >= _GROUP or k == len(pairs) - 1:
+            ids = np.array([g for g, _ in group])
+            d, w = _group_minima(table, [c for _, c in group], None if parting is None else parting[ids])
+            distance[ids], when[ids] = d, w
+            group, size = [], 0
+    return distance, when
+
+
+def _group_minima(table: _Pieces, cuts: list, leave2: Optional[np.ndarray]):
+    """:func:`pair_minima` of a group of pairs, given their cuts (and squared ``leave``)."""
+    n = len(cuts)
+    owner = np.repeat(np.arange(n), [len(c[0]) for c in cuts])
     t_lo, t_hi, ka, kb = (np.concatenate(col) for col in zip(*cuts))
-    if leave is None or not np.any(np.asarray(leave) > 0.0):
-        return _per_pair(table, ka, kb, t_lo, t_hi, owner, len(pairs))
-    parted_lo, keep = _after_parting(table, ka, kb, t_lo, t_hi, owner, np.asarray(leave, dtype=float) ** 2)
-    distance, when = _per_pair(table, ka[keep], kb[keep], parted_lo[keep], t_hi[keep], owner[keep], len(pairs))
-    never = np.isin(owner, np.flatnonzero(~np.isin(np.arange(len(pairs)), owner[keep])))
+    if leave2 is None:
+        return _per_pair(table, ka, kb, t_lo, t_hi, owner, n)
+    parted_lo, keep = _after_parting(table, ka, kb, t_lo, t_hi, owner, leave2)
+    distance, when = _per_pair(table, ka[keep], kb[keep], parted_lo[keep], t_hi[keep], owner[keep], n)
+    never = np.isin(owner, np.flatnonzero(~np.isin(np.arange(n), owner[keep])))
     if never.any():  # closer than ``leave`` all along: their closest approach over the whole horizon
-        d, w = _per_pair(table, ka[never], kb[never], t_lo[never], t_hi[never], owner[never], len(pairs))
+        d, w = _per_pair(table, ka[never], kb[never], t_lo[never], t_hi[never], owner[never], n)
         hit = np.isfinite(d)
         distance[hit], when[hit] = d[hit], w[hit]
     return distance, when
@@ -205,26 +241,56 @@ def _per_pair(table: _Pieces, ka, kb, t_lo, t_hi, owner, n: int):
     return np.sqrt(np.maximum(best, 0.0)), when
 
 
-def _cuts(a: _Pieces, b: _Pieces, a_first: int, b_first: int, horizon: float):
+def _cuts(a: _Pieces, b: _Pieces, a_first: int, b_first: int, horizon: float, pair: Tuple[int, int] = (0, 1)):
     """The cuts ``[t_lo, t_hi]`` of a pair's motion over ``[0, horizon]`` and the pieces
-    (rows of the joint table) each vehicle is on there."""
+    (rows of the joint table) each vehicle is on there.
+
+    Where the pair's relative motion repeats (both vehicles turning at the same rate
+    ``speed / radius``, either way round, or one turning and the other standing still: its
+    squared distance then has the period ``2 pi / rate``) a stretch of more than
+    ``_REPEATS`` (8) periods is looked at over its first period only, which holds every
+    distance it reaches and the earliest time of its closest one (the later periods differ
+    only by the rounding of their larger times: ~1e-14 of the distance). No path this
+    package builds turns that long. ``ValueError`` when the cuts are more than ``MAX_CUTS``."""
     cuts = np.unique(np.concatenate([a.t0, b.t0, [0.0, horizon]]))
     cuts = cuts[(cuts >= 0.0) & (cuts <= horizon)]
     lo, hi = (cuts[:-1], cuts[1:]) if len(cuts) > 1 else (np.zeros(1), np.zeros(1))
     mid = 0.5 * (lo + hi)
     ka = np.searchsorted(a.t0, mid, side="right") - 1
     kb = np.searchsorted(b.t0, mid, side="right") - 1
+    rate_a = a.speed[ka] * np.abs(a.sign[ka]) / a.radius[ka]
+    rate_b = b.speed[kb] * np.abs(b.sign[kb]) / b.radius[kb]
+    rate = np.maximum(rate_a, rate_b)
+    periodic = (rate > 0.0) & ((rate_a == rate_b) | (a.speed[ka] == 0.0) | (b.speed[kb] == 0.0))
+    if periodic.any():
+        with np.errstate(divide="ignore"):
+            period = TWO_PI / rate
+        hi = np.where(periodic & (hi - lo > _REPEATS * period), lo + period, hi)
     # cut again so that no arc turns by more than MAX_TURN within a cut
-    turn = np.maximum(
-        a.speed[ka] * np.abs(a.sign[ka]) / a.radius[ka], b.speed[kb] * np.abs(b.sign[kb]) / b.radius[kb]
-    ) * (hi - lo)
+    turn = rate * (hi - lo)
     parts = np.maximum(1, np.ceil(turn / MAX_TURN)).astype(np.int64)
+    total = int(parts.sum())
+    if total > MAX_CUTS:
+        raise ValueError(
+            f"vehicles {pair[0]} and {pair[1]} turn through {float(turn.sum()):.3g} rad against each other by the "
+            f"horizon {horizon:.6g}: their closest approach would take {total:,} cuts of {MAX_TURN} rad, more than "
+            f"MAX_CUTS = {MAX_CUTS:,} (no closed form shortens turning at different rates); shorten the horizon"
+        )
     rep = np.repeat(np.arange(len(lo)), parts)
     step = np.arange(len(rep)) - np.repeat(np.cumsum(parts) - parts, parts)
     width = (hi - lo)[rep] / parts[rep]
     t_lo = lo[rep] + step * width
     t_hi = np.where(step == parts[rep] - 1, hi[rep], t_lo + width)
     return t_lo, t_hi, ka[rep] + a_first, kb[rep] + b_first
+
+
+def _chunked(func, n: int, *arrays):
+    """``func(*chunk)`` over chunks of ``_ROWS`` rows of ``arrays`` (a row's result does not
+    depend on the others), its outputs concatenated."""
+    if n <= _ROWS:
+        return func(*arrays)
+    parts = [func(*(x[k : k + _ROWS] for x in arrays)) for k in range(0, n, _ROWS)]
+    return tuple(np.concatenate(col) for col in zip(*parts))
 
 
 def _gap(a: "_Moving", b: "_Moving", t):
@@ -241,16 +307,19 @@ def _after_parting(table: _Pieces, ka, kb, t_lo, t_hi, owner, leave2):
     end at or above it) parts where the bisection of ``f - leave2`` finds; an excursion
     above it strictly inside one cut of 0.1 rad, both ends below, is not seen."""
     need = leave2[owner]
-    a, b = _Moving.of(table, ka), _Moving.of(table, kb)
-    f_lo, _ = _gap(a, b, t_lo)
-    f_hi, _ = _gap(a, b, t_hi)
+
+    def ends(ka, kb, t_lo, t_hi):
+        a, b = _Moving.of(table, ka), _Moving.of(table, kb)
+        return _gap(a, b, t_lo)[0], _gap(a, b, t_hi)[0]
+
+    f_lo, f_hi = _chunked(ends, len(t_lo), ka, kb, t_lo, t_hi)
     reached = (f_hi >= need) | (need == 0.0)
     first_cut = np.full(len(leave2), len(t_lo))
     np.minimum.at(first_cut, owner[reached], np.flatnonzero(reached))
     index = np.arange(len(t_lo))
     keep = index >= first_cut[owner]
     rows = np.flatnonzero((index == first_cut[owner]) & (f_lo < need))
-    a, b, need = a.take(rows), b.take(rows), need[rows]
+    a, b, need = _Moving.of(table, ka[rows]), _Moving.of(table, kb[rows]), need[rows]
     left, right = t_lo[rows], t_hi[rows]
     for _ in range(_BISECTIONS):
         centre = 0.5 * (left + right)
@@ -263,8 +332,12 @@ def _after_parting(table: _Pieces, ka, kb, t_lo, t_hi, owner, leave2):
 
 
 def _closest(table: _Pieces, ka, kb, t_lo, t_hi):
-    """Per cut, the smallest squared distance of pieces ``ka`` and ``kb`` and when."""
+    """Per cut, the smallest squared distance of pieces ``ka`` and ``kb`` and when (``_ROWS``
+    cuts at a time)."""
+    return _chunked(lambda *rows: _closest_rows(table, *rows), len(t_lo), ka, kb, t_lo, t_hi)
 
+
+def _closest_rows(table: _Pieces, ka, kb, t_lo, t_hi):
     a, b = _Moving.of(table, ka), _Moving.of(table, kb)
     f_lo, d_lo = _gap(a, b, t_lo)
     f_hi, d_hi = _gap(a, b, t_hi)

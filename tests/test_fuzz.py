@@ -304,3 +304,41 @@ def test_sample_is_pose_at_of_linspace_in_bounded_memory(pair, extra, count):
         tracemalloc.stop()
     assert np.array_equal(poses, path.pose_at(np.linspace(0.0, path.length, len(poses))))
     assert peak <= 1.5 * poses.nbytes + (8 << 20)  # + one chunk's temporaries (~5 MB)
+
+
+@given(centres=st.tuples(st.floats(-5, 5), st.floats(-5, 5)), phases=st.tuples(st.floats(-4, 4), st.floats(-4, 4)),
+       turns=st.tuples(st.sampled_from("LR"), st.sampled_from("LR")), radius=st.floats(0.3, 3.0),
+       same_rate=st.booleans(), log_length=st.floats(0, 6))
+def test_long_arcs_are_answered_in_bounded_memory_or_refused(centres, phases, turns, radius, same_rate, log_length):
+    # two vehicles circling for up to 1e6: at one rate the first period answers, at two
+    # rates the work cap (MAX_CUTS) refuses what it cannot do in bounded time; memory
+    # stays bounded either way (it grew by ~330 bytes per 0.1 rad turned)
+    import tracemalloc
+
+    from planners import Path, Segment, min_separation
+    length = 10.0**log_length
+    a = Path((0.0, 0.0, phases[0]), 1.0, (Segment(turns[0], length, 1.0),))
+    r_b = radius if same_rate else radius * 1.01
+    b = Path((*centres, phases[1]), r_b, (Segment(turns[1], length * r_b / radius, r_b),))
+    speeds = [1.0, radius]  # rates 1 and radius / r_b
+    tracemalloc.start()
+    try:
+        got = min_separation([a, b], speeds)
+    except ValueError as err:
+        assert "MAX_CUTS" in str(err) and not same_rate
+        return
+    finally:
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    assert peak < 150e6
+    # never closer than the two circles are, and no farther than dense sampling of the start
+    ca = np.array(Path((0.0, 0.0, phases[0]), 1.0, ()).start[:2]) + (
+        (-math.sin(phases[0]), math.cos(phases[0])) if turns[0] == "L" else (math.sin(phases[0]), -math.cos(phases[0])))
+    cb = np.array(centres) + r_b * (np.array((-math.sin(phases[1]), math.cos(phases[1])) if turns[1] == "L"
+                                             else (math.sin(phases[1]), -math.cos(phases[1]))))
+    gap = np.hypot(*(ca - cb))
+    floor = max(gap - 1.0 - r_b, abs(1.0 - r_b) - gap, 0.0)
+    t = np.linspace(0.0, min(length, 4 * 2 * math.pi), 20_001)
+    xy = [p.pose_at(np.minimum(v * t, p.length))[:, :2] for p, v in zip((a, b), speeds)]
+    sampled = np.hypot(*(xy[0] - xy[1]).T).min()
+    assert floor - 1e-9 <= got.distance <= sampled + 1e-9

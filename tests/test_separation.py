@@ -125,3 +125,50 @@ def test_speeds_whose_flights_leave_the_float_range_are_refused_without_a_warnin
         warnings.simplefilter("error")
         with pytest.raises(ValueError, match="speeds"):
             min_separation([a, b], speeds=speeds)
+
+
+def _peak(call):
+    """``call()`` and its peak of traced memory (bytes)."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        out = call()
+        return out, tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_long_arcs_at_one_rate_cost_one_period():
+    # two vehicles on circles at the same rate for 1e6 (159,000 turns): their squared
+    # distance repeats every 2 pi, and the first period holds its minimum. It cost 32 s and
+    # 3.25 GB (cuts of 0.1 rad over the whole flight); now one period's cuts
+    a = Path((0.0, 0.0, 0.0), 1.0, (Segment("L", 1e6, 1.0),))  # centre (0, 1)
+    b = Path((4.0, 1.0, math.pi), 1.0, (Segment("L", 1e6, 1.0),))  # centre (4, 0)
+    got, peak = _peak(lambda: min_separation([a, b]))
+    assert got.distance == pytest.approx(math.sqrt(17.0) - 2.0, abs=1e-9) and got.time < 2 * math.pi
+    assert peak < 20e6
+    # the other way round, at another speed and radius with the same rate, and against a
+    # vehicle that has parked: the same first-period minimum as dense sampling finds
+    c = Path((4.0, 1.0, math.pi), 2.0, (Segment("R", 2e6, 2.0),))
+    parked = Path((5.0, 1.0, 0.0), 1.0, (Segment("S", 1.0, math.inf),))
+    for paths, speeds in (([a, c], [1.0, 2.0]), ([a, parked], [1.0, 1.0])):
+        got, peak = _peak(lambda: min_separation(paths, speeds))
+        t = np.linspace(0.0, 3 * 2 * math.pi, 400_001)
+        xy = [p.pose_at(np.minimum(v * t, p.length))[:, :2] for p, v in zip(paths, speeds)]
+        sampled = np.hypot(*(xy[0] - xy[1]).T).min()
+        assert sampled - 1e-6 <= got.distance <= sampled + 1e-12 and peak < 20e6
+
+
+def test_turning_at_different_rates_is_capped_and_within_the_cap_bounded_in_memory():
+    from planners.separation import MAX_CUTS, MAX_TURN
+
+    a = Path((0.0, 0.0, 0.0), 1.0, (Segment("L", 1e6, 1.0),))
+    b = Path((4.0, 1.0, math.pi), 1.3, (Segment("L", 1e6, 1.3),))  # rates 1 and 1/1.3: no period
+    with pytest.raises(ValueError, match="MAX_CUTS"):
+        min_separation([a, b])
+    # 0.9 MAX_CUTS cuts: evaluated a group of cuts at a time (it held ~330 bytes a cut at once)
+    horizon = 0.9 * MAX_CUTS * MAX_TURN
+    got, peak = _peak(lambda: min_separation([a, b], horizon=horizon))
+    assert peak < 120 * 0.9 * MAX_CUTS
+    assert got.distance >= math.hypot(4.0, 1.3) - 2.3 - 1e-12  # the circles' own distance
