@@ -53,3 +53,14 @@ class InfeasibleLengthError(ValueError):
             above=above,
             feasible=feasible,
         )
+
+
+class BudgetExceededError(InfeasibleLengthError):
+    """A search ran out of the time it was given (``schedule_arrival(max_seconds=...)``)
+    before it found a plan that keeps the fleet apart: an :class:`InfeasibleLengthError`
+    whose ``plan`` is the best plan it had found (``None`` if it had finished none),
+    ``budget`` the seconds it was given and ``attempts`` the arrival times it planned."""
+
+    def __init__(self, message: str, *, budget: float, attempts: int, **kwargs: Any):
+        super().__init__(message, **kwargs)
+        self.budget, self.attempts = budget, attempts

@@ -10,15 +10,16 @@ from __future__ import annotations
 
 import functools
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Any, Callable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .deconflict import Compatibility, choose, widest
+from .deconflict import BAND, Compatibility, choose, widest
 from .elongation import elongate, elongations, length_bound_message, max_length
-from .errors import InfeasibleLengthError
+from .errors import BudgetExceededError, InfeasibleLengthError
 from .feasible import FeasibleLengths, feasible_lengths
 from .intervals import Intervals, earliest_common, intersect, intersect_all, scale
 from .path import Path
@@ -146,6 +147,7 @@ def schedule_arrival(
     radii: ArrayLike = 1.0,
     window: Optional[Tuple[float, float]] = None,
     separation: float = 0.0,
+    max_seconds: Optional[float] = None,
 ) -> Schedule:
     """The earliest common arrival time of a fleet, and a path of the right length for each vehicle.
 
@@ -178,34 +180,51 @@ def schedule_arrival(
     builds (``MAX_LENGTH_RATIO`` times its problem's scale, see
     :func:`~planners.elongation.max_length`) raises ``ValueError``; the separated search
     looks no later than that.
+
+    ``max_seconds`` (wall-clock seconds, ``None``: no limit) bounds the separated search:
+    past it :class:`~planners.errors.BudgetExceededError` (an
+    :class:`InfeasibleLengthError`) names the budget, the arrival times planned and the
+    best plan found, which it carries as ``plan`` (``None`` if none was finished). The clock
+    is looked at between pairs of vehicles, groups of pairs and every 256 tries of the
+    choice, so it stops within a fraction of a second of the budget on fleets of hundreds.
+    Within the budget the plan is the one found without it.
     """
     separation = check_separation(separation)
-    fleet = _ScheduleSearch(starts, goals, speeds, radii, separation)
+    budget = _Budget(max_seconds)
+    fleet = _ScheduleSearch(starts, goals, speeds, radii, separation, budget)
     t = fleet.t_min if window is None else _in_window(window, fleet.common, fleet.times, fleet.accepts)
     fleet.check_time(t)
     if separation == 0.0:
         return fleet.elongated(t)
     crowded = crowded_pairs(fleet.goals, separation)
     if crowded:  # every plan ends with these vehicles on their goals at T, closer than that
-        best = fleet.farthest(t)
+        try:
+            best = fleet.farthest(t)
+        except _OutOfTime:
+            raise budget.exceeded(fleet) from None
+        distance = fleet.best_found[0] if best is fleet.best else best.min_separation
         raise InfeasibleLengthError(
             f"no plan keeps the vehicles {separation:.6g} apart: the goals of vehicles {crowded} are closer than that; "
-            f"the plan at T = {t:.6g} that keeps them farthest apart comes to {best.min_separation:.6g}",
+            f"the plan at T = {t:.6g} that keeps them farthest apart comes to {distance:.6g}",
             time=t,
             feasible=fleet.common,
             plan=best,
         )
     t_end = SEPARATION_HORIZON * t if window is None else min(float(window[1]), SEPARATION_HORIZON * t)
     t_end = min(t_end, fleet.t_max)  # no later than the paths can be built (MAX_LENGTH_RATIO)
-    found = earliest_success(fleet.attempt, fleet.common, t, t_end, SEPARATION_STEP * fleet.t_min)
+    try:
+        found = earliest_success(fleet.attempt, fleet.common, t, t_end, SEPARATION_STEP * fleet.t_min)
+    except _OutOfTime:
+        raise budget.exceeded(fleet) from None
     if found is not None:
         return found
     closest = fleet.best
     assert closest is not None  # every attempt that fails is kept if it came closest
+    distance, conflicts = fleet.best_found  # closest.min_separation and its conflicts, measured
     raise InfeasibleLengthError(
         f"no plan keeps the vehicles {separation:.6g} apart for an arrival time up to {t_end:.6g}: the best, at "
-        f"T = {closest.arrival_time:.6g}, keeps them {closest.min_separation:.6g} apart; the pairs in conflict there: "
-        f"{sorted(closest.conflicts)}",
+        f"T = {closest.arrival_time:.6g}, keeps them {distance:.6g} apart; the pairs in conflict there: "
+        f"{conflicts}",
         time=closest.arrival_time,
         feasible=fleet.common,
         plan=closest,
@@ -244,12 +263,16 @@ def schedule_apart(
     radii: ArrayLike = 1.0,
     window: Optional[Tuple[float, float]] = None,
     separation: float = 0.0,
+    max_seconds: Optional[float] = None,
 ) -> Schedule:
     """:func:`schedule_arrival` with ``separation``, except that when no plan keeps the fleet
     apart it returns the best one found (its ``min_separation`` short of ``separation``,
-    its ``conflicts`` the pairs) instead of raising; every other error is raised."""
+    its ``conflicts`` the pairs) instead of raising, also when ``max_seconds`` ran out
+    with a plan found; every other error is raised."""
     try:
-        return schedule_arrival(starts, goals, speeds, radii, window=window, separation=separation)
+        return schedule_arrival(
+            starts, goals, speeds, radii, window=window, separation=separation, max_seconds=max_seconds
+        )
     except InfeasibleLengthError as err:
         if err.plan is None:
             raise
@@ -284,12 +307,56 @@ def _parting(starts, separation: float) -> np.ndarray:
     return np.where(_gaps(starts) < separation, separation, 0.0)
 
 
+class _OutOfTime(Exception):
+    """Raised by a :class:`_Budget` whose time is up (caught by :func:`schedule_arrival`)."""
+
+
+class _Budget:
+    """``max_seconds`` of wall-clock time from its making; calling it raises
+    :class:`_OutOfTime` once they are spent (never, for ``None``)."""
+
+    def __init__(self, max_seconds: Optional[float]):
+        if max_seconds is not None and not (is_real(max_seconds) and float(max_seconds) > 0.0):
+            raise ValueError(f"max_seconds must be None or a number of seconds > 0; got {max_seconds!r}")
+        self.seconds = None if max_seconds is None else float(max_seconds)
+        self.started = time.monotonic()
+        self.deadline = math.inf if self.seconds is None else self.started + self.seconds
+
+    def __call__(self) -> None:
+        if time.monotonic() > self.deadline:
+            raise _OutOfTime
+
+    def exceeded(self, fleet: "_ScheduleSearch") -> InfeasibleLengthError:
+        """The error of a search stopped by this budget: the budget and the best plan found."""
+        best, tried = fleet.best, sorted(fleet.tried)
+        spent = time.monotonic() - self.started
+        if best is None:
+            found = "no arrival time was planned to the end"
+        else:
+            found = (
+                f"the best plan found, at T = {best.arrival_time:.6g}, keeps them {fleet.best_found[0]:.6g} apart "
+                f"(pairs in conflict: {fleet.best_found[1]})"
+            )
+        span = f" (T from {tried[0]:.6g} to {tried[-1]:.6g})" if tried else ""
+        return BudgetExceededError(
+            f"schedule_arrival ran out of its budget of max_seconds={self.seconds:.6g} (after {spent:.3g} s) looking "
+            f"for a plan that keeps the vehicles {fleet.separation:.6g} apart; {len(tried)} arrival times were "
+            f"planned{span}: {found}",
+            budget=float(self.seconds or math.inf),
+            attempts=len(tried),
+            time=best.arrival_time if best is not None else (tried[-1] if tried else fleet.t_min),
+            feasible=fleet.common,
+            plan=best,
+        )
+
+
 class _ScheduleSearch:
     """A checked fleet, its feasible sets and common times, and its plans: elongated alone,
     or kept ``separation`` apart arrival time by arrival time (``best`` is the attempt that
-    came closest)."""
+    came closest, ``tried`` the times planned to the end; ``budget`` is called while they
+    are planned)."""
 
-    def __init__(self, starts, goals, speeds, radii, separation: float):
+    def __init__(self, starts, goals, speeds, radii, separation: float, budget: Optional[Callable[[], None]] = None):
         self.starts, self.goals, self.v, self.r = as_fleet(starts, goals, speeds, radii)
         self.sets, self.times = feasible_times(self.starts, self.goals, self.v, self.r)
         self.common = intersect_all(self.times)
@@ -306,6 +373,9 @@ class _ScheduleSearch:
         self.separation = separation
         self.parting = _parting(self.starts, separation)
         self.best: Optional[Schedule] = None
+        self.best_found: Tuple[float, list] = (-math.inf, [])  # best's closest approach and conflicts
+        self.tried: List[float] = []
+        self.budget = None if isinstance(budget, _Budget) and budget.seconds is None else budget
 
     def check_time(self, t: float) -> None:
         """``ValueError`` when an arrival at ``t`` asks a vehicle for a longer path than
@@ -348,15 +418,40 @@ class _ScheduleSearch:
     def attempt(self, t: float) -> Optional[Schedule]:
         """The plan at ``t`` when paths of exactly ``v_i t`` keep the fleet apart, else None
         (and ``best`` is updated)."""
-        options = [elongations(s, g, vi * t, ri) for s, g, vi, ri in zip(self.starts, self.goals, self.v, self.r)]
-        fit = Compatibility(options, self.v, t, self.separation, self.parting)
-        choice = choose(fit)
-        paths = tuple(o[k] for o, k in zip(options, widest(fit, self.separation) if choice is None else choice))
-        found = self.plan(t, paths, _fleet_minima(paths, self.v, t, self.separation))
+        budget = self.budget
+        options = []
+        for s, g, vi, ri in zip(self.starts, self.goals, self.v, self.r):
+            if budget is not None:
+                budget()
+            options.append(elongations(s, g, vi * t, ri))
+        fit = Compatibility(options, self.v, t, self.separation, self.parting, budget)
+        choice = choose(fit, budget=budget)
+        picked = widest(fit, self.separation, budget) if choice is None else choice
+        paths = tuple(o[k] for o, k in zip(options, picked))
+        if choice is None:
+            # The closest approach of the pairs whose sampled distance is below separation *
+            # (1 + BAND): every other pair keeps at least separation (samples are at most
+            # BAND / 2 * separation above the exact distance), so when one of these comes
+            # closer, the fleet's closest approach and its conflicts are theirs, the same
+            # doubles as over every pair; the plan measures every pair only when asked.
+            near = [
+                (i, j)
+                for i in range(len(paths))
+                for j in range(i + 1, len(paths))
+                if fit.distance[i, j][picked[i], picked[j]] < self.separation * (1.0 + BAND)
+            ]
+            closest = _some_minima(paths, self.v, t, self.separation, near, budget)
+            if closest is not None and closest[0] < self.separation:
+                self.tried.append(float(t))
+                if self.best is None or closest[0] > self.best_found[0]:
+                    self.best, self.best_found = self.plan(t, paths), closest
+                return None
+        found = self.plan(t, paths, _fleet_minima(paths, self.v, t, self.separation, budget))
+        self.tried.append(float(t))
         if found.min_separation >= self.separation:
             return found
-        if self.best is None or found.min_separation > self.best.min_separation:
-            self.best = found
+        if self.best is None or found.min_separation > self.best_found[0]:
+            self.best, self.best_found = found, (found.min_separation, sorted(found.conflicts))
         return None
 
     def farthest(self, t: float) -> Schedule:
@@ -406,7 +501,17 @@ def earliest_success(
     return found
 
 
-def _fleet_minima(paths, v, t: float, separation: float):
+def _some_minima(paths, v, t: float, separation: float, pairs: list, budget=None) -> Optional[Tuple[float, list]]:
+    """The smallest closest approach among ``pairs`` of the fleet (as :func:`_fleet_minima`
+    measures it) and the pairs closer than ``separation``, sorted; None for no pairs."""
+    if not pairs:
+        return None
+    parting = _parting([p.start for p in paths], separation)
+    distance, _ = pair_minima(flights(paths, v), pairs, t, [parting[p] for p in pairs], budget)
+    return float(distance.min()), sorted(p for p, d in zip(pairs, distance) if d < separation)
+
+
+def _fleet_minima(paths, v, t: float, separation: float, budget: Optional[Callable[[], None]] = None):
     """Every pair of the fleet, its closest approach over ``[0, t]`` (once parted, for pairs
     that start closer than ``separation``), and when (a fleet of one: the single non-pair
     ``(0, 0)``, never closer than inf)."""
@@ -414,7 +519,7 @@ def _fleet_minima(paths, v, t: float, separation: float):
     if not pairs:
         return [(0, 0)], np.array([math.inf]), np.zeros(1)
     parting = _parting([p.start for p in paths], separation)
-    distance, when = pair_minima(flights(paths, v), pairs, t, [parting[p] for p in pairs])
+    distance, when = pair_minima(flights(paths, v), pairs, t, [parting[p] for p in pairs], budget)
     return pairs, distance, when
 
 

@@ -22,7 +22,7 @@ with the flights' lengths.
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Callable, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -37,6 +37,7 @@ MAX_TURN = 0.1  # radians an arc may turn within one cut
 MAX_CUTS = 1_000_000
 _BISECTIONS = 64  # halvings of a cut: below the resolution of its times
 _REPEATS = 8  # periods of a repeating relative motion beyond which only its first is looked at
+_PAIRS = 4096  # pairs whose pieces of time are worked out together
 _GROUP = 1 << 18  # cuts of the pairs evaluated together (memory: ~100 bytes a cut)
 _ROWS = 1 << 16  # cuts whose motions are gathered at once (the bisection's temporaries)
 
@@ -180,7 +181,11 @@ def positions(moves: list, times: np.ndarray) -> np.ndarray:
 
 
 def pair_minima(
-    moves: list, pairs: Sequence[Tuple[int, int]], horizon: float, leave: Optional[ArrayLike] = None
+    moves: list,
+    pairs: Sequence[Tuple[int, int]],
+    horizon: float,
+    leave: Optional[ArrayLike] = None,
+    budget: Optional[Callable[[], None]] = None,
 ) -> Any:
     """Per pair ``(i, j)`` of ``moves`` (see :func:`flights`), the smallest distance over
     ``[0, horizon]`` and when: two arrays, in vectorised passes over groups of pairs.
@@ -194,29 +199,35 @@ def pair_minima(
     two vehicles that turn against each other through more than ``MAX_CUTS * MAX_TURN``
     rad, which no closed form shortens; see :func:`_cuts`); pairs are evaluated some
     ``_GROUP`` cuts at a time and the cuts ``_ROWS`` at a time, so memory is bounded by
-    those, not by the length of the flights."""
+    those, not by the length of the flights. ``budget``, if given, is called before each
+    group (a search's clock: it raises to stop the work)."""
     table = _Pieces(*(np.concatenate(col) for col in zip(*moves)))
     first = np.cumsum([0] + [len(m.t0) for m in moves])
     parting = None if leave is None or not np.any(np.asarray(leave) > 0.0) else np.asarray(leave, dtype=float) ** 2
     distance, when = np.full(len(pairs), np.inf), np.zeros(len(pairs))
-    group: list = []
-    size = 0
-    for k, (i, j) in enumerate(pairs):
-        group.append((k, _cuts(moves[i], moves[j], first[i], first[j], horizon, (i, j))))
-        size += len(group[-1][1][0])
-        if size >= _GROUP or k == len(pairs) - 1:
-            ids = np.array([g for g, _ in group])
-            d, w = _group_minima(table, [c for _, c in group], None if parting is None else parting[ids])
-            distance[ids], when[ids] = d, w
-            group, size = [], 0
+    pairs = list(pairs)
+    for start in range(0, len(pairs), _PAIRS):
+        block = np.arange(start, min(start + _PAIRS, len(pairs)))
+        lo, hi, ka, kb, parts, owner = _pieces_of_pairs(moves, first, [pairs[k] for k in block], horizon)
+        # groups of whole pairs of about _GROUP cuts each
+        per_pair = np.bincount(owner, weights=parts, minlength=len(block))
+        group_of = (np.cumsum(per_pair) - per_pair) // _GROUP
+        for g in np.unique(group_of):
+            if budget is not None:
+                budget()
+            ids = np.flatnonzero(group_of == g)
+            rows = np.flatnonzero(np.isin(owner, ids))
+            cuts = _expand(lo[rows], hi[rows], ka[rows], kb[rows], parts[rows])
+            local = np.repeat(owner[rows] - ids[0], parts[rows])
+            d, w = _group_minima(table, cuts, local, len(ids), None if parting is None else parting[block[ids]])
+            distance[block[ids]], when[block[ids]] = d, w
     return distance, when
 
 
-def _group_minima(table: _Pieces, cuts: list, leave2: Optional[np.ndarray]):
-    """:func:`pair_minima` of a group of pairs, given their cuts (and squared ``leave``)."""
-    n = len(cuts)
-    owner = np.repeat(np.arange(n), [len(c[0]) for c in cuts])
-    t_lo, t_hi, ka, kb = (np.concatenate(col) for col in zip(*cuts))
+def _group_minima(table: _Pieces, cuts: tuple, owner: np.ndarray, n: int, leave2: Optional[np.ndarray]):
+    """:func:`pair_minima` of a group of ``n`` pairs, given their cuts ``(t_lo, t_hi, ka,
+    kb)``, the pair (0 .. n - 1) each cut belongs to, in order, and squared ``leave``."""
+    t_lo, t_hi, ka, kb = cuts
     if leave2 is None:
         return _per_pair(table, ka, kb, t_lo, t_hi, owner, n)
     parted_lo, keep = _after_parting(table, ka, kb, t_lo, t_hi, owner, leave2)
@@ -241,47 +252,107 @@ def _per_pair(table: _Pieces, ka, kb, t_lo, t_hi, owner, n: int):
     return np.sqrt(np.maximum(best, 0.0)), when
 
 
-def _cuts(a: _Pieces, b: _Pieces, a_first: int, b_first: int, horizon: float, pair: Tuple[int, int] = (0, 1)):
-    """The cuts ``[t_lo, t_hi]`` of a pair's motion over ``[0, horizon]`` and the pieces
-    (rows of the joint table) each vehicle is on there.
+def _pieces_of_pairs(moves: list, first: np.ndarray, pairs: list, horizon: float):
+    """For every pair ``(i, j)`` of ``moves``, the pieces of time ``[lo, hi]`` over ``[0,
+    horizon]`` on which both vehicles keep one motion, in order (arrays over the pieces of
+    all pairs): their rows ``ka``, ``kb`` of the joint table, the number of cuts ``parts``
+    each needs (no arc turning by more than ``MAX_TURN`` within a cut) and the pair
+    ``owner`` (index into ``pairs``). In arrays over all the pairs at once.
+
+    A piece's ends are the times either vehicle changes motion (and 0 and the horizon),
+    each pair's sorted without repeats, as ``np.unique`` gives them; the row of a vehicle
+    on a piece is its last motion begun by the piece's middle (``searchsorted(t0, mid,
+    "right") - 1``, here counted along the merged times, which is the same).
 
     Where the pair's relative motion repeats (both vehicles turning at the same rate
     ``speed / radius``, either way round, or one turning and the other standing still: its
-    squared distance then has the period ``2 pi / rate``) a stretch of more than
+    squared distance then has the period ``2 pi / rate``) a piece of more than
     ``_REPEATS`` (8) periods is looked at over its first period only, which holds every
     distance it reaches and the earliest time of its closest one (the later periods differ
     only by the rounding of their larger times: ~1e-14 of the distance). No path this
-    package builds turns that long. ``ValueError`` when the cuts are more than ``MAX_CUTS``."""
-    cuts = np.unique(np.concatenate([a.t0, b.t0, [0.0, horizon]]))
-    cuts = cuts[(cuts >= 0.0) & (cuts <= horizon)]
-    lo, hi = (cuts[:-1], cuts[1:]) if len(cuts) > 1 else (np.zeros(1), np.zeros(1))
+    package builds turns that long. ``ValueError`` when a pair needs more than
+    ``MAX_CUTS`` cuts."""
+    n = len(pairs)
+    ii = np.array([i for i, _ in pairs], dtype=np.intp)
+    jj = np.array([j for _, j in pairs], dtype=np.intp)
+    size = np.diff(first)
+    # every pair's times: vehicle i's (tag 0), vehicle j's (tag 1), then 0 and the horizon (tag 2)
+    count = size[ii] + size[jj] + 2
+    pair_of = np.repeat(np.arange(n), count)
+    offset = np.cumsum(count) - count
+    local = np.arange(len(pair_of)) - offset[pair_of]
+    from_i = local < size[ii][pair_of]
+    from_j = ~from_i & (local < (size[ii] + size[jj])[pair_of])
+    t0_all = np.concatenate([m.t0 for m in moves])
+    index = np.where(from_i, first[ii][pair_of] + local, first[jj][pair_of] + local - size[ii][pair_of])
+    extra = local - (size[ii] + size[jj])[pair_of]
+    value = np.where(from_i | from_j, t0_all[np.minimum(index, len(t0_all) - 1)], np.where(extra == 0, 0.0, horizon))
+    order = np.lexsort((value, pair_of))
+    value, pair_of, from_i, from_j = value[order], pair_of[order], from_i[order], from_j[order]
+    # how many of each vehicle's times are at or before each entry (within its pair)
+    base_i = np.cumsum(from_i) - from_i
+    base_j = np.cumsum(from_j) - from_j
+    head = np.r_[True, pair_of[1:] != pair_of[:-1]]
+    seen_i = np.cumsum(from_i) - np.maximum.accumulate(np.where(head, base_i, 0))
+    seen_j = np.cumsum(from_j) - np.maximum.accumulate(np.where(head, base_j, 0))
+    # the pair's cut times: its distinct times in [0, horizon] (the last of each run of equals counts)
+    last = np.r_[(pair_of[1:] != pair_of[:-1]) | (value[1:] != value[:-1]), True]
+    keep = last & (value >= 0.0) & (value <= horizon)
+    c_pair, c_time, c_i, c_j = pair_of[keep], value[keep], seen_i[keep], seen_j[keep]
+    # consecutive cut times of one pair bound a piece; a pair with one cut time has the piece [0, 0]
+    follows = c_pair[1:] == c_pair[:-1]
+    lo, hi, owner = c_time[:-1][follows], c_time[1:][follows], c_pair[:-1][follows]
+    lo_i, hi_i, lo_j, hi_j = c_i[:-1][follows], c_i[1:][follows], c_j[:-1][follows], c_j[1:][follows]
+    pieces = np.bincount(owner, minlength=n)
+    single = np.flatnonzero(pieces == 0)
+    if single.size:  # horizon 0: np.zeros(1) as both ends, the vehicles' first motions
+        one = np.flatnonzero(np.r_[True, c_pair[1:] != c_pair[:-1]])
+        at = one[np.searchsorted(c_pair[one], single)]
+        rows = np.searchsorted(owner, single)
+        owner = np.insert(owner, rows, single)
+        lo, hi = np.insert(lo, rows, 0.0), np.insert(hi, rows, 0.0)
+        zero = c_time[at] <= 0.0
+        n_i, n_j = np.where(zero, c_i[at], 0), np.where(zero, c_j[at], 0)
+        lo_i, hi_i = np.insert(lo_i, rows, n_i), np.insert(hi_i, rows, n_i)
+        lo_j, hi_j = np.insert(lo_j, rows, n_j), np.insert(hi_j, rows, n_j)
     mid = 0.5 * (lo + hi)
-    ka = np.searchsorted(a.t0, mid, side="right") - 1
-    kb = np.searchsorted(b.t0, mid, side="right") - 1
-    rate_a = a.speed[ka] * np.abs(a.sign[ka]) / a.radius[ka]
-    rate_b = b.speed[kb] * np.abs(b.sign[kb]) / b.radius[kb]
+    ka = np.where(mid == hi, hi_i, lo_i) - 1 + first[ii][owner]
+    kb = np.where(mid == hi, hi_j, lo_j) - 1 + first[jj][owner]
+    table_speed = np.concatenate([m.speed for m in moves])
+    table_sign = np.abs(np.concatenate([m.sign for m in moves]))
+    table_radius = np.concatenate([m.radius for m in moves])
+    rate_a = table_speed[ka] * table_sign[ka] / table_radius[ka]
+    rate_b = table_speed[kb] * table_sign[kb] / table_radius[kb]
     rate = np.maximum(rate_a, rate_b)
-    periodic = (rate > 0.0) & ((rate_a == rate_b) | (a.speed[ka] == 0.0) | (b.speed[kb] == 0.0))
+    periodic = (rate > 0.0) & ((rate_a == rate_b) | (table_speed[ka] == 0.0) | (table_speed[kb] == 0.0))
     if periodic.any():
         with np.errstate(divide="ignore"):
             period = TWO_PI / rate
         hi = np.where(periodic & (hi - lo > _REPEATS * period), lo + period, hi)
-    # cut again so that no arc turns by more than MAX_TURN within a cut
     turn = rate * (hi - lo)
     parts = np.maximum(1, np.ceil(turn / MAX_TURN)).astype(np.int64)
-    total = int(parts.sum())
-    if total > MAX_CUTS:
+    total = np.bincount(owner, weights=parts, minlength=n)
+    over = np.flatnonzero(total > MAX_CUTS)
+    if over.size:
+        k = int(over[0])
         raise ValueError(
-            f"vehicles {pair[0]} and {pair[1]} turn through {float(turn.sum()):.3g} rad against each other by the "
-            f"horizon {horizon:.6g}: their closest approach would take {total:,} cuts of {MAX_TURN} rad, more than "
-            f"MAX_CUTS = {MAX_CUTS:,} (no closed form shortens turning at different rates); shorten the horizon"
+            f"vehicles {pairs[k][0]} and {pairs[k][1]} turn through {float(turn[owner == k].sum()):.3g} rad against "
+            f"each other by the horizon {horizon:.6g}: their closest approach would take {int(total[k]):,} cuts of "
+            f"{MAX_TURN} rad, more than MAX_CUTS = {MAX_CUTS:,} (no closed form shortens turning at different rates); "
+            f"shorten the horizon"
         )
+    return lo, hi, ka, kb, parts, owner
+
+
+def _expand(lo, hi, ka, kb, parts):
+    """The cuts ``(t_lo, t_hi, ka, kb)`` of pieces ``[lo, hi]``, each cut into ``parts``
+    equal ones (the last ends at ``hi`` exactly)."""
     rep = np.repeat(np.arange(len(lo)), parts)
     step = np.arange(len(rep)) - np.repeat(np.cumsum(parts) - parts, parts)
     width = (hi - lo)[rep] / parts[rep]
     t_lo = lo[rep] + step * width
     t_hi = np.where(step == parts[rep] - 1, hi[rep], t_lo + width)
-    return t_lo, t_hi, ka[rep] + a_first, kb[rep] + b_first
+    return t_lo, t_hi, ka[rep], kb[rep]
 
 
 def _chunked(func, n: int, *arrays):

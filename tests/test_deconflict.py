@@ -46,8 +46,11 @@ def test_apart_agrees_with_the_exact_closest_approach_of_every_option_pair(seed)
             got = fit.distance[i, j]
             band = (exact >= separation) & (exact < separation * (1 + BAND))
             assert np.allclose(got[band], exact[band], rtol=0, atol=1e-9)  # exact where it decides
-            # elsewhere a sampled distance they do reach, at most BAND * separation above
-            assert np.all(got >= exact - 1e-9) and np.all(got[~band] <= exact[~band] + BAND * separation + 1e-9)
+            # elsewhere a sampled distance they do reach (or inf: never that close at the same
+            # time), below the separation at most BAND * separation above the exact one
+            assert np.all(got >= exact - 1e-9)
+            low = got < separation
+            assert np.all(got[low] <= exact[low] + BAND * separation + 1e-9)
             near += int(np.count_nonzero(np.abs(exact - separation) < BAND * separation))
     assert near > 0
 

@@ -342,3 +342,23 @@ def test_long_arcs_are_answered_in_bounded_memory_or_refused(centres, phases, tu
     xy = [p.pose_at(np.minimum(v * t, p.length))[:, :2] for p, v in zip((a, b), speeds)]
     sampled = np.hypot(*(xy[0] - xy[1]).T).min()
     assert floor - 1e-9 <= got.distance <= sampled + 1e-9
+
+
+@given(max_seconds=st.one_of(scalars, st.floats(1e-9, 1e-2)), seed=st.integers(0, 3))
+def test_a_search_budget_is_refused_clearly_or_kept(max_seconds, seed):
+    # any value: a ValueError naming it, or a search that ends (a plan, an infeasible fleet,
+    # or the budget spent) within a second of the budget
+    import time
+
+    from planners import schedule_arrival
+    from planners.pose import is_real
+    rng = np.random.default_rng(seed)
+    starts = np.column_stack([rng.uniform(-4, 4, (8, 2)), rng.uniform(-3, 3, 8)])
+    goals = np.column_stack([rng.uniform(-2, 2, (8, 2)), np.zeros(8)])
+    started = time.monotonic()
+    try:
+        schedule_arrival(starts, goals, separation=0.55, max_seconds=max_seconds)
+    except ValueError as err:
+        assert "max_seconds" in str(err) or isinstance(err, InfeasibleLengthError)
+    if is_real(max_seconds) and 0 < max_seconds < 1:
+        assert time.monotonic() - started < max_seconds + 1.0

@@ -314,3 +314,64 @@ def test_arrival_times_whose_lengths_pass_the_accuracy_bound_are_refused():
     plan = schedule_at(start, goal, 1e3)
     for s, g, path in zip(start, goal, plan.paths):
         verify_path(path, s, g, 1.0, length=1e3)
+
+
+def _crowded_fleet(n, seed=0, box=20.0):
+    """Starts uniform in a 2 box x 2 box square, goals a grid of spacing 3 (12 vehicles, seed
+    2, box 6, and 50 or 200 in 40 x 40: no plan keeps 0.55)."""
+    rng = np.random.default_rng(seed)
+    starts = np.column_stack([rng.uniform(-box, box, n), rng.uniform(-box, box, n), rng.uniform(-np.pi, np.pi, n)])
+    k = int(np.ceil(np.sqrt(n)))
+    gx, gy = np.meshgrid(np.arange(k) * 3.0, np.arange(k) * 3.0)
+    return starts, np.column_stack([gx.ravel()[:n], gy.ravel()[:n], np.zeros(n)])
+
+
+def test_a_time_budget_stops_the_separated_search_with_the_best_plan_found(monkeypatch):
+    from planners import schedule as schedule_module
+    from planners.errors import BudgetExceededError
+
+    starts, goals_ = [(0.0, 0.0, 0.0), (0.4, 0.0, 0.0), (0.0, 0.4, 0.0)], [(5.0, 0.0, 0.0), (5.0, 0.6, 0.0), (5.0, 1.2, 0.0)]
+    for bad in (0.0, -1.0, math.nan, "1", True):
+        with pytest.raises(ValueError, match="max_seconds"):
+            schedule_arrival(starts, goals_, separation=0.55, max_seconds=bad)
+    free = schedule_arrival(starts, goals_, separation=0.55)
+    within = schedule_arrival(starts, goals_, separation=0.55, max_seconds=1e9)
+    assert within.arrival_time == free.arrival_time and within.paths == free.paths
+    # a clock that ticks a second each time it is read: a budget of 1e-9 stops the first plan
+    clock = iter(range(10**9))
+    monkeypatch.setattr(schedule_module.time, "monotonic", lambda: float(next(clock)))
+    with pytest.raises(BudgetExceededError, match=r"max_seconds=1e-09 .* no arrival time was planned") as info:
+        schedule_arrival(*_crowded_fleet(12, 2, 6.0), separation=0.55, max_seconds=1e-9)
+    assert info.value.plan is None and info.value.attempts == 0 and isinstance(info.value, InfeasibleLengthError)
+    # one that allows a few plans: the error carries the best one and says so
+    with pytest.raises(BudgetExceededError, match=r"max_seconds=200 .* the best plan found, at T = ") as info:
+        schedule_arrival(*_crowded_fleet(12, 2, 6.0), separation=0.55, max_seconds=200)
+    err = info.value
+    assert err.attempts >= 1 and err.plan is not None and err.plan.min_separation < 0.55
+    assert err.budget == 200 and err.time == err.plan.arrival_time
+
+
+def test_the_budget_bounds_the_wall_clock_time_of_a_large_fleet():
+    # 200 vehicles ran past 280 s with no bound; with max_seconds=1 the search stops at once
+    import time
+
+    from planners.errors import BudgetExceededError
+
+    started = time.monotonic()
+    with pytest.raises(BudgetExceededError, match="max_seconds=1 "):
+        schedule_arrival(*_crowded_fleet(200), separation=0.55, max_seconds=1.0)
+    assert time.monotonic() - started < 4.0
+
+
+def test_a_failed_search_reports_the_closest_approach_of_every_pair():
+    # the search measures only the pairs whose sampled distance could make them the closest;
+    # the plan it hands on measures every pair when asked, and they agree to the bit
+    from planners.schedule import _fleet_minima
+
+    with pytest.raises(InfeasibleLengthError) as info:
+        schedule_arrival(*_crowded_fleet(12, 2, 6.0), separation=0.55)
+    plan = info.value.plan
+    assert f"keeps them {plan.min_separation:.6g} apart" in str(info.value) and plan.min_separation < 0.55
+    assert str(sorted(plan.conflicts)) in str(info.value)
+    pairs, distance, when = _fleet_minima(plan.paths, plan.speeds, plan.arrival_time, 0.55)
+    assert plan._minima[0] == pairs and np.array_equal(plan._minima[1], distance)

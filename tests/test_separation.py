@@ -172,3 +172,27 @@ def test_turning_at_different_rates_is_capped_and_within_the_cap_bounded_in_memo
     got, peak = _peak(lambda: min_separation([a, b], horizon=horizon))
     assert peak < 120 * 0.9 * MAX_CUTS
     assert got.distance >= math.hypot(4.0, 1.3) - 2.3 - 1e-12  # the circles' own distance
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_pair_minima_in_groups_and_chunks_is_every_pair_on_its_own_to_the_bit(seed, monkeypatch):
+    # pairs are evaluated in groups of cuts and their motions gathered in chunks: neither
+    # may change a pair's answer (small groups and chunks force many of both)
+    from planners import separation
+    from planners.separation import flights, pair_minima
+
+    rng = np.random.default_rng(seed)
+    paths = [elongate((*rng.uniform(-3, 3, 2), rng.uniform(-3, 3)), (*rng.uniform(-3, 3, 2), rng.uniform(-3, 3)),
+                      40.0) for _ in range(6)]
+    moves = flights(paths, rng.uniform(0.5, 2.0, 6))
+    pairs = [(i, j) for i in range(6) for j in range(6) if i != j]
+    leave = rng.choice([0.0, 0.5, 2.0], len(pairs))
+    alone = [[pair_minima(moves, [p], 30.0, None if lv is None else [lv]) for p, lv in zip(pairs, ls)]
+             for ls in ([None] * len(pairs), leave)]
+    for group, rows, batch in ((1 << 18, 1 << 16, 4096), (300, 128, 5)):
+        monkeypatch.setattr(separation, "_GROUP", group)
+        monkeypatch.setattr(separation, "_ROWS", rows)
+        monkeypatch.setattr(separation, "_PAIRS", batch)
+        for each, lv in zip(alone, (None, leave)):
+            d, w = pair_minima(moves, pairs, 30.0, lv)
+            assert np.array_equal(d, [a[0][0] for a in each]) and np.array_equal(w, [a[1][0] for a in each])
