@@ -6,7 +6,7 @@ import math
 from typing import Dict, List, Sequence, Tuple
 
 from .constants import SHORTEST_TIE as _TIE
-from .path import Path, Segment
+from .path import Path, Segment, trusted_segment
 from .pose import Pose, as_pose, check_radius, check_reach
 from .words import CSC_LABELS, LABELS, relative, word_params
 
@@ -52,8 +52,14 @@ def build_path(start: Pose, radius: float, label: str, tpq: Sequence[float], sim
     """The path of a normalised candidate, scaled back to ``radius``; with ``simplify``,
     zero-length segments are left out."""
     t, p, q = tpq
-    middle = Segment("S", p * radius, math.inf) if label[1] == "S" else Segment(label[1], p * radius, radius)
-    segs: Tuple[Segment, ...] = (Segment(label[0], t * radius, radius), middle, Segment(label[2], q * radius, radius))
+    middle = (
+        trusted_segment("S", p * radius, math.inf) if label[1] == "S" else trusted_segment(label[1], p * radius, radius)
+    )
+    segs: Tuple[Segment, ...] = (
+        trusted_segment(label[0], t * radius, radius),
+        middle,
+        trusted_segment(label[2], q * radius, radius),
+    )
     if simplify:
         segs = tuple(seg for seg in segs if seg.length > 0.0)
     return Path._trusted(start, radius, segs)

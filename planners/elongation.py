@@ -35,7 +35,7 @@ from .dubins import build_path
 from .errors import InfeasibleLengthError
 from .feasible import Analysis, FeasibleLengths, analyse
 from .kinematics import advance, arc_step
-from .path import Path, Segment
+from .path import Path, trusted_segment
 from .pose import Pose, check_length, problem_scale
 from .surgery import bump, bump_fits, stretch, stretchable, stretches_exactly, with_loop
 from .verify import verify_path
@@ -85,7 +85,7 @@ class _Family(NamedTuple):
     def path(self, label: str, t: float, tpq) -> Path:
         a, _ = self.moved(t)
         word = build_path(a, self.r, label[:3], tpq, simplify=False)
-        arc = (Segment(self.kind, t * self.r, self.r),)
+        arc = (trusted_segment(self.kind, t * self.r, self.r),)
         segs = arc + word.segments if self.where == "start" else word.segments + arc
         return Path(self.start, self.r, segs).simplified()
 

@@ -52,6 +52,13 @@ _FLOATS = (float, np.float64)
 _ARCS = ("L", "R")
 
 
+def trusted_segment(kind: str, length: float, radius: float) -> Segment:
+    """A :class:`Segment` without the checks, for this package's own constructions, valid
+    by design (as :meth:`Path._trusted` is for paths): it keeps building paths as cheap as
+    before the checks."""
+    return tuple.__new__(Segment, (kind, length, radius))
+
+
 def _segment_fields(kind: Any, length: Any, radius: Any, name: str) -> Tuple[str, float, float]:
     """``(kind, length, radius)`` checked (see :class:`Segment`), the numbers as floats
     (a float, numpy's included, is kept as it is). ``ValueError`` names ``name``'s field."""
@@ -79,6 +86,17 @@ def _segment_fields(kind: Any, length: Any, radius: Any, name: str) -> Tuple[str
 
 
 def _check_segment(seg: Any, radius: float, index: int) -> Segment:
+    if type(seg) is Segment or (type(seg) is tuple and len(seg) == 3):  # the common case, kept fast
+        kind, length, seg_radius = seg
+        if type(kind) is str and type(length) in _FLOATS and type(seg_radius) in _FLOATS and 0.0 <= length < math.inf:
+            if kind == "S":
+                fits = seg_radius == math.inf
+            else:
+                fits = kind in _ARCS and radius * (1.0 - _RADIUS_SLACK) <= seg_radius < math.inf
+            if fits:
+                if type(seg) is Segment and type(length) is float and type(seg_radius) is float:
+                    return seg
+                return tuple.__new__(Segment, (kind, float(length), float(seg_radius)))
     try:
         kind, length, seg_radius = seg
     except (TypeError, ValueError):
@@ -109,12 +127,15 @@ class Path:
     def __post_init__(self) -> None:
         start = as_pose(self.start, "start")
         radius = check_radius(self.radius)
-        try:
-            items = list(self.segments)
-        except TypeError:
-            raise ValueError(f"segments must be a sequence of (kind, length, radius); got {self.segments!r}") from None
+        items = self.segments
+        if type(items) is not tuple:
+            try:
+                items = tuple(items)
+            except TypeError:
+                raise ValueError(f"segments must be a sequence of (kind, length, radius); got {items!r}") from None
         segments = tuple(_check_segment(s, radius, i) for i, s in enumerate(items))
-        if not math.isfinite(sum(seg.length for seg in segments)):
+        total = sum(seg.length for seg in segments)  # as the length property sums them
+        if not math.isfinite(total):
             raise ValueError(
                 f"the segments' total length must be finite; got {len(segments)} segments whose lengths add up "
                 f"beyond the float range (the longest {max(seg.length for seg in segments):.6g})"
@@ -123,7 +144,7 @@ class Path:
         set_(self, "start", start)
         set_(self, "radius", radius)
         set_(self, "segments", segments)
-        set_(self, "_cache", {})
+        set_(self, "_cache", {"length": total})
 
     @classmethod
     def _trusted(cls, start: Pose, radius: float, segments: tuple) -> "Path":
@@ -233,7 +254,7 @@ class Path:
         segs, acc = [], 0.0
         for seg in self.segments:
             if acc + seg.length > s:
-                segs.append(Segment(seg.kind, seg.length - max(0.0, s - acc), seg.radius))
+                segs.append(trusted_segment(seg.kind, seg.length - max(0.0, s - acc), seg.radius))
             acc += seg.length
         return Path._trusted(start, self.radius, tuple(segs))
 
@@ -275,7 +296,7 @@ class Path:
             if seg.length == 0.0:
                 continue
             if merged and merged[-1].kind == seg.kind and merged[-1].radius == seg.radius:
-                merged[-1] = Segment(seg.kind, merged[-1].length + seg.length, seg.radius)
+                merged[-1] = trusted_segment(seg.kind, merged[-1].length + seg.length, seg.radius)
             else:
                 merged.append(seg)
         return Path._trusted(self.start, self.radius, tuple(merged))

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 
 from .constants import TWO_PI
-from .path import Path, Segment
+from .path import Path, Segment, trusted_segment
 from .pose import Pose
 from .words import SNAP
 
@@ -56,11 +56,11 @@ def stretch(path: Path, extra: float, where: float = 0.5) -> Path:
             side = where * (seg.length - half_turn)
             half = 0.5 * extra
             middle = (
-                Segment(seg.kind, side, seg.radius),
-                Segment("S", half, math.inf),
-                Segment(seg.kind, half_turn, seg.radius),
-                Segment("S", half, math.inf),
-                Segment(seg.kind, max(seg.length - side - half_turn, 0.0), seg.radius),  # not -1 ulp
+                trusted_segment(seg.kind, side, seg.radius),
+                trusted_segment("S", half, math.inf),
+                trusted_segment(seg.kind, half_turn, seg.radius),
+                trusted_segment("S", half, math.inf),
+                trusted_segment(seg.kind, max(seg.length - side - half_turn, 0.0), seg.radius),  # not -1 ulp
             )
             segs = path.segments[:i] + middle + path.segments[i + 1 :]
             return Path(path.start, path.radius, segs).simplified()
@@ -117,11 +117,11 @@ def bump(path: Path, extra: float, where: float = 0.5, first: str = "L") -> Path
         after = free - before if where != 0.5 else before  # the default keeps the two sides equal to the bit
     other = "R" if first == "L" else "L"
     detour = (
-        Segment("S", before, math.inf),
-        Segment(first, phi * r, r),
-        Segment(other, 2.0 * phi * r, r),
-        Segment(first, phi * r, r),
-        Segment("S", after, math.inf),
+        trusted_segment("S", before, math.inf),
+        trusted_segment(first, phi * r, r),
+        trusted_segment(other, 2.0 * phi * r, r),
+        trusted_segment(first, phi * r, r),
+        trusted_segment("S", after, math.inf),
     )
     bumped = Path(path.start, r, path.segments[:i] + detour + path.segments[i + 1 :])
     if phi == 0.5 * math.pi:  # the R arc is a semicircle: stretch it by what is still missing
@@ -133,5 +133,5 @@ def with_loop(start: Pose, r: float, path: Path, kind: str = "L", at_end: bool =
     """``path`` (from ``start``, turning radius ``r``) with a full loop of radius ``r``
     (length ``2 pi r``, turning ``kind``: ``"L"`` or ``"R"``) inserted at its start, or with
     ``at_end`` at its end; the ends are those of ``path``, the length ``2 pi r`` more."""
-    loop = (Segment(kind, TWO_PI * r, r),)
+    loop = (trusted_segment(kind, TWO_PI * r, r),)
     return Path(start, r, path.segments + loop if at_end else loop + path.segments).simplified()
