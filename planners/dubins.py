@@ -6,8 +6,8 @@ import math
 from typing import Dict, List, Sequence, Tuple
 
 from .constants import SHORTEST_TIE as _TIE
-from .path import Path, Segment
-from .pose import Pose, as_pose, check_radius
+from .path import Path, Segment, trusted_segment
+from .pose import Pose, as_pose, check_radius, check_reach
 from .words import CSC_LABELS, LABELS, relative, word_params
 
 Candidate = Tuple[str, Tuple[float, float, float]]
@@ -52,8 +52,14 @@ def build_path(start: Pose, radius: float, label: str, tpq: Sequence[float], sim
     """The path of a normalised candidate, scaled back to ``radius``; with ``simplify``,
     zero-length segments are left out."""
     t, p, q = tpq
-    middle = Segment("S", p * radius, math.inf) if label[1] == "S" else Segment(label[1], p * radius, radius)
-    segs: Tuple[Segment, ...] = (Segment(label[0], t * radius, radius), middle, Segment(label[2], q * radius, radius))
+    middle = (
+        trusted_segment("S", p * radius, math.inf) if label[1] == "S" else trusted_segment(label[1], p * radius, radius)
+    )
+    segs: Tuple[Segment, ...] = (
+        trusted_segment(label[0], t * radius, radius),
+        middle,
+        trusted_segment(label[2], q * radius, radius),
+    )
     if simplify:
         segs = tuple(seg for seg in segs if seg.length > 0.0)
     return Path._trusted(start, radius, segs)
@@ -71,6 +77,7 @@ def shortest_path(start: Sequence[float], goal: Sequence[float], radius: float =
     s = as_pose(start, "start")
     g = as_pose(goal, "goal")
     r = check_radius(radius)
+    check_reach(s, g, r)
     label, tpq = best(candidates(*relative(s, g, r)))
     return build_path(s, r, label, tpq)  # coincident poses: every segment is 0, none is kept
 
@@ -80,6 +87,7 @@ def shortest_length(start: Sequence[float], goal: Sequence[float], radius: float
     s = as_pose(start, "start")
     g = as_pose(goal, "goal")
     r = check_radius(radius)
+    check_reach(s, g, r)
     X, Y, b = relative(s, g, r)
     return r * min(
         sum(tpq) for label, tpq in word_params(X, Y, b).items() if tpq is not None and can_be_shortest(label, tpq)
@@ -98,6 +106,7 @@ def dubins_paths(start: Sequence[float], goal: Sequence[float], radius: float = 
     s = as_pose(start, "start")
     g = as_pose(goal, "goal")
     r = check_radius(radius)
+    check_reach(s, g, r)
     params = word_params(*relative(s, g, r))
     out: Dict[str, Path] = {}
     for label in CSC_LABELS:

@@ -11,21 +11,35 @@ not sampling. Tolerance: the distance is exact to ``1e-9`` of the scale (the lar
 coordinate, path length or distance involved); a dip narrower than one cut that does not
 show in the sign of ``f'`` at its ends is the one thing this can miss, and the tests
 against dense sampling of random fleets find none.
+
+Cost: about 1 us a cut, at most ``MAX_CUTS`` (1e6) cuts a pair (``ValueError`` beyond);
+a stretch on which the pair's relative motion repeats (both turning at one rate, or one
+turning and the other still) is cut over one period only once it lasts more than
+``_REPEATS`` (8) of them; pairs and cuts are evaluated in groups, so memory does not grow
+with the flights' lengths.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Callable, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .constants import TWO_PI
 from .path import Path
-from .pose import per_vehicle, real, real_array
+from .pose import check_speeds, per_vehicle, real, real_array
 
 MAX_TURN = 0.1  # radians an arc may turn within one cut
+# cuts of one pair's motion (about 1 us each): two vehicles turning against each other at
+# different rates through more than MAX_CUTS * MAX_TURN = 1e5 rad (16,000 turns) are refused
+MAX_CUTS = 1_000_000
 _BISECTIONS = 64  # halvings of a cut: below the resolution of its times
+_REPEATS = 8  # periods of a repeating relative motion beyond which only its first is looked at
+_PAIRS = 4096  # pairs whose pieces of time are worked out together
+_GROUP = 1 << 18  # cuts of the pairs evaluated together (memory: ~100 bytes a cut)
+_ROWS = 1 << 16  # cuts whose motions are gathered at once (the bisection's temporaries)
 
 
 class Separation(NamedTuple):
@@ -131,7 +145,7 @@ def min_separation(
     if len(paths) < 2 or not all(isinstance(p, Path) for p in paths):
         raise ValueError(f"paths must be two or more planners.Path; got {len(paths)} item(s)")
     n = len(paths)
-    v = per_vehicle(speeds, n, "speeds")
+    v = check_speeds(per_vehicle(speeds, n, "speeds"))
     t_start = real_array(start_times, "start_times")
     t_start = np.full(n, float(t_start)) if t_start.ndim == 0 else t_start
     if t_start.shape != (n,) or not np.all(np.isfinite(t_start)) or np.any(t_start < 0):
@@ -167,27 +181,60 @@ def positions(moves: list, times: np.ndarray) -> np.ndarray:
 
 
 def pair_minima(
-    moves: list, pairs: Sequence[Tuple[int, int]], horizon: float, leave: Optional[ArrayLike] = None
+    moves: list,
+    pairs: Sequence[Tuple[int, int]],
+    horizon: float,
+    leave: Optional[ArrayLike] = None,
+    budget: Optional[Callable[[], None]] = None,
 ) -> Any:
     """Per pair ``(i, j)`` of ``moves`` (see :func:`flights`), the smallest distance over
-    ``[0, horizon]`` and when: two arrays, in one vectorised pass over every pair.
+    ``[0, horizon]`` and when: two arrays, in vectorised passes over groups of pairs.
 
     ``leave`` (one distance per pair, 0 for none) starts a pair's look only once its
     distance has first reached that much: for vehicles that start in contact, what counts
     is touching again after they have parted (as with the envs' contacts at the start). A
-    pair that never parts by the horizon gets its smallest distance over the whole of it."""
+    pair that never parts by the horizon gets its smallest distance over the whole of it.
+
+    Cost: a pair's motion is cut into at most ``MAX_CUTS`` pieces (``ValueError`` beyond:
+    two vehicles that turn against each other through more than ``MAX_CUTS * MAX_TURN``
+    rad, which no closed form shortens; see :func:`_cuts`); pairs are evaluated some
+    ``_GROUP`` cuts at a time and the cuts ``_ROWS`` at a time, so memory is bounded by
+    those, not by the length of the flights. ``budget``, if given, is called before each
+    group (a search's clock: it raises to stop the work)."""
     table = _Pieces(*(np.concatenate(col) for col in zip(*moves)))
     first = np.cumsum([0] + [len(m.t0) for m in moves])
-    cuts = [_cuts(moves[i], moves[j], first[i], first[j], horizon) for i, j in pairs]
-    owner = np.repeat(np.arange(len(pairs)), [len(c[0]) for c in cuts])
-    t_lo, t_hi, ka, kb = (np.concatenate(col) for col in zip(*cuts))
-    if leave is None or not np.any(np.asarray(leave) > 0.0):
-        return _per_pair(table, ka, kb, t_lo, t_hi, owner, len(pairs))
-    parted_lo, keep = _after_parting(table, ka, kb, t_lo, t_hi, owner, np.asarray(leave, dtype=float) ** 2)
-    distance, when = _per_pair(table, ka[keep], kb[keep], parted_lo[keep], t_hi[keep], owner[keep], len(pairs))
-    never = np.isin(owner, np.flatnonzero(~np.isin(np.arange(len(pairs)), owner[keep])))
+    parting = None if leave is None or not np.any(np.asarray(leave) > 0.0) else np.asarray(leave, dtype=float) ** 2
+    distance, when = np.full(len(pairs), np.inf), np.zeros(len(pairs))
+    pairs = list(pairs)
+    for start in range(0, len(pairs), _PAIRS):
+        block = np.arange(start, min(start + _PAIRS, len(pairs)))
+        lo, hi, ka, kb, parts, owner = _pieces_of_pairs(moves, first, [pairs[k] for k in block], horizon)
+        # groups of whole pairs of about _GROUP cuts each
+        per_pair = np.bincount(owner, weights=parts, minlength=len(block))
+        group_of = (np.cumsum(per_pair) - per_pair) // _GROUP
+        for g in np.unique(group_of):
+            if budget is not None:
+                budget()
+            ids = np.flatnonzero(group_of == g)
+            rows = np.flatnonzero(np.isin(owner, ids))
+            cuts = _expand(lo[rows], hi[rows], ka[rows], kb[rows], parts[rows])
+            local = np.repeat(owner[rows] - ids[0], parts[rows])
+            d, w = _group_minima(table, cuts, local, len(ids), None if parting is None else parting[block[ids]])
+            distance[block[ids]], when[block[ids]] = d, w
+    return distance, when
+
+
+def _group_minima(table: _Pieces, cuts: tuple, owner: np.ndarray, n: int, leave2: Optional[np.ndarray]):
+    """:func:`pair_minima` of a group of ``n`` pairs, given their cuts ``(t_lo, t_hi, ka,
+    kb)``, the pair (0 .. n - 1) each cut belongs to, in order, and squared ``leave``."""
+    t_lo, t_hi, ka, kb = cuts
+    if leave2 is None:
+        return _per_pair(table, ka, kb, t_lo, t_hi, owner, n)
+    parted_lo, keep = _after_parting(table, ka, kb, t_lo, t_hi, owner, leave2)
+    distance, when = _per_pair(table, ka[keep], kb[keep], parted_lo[keep], t_hi[keep], owner[keep], n)
+    never = np.isin(owner, np.flatnonzero(~np.isin(np.arange(n), owner[keep])))
     if never.any():  # closer than ``leave`` all along: their closest approach over the whole horizon
-        d, w = _per_pair(table, ka[never], kb[never], t_lo[never], t_hi[never], owner[never], len(pairs))
+        d, w = _per_pair(table, ka[never], kb[never], t_lo[never], t_hi[never], owner[never], n)
         hit = np.isfinite(d)
         distance[hit], when[hit] = d[hit], w[hit]
     return distance, when
@@ -205,26 +252,116 @@ def _per_pair(table: _Pieces, ka, kb, t_lo, t_hi, owner, n: int):
     return np.sqrt(np.maximum(best, 0.0)), when
 
 
-def _cuts(a: _Pieces, b: _Pieces, a_first: int, b_first: int, horizon: float):
-    """The cuts ``[t_lo, t_hi]`` of a pair's motion over ``[0, horizon]`` and the pieces
-    (rows of the joint table) each vehicle is on there."""
-    cuts = np.unique(np.concatenate([a.t0, b.t0, [0.0, horizon]]))
-    cuts = cuts[(cuts >= 0.0) & (cuts <= horizon)]
-    lo, hi = (cuts[:-1], cuts[1:]) if len(cuts) > 1 else (np.zeros(1), np.zeros(1))
+def _pieces_of_pairs(moves: list, first: np.ndarray, pairs: list, horizon: float):
+    """For every pair ``(i, j)`` of ``moves``, the pieces of time ``[lo, hi]`` over ``[0,
+    horizon]`` on which both vehicles keep one motion, in order (arrays over the pieces of
+    all pairs): their rows ``ka``, ``kb`` of the joint table, the number of cuts ``parts``
+    each needs (no arc turning by more than ``MAX_TURN`` within a cut) and the pair
+    ``owner`` (index into ``pairs``). In arrays over all the pairs at once.
+
+    A piece's ends are the times either vehicle changes motion (and 0 and the horizon),
+    each pair's sorted without repeats, as ``np.unique`` gives them; the row of a vehicle
+    on a piece is its last motion begun by the piece's middle (``searchsorted(t0, mid,
+    "right") - 1``, here counted along the merged times, which is the same).
+
+    Where the pair's relative motion repeats (both vehicles turning at the same rate
+    ``speed / radius``, either way round, or one turning and the other standing still: its
+    squared distance then has the period ``2 pi / rate``) a piece of more than
+    ``_REPEATS`` (8) periods is looked at over its first period only, which holds every
+    distance it reaches and the earliest time of its closest one (the later periods differ
+    only by the rounding of their larger times: ~1e-14 of the distance). No path this
+    package builds turns that long. ``ValueError`` when a pair needs more than
+    ``MAX_CUTS`` cuts."""
+    n = len(pairs)
+    ii = np.array([i for i, _ in pairs], dtype=np.intp)
+    jj = np.array([j for _, j in pairs], dtype=np.intp)
+    size = np.diff(first)
+    # every pair's times: vehicle i's (tag 0), vehicle j's (tag 1), then 0 and the horizon (tag 2)
+    count = size[ii] + size[jj] + 2
+    pair_of = np.repeat(np.arange(n), count)
+    offset = np.cumsum(count) - count
+    local = np.arange(len(pair_of)) - offset[pair_of]
+    from_i = local < size[ii][pair_of]
+    from_j = ~from_i & (local < (size[ii] + size[jj])[pair_of])
+    t0_all = np.concatenate([m.t0 for m in moves])
+    index = np.where(from_i, first[ii][pair_of] + local, first[jj][pair_of] + local - size[ii][pair_of])
+    extra = local - (size[ii] + size[jj])[pair_of]
+    value = np.where(from_i | from_j, t0_all[np.minimum(index, len(t0_all) - 1)], np.where(extra == 0, 0.0, horizon))
+    order = np.lexsort((value, pair_of))
+    value, pair_of, from_i, from_j = value[order], pair_of[order], from_i[order], from_j[order]
+    # how many of each vehicle's times are at or before each entry (within its pair)
+    base_i = np.cumsum(from_i) - from_i
+    base_j = np.cumsum(from_j) - from_j
+    head = np.r_[True, pair_of[1:] != pair_of[:-1]]
+    seen_i = np.cumsum(from_i) - np.maximum.accumulate(np.where(head, base_i, 0))
+    seen_j = np.cumsum(from_j) - np.maximum.accumulate(np.where(head, base_j, 0))
+    # the pair's cut times: its distinct times in [0, horizon] (the last of each run of equals counts)
+    last = np.r_[(pair_of[1:] != pair_of[:-1]) | (value[1:] != value[:-1]), True]
+    keep = last & (value >= 0.0) & (value <= horizon)
+    c_pair, c_time, c_i, c_j = pair_of[keep], value[keep], seen_i[keep], seen_j[keep]
+    # consecutive cut times of one pair bound a piece; a pair with one cut time has the piece [0, 0]
+    follows = c_pair[1:] == c_pair[:-1]
+    lo, hi, owner = c_time[:-1][follows], c_time[1:][follows], c_pair[:-1][follows]
+    lo_i, hi_i, lo_j, hi_j = c_i[:-1][follows], c_i[1:][follows], c_j[:-1][follows], c_j[1:][follows]
+    pieces = np.bincount(owner, minlength=n)
+    single = np.flatnonzero(pieces == 0)
+    if single.size:  # horizon 0: np.zeros(1) as both ends, the vehicles' first motions
+        one = np.flatnonzero(np.r_[True, c_pair[1:] != c_pair[:-1]])
+        at = one[np.searchsorted(c_pair[one], single)]
+        rows = np.searchsorted(owner, single)
+        owner = np.insert(owner, rows, single)
+        lo, hi = np.insert(lo, rows, 0.0), np.insert(hi, rows, 0.0)
+        zero = c_time[at] <= 0.0
+        n_i, n_j = np.where(zero, c_i[at], 0), np.where(zero, c_j[at], 0)
+        lo_i, hi_i = np.insert(lo_i, rows, n_i), np.insert(hi_i, rows, n_i)
+        lo_j, hi_j = np.insert(lo_j, rows, n_j), np.insert(hi_j, rows, n_j)
     mid = 0.5 * (lo + hi)
-    ka = np.searchsorted(a.t0, mid, side="right") - 1
-    kb = np.searchsorted(b.t0, mid, side="right") - 1
-    # cut again so that no arc turns by more than MAX_TURN within a cut
-    turn = np.maximum(
-        a.speed[ka] * np.abs(a.sign[ka]) / a.radius[ka], b.speed[kb] * np.abs(b.sign[kb]) / b.radius[kb]
-    ) * (hi - lo)
+    ka = np.where(mid == hi, hi_i, lo_i) - 1 + first[ii][owner]
+    kb = np.where(mid == hi, hi_j, lo_j) - 1 + first[jj][owner]
+    table_speed = np.concatenate([m.speed for m in moves])
+    table_sign = np.abs(np.concatenate([m.sign for m in moves]))
+    table_radius = np.concatenate([m.radius for m in moves])
+    rate_a = table_speed[ka] * table_sign[ka] / table_radius[ka]
+    rate_b = table_speed[kb] * table_sign[kb] / table_radius[kb]
+    rate = np.maximum(rate_a, rate_b)
+    periodic = (rate > 0.0) & ((rate_a == rate_b) | (table_speed[ka] == 0.0) | (table_speed[kb] == 0.0))
+    if periodic.any():
+        with np.errstate(divide="ignore"):
+            period = TWO_PI / rate
+        hi = np.where(periodic & (hi - lo > _REPEATS * period), lo + period, hi)
+    turn = rate * (hi - lo)
     parts = np.maximum(1, np.ceil(turn / MAX_TURN)).astype(np.int64)
+    total = np.bincount(owner, weights=parts, minlength=n)
+    over = np.flatnonzero(total > MAX_CUTS)
+    if over.size:
+        k = int(over[0])
+        raise ValueError(
+            f"vehicles {pairs[k][0]} and {pairs[k][1]} turn through {float(turn[owner == k].sum()):.3g} rad against "
+            f"each other by the horizon {horizon:.6g}: their closest approach would take {int(total[k]):,} cuts of "
+            f"{MAX_TURN} rad, more than MAX_CUTS = {MAX_CUTS:,} (no closed form shortens turning at different rates); "
+            f"shorten the horizon"
+        )
+    return lo, hi, ka, kb, parts, owner
+
+
+def _expand(lo, hi, ka, kb, parts):
+    """The cuts ``(t_lo, t_hi, ka, kb)`` of pieces ``[lo, hi]``, each cut into ``parts``
+    equal ones (the last ends at ``hi`` exactly)."""
     rep = np.repeat(np.arange(len(lo)), parts)
     step = np.arange(len(rep)) - np.repeat(np.cumsum(parts) - parts, parts)
     width = (hi - lo)[rep] / parts[rep]
     t_lo = lo[rep] + step * width
     t_hi = np.where(step == parts[rep] - 1, hi[rep], t_lo + width)
-    return t_lo, t_hi, ka[rep] + a_first, kb[rep] + b_first
+    return t_lo, t_hi, ka[rep], kb[rep]
+
+
+def _chunked(func, n: int, *arrays):
+    """``func(*chunk)`` over chunks of ``_ROWS`` rows of ``arrays`` (a row's result does not
+    depend on the others), its outputs concatenated."""
+    if n <= _ROWS:
+        return func(*arrays)
+    parts = [func(*(x[k : k + _ROWS] for x in arrays)) for k in range(0, n, _ROWS)]
+    return tuple(np.concatenate(col) for col in zip(*parts))
 
 
 def _gap(a: "_Moving", b: "_Moving", t):
@@ -241,16 +378,19 @@ def _after_parting(table: _Pieces, ka, kb, t_lo, t_hi, owner, leave2):
     end at or above it) parts where the bisection of ``f - leave2`` finds; an excursion
     above it strictly inside one cut of 0.1 rad, both ends below, is not seen."""
     need = leave2[owner]
-    a, b = _Moving.of(table, ka), _Moving.of(table, kb)
-    f_lo, _ = _gap(a, b, t_lo)
-    f_hi, _ = _gap(a, b, t_hi)
+
+    def ends(ka, kb, t_lo, t_hi):
+        a, b = _Moving.of(table, ka), _Moving.of(table, kb)
+        return _gap(a, b, t_lo)[0], _gap(a, b, t_hi)[0]
+
+    f_lo, f_hi = _chunked(ends, len(t_lo), ka, kb, t_lo, t_hi)
     reached = (f_hi >= need) | (need == 0.0)
     first_cut = np.full(len(leave2), len(t_lo))
     np.minimum.at(first_cut, owner[reached], np.flatnonzero(reached))
     index = np.arange(len(t_lo))
     keep = index >= first_cut[owner]
     rows = np.flatnonzero((index == first_cut[owner]) & (f_lo < need))
-    a, b, need = a.take(rows), b.take(rows), need[rows]
+    a, b, need = _Moving.of(table, ka[rows]), _Moving.of(table, kb[rows]), need[rows]
     left, right = t_lo[rows], t_hi[rows]
     for _ in range(_BISECTIONS):
         centre = 0.5 * (left + right)
@@ -263,8 +403,12 @@ def _after_parting(table: _Pieces, ka, kb, t_lo, t_hi, owner, leave2):
 
 
 def _closest(table: _Pieces, ka, kb, t_lo, t_hi):
-    """Per cut, the smallest squared distance of pieces ``ka`` and ``kb`` and when."""
+    """Per cut, the smallest squared distance of pieces ``ka`` and ``kb`` and when (``_ROWS``
+    cuts at a time)."""
+    return _chunked(lambda *rows: _closest_rows(table, *rows), len(t_lo), ka, kb, t_lo, t_hi)
 
+
+def _closest_rows(table: _Pieces, ka, kb, t_lo, t_hi):
     a, b = _Moving.of(table, ka), _Moving.of(table, kb)
     f_lo, d_lo = _gap(a, b, t_lo)
     f_hi, d_hi = _gap(a, b, t_hi)

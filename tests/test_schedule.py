@@ -1,5 +1,6 @@
 """Cooperative planning: schedule_arrival."""
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -84,6 +85,34 @@ def test_window_gives_the_earliest_common_time_inside_it():
     assert err.quantity == "time" and err.time == err.value == 3.0 and err.length is None
     with pytest.raises(ValueError, match="window"):
         schedule_arrival(start, goal, window=(5.0, 1.0))
+
+
+def test_a_window_and_schedule_at_accept_the_same_times():
+    # one tolerance rule (MEMBER_TOL, relative to max(v T, r)) for windows and sets: a window
+    # (T, T) one ulp below the earliest common time t_m is accepted as schedule_at(T) is,
+    # with the same plan, and a T beyond the tolerance is refused by both
+    start, goal = CASES["A"], goals()
+    t_m = schedule_arrival(start, goal).arrival_time
+    below = math.nextafter(t_m, 0.0)
+    plan, at = schedule_arrival(start, goal, window=(below, below)), schedule_at(start, goal, below)
+    assert plan.arrival_time == at.arrival_time == below and plan.lengths == at.lengths and plan.paths == at.paths
+    far = t_m * (1.0 - 1e-9)
+    with pytest.raises(InfeasibleLengthError):
+        schedule_arrival(start, goal, window=(far, far))
+    with pytest.raises(InfeasibleLengthError):
+        schedule_at(start, goal, far)
+    # the other way: a window that starts one ulp above the end of a first interval [lm, l1]
+    # (UAV 2 of case B: the gap (2.7219, 8.7279)) takes that time, as schedule_at does
+    s, g = [CASES["B"][1]], [goals()[1]]
+    l1 = feasible_lengths(s[0], g[0]).l1
+    above = math.nextafter(l1, math.inf)
+    plan, at = schedule_arrival(s, g, window=(above, 5.0)), schedule_at(s, g, above)
+    assert plan.arrival_time == at.arrival_time == above and plan.paths == at.paths
+    assert plan.paths[0].length == pytest.approx(l1, rel=1e-12)
+    with pytest.raises(InfeasibleLengthError):
+        schedule_arrival(s, g, window=(l1 * (1.0 + 1e-9), 5.0))
+    with pytest.raises(InfeasibleLengthError):
+        schedule_at(s, g, l1 * (1.0 + 1e-9))
 
 
 def test_bad_fleets_are_rejected():
@@ -229,7 +258,7 @@ def test_schedule_at_without_separation_is_the_elongated_plan():
 
 def test_flights_too_long_to_sample_and_absurd_separations_are_refused():
     starts, goals_ = [(0.0, 0.0, 0.0), (0.0, 3.0, 0.0)], [(6.0, 0.0, 0.0), (6.0, 3.0, 0.0)]
-    for call in (lambda: schedule_at(starts, goals_, 1e6, separation=0.5),
+    for call in (lambda: schedule_at(starts, goals_, 1e4, separation=0.5),
                  lambda: schedule_arrival(starts, goals_, window=(1e5, math.inf), separation=0.5),
                  lambda: schedule_arrival(starts, goals_, separation=1e-6)):
         with pytest.raises(ValueError, match="sampled .* at most 20,000"):
@@ -246,3 +275,103 @@ def test_a_separated_plan_with_other_radii_stretches_without_rounding_below_zero
     plan = schedule_at([s0, (100.0, 100.0, 0.0)], [g0, (130.0, 100.0, 0.0)], 31.0,
                        radii=[0.8924917760125824, 1.0], separation=0.55)
     assert plan.min_separation >= 0.55
+
+
+@pytest.mark.parametrize("separation", [5e-324, 1e-310, 1e-200])
+def test_a_separation_too_small_to_keep_is_refused_without_a_warning(separation):
+    # its sampling step underflowed to 0 and the division by it warned before the ValueError
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="apart"):
+            schedule_arrival(CASES["A"], goals(), separation=separation)
+        with pytest.raises(ValueError, match="apart"):
+            schedule_at(CASES["A"], goals(), 12.0, separation=separation)
+
+
+@pytest.mark.parametrize("speeds", [5e-324, 1e-101, 1e101, 1e308])
+def test_speeds_beyond_the_float_range_of_the_times_are_refused_without_a_warning(speeds):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="speeds"):
+            schedule_arrival(CASES["A"], goals(), speeds=speeds)
+        with pytest.raises(ValueError, match="speeds"):
+            schedule_at(CASES["A"], goals(), 12.0, speeds=speeds)
+
+
+def test_arrival_times_whose_lengths_pass_the_accuracy_bound_are_refused():
+    # schedule_at and a window elongated to any length, whose paths then missed their goals
+    from planners.constants import MAX_LENGTH_RATIO
+
+    start, goal = CASES["A"], goals()
+    scale = min(max(1.0, abs(s[0]), abs(s[1]), abs(g[0]), abs(g[1])) for s, g in zip(start, goal))
+    t_max = MAX_LENGTH_RATIO * scale  # at speed 1
+    for call in (lambda: schedule_at(start, goal, 1e20), lambda: schedule_arrival(start, goal, window=(1e20, math.inf)),
+                 lambda: schedule_at(start, goal, 2.0 * t_max, separation=0.5),
+                 lambda: schedule_at(start, goal, 1e12, speeds=2.0)):
+        with pytest.raises(ValueError, match="arrival time .* at most 1e\\+05 times") as info:
+            call()
+        assert not isinstance(info.value, InfeasibleLengthError)
+    plan = schedule_at(start, goal, 1e3)
+    for s, g, path in zip(start, goal, plan.paths):
+        verify_path(path, s, g, 1.0, length=1e3)
+
+
+def _crowded_fleet(n, seed=0, box=20.0):
+    """Starts uniform in a 2 box x 2 box square, goals a grid of spacing 3 (12 vehicles, seed
+    2, box 6, and 50 or 200 in 40 x 40: no plan keeps 0.55)."""
+    rng = np.random.default_rng(seed)
+    starts = np.column_stack([rng.uniform(-box, box, n), rng.uniform(-box, box, n), rng.uniform(-np.pi, np.pi, n)])
+    k = int(np.ceil(np.sqrt(n)))
+    gx, gy = np.meshgrid(np.arange(k) * 3.0, np.arange(k) * 3.0)
+    return starts, np.column_stack([gx.ravel()[:n], gy.ravel()[:n], np.zeros(n)])
+
+
+def test_a_time_budget_stops_the_separated_search_with_the_best_plan_found(monkeypatch):
+    from planners import schedule as schedule_module
+    from planners.errors import BudgetExceededError
+
+    starts, goals_ = [(0.0, 0.0, 0.0), (0.4, 0.0, 0.0), (0.0, 0.4, 0.0)], [(5.0, 0.0, 0.0), (5.0, 0.6, 0.0), (5.0, 1.2, 0.0)]
+    for bad in (0.0, -1.0, math.nan, "1", True):
+        with pytest.raises(ValueError, match="max_seconds"):
+            schedule_arrival(starts, goals_, separation=0.55, max_seconds=bad)
+    free = schedule_arrival(starts, goals_, separation=0.55)
+    within = schedule_arrival(starts, goals_, separation=0.55, max_seconds=1e9)
+    assert within.arrival_time == free.arrival_time and within.paths == free.paths
+    # a clock that ticks a second each time it is read: a budget of 1e-9 stops the first plan
+    clock = iter(range(10**9))
+    monkeypatch.setattr(schedule_module.time, "monotonic", lambda: float(next(clock)))
+    with pytest.raises(BudgetExceededError, match=r"max_seconds=1e-09 .* no arrival time was planned") as info:
+        schedule_arrival(*_crowded_fleet(12, 2, 6.0), separation=0.55, max_seconds=1e-9)
+    assert info.value.plan is None and info.value.attempts == 0 and isinstance(info.value, InfeasibleLengthError)
+    # one that allows a few plans: the error carries the best one and says so
+    with pytest.raises(BudgetExceededError, match=r"max_seconds=200 .* the best plan found, at T = ") as info:
+        schedule_arrival(*_crowded_fleet(12, 2, 6.0), separation=0.55, max_seconds=200)
+    err = info.value
+    assert err.attempts >= 1 and err.plan is not None and err.plan.min_separation < 0.55
+    assert err.budget == 200 and err.time == err.plan.arrival_time
+
+
+def test_the_budget_bounds_the_wall_clock_time_of_a_large_fleet():
+    # 200 vehicles ran past 280 s with no bound; with max_seconds=1 the search stops at once
+    import time
+
+    from planners.errors import BudgetExceededError
+
+    started = time.monotonic()
+    with pytest.raises(BudgetExceededError, match="max_seconds=1 "):
+        schedule_arrival(*_crowded_fleet(200), separation=0.55, max_seconds=1.0)
+    assert time.monotonic() - started < 4.0
+
+
+def test_a_failed_search_reports_the_closest_approach_of_every_pair():
+    # the search measures only the pairs whose sampled distance could make them the closest;
+    # the plan it hands on measures every pair when asked, and they agree to the bit
+    from planners.schedule import _fleet_minima
+
+    with pytest.raises(InfeasibleLengthError) as info:
+        schedule_arrival(*_crowded_fleet(12, 2, 6.0), separation=0.55)
+    plan = info.value.plan
+    assert f"keeps them {plan.min_separation:.6g} apart" in str(info.value) and plan.min_separation < 0.55
+    assert str(sorted(plan.conflicts)) in str(info.value)
+    pairs, distance, when = _fleet_minima(plan.paths, plan.speeds, plan.arrival_time, 0.55)
+    assert plan._minima[0] == pairs and np.array_equal(plan._minima[1], distance)

@@ -1,6 +1,7 @@
 """planners.min_separation: closest approach per pair of pieces, against closed forms and
 dense sampling."""
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -115,3 +116,83 @@ def test_a_late_clock_does_not_cost_precision_and_bad_paths_are_refused():
     for bad in (None, 3, [a]):
         with pytest.raises(ValueError, match="paths"):
             min_separation(bad)
+
+
+@pytest.mark.parametrize("speeds", [5e-324, 1e-310, 1e-101, 1e101, 1e308, [1.0, 1e308]])
+def test_speeds_whose_flights_leave_the_float_range_are_refused_without_a_warning(speeds):
+    a, b = shortest_path((0, 0, 0), (3, 1, 1)), shortest_path((0, 2, 0), (3, 4, 1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="speeds"):
+            min_separation([a, b], speeds=speeds)
+
+
+def _peak(call):
+    """``call()`` and its peak of traced memory (bytes)."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        out = call()
+        return out, tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_long_arcs_at_one_rate_cost_one_period():
+    # two vehicles on circles at the same rate for 1e6 (159,000 turns): their squared
+    # distance repeats every 2 pi, and the first period holds its minimum. It cost 32 s and
+    # 3.25 GB (cuts of 0.1 rad over the whole flight); now one period's cuts
+    a = Path((0.0, 0.0, 0.0), 1.0, (Segment("L", 1e6, 1.0),))  # centre (0, 1)
+    b = Path((4.0, 1.0, math.pi), 1.0, (Segment("L", 1e6, 1.0),))  # centre (4, 0)
+    got, peak = _peak(lambda: min_separation([a, b]))
+    assert got.distance == pytest.approx(math.sqrt(17.0) - 2.0, abs=1e-9) and got.time < 2 * math.pi
+    assert peak < 20e6
+    # the other way round, at another speed and radius with the same rate, and against a
+    # vehicle that has parked: the same first-period minimum as dense sampling finds
+    c = Path((4.0, 1.0, math.pi), 2.0, (Segment("R", 2e6, 2.0),))
+    parked = Path((5.0, 1.0, 0.0), 1.0, (Segment("S", 1.0, math.inf),))
+    for paths, speeds in (([a, c], [1.0, 2.0]), ([a, parked], [1.0, 1.0])):
+        got, peak = _peak(lambda: min_separation(paths, speeds))
+        t = np.linspace(0.0, 3 * 2 * math.pi, 400_001)
+        xy = [p.pose_at(np.minimum(v * t, p.length))[:, :2] for p, v in zip(paths, speeds)]
+        sampled = np.hypot(*(xy[0] - xy[1]).T).min()
+        assert sampled - 1e-6 <= got.distance <= sampled + 1e-12 and peak < 20e6
+
+
+def test_turning_at_different_rates_is_capped_and_within_the_cap_bounded_in_memory():
+    from planners.separation import MAX_CUTS, MAX_TURN
+
+    a = Path((0.0, 0.0, 0.0), 1.0, (Segment("L", 1e6, 1.0),))
+    b = Path((4.0, 1.0, math.pi), 1.3, (Segment("L", 1e6, 1.3),))  # rates 1 and 1/1.3: no period
+    with pytest.raises(ValueError, match="MAX_CUTS"):
+        min_separation([a, b])
+    # 0.9 MAX_CUTS cuts: evaluated a group of cuts at a time (it held ~330 bytes a cut at once)
+    horizon = 0.9 * MAX_CUTS * MAX_TURN
+    got, peak = _peak(lambda: min_separation([a, b], horizon=horizon))
+    assert peak < 120 * 0.9 * MAX_CUTS
+    assert got.distance >= math.hypot(4.0, 1.3) - 2.3 - 1e-12  # the circles' own distance
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_pair_minima_in_groups_and_chunks_is_every_pair_on_its_own_to_the_bit(seed, monkeypatch):
+    # pairs are evaluated in groups of cuts and their motions gathered in chunks: neither
+    # may change a pair's answer (small groups and chunks force many of both)
+    from planners import separation
+    from planners.separation import flights, pair_minima
+
+    rng = np.random.default_rng(seed)
+    paths = [elongate((*rng.uniform(-3, 3, 2), rng.uniform(-3, 3)), (*rng.uniform(-3, 3, 2), rng.uniform(-3, 3)),
+                      40.0) for _ in range(6)]
+    moves = flights(paths, rng.uniform(0.5, 2.0, 6))
+    pairs = [(i, j) for i in range(6) for j in range(6) if i != j]
+    leave = rng.choice([0.0, 0.5, 2.0], len(pairs))
+    alone = [[pair_minima(moves, [p], 30.0, None if lv is None else [lv]) for p, lv in zip(pairs, ls)]
+             for ls in ([None] * len(pairs), leave)]
+    for group, rows, batch in ((1 << 18, 1 << 16, 4096), (300, 128, 5)):
+        monkeypatch.setattr(separation, "_GROUP", group)
+        monkeypatch.setattr(separation, "_ROWS", rows)
+        monkeypatch.setattr(separation, "_PAIRS", batch)
+        for each, lv in zip(alone, (None, leave)):
+            d, w = pair_minima(moves, pairs, 30.0, lv)
+            assert np.array_equal(d, [a[0][0] for a in each]) and np.array_equal(w, [a[1][0] for a in each])
