@@ -76,8 +76,7 @@ def mpe2_stepper():
     env = module.parallel_env(N=6, max_cycles=10**9, continuous_actions=True)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
-    bank = [{a: rng.uniform(0, 1, env.action_space(a).shape).astype(np.float32) for a in env.agents}
-            for _ in range(64)]
+    bank = [{a: rng.uniform(0, 1, env.action_space(a).shape).astype(np.float32) for a in env.agents} for _ in range(64)]
     return cycling(env.step, bank)
 
 
@@ -94,8 +93,10 @@ def jaxmarl_stepper(num_envs: int = 1024, n_agents: int = 6):
     step = jax.jit(jax.vmap(env.step_env))
     rng = np.random.default_rng(0)
     n_actions = env.action_space(env.agents[0]).n
-    bank = [{a: jax.numpy.asarray(rng.integers(0, n_actions, num_envs), dtype=jax.numpy.int32) for a in env.agents}
-            for _ in range(64)]
+    bank = [
+        {a: jax.numpy.asarray(rng.integers(0, n_actions, num_envs), dtype=jax.numpy.int32) for a in env.agents}
+        for _ in range(64)
+    ]
     box = {"state": state, "t": 0}
 
     def go():
@@ -114,8 +115,9 @@ def vmas_stepper(num_envs: int = 1024, n_agents: int = 6):
         import vmas
     except ImportError:
         return None
-    env = vmas.make_env("simple_spread", num_envs=num_envs, device="cpu", continuous_actions=True, n_agents=n_agents,
-                        seed=0)
+    env = vmas.make_env(
+        "simple_spread", num_envs=num_envs, device="cpu", continuous_actions=True, n_agents=n_agents, seed=0
+    )
     env.reset()
     torch.set_flush_denormal(True)  # its best case: tiny velocities otherwise slow it down up to 5x
     gen = torch.Generator().manual_seed(0)
@@ -152,8 +154,9 @@ def baseline_stepper(tree: str, num_envs: int = 1024, n_agents: int = 6):
 
 
 def parallel_stepper(n_agents: int = 6, formation: str = "triangle"):
-    env = formation_v0.parallel_env(n_agents=n_agents, formation=formation,
-                                    start_region=(-3 * n_agents**0.5 - 5, 3 * n_agents**0.5 + 5) * 2)
+    env = formation_v0.parallel_env(
+        n_agents=n_agents, formation=formation, start_region=(-3 * n_agents**0.5 - 5, 3 * n_agents**0.5 + 5) * 2
+    )
     env.reset(seed=0)
     bank = np.random.default_rng(0).uniform(-1, 1, (64, n_agents, 1)).astype(np.float32)
     box = {"t": 0}
@@ -237,8 +240,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seconds", type=float, default=3.0)
     parser.add_argument("--plot", help="save the scaling curves (needs matplotlib)")
-    parser.add_argument("--baseline", help="another checkout (git worktree add DIR <commit>): its "
-                        "FormationVectorEnv(1024, 6) is timed in the same rounds")
+    parser.add_argument(
+        "--baseline",
+        help="another checkout (git worktree add DIR <commit>): its "
+        "FormationVectorEnv(1024, 6) is timed in the same rounds",
+    )
     args = parser.parse_args()
     single = side_by_side({"mpe2": ("mpe2_stepper", ()), "ours": ("parallel_stepper", ())}, 2 * args.seconds)
     peer, ours = single["mpe2"], single["ours"]
@@ -246,8 +252,7 @@ def main() -> None:
     print(f"{'formation_v0.parallel_env (6 vehicles)':<58}{ours:>14,.0f}{6 * ours:>16,.0f}{'':>12}")
     if peer:
         label = f"  mpe2 {mpe2_module().__name__.split('.')[-1]}.parallel_env (6 agents)"
-        print(f"{label:<58}{peer:>14,.0f}{6 * peer:>16,.0f}"
-              f"{ours / peer:>11.1f}x")
+        print(f"{label:<58}{peer:>14,.0f}{6 * peer:>16,.0f}{ours / peer:>11.1f}x")
     else:
         print("  (mpe2 not installed: pip install '.[bench]')")
     e = 1024
@@ -259,10 +264,14 @@ def main() -> None:
     print(f"{f'FormationVectorEnv({e}, 6), autoresets included':<58}{mine:>14,.0f}{6 * mine:>16,.0f}{'':>12}")
     if args.baseline:
         rate = batched["baseline"] * e
-        print(f"{f'  the same at {args.baseline}':<58}{rate:>14,.0f}{6 * rate:>16,.0f}{mine / rate:>11.1f}x"
-              f"   ({1e3 / batched['ours']:.2f} ms a step here, {1e3 / batched['baseline']:.2f} ms there)")
-    names = {"jaxmarl": f"  JaxMARL MPE_simple_spread_v3, 6 agents, jit(vmap) x {e}, CPU",
-             "vmas": f"  VMAS simple_spread, 6 agents, {e} envs, torch CPU"}
+        print(
+            f"{f'  the same at {args.baseline}':<58}{rate:>14,.0f}{6 * rate:>16,.0f}{mine / rate:>11.1f}x"
+            f"   ({1e3 / batched['ours']:.2f} ms a step here, {1e3 / batched['baseline']:.2f} ms there)"
+        )
+    names = {
+        "jaxmarl": f"  JaxMARL MPE_simple_spread_v3, 6 agents, jit(vmap) x {e}, CPU",
+        "vmas": f"  VMAS simple_spread, 6 agents, {e} envs, torch CPU",
+    }
     for key, label in names.items():
         if batched[key]:
             rate = batched[key] * e

@@ -26,7 +26,16 @@ import time
 
 import numpy as np
 
-from planners import assign_slots, batch, batch_elongation, elongate, feasible_lengths, schedule_arrival, shortest_length, shortest_path
+from planners import (
+    assign_slots,
+    batch,
+    batch_elongation,
+    elongate,
+    feasible_lengths,
+    schedule_arrival,
+    shortest_length,
+    shortest_path,
+)
 
 
 def rate(func, items, repeat: int = 3) -> float:
@@ -53,8 +62,12 @@ def ompl_distance(space):
     a, b = space.allocState(), space.allocState()
 
     def distance(s, g):
-        a.setX(s[0]); a.setY(s[1]); a.setYaw(s[2])  # noqa: E702
-        b.setX(g[0]); b.setY(g[1]); b.setYaw(g[2])  # noqa: E702
+        a.setX(s[0])
+        a.setY(s[1])
+        a.setYaw(s[2])  # noqa: E702
+        b.setX(g[0])
+        b.setY(g[1])
+        b.setYaw(g[2])  # noqa: E702
         return space.distance(a, b)
 
     return distance
@@ -65,7 +78,9 @@ def ompl_states(space, poses):
     states = []
     for x, y, yaw in poses.tolist():
         state = space.allocState()
-        state.setX(x); state.setY(y); state.setYaw(yaw)  # noqa: E702
+        state.setX(x)
+        state.setY(y)
+        state.setYaw(yaw)  # noqa: E702
         states.append(state)
     return states
 
@@ -131,7 +146,7 @@ def main() -> None:
             peer["best case"] = max(peer["best case"], rate_distance_only(space, state_pairs))
             peer["per query"] = max(peer["per query"], rate(ompl, batch_pairs, repeat=1))
         for name, func in batched.items():
-            best[name] = max(best[name], rate(lambda a, b: func(a, b), [(bs, bg)], repeat=1) * nb)
+            best[name] = max(best[name], rate(lambda a, b, func=func: func(a, b), [(bs, bg)], repeat=1) * nb)
     rows += list(best.items())
     # elongate, many pairs at once: closed-form lengths (>= lm + 2 pi r), and a mix of all kinds
     ne = max(1, min(2000, nb // 40))
@@ -148,14 +163,20 @@ def main() -> None:
             elongate(bs[i], bg[i], lens[i])
         slow = ne / (time.perf_counter() - t0)
         print(f"batch_elongation.elongate, {ne} pairs, {name}: {fast:,.0f} paths/s (scalar loop {slow:,.0f} paths/s)")
-    print(f"{len(pairs)} random scalar queries (elongate: {len(with_length)}), {nb} batched, poses in [-5, 5]^2, radius 1")
+    print(
+        f"{len(pairs)} random scalar queries (elongate: {len(with_length)}), {nb} batched, poses in [-5, 5]^2, radius 1"
+    )
     if peer:
         print("OMPL DubinsStateSpace.distance, timed two ways on the batched queries:")
         print("  best case: states allocated and set before timing, only distance(a, b) timed (the fair anchor)")
         print("  per query: the six coordinates set from Python before each distance(a, b)")
     print(f"{'function':<40}{'queries/s':>12}{'vs OMPL best case':>19}{'vs OMPL per query':>19}")
     for name, value in rows:
-        ratios = "".join(f"{value / peer[k]:>18.3f}x" for k in ("best case", "per query")) if peer else f"{'n/a':>19}{'n/a':>19}"
+        ratios = (
+            "".join(f"{value / peer[k]:>18.3f}x" for k in ("best case", "per query"))
+            if peer
+            else f"{'n/a':>19}{'n/a':>19}"
+        )
         print(f"{'planners.' + name:<40}{value:>12,.0f}{ratios}")
     if peer:
         for k, label in (("best case", "OMPL distance, best case"), ("per query", "OMPL distance, per query")):
@@ -175,8 +196,14 @@ def main() -> None:
         assign_slots(starts[:n], slots[:n])
         print(f"assign_slots, {n} vehicles ({n * n} feasible sets and the matchings): {time.perf_counter() - t0:.3f} s")
     sizes = [10, 100, 1000, 10000, 100000, nb]
-    curve = [(m, rate(lambda a, b: batch.feasible_lengths(a, b), [(bs[:m], bg[:m])], repeat=5) * m,
-              rate(lambda a, b: batch.shortest_lengths(a, b), [(bs[:m], bg[:m])], repeat=5) * m) for m in sizes]
+    curve = [
+        (
+            m,
+            rate(lambda a, b: batch.feasible_lengths(a, b), [(bs[:m], bg[:m])], repeat=5) * m,
+            rate(lambda a, b: batch.shortest_lengths(a, b), [(bs[:m], bg[:m])], repeat=5) * m,
+        )
+        for m in sizes
+    ]
     print("batched throughput against the number of queries (queries/s):")
     print(f"{'queries':>10}{'shortest_lengths':>20}{'feasible_lengths':>20}")
     for m, feas, short in curve:

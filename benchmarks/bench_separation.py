@@ -62,16 +62,18 @@ def run(suite: dict, mode: str, episodes: int, dt: float) -> dict:
             observations, _, _, _, infos = env.step(policy.act(env, observations))
         info = next(iter(infos.values()))
         plan = env.unwrapped.separated_plan
-        rows.append({
-            "seed": seed,
-            "contacts": int(info["collisions"]),
-            "formation_error": float(info["formation_error"]),
-            "ratio": float(info["arrival_time"] / info["min_common_time"]),
-            "planned_separation": None if policy.min_separation is None else float(policy.min_separation),
-            "separated_plan_found": None if plan is None else bool(plan.min_separation >= plan.separation),
-            "planning_seconds": planning,
-            "flight_seconds": time.perf_counter() - start,
-        })
+        rows.append(
+            {
+                "seed": seed,
+                "contacts": int(info["collisions"]),
+                "formation_error": float(info["formation_error"]),
+                "ratio": float(info["arrival_time"] / info["min_common_time"]),
+                "planned_separation": None if policy.min_separation is None else float(policy.min_separation),
+                "separated_plan_found": None if plan is None else bool(plan.min_separation >= plan.separation),
+                "planning_seconds": planning,
+                "flight_seconds": time.perf_counter() - start,
+            }
+        )
     env.close()
     ok = [r["contacts"] == 0 and r["formation_error"] <= FORMATION_OK for r in rows]
     ratios = [r["ratio"] for r in rows]
@@ -98,16 +100,21 @@ def main() -> None:
     parser.add_argument("--out", default=None, help="write every episode's numbers to this JSON file")
     args = parser.parse_args()
     results = {}
-    print(f"{'suite':<10} {'mode':<18} {'episodes':>8} {'0 contacts & err<=1e-3':>23} {'contacts/ep':>11} "
-          f"{'T/t_m median':>12} {'worst':>7} {'worst err':>10} {'plan s median':>13} {'worst':>7}")
+    print(
+        f"{'suite':<10} {'mode':<18} {'episodes':>8} {'0 contacts & err<=1e-3':>23} {'contacts/ep':>11} "
+        f"{'T/t_m median':>12} {'worst':>7} {'worst err':>10} {'plan s median':>13} {'worst':>7}"
+    )
     for name, suite in SUITES.items():
         n = 1 if name.startswith("paper") else args.episodes
         for mode in args.modes:
             r = run(suite, mode, n, args.dt)
             results[f"{name} / {mode}"] = r
-            print(f"{name:<10} {mode:<18} {n:>8} {r['clean_rate']:>23.2f} {r['contacts_per_episode']:>11.2f} "
-                  f"{r['ratio_median']:>12.4f} {r['ratio_worst']:>7.4f} {r['worst_formation_error']:>10.1e} "
-                  f"{r['planning_median_s']:>13.3f} {r['planning_worst_s']:>7.2f}", flush=True)
+            print(
+                f"{name:<10} {mode:<18} {n:>8} {r['clean_rate']:>23.2f} {r['contacts_per_episode']:>11.2f} "
+                f"{r['ratio_median']:>12.4f} {r['ratio_worst']:>7.4f} {r['worst_formation_error']:>10.1e} "
+                f"{r['planning_median_s']:>13.3f} {r['planning_worst_s']:>7.2f}",
+                flush=True,
+            )
     if args.out:
         with open(args.out, "w") as fh:
             json.dump(results, fh, indent=1)

@@ -27,22 +27,40 @@ from dubins_env.envs.formation_vector import FormationVectorEnv
 
 BOX = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
 SHAPED = dict(reward="shaped", feasibility_features=True, n_neighbours=2, dt=0.1, max_cycles=300)
-TERMINATE = dict(on_collision="terminate", collision_penalty=1.0, start_region=(-2, 2, -2, 2), min_separation=0.3,
-                 collision_radius=0.4)
+TERMINATE = dict(
+    on_collision="terminate",
+    collision_penalty=1.0,
+    start_region=(-2, 2, -2, 2),
+    min_separation=0.3,
+    collision_radius=0.4,
+)
 OBSTACLES = dict(obstacles=[BOX], start_region=(-4, 4, -4, 4), min_separation=0.5, collision_penalty=0.5)
-TWELVE = dict(n_agents=12, n_neighbours=5, speed=[1.0 + 0.1 * i for i in range(12)],
-              radius=[0.5 + 0.1 * i for i in range(12)])
+TWELVE = dict(
+    n_agents=12, n_neighbours=5, speed=[1.0 + 0.1 * i for i in range(12)], radius=[0.5 + 0.1 * i for i in range(12)]
+)
 SLACK = dict(n_neighbours=0, arrival_slack=0.5)
 VECTOR = {
-    "default": {}, "shaped_feat": SHAPED, "discrete": dict(action_type="discrete", n_neighbours=1),
-    "terminate": TERMINATE, "obstacles": OBSTACLES, "paperA": dict(scenario="paper-A", dt=0.2), "twelve": TWELVE,
-    "k0": SLACK, "same_step": dict(autoreset_mode=AutoresetMode.SAME_STEP, n_neighbours=4, max_cycles=50),
+    "default": {},
+    "shaped_feat": SHAPED,
+    "discrete": dict(action_type="discrete", n_neighbours=1),
+    "terminate": TERMINATE,
+    "obstacles": OBSTACLES,
+    "paperA": dict(scenario="paper-A", dt=0.2),
+    "twelve": TWELVE,
+    "k0": SLACK,
+    "same_step": dict(autoreset_mode=AutoresetMode.SAME_STEP, n_neighbours=4, max_cycles=50),
     "joint_line": dict(observation_layout="joint", formation="line", n_agents=8, arrival_time=12.0),
     "optimal": dict(assignment="optimal", n_agents=5),
 }
 PARALLEL = {
-    "default": {}, "shaped_feat": SHAPED, "discrete": dict(action_type="discrete"), "terminate": TERMINATE,
-    "obstacles": OBSTACLES, "paperB": dict(scenario="paper-B", dt=0.3), "twelve": TWELVE, "k0": SLACK,
+    "default": {},
+    "shaped_feat": SHAPED,
+    "discrete": dict(action_type="discrete"),
+    "terminate": TERMINATE,
+    "obstacles": OBSTACLES,
+    "paperB": dict(scenario="paper-B", dt=0.3),
+    "twelve": TWELVE,
+    "k0": SLACK,
     "line300": dict(n_agents=300, formation="line", start_region=(-60, 60, -60, 60)),
     "line1000": dict(n_agents=1000, formation="line", start_region=(-100, 100, -100, 100), n_neighbours=4),
     "crowd250": dict(n_agents=250, start_region=(-3, 3, -3, 3), min_separation=0.0, n_neighbours=2),
@@ -129,12 +147,19 @@ def main() -> None:
         print(f"{name:<24}{digest}")
     if args.baseline:
         tree = os.path.abspath(args.baseline)
-        done = subprocess.run([sys.executable, os.path.abspath(__file__), "--json"], capture_output=True, text=True,
-                              env=dict(os.environ, PYTHONPATH=tree), cwd=tree, check=True)
+        done = subprocess.run(
+            [sys.executable, os.path.abspath(__file__), "--json"],
+            capture_output=True,
+            text=True,
+            env=dict(os.environ, PYTHONPATH=tree),
+            cwd=tree,
+            check=True,
+        )
         theirs = json.loads(done.stdout)
         differ = [name for name in mine if theirs.get(name) != mine[name]]
-        print(f"against {args.baseline}: " + (f"differ: {', '.join(differ)}" if differ else
-                                               f"all {len(mine)} the same"))
+        print(
+            f"against {args.baseline}: " + (f"differ: {', '.join(differ)}" if differ else f"all {len(mine)} the same")
+        )
 
 
 if __name__ == "__main__":

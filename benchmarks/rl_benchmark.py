@@ -77,18 +77,34 @@ SUITES = {
     "random-6": dict(scenario="random", n_agents=6, formation="triangle"),
     "random-12": dict(scenario="random", n_agents=12, formation="wedge"),
 }
-BENCHMARL = dict(on_policy_collected_frames_per_batch=4096, on_policy_n_envs_per_worker=NUM_ENVS,
-                 on_policy_minibatch_size=256, on_policy_n_minibatch_iters=10, lr=3e-4,
-                 off_policy_collected_frames_per_batch=4096, off_policy_n_envs_per_worker=NUM_ENVS,
-                 off_policy_n_optimizer_steps=200, off_policy_train_batch_size=128, evaluation=False)
+BENCHMARL = dict(
+    on_policy_collected_frames_per_batch=4096,
+    on_policy_n_envs_per_worker=NUM_ENVS,
+    on_policy_minibatch_size=256,
+    on_policy_n_minibatch_iters=10,
+    lr=3e-4,
+    off_policy_collected_frames_per_batch=4096,
+    off_policy_n_envs_per_worker=NUM_ENVS,
+    off_policy_n_optimizer_steps=200,
+    off_policy_train_batch_size=128,
+    evaluation=False,
+)
 VARIANTS = {
     "sparse": dict(reward="sparse", feasibility_features=False),
     "shaped": dict(reward="shaped", feasibility_features=False),
     "sparse+feat": dict(reward="sparse", feasibility_features=True),
     "shaped+feat": dict(reward="shaped", feasibility_features=True),
 }
-METRICS = ("formation_error", "heading_rmse", "success_rate", "success_rates", "arrival_spread", "collisions",
-           "collision_free_rate", "safe_success_rate")
+METRICS = (
+    "formation_error",
+    "heading_rmse",
+    "success_rate",
+    "success_rates",
+    "arrival_spread",
+    "collisions",
+    "collision_free_rate",
+    "safe_success_rate",
+)
 
 
 def score(policy, features: bool = False, episodes: int = EPISODES) -> dict:
@@ -112,8 +128,8 @@ def train(variant: str, seed: int, timesteps: int, run_dir: str):
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from dubins_env.integrations.sb3 import SB3Policy, learning_curve_callback, save_curve, vehicle_vec_env
     from dubins_env.envs.formation_vector import FormationVectorEnv
+    from dubins_env.integrations.sb3 import SB3Policy, learning_curve_callback, save_curve, vehicle_vec_env
 
     torch.set_num_threads(1)
     os.makedirs(run_dir, exist_ok=True)
@@ -125,8 +141,14 @@ def train(variant: str, seed: int, timesteps: int, run_dir: str):
     curve = []
 
     def checkpoint(steps: int) -> None:
-        r = evaluate(policy, episodes=CURVE_EPISODES, seed=EVAL_SEED, feasibility_features=features, **COMMON,
-                     **SUITES["random-6"])
+        r = evaluate(
+            policy,
+            episodes=CURVE_EPISODES,
+            seed=EVAL_SEED,
+            feasibility_features=features,
+            **COMMON,
+            **SUITES["random-6"],
+        )
         curve.append((steps, r["formation_error"], r["heading_rmse"]))
 
     class Checkpoints(BaseCallback):
@@ -140,33 +162,54 @@ def train(variant: str, seed: int, timesteps: int, run_dir: str):
     checkpoint(model.num_timesteps)
     model.save(os.path.join(run_dir, "model"))
     venv.save(os.path.join(run_dir, "vecnormalize.pkl"))
-    save_curve(returns.rows, os.path.join(run_dir, "learning_curve.csv"), os.path.join(run_dir, "learning_curve.png"),
-               f"PPO {variant}, seed {seed}")
+    save_curve(
+        returns.rows,
+        os.path.join(run_dir, "learning_curve.csv"),
+        os.path.join(run_dir, "learning_curve.png"),
+        f"PPO {variant}, seed {seed}",
+    )
     with open(os.path.join(run_dir, "eval_curve.csv"), "w") as fh:
         fh.write("timesteps,formation_error,heading_rmse\n")
         fh.writelines(f"{t},{e},{h}\n" for t, e, h in curve)
     return policy, curve
 
 
-def train_benchmarl(algorithm: str, seed: int, timesteps: int, run_dir: str, raw: bool = False,
-                    per_vehicle_critic: bool = False):
+def train_benchmarl(
+    algorithm: str, seed: int, timesteps: int, run_dir: str, raw: bool = False, per_vehicle_critic: bool = False
+):
     """Train one BenchMARL run (``mappo``, ``ippo``, ``masac``) on the ``random-6`` task; returns
     ``(policy, curve)`` as :func:`train` (the experiment's logs and checkpoint in ``run_dir``)."""
     import torch
 
-    from dubins_env.integrations.benchmarl import TASK_CONFIGS, LearningCurve, train as benchmarl_train
+    from dubins_env.integrations.benchmarl import TASK_CONFIGS, LearningCurve
+    from dubins_env.integrations.benchmarl import train as benchmarl_train
 
     torch.set_num_threads(1)
     n = TASK_CONFIGS["random-6"]["n_agents"]
-    if TASK_CONFIGS["random-6"]["shaping_gamma"] != GAMMA or not TASK_CONFIGS["random-6"]["normalize_observations"] or any(
-            TASK_CONFIGS["random-6"][k] != v for k, v in {**TRAIN, **COMMON}.items()):
+    if (
+        TASK_CONFIGS["random-6"]["shaping_gamma"] != GAMMA
+        or not TASK_CONFIGS["random-6"]["normalize_observations"]
+        or any(TASK_CONFIGS["random-6"][k] != v for k, v in {**TRAIN, **COMMON}.items())
+    ):
         raise ValueError("the random-6 BenchMARL task no longer matches the protocol's training env")
-    checkpoints = LearningCurve(EVAL_EVERY, CURVE_EPISODES, EVAL_SEED,
-                                dict(feasibility_features=True, **COMMON, **SUITES["random-6"]), name=algorithm)
-    experiment, policy = benchmarl_train(algorithm, "random-6", seed=seed, frames=-(-timesteps // n),
-                                         out_dir=run_dir, experiment_overrides=BENCHMARL, callbacks=[checkpoints],
-                                         task_overrides={"normalize_observations": False} if raw else None,
-                                         algorithm_overrides={"share_param_critic": False} if per_vehicle_critic else None)
+    checkpoints = LearningCurve(
+        EVAL_EVERY,
+        CURVE_EPISODES,
+        EVAL_SEED,
+        dict(feasibility_features=True, **COMMON, **SUITES["random-6"]),
+        name=algorithm,
+    )
+    experiment, policy = benchmarl_train(
+        algorithm,
+        "random-6",
+        seed=seed,
+        frames=-(-timesteps // n),
+        out_dir=run_dir,
+        experiment_overrides=BENCHMARL,
+        callbacks=[checkpoints],
+        task_overrides={"normalize_observations": False} if raw else None,
+        algorithm_overrides={"share_param_critic": False} if per_vehicle_critic else None,
+    )
     checkpoints.record(policy)
     curve = checkpoints.rows
     with open(os.path.join(run_dir, "eval_curve.csv"), "w") as fh:
@@ -190,16 +233,27 @@ def table(results: dict) -> str:
     gives the rates at 0.5, 0.25 and 0.1 (turning radii and radians) in one cell; arrival
     spread is over the episodes where every vehicle arrived ("-" where none did in any seed)."""
     lines = []
-    for metric, digits in (("formation_error", 3), ("success_rate", 2), ("success_rates", 2), ("heading_rmse", 2),
-                           ("arrival_spread", 2), ("collisions", 2), ("collision_free_rate", 2),
-                           ("safe_success_rate", 2)):
+    for metric, digits in (
+        ("formation_error", 3),
+        ("success_rate", 2),
+        ("success_rates", 2),
+        ("heading_rmse", 2),
+        ("arrival_spread", 2),
+        ("collisions", 2),
+        ("collision_free_rate", 2),
+        ("safe_success_rate", 2),
+    ):
         title = "success_rates (at 0.5 / 0.25 / 0.1)" if metric == "success_rates" else metric
-        lines += [f"**{title}**", "", "| policy | " + " | ".join(SUITES) + " |",
-                  "| --- |" + " --- |" * len(SUITES)]
+        lines += [f"**{title}**", "", "| policy | " + " | ".join(SUITES) + " |", "| --- |" + " --- |" * len(SUITES)]
         for row, runs in results.items():
             if metric == "success_rates":
-                cells = [" / ".join(f"{np.mean([run[suite][metric][tol] for run in runs]):.{digits}f}"
-                                    for tol in runs[0][suite][metric]) for suite in SUITES]
+                cells = [
+                    " / ".join(
+                        f"{np.mean([run[suite][metric][tol] for run in runs]):.{digits}f}"
+                        for tol in runs[0][suite][metric]
+                    )
+                    for suite in SUITES
+                ]
             else:
                 cells = [_cell([run[suite].get(metric) for run in runs], digits) for suite in SUITES]
             lines.append(f"| {row} | " + " | ".join(cells) + " |")
@@ -221,7 +275,7 @@ def plot_curves(curves: dict, path: str) -> None:
         steps = data[0, :, 0]
         for ax, col in zip(axes, (1, 2)):
             name = f"PPO {variant}" if variant in VARIANTS else variant
-            line, = ax.plot(steps, data[:, :, col].mean(0), "o-", ms=3, label=f"{name} ({len(runs)} seeds)")
+            (line,) = ax.plot(steps, data[:, :, col].mean(0), "o-", ms=3, label=f"{name} ({len(runs)} seeds)")
             ax.fill_between(steps, data[:, :, col].min(0), data[:, :, col].max(0), color=line.get_color(), alpha=0.15)
     for ax, label in zip(axes, ("formation error (turning radii)", "heading RMSE (rad)")):
         ax.set_xlabel("vehicle-steps")
@@ -229,7 +283,9 @@ def plot_curves(curves: dict, path: str) -> None:
         ax.set_yscale("log")
         ax.grid(alpha=0.3, which="both")
     axes[0].legend(fontsize=8)
-    fig.suptitle(f"Trained on random 6-vehicle formations, scored every {EVAL_EVERY:,} steps on {CURVE_EPISODES} episodes")
+    fig.suptitle(
+        f"Trained on random 6-vehicle formations, scored every {EVAL_EVERY:,} steps on {CURVE_EPISODES} episodes"
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -239,19 +295,41 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--timesteps", type=int, default=2_000_000, help="vehicle-steps per PPO run")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--variants", nargs="*", choices=tuple(VARIANTS), default=list(VARIANTS),
-                        help="PPO variants (none: no PPO rows)")
-    parser.add_argument("--algorithms", nargs="*", choices=("mappo", "ippo", "masac"), default=[],
-                        help="BenchMARL rows (the benchmarl extra)")
-    parser.add_argument("--raw-observations", action="store_true",
-                        help="BenchMARL rows without the task's observation normalisation")
-    parser.add_argument("--per-vehicle-critic", action="store_true",
-                        help="BenchMARL rows with share_param_critic=False (a value per vehicle from the state)")
-    parser.add_argument("--include", nargs="*", default=[],
-                        help="results.json files of earlier runs whose learned rows and curves join the table")
+    parser.add_argument(
+        "--variants",
+        nargs="*",
+        choices=tuple(VARIANTS),
+        default=list(VARIANTS),
+        help="PPO variants (none: no PPO rows)",
+    )
+    parser.add_argument(
+        "--algorithms",
+        nargs="*",
+        choices=("mappo", "ippo", "masac"),
+        default=[],
+        help="BenchMARL rows (the benchmarl extra)",
+    )
+    parser.add_argument(
+        "--raw-observations", action="store_true", help="BenchMARL rows without the task's observation normalisation"
+    )
+    parser.add_argument(
+        "--per-vehicle-critic",
+        action="store_true",
+        help="BenchMARL rows with share_param_critic=False (a value per vehicle from the state)",
+    )
+    parser.add_argument(
+        "--include",
+        nargs="*",
+        default=[],
+        help="results.json files of earlier runs whose learned rows and curves join the table",
+    )
     parser.add_argument("--baselines-only", action="store_true")
-    parser.add_argument("--episodes", type=int, default=EPISODES,
-                        help=f"episodes per suite (the protocol: {EPISODES}; fewer only for a smoke test)")
+    parser.add_argument(
+        "--episodes",
+        type=int,
+        default=EPISODES,
+        help=f"episodes per suite (the protocol: {EPISODES}; fewer only for a smoke test)",
+    )
     parser.add_argument("--out-dir", default="out/rl_benchmark")
     args = parser.parse_args()
     if args.timesteps < 1 or args.episodes < 1:
@@ -283,8 +361,14 @@ def main() -> None:
             for seed in args.seeds:
                 start = time.perf_counter()
                 run = f"{algorithm}{'-raw' if raw else ''}{'-pv' if critic else ''}-{seed}"
-                policy, curve = train_benchmarl(algorithm, seed, args.timesteps, os.path.join(args.out_dir, "runs", run),
-                                                raw=bool(raw), per_vehicle_critic=bool(critic))
+                policy, curve = train_benchmarl(
+                    algorithm,
+                    seed,
+                    args.timesteps,
+                    os.path.join(args.out_dir, "runs", run),
+                    raw=bool(raw),
+                    per_vehicle_critic=bool(critic),
+                )
                 timing[run] = time.perf_counter() - start
                 results[row].append(score(policy, True, args.episodes))
                 curves[label].append(curve)
@@ -294,7 +378,9 @@ def main() -> None:
             results[row], curves[variant] = [], []
             for seed in args.seeds:
                 start = time.perf_counter()
-                policy, curve = train(variant, seed, args.timesteps, os.path.join(args.out_dir, "runs", f"{variant}-{seed}"))
+                policy, curve = train(
+                    variant, seed, args.timesteps, os.path.join(args.out_dir, "runs", f"{variant}-{seed}")
+                )
                 timing[f"{variant}-{seed}"] = time.perf_counter() - start
                 results[row].append(score(policy, VARIANTS[variant]["feasibility_features"], args.episodes))
                 curves[variant].append(curve)
@@ -302,8 +388,20 @@ def main() -> None:
     if curves:
         plot_curves(curves, os.path.join(args.out_dir, "learning_curves.png"))
     with open(os.path.join(args.out_dir, "results.json"), "w") as fh:
-        json.dump(json_ready({"timesteps": args.timesteps, "seeds": args.seeds, "episodes": args.episodes, "train_seconds": timing,
-                              "curves": curves, "results": results}), fh, indent=1)
+        json.dump(
+            json_ready(
+                {
+                    "timesteps": args.timesteps,
+                    "seeds": args.seeds,
+                    "episodes": args.episodes,
+                    "train_seconds": timing,
+                    "curves": curves,
+                    "results": results,
+                }
+            ),
+            fh,
+            indent=1,
+        )
     text = table(results)
     with open(os.path.join(args.out_dir, "table.md"), "w") as fh:
         fh.write(text)

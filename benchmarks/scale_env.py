@@ -20,6 +20,7 @@ import os
 import subprocess
 import sys
 
+
 def child(n: int, steps: int) -> dict:
     import resource
     import time
@@ -38,8 +39,12 @@ def child(n: int, steps: int) -> dict:
     for _ in range(steps):
         env.step(actions)
     t2 = time.perf_counter()
-    return {"n": n, "reset_s": t1 - t0, "step_s": (t2 - t1) / steps,
-            "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
+    return {
+        "n": n,
+        "reset_s": t1 - t0,
+        "step_s": (t2 - t1) / steps,
+        "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
 
 
 def main() -> None:
@@ -56,15 +61,22 @@ def main() -> None:
 
     def run(n: int, tree: str):
         env = dict(os.environ, PYTHONPATH=tree)
-        done = subprocess.run([sys.executable, __file__, "--child", str(n), "--steps", str(args.steps)],
-                              capture_output=True, text=True, env=env, cwd=tree)
+        done = subprocess.run(
+            [sys.executable, __file__, "--child", str(n), "--steps", str(args.steps)],
+            capture_output=True,
+            text=True,
+            env=env,
+            cwd=tree,
+        )
         if done.returncode:
             return (done.stderr.strip().splitlines() or ["failed"])[-1]
         return json.loads(done.stdout.strip().splitlines()[-1])
 
     extra = " baseline step (ms) | baseline / this |" if args.baseline else ""
-    print(f"| vehicles | make + reset (s) | step (ms) | step / (N log2 N) (ns) | peak memory (MiB) | "
-          f"KiB per vehicle above the first row |{extra}")
+    print(
+        f"| vehicles | make + reset (s) | step (ms) | step / (N log2 N) (ns) | peak memory (MiB) | "
+        f"KiB per vehicle above the first row |{extra}"
+    )
     print("| ---: | ---: | ---: | ---: | ---: | ---: |" + (" ---: | ---: |" if args.baseline else ""))
     base = None
     for n in args.sizes:

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import argparse
 import math
-import time
 import os
+import time
 
 import numpy as np
 
@@ -36,8 +36,10 @@ def drift(steps: int, dt: float = 0.05) -> None:
     th = th0 + dt * steps
     cx, cy = x0 - math.sin(th0), y0 + math.cos(th0)
     err = math.hypot(fleet.poses[0, 0, 0] - (cx + math.sin(th)), fleet.poses[0, 0, 1] - (cy - math.cos(th)))
-    print(f"core: {steps:,} steps in {elapsed:.1f} s ({steps / elapsed:,.0f} steps/s); "
-          f"position drift vs closed form {err:.2e}; max |heading| {worst_heading:.6f} (<= pi)")
+    print(
+        f"core: {steps:,} steps in {elapsed:.1f} s ({steps / elapsed:,.0f} steps/s); "
+        f"position drift vs closed form {err:.2e}; max |heading| {worst_heading:.6f} (<= pi)"
+    )
 
 
 def rss_kib() -> int:
@@ -58,8 +60,10 @@ def memory(env_steps: int) -> None:
         if k % max(1, env_steps // 10) == 0:
             samples.append(rss_kib())
     elapsed = time.perf_counter() - t0
-    print(f"formation_v0: {env_steps:,} steps ({env_steps // 500} episodes) in {elapsed:.1f} s; "
-          f"resident memory at 10 points (KiB): " + ", ".join(str(s) for s in samples))
+    print(
+        f"formation_v0: {env_steps:,} steps ({env_steps // 500} episodes) in {elapsed:.1f} s; "
+        f"resident memory at 10 points (KiB): " + ", ".join(str(s) for s in samples)
+    )
     print(f"growth from the 2nd to the last sample: {samples[-1] - samples[1]} KiB")
 
 

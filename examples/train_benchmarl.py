@@ -25,26 +25,40 @@ def main() -> None:
     try:
         from dubins_env.integrations.benchmarl import ALGORITHMS, TASK_CONFIGS
     except ImportError as exc:  # the extra is missing: say how to get it
-        raise SystemExit(f"{exc}; this example needs the benchmarl extra, in its own venv: "
-                         "pip install torch==2.13.0 && pip install '.[benchmarl]'") from None
+        raise SystemExit(
+            f"{exc}; this example needs the benchmarl extra, in its own venv: "
+            "pip install torch==2.13.0 && pip install '.[benchmarl]'"
+        ) from None
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--algorithm", choices=ALGORITHMS, default="mappo")
     parser.add_argument("--task", choices=tuple(TASK_CONFIGS), default="random-6")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--frames", type=int, default=333_334, help="env steps to collect (all vehicles of an env)")
-    parser.add_argument("--frames-per-batch", type=int, default=None,
-                        help="frames collected per iteration (default: BenchMARL's, 6000)")
+    parser.add_argument(
+        "--frames-per-batch", type=int, default=None, help="frames collected per iteration (default: BenchMARL's, 6000)"
+    )
     parser.add_argument("--n-envs", type=int, default=None, help="batched envs collecting (default: BenchMARL's, 10)")
-    parser.add_argument("--minibatch-iters", type=int, default=None,
-                        help="on-policy epochs per iteration (default: BenchMARL's, 45)")
-    parser.add_argument("--optimizer-steps", type=int, default=None,
-                        help="off-policy optimizer steps per iteration (default: BenchMARL's, 1000)")
+    parser.add_argument(
+        "--minibatch-iters", type=int, default=None, help="on-policy epochs per iteration (default: BenchMARL's, 45)"
+    )
+    parser.add_argument(
+        "--optimizer-steps",
+        type=int,
+        default=None,
+        help="off-policy optimizer steps per iteration (default: BenchMARL's, 1000)",
+    )
     parser.add_argument("--lr", type=float, default=None, help="learning rate (default: BenchMARL's, 5e-5)")
-    parser.add_argument("--raw-observations", action="store_true",
-                        help="do not normalise the observations (the tasks' default normalises them)")
-    parser.add_argument("--per-vehicle-critic", action="store_true",
-                        help="share_param_critic=False: the centralised critic values each vehicle on its own")
+    parser.add_argument(
+        "--raw-observations",
+        action="store_true",
+        help="do not normalise the observations (the tasks' default normalises them)",
+    )
+    parser.add_argument(
+        "--per-vehicle-critic",
+        action="store_true",
+        help="share_param_critic=False: the centralised critic values each vehicle on its own",
+    )
     parser.add_argument("--episodes", type=int, default=20, help="evaluation episodes")
     parser.add_argument("--eval-seed", type=int, default=10_000)
     parser.add_argument("--restore", default=None, help="a checkpoint to score instead of training")
@@ -58,16 +72,18 @@ def main() -> None:
 
     import torch
 
+    from dubins_env.baselines.evaluation import evaluate, json_ready
     from dubins_env.integrations import benchmarl as bt
     from dubins_env.integrations.benchmarl import BenchMARLPolicy, checkpoint_of, experiment
-    from dubins_env.baselines.evaluation import evaluate, json_ready
 
     torch.set_num_threads(1)
     overrides = {}
     if args.frames_per_batch is not None:
-        overrides.update(on_policy_collected_frames_per_batch=args.frames_per_batch,
-                         off_policy_collected_frames_per_batch=args.frames_per_batch,
-                         evaluation_interval=args.frames_per_batch)
+        overrides.update(
+            on_policy_collected_frames_per_batch=args.frames_per_batch,
+            off_policy_collected_frames_per_batch=args.frames_per_batch,
+            evaluation_interval=args.frames_per_batch,
+        )
     if args.n_envs is not None:
         overrides.update(on_policy_n_envs_per_worker=args.n_envs, off_policy_n_envs_per_worker=args.n_envs)
     if args.minibatch_iters is not None:
@@ -76,10 +92,17 @@ def main() -> None:
         overrides["off_policy_n_optimizer_steps"] = args.optimizer_steps
     if args.lr is not None:
         overrides["lr"] = args.lr
-    exp = experiment(args.algorithm, args.task, seed=args.seed, frames=args.frames, out_dir=args.out_dir,
-                     experiment_overrides=overrides, restore=args.restore,
-                     task_overrides={"normalize_observations": False} if args.raw_observations else None,
-                     algorithm_overrides={"share_param_critic": False} if args.per_vehicle_critic else None)
+    exp = experiment(
+        args.algorithm,
+        args.task,
+        seed=args.seed,
+        frames=args.frames,
+        out_dir=args.out_dir,
+        experiment_overrides=overrides,
+        restore=args.restore,
+        task_overrides={"normalize_observations": False} if args.raw_observations else None,
+        algorithm_overrides={"share_param_critic": False} if args.per_vehicle_critic else None,
+    )
     if args.restore is None:
         exp.run()
         print(f"trained {exp.total_frames} frames; checkpoint {checkpoint_of(exp)}")
@@ -91,8 +114,24 @@ def main() -> None:
     result = json_ready(result)
     with open(os.path.join(str(exp.folder_name), "evaluation.json"), "w") as fh:
         json.dump(result, fh, indent=1)
-    print(json.dumps({k: result[k] for k in ("policy", "episodes", "formation_error", "heading_rmse", "success_rate",
-                                             "success_rates", "arrival_spread", "collisions")}, indent=1))
+    print(
+        json.dumps(
+            {
+                k: result[k]
+                for k in (
+                    "policy",
+                    "episodes",
+                    "formation_error",
+                    "heading_rmse",
+                    "success_rate",
+                    "success_rates",
+                    "arrival_spread",
+                    "collisions",
+                )
+            },
+            indent=1,
+        )
+    )
 
 
 if __name__ == "__main__":

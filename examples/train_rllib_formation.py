@@ -44,11 +44,20 @@ def main() -> None:
     from dubins_env.integrations.sb3 import save_curve
 
     os.makedirs(args.out_dir, exist_ok=True)
-    ray.init(address=args.address, include_dashboard=False, log_to_driver=False,
-             **({} if args.address else {"num_cpus": max(1, args.num_env_runners + 1)}))
+    ray.init(
+        address=args.address,
+        include_dashboard=False,
+        log_to_driver=False,
+        **({} if args.address else {"num_cpus": max(1, args.num_env_runners + 1)}),
+    )
     formation = "triangle" if args.n_agents == 6 else "line"
-    kw = dict(n_agents=args.n_agents, formation=formation, dt=args.dt, reward=args.reward,
-              feasibility_features=args.feasibility_features)
+    kw = dict(
+        n_agents=args.n_agents,
+        formation=formation,
+        dt=args.dt,
+        reward=args.reward,
+        feasibility_features=args.feasibility_features,
+    )
     batch = min(args.batch_size, args.timesteps)
     config = (
         PPOConfig()
@@ -69,8 +78,12 @@ def main() -> None:
         if mean_return is not None:
             rows.append((sampled, float(mean_return)))
     algo.save_to_path(os.path.abspath(os.path.join(args.out_dir, "checkpoint")))
-    save_curve(rows, os.path.join(args.out_dir, "learning_curve.csv"), os.path.join(args.out_dir, "learning_curve.png"),
-               f"RLlib multi-agent PPO, {args.reward} reward")
+    save_curve(
+        rows,
+        os.path.join(args.out_dir, "learning_curve.csv"),
+        os.path.join(args.out_dir, "learning_curve.png"),
+        f"RLlib multi-agent PPO, {args.reward} reward",
+    )
     policy = RLlibPolicy(algo.get_module("shared"), name="ppo-rllib")
     result = evaluate(policy, episodes=args.episodes, seed=1000 + args.seed, scenario="random", **kw)
     result.pop("per_episode")

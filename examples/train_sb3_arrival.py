@@ -42,20 +42,33 @@ def main() -> None:
     torch.set_num_threads(1)
     os.makedirs(args.out_dir, exist_ok=True)
     kw = dict(dt=args.dt, reward=args.reward, feasibility_features=args.feasibility_features)
-    env = VecNormalize(DummyVecEnv([lambda: Monitor(gym.make("dubins_env/Arrival-v0", **kw))]), norm_obs=True,
-                       norm_reward=False)  # observations normalised, as in benchmarks/rl_benchmark.py
-    model = PPO("MlpPolicy", env, seed=args.seed, verbose=0, n_steps=min(1024, max(64, args.timesteps)),
-                batch_size=64)
+    env = VecNormalize(
+        DummyVecEnv([lambda: Monitor(gym.make("dubins_env/Arrival-v0", **kw))]), norm_obs=True, norm_reward=False
+    )  # observations normalised, as in benchmarks/rl_benchmark.py
+    model = PPO("MlpPolicy", env, seed=args.seed, verbose=0, n_steps=min(1024, max(64, args.timesteps)), batch_size=64)
     curve = learning_curve_callback()
     model.learn(total_timesteps=args.timesteps, callback=curve)
     model.save(os.path.join(args.out_dir, "model"))
     env.save(os.path.join(args.out_dir, "vecnormalize.pkl"))
-    save_curve(curve.rows, os.path.join(args.out_dir, "learning_curve.csv"),
-               os.path.join(args.out_dir, "learning_curve.png"), f"PPO on Arrival-v0 ({args.reward} reward)")
+    save_curve(
+        curve.rows,
+        os.path.join(args.out_dir, "learning_curve.csv"),
+        os.path.join(args.out_dir, "learning_curve.png"),
+        f"PPO on Arrival-v0 ({args.reward} reward)",
+    )
 
-    result = evaluate(SB3Policy(model, name="ppo", normalizer=env), episodes=args.episodes, seed=1000 + args.seed, n_agents=1,
-                      formation=np.zeros((1, 3)), scenario="random", dt=args.dt, arrival_slack=args.slack,
-                      feasibility_features=args.feasibility_features, reward=args.reward)
+    result = evaluate(
+        SB3Policy(model, name="ppo", normalizer=env),
+        episodes=args.episodes,
+        seed=1000 + args.seed,
+        n_agents=1,
+        formation=np.zeros((1, 3)),
+        scenario="random",
+        dt=args.dt,
+        arrival_slack=args.slack,
+        feasibility_features=args.feasibility_features,
+        reward=args.reward,
+    )
     result.pop("per_episode")
     print(json.dumps(json_ready(result)))
 

@@ -19,8 +19,8 @@ import os
 
 from dubins_env import formation_v0
 from dubins_env.baselines.evaluation import evaluate, json_ready
-from dubins_env.integrations.sb3 import SB3Policy, learning_curve_callback, save_curve, vehicle_vec_env
 from dubins_env.envs.formation_vector import FormationVectorEnv
+from dubins_env.integrations.sb3 import SB3Policy, learning_curve_callback, save_curve, vehicle_vec_env
 
 
 def main() -> None:
@@ -44,8 +44,13 @@ def main() -> None:
     torch.set_num_threads(1)
     os.makedirs(args.out_dir, exist_ok=True)
     formation = "triangle" if args.n_agents == 6 else "line"
-    kw = dict(n_agents=args.n_agents, formation=formation, dt=args.dt, reward=args.reward,
-              feasibility_features=args.feasibility_features)
+    kw = dict(
+        n_agents=args.n_agents,
+        formation=formation,
+        dt=args.dt,
+        reward=args.reward,
+        feasibility_features=args.feasibility_features,
+    )
     if args.backend == "supersuit":
         import supersuit as ss
 
@@ -63,11 +68,19 @@ def main() -> None:
     model.learn(total_timesteps=args.timesteps, callback=curve)
     model.save(os.path.join(args.out_dir, f"model_{args.backend}"))
     venv.save(os.path.join(args.out_dir, f"vecnormalize_{args.backend}.pkl"))
-    save_curve(curve.rows, os.path.join(args.out_dir, f"learning_curve_{args.backend}.csv"),
-               os.path.join(args.out_dir, f"learning_curve_{args.backend}.png"),
-               f"parameter-shared PPO, {args.backend}, {args.reward} reward")
-    result = evaluate(SB3Policy(model, name=f"ppo-{args.backend}", normalizer=venv), episodes=args.episodes, seed=1000 + args.seed,
-                      scenario="random", **kw)
+    save_curve(
+        curve.rows,
+        os.path.join(args.out_dir, f"learning_curve_{args.backend}.csv"),
+        os.path.join(args.out_dir, f"learning_curve_{args.backend}.png"),
+        f"parameter-shared PPO, {args.backend}, {args.reward} reward",
+    )
+    result = evaluate(
+        SB3Policy(model, name=f"ppo-{args.backend}", normalizer=venv),
+        episodes=args.episodes,
+        seed=1000 + args.seed,
+        scenario="random",
+        **kw,
+    )
     result.pop("per_episode")
     print(json.dumps(json_ready(result)))
 

@@ -1,4 +1,5 @@
 """Strategies and independent geometry shared by the tests."""
+
 import math
 
 from hypothesis import strategies as st

@@ -1,4 +1,5 @@
 """Arrival-v0: one vehicle, an arrival time drawn from its feasible lengths."""
+
 import math
 
 import gymnasium as gym
@@ -29,8 +30,12 @@ def test_arrival_time_modes():
 
 def test_a_refused_arrival_reset_keeps_the_length_drawn_and_the_generator():
     env, twin = twins(lambda: gym.make("dubins_env/Arrival-v0", dt=0.5).unwrapped)
-    for options in ({"arrival_time": 1e300}, {"arrival_time": 6e8}, {"starts": [np.nan, 0.0, 0.0]},
-                    {"slots": np.zeros((2, 3))}):
+    for options in (
+        {"arrival_time": 1e300},
+        {"arrival_time": 6e8},
+        {"starts": [np.nan, 0.0, 0.0]},
+        {"slots": np.zeros((2, 3))},
+    ):
         with pytest.raises(ValueError):
             env.reset(options=options)
         assert env.length_drawn == twin.length_drawn

@@ -1,4 +1,5 @@
 """planners.assign_slots: the bottleneck assignment of vehicles to slots."""
+
 import itertools
 import warnings
 
@@ -67,8 +68,9 @@ def test_slots_closer_than_the_separation_are_said_at_once():
     assert assign_slots(starts, slots).min_separation is None
 
 
-@pytest.mark.parametrize("kw", [dict(separation=5e-324), dict(separation=1e-310), dict(speeds=5e-324),
-                                dict(speeds=1e308)])
+@pytest.mark.parametrize(
+    "kw", [dict(separation=5e-324), dict(separation=1e-310), dict(speeds=5e-324), dict(speeds=1e308)]
+)
 def test_tiny_separations_and_speeds_are_refused_without_a_warning(kw):
     # separation=5e-324 warned (a division by its underflowed sampling step), speeds=5e-324
     # overflowed the times and ended in an AssertionError

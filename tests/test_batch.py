@@ -1,6 +1,6 @@
 """planners.batch agrees with the scalar API to 1e-12, on random and degenerate inputs."""
+
 import math
-import warnings
 
 import numpy as np
 import pytest
@@ -54,8 +54,12 @@ def test_degenerate_queries_match_the_scalar_api():
             starts.append(s)
             goals.append((s[0] + d * math.cos(th), s[1] + d * math.sin(th), th))
         starts += [s, s, s, s]
-        goals += [s, (s[0], s[1], th + 2 * math.pi), (s[0] - 2 * math.sin(th) * 0, s[1], th + math.pi),
-                  (s[0] + 1e-7, s[1], th + 1e-7)]
+        goals += [
+            s,
+            (s[0], s[1], th + 2 * math.pi),
+            (s[0] - 2 * math.sin(th) * 0, s[1], th + math.pi),
+            (s[0] + 1e-7, s[1], th + 1e-7),
+        ]
     starts += [(0, 0, 0), (0, 0, 0), (0, 0, 1e-12), (5.1367, 0, 0), (1e6, 1e6, 0.3)]
     goals += [(0, 2, math.pi), (4, 0, 0), (-2, 0, 0), (7.1367, 2, 0), (1e6 + 2, 1e6 + 1, 1.0)]
     starts, goals = np.array(starts, dtype=float), np.array(goals, dtype=float)
@@ -87,7 +91,7 @@ def test_blocks_on_the_thread_pool_answer_every_query_as_one_call_would(m):
     goals = np.column_stack([rng.uniform(-4, 4, (m, 2)), rng.uniform(-7, 7, m)])
 
     def sliced(func):
-        parts = [func(starts[k:k + 20000], goals[k:k + 20000]) for k in range(0, m, 20000)]
+        parts = [func(starts[k : k + 20000], goals[k : k + 20000]) for k in range(0, m, 20000)]
         return [np.concatenate(field) for field in zip(*parts)]
 
     assert np.array_equal(batch.shortest_lengths(starts, goals), sliced(lambda s, g: [batch.shortest_lengths(s, g)])[0])
@@ -109,7 +113,7 @@ def test_a_failing_block_fails_the_call():
 
     m = 100000
     s = np.zeros((m, 3))
-    s[(m // 4) * 3:, 0] = 1.0  # the last quarter's block raises, whichever thread takes it
+    s[(m // 4) * 3 :, 0] = 1.0  # the last quarter's block raises, whichever thread takes it
     with pytest.raises(RuntimeError, match="this block"):
         blocks.map_blocks(func, s, s, np.ones(m), [np.empty(m)])
     assert len(seen) == -(-m // blocks.BLOCK) and sum(seen) == m  # the others still ran
@@ -185,9 +189,15 @@ def test_batch_elongate_builds_exact_paths_and_names_an_infeasible_query():
     goals = starts + np.column_stack([rng.uniform(-2, 2, m), rng.uniform(-2, 2, m), rng.uniform(-3, 3, m)])
     fb = batch.feasible_lengths(starts, goals)
     pick = rng.integers(0, 4, m)
-    lengths = np.select([pick == 0, pick == 1, pick == 2], [fb.lm, fb.lm + 2 * np.pi + rng.uniform(0, 5, m),
-                        np.where(np.isfinite(fb.second_lo), fb.second_lo, fb.lm + 1.0)],
-                        fb.lm + 0.5 * (np.minimum(fb.first_hi, fb.lm + 3) - fb.lm))
+    lengths = np.select(
+        [pick == 0, pick == 1, pick == 2],
+        [
+            fb.lm,
+            fb.lm + 2 * np.pi + rng.uniform(0, 5, m),
+            np.where(np.isfinite(fb.second_lo), fb.second_lo, fb.lm + 1.0),
+        ],
+        fb.lm + 0.5 * (np.minimum(fb.first_hi, fb.lm + 3) - fb.lm),
+    )
     paths = batch_elongation.elongate(starts, goals, lengths)
     for i in range(m):
         verify_path(paths[i], starts[i], goals[i], 1.0, length=lengths[i])
@@ -294,9 +304,9 @@ def _ccc_csc_borders(n=400, steps=60):
     rows = np.flatnonzero(ccc < csc)[:n]
     s, lo = starts[rows], goals[rows]
     hi = lo + np.column_stack([rng.uniform(-2, 2, (len(rows), 2)), rng.uniform(-1, 1, len(rows))])
-    csc, ccc = _word_minima(s, hi, radii[:len(rows)])
+    csc, ccc = _word_minima(s, hi, radii[: len(rows)])
     keep = ~(ccc < csc)
-    s, lo, hi, r = s[keep], lo[keep], hi[keep], radii[:keep.sum()]
+    s, lo, hi, r = s[keep], lo[keep], hi[keep], radii[: keep.sum()]
     for _ in range(steps):
         mid = 0.5 * (lo + hi)
         csc, ccc = _word_minima(s, mid, r)
@@ -355,8 +365,12 @@ def test_the_mod_shortcuts_agree_to_the_bit_with_the_general_rule():
 def test_a_bad_radius_is_refused_by_empty_batches_too(radius, m):
     # an empty batch returned before the radius was checked
     starts, goals = np.zeros((m, 3)), np.ones((m, 3))
-    calls = (batch.shortest_lengths, batch.feasible_lengths, batch.shortest_words,
-             lambda s, g, radius: batch_elongation.elongate(s, g, np.full(m, 10.0), radius))
+    calls = (
+        batch.shortest_lengths,
+        batch.feasible_lengths,
+        batch.shortest_words,
+        lambda s, g, radius: batch_elongation.elongate(s, g, np.full(m, 10.0), radius),
+    )
     for call in calls:
         with pytest.raises(ValueError, match="radius"):
             call(starts, goals, radius=radius)

@@ -3,6 +3,7 @@
 Skipped, with the reason, when the extra is not installed (it pins torchrl 0.11, so it has
 its own virtual environment: see the README's "With BenchMARL" command).
 """
+
 import json
 import pathlib
 import subprocess
@@ -11,8 +12,10 @@ import sys
 import numpy as np
 import pytest
 
-REASON = ("the benchmarl extra is not installed: pip install torch==2.13.0 && pip install '.[benchmarl]' "
-          "(its own venv: it pins torchrl 0.11)")
+REASON = (
+    "the benchmarl extra is not installed: pip install torch==2.13.0 && pip install '.[benchmarl]' "
+    "(its own venv: it pins torchrl 0.11)"
+)
 pytest.importorskip("benchmarl", reason=REASON)
 torch = pytest.importorskip("torch", reason=REASON)
 
@@ -22,10 +25,18 @@ from dubins_env.envs.torchrl_env import FormationTorchEnv  # noqa: E402
 from dubins_env.integrations import benchmarl as bt  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-TINY = dict(on_policy_collected_frames_per_batch=200, on_policy_n_envs_per_worker=2, on_policy_minibatch_size=100,
-            on_policy_n_minibatch_iters=1, off_policy_collected_frames_per_batch=200, off_policy_n_envs_per_worker=2,
-            off_policy_n_optimizer_steps=2, off_policy_train_batch_size=16, off_policy_memory_size=1000,
-            evaluation=False)
+TINY = dict(
+    on_policy_collected_frames_per_batch=200,
+    on_policy_n_envs_per_worker=2,
+    on_policy_minibatch_size=100,
+    on_policy_n_minibatch_iters=1,
+    off_policy_collected_frames_per_batch=200,
+    off_policy_n_envs_per_worker=2,
+    off_policy_n_optimizer_steps=2,
+    off_policy_train_batch_size=16,
+    off_policy_memory_size=1000,
+    evaluation=False,
+)
 
 
 def test_the_task_family_and_its_registry(tmp_path):
@@ -99,8 +110,13 @@ def test_critics_read_what_they_should(algorithm, tmp_path):
         # BenchMARL's default critic values every vehicle alike; share_param_critic=False each on its own
         values = critic(exp.test_env.reset())["vehicle", "state_value"]
         assert torch.equal(values, values[:, :1].expand_as(values))
-        own = bt.experiment(algorithm, frames=200, out_dir=str(tmp_path / "own"), experiment_overrides=TINY,
-                            algorithm_overrides={"share_param_critic": False})
+        own = bt.experiment(
+            algorithm,
+            frames=200,
+            out_dir=str(tmp_path / "own"),
+            experiment_overrides=TINY,
+            algorithm_overrides={"share_param_critic": False},
+        )
         values = own.losses["vehicle"].critic_network(own.test_env.reset())["vehicle", "state_value"]
         assert values.shape == (10, 6, 1) and not torch.equal(values, values[:, :1].expand_as(values))
 
@@ -123,7 +139,9 @@ def test_the_policy_adapter_acts_on_fleets_of_any_size(tmp_path):
     # without shared parameters only the trained fleet size can be acted
     env = formation_v0.parallel_env(n_agents=12, formation="wedge", **kw)
     obs, _ = env.reset(seed=0)
-    with pytest.raises(ValueError, match=r"one network per vehicle for 6 vehicles \(vehicle_0 .. vehicle_5\); the env has 12"):
+    with pytest.raises(
+        ValueError, match=r"one network per vehicle for 6 vehicles \(vehicle_0 .. vehicle_5\); the env has 12"
+    ):
         bt.BenchMARLPolicy(exp.policy, n_agents=6, shared=False).act(env, obs)
     # a discrete policy is not scored on continuous actions (its 0/1/2 would be read as turn commands)
     with pytest.raises(ValueError, match="this policy gives discrete actions and the env takes continuous ones"):
@@ -132,11 +150,13 @@ def test_the_policy_adapter_acts_on_fleets_of_any_size(tmp_path):
     small = formation_v0.parallel_env(n_agents=2, formation="line", **kw)
     with pytest.raises(ValueError, match="reads observations of 18 numbers; these have 14"):
         policy.act(small, small.reset(seed=0)[0])
-    for bad, match in ((dict(n_agents=0), "n_agents must be an integer >= 1"),
-                       (dict(n_agents=2.7), "n_agents must be an integer >= 1"),
-                       (dict(n_agents=6, deterministic="yes"), "deterministic must be True or False"),
-                       (dict(n_agents=6, normalization=(np.zeros(18),)), r"normalization must be \(loc, scale\)"),
-                       (dict(n_agents=6, normalization=(np.zeros(18), np.zeros(18))), "scale > 0")):
+    for bad, match in (
+        (dict(n_agents=0), "n_agents must be an integer >= 1"),
+        (dict(n_agents=2.7), "n_agents must be an integer >= 1"),
+        (dict(n_agents=6, deterministic="yes"), "deterministic must be True or False"),
+        (dict(n_agents=6, normalization=(np.zeros(18),)), r"normalization must be \(loc, scale\)"),
+        (dict(n_agents=6, normalization=(np.zeros(18), np.zeros(18))), "scale > 0"),
+    ):
         with pytest.raises(ValueError, match=match):
             bt.BenchMARLPolicy(exp.policy, **bad)
     with pytest.raises(ValueError, match="no observations"):
@@ -149,7 +169,9 @@ def test_the_policy_adapter_acts_on_fleets_of_any_size(tmp_path):
 
 
 def test_a_policy_without_shared_parameters_maps_its_networks_by_vehicle_name(tmp_path):
-    exp = bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides={**TINY, "share_policy_params": False})
+    exp = bt.experiment(
+        "mappo", frames=200, out_dir=str(tmp_path), experiment_overrides={**TINY, "share_policy_params": False}
+    )
     policy = bt.BenchMARLPolicy.from_experiment(exp)
     assert not policy.shared
     kw = dict(n_neighbours=2, feasibility_features=True, dt=0.1)
@@ -184,10 +206,12 @@ def test_bad_arguments_are_refused(tmp_path):
     with pytest.raises(ValueError, match="algorithm must be one of"):
         bt.experiment(["mappo"], frames=200, out_dir=str(tmp_path))
     # a task config formation_v0 would not take is refused when the task is made
-    for overrides, match in ((dict(bogus=3), r"unknown formation task config keys \['bogus'\]; allowed: \['action_type'"),
-                             (dict(dt=-1), "dt must be > 0"),
-                             (dict(action_type="bogus"), r"action_type must be one of \('continuous', 'discrete'\); got 'bogus'"),
-                             (dict(normalize_observations="False"), "normalize_observations must be True or False")):
+    for overrides, match in (
+        (dict(bogus=3), r"unknown formation task config keys \['bogus'\]; allowed: \['action_type'"),
+        (dict(dt=-1), "dt must be > 0"),
+        (dict(action_type="bogus"), r"action_type must be one of \('continuous', 'discrete'\); got 'bogus'"),
+        (dict(normalize_observations="False"), "normalize_observations must be True or False"),
+    ):
         with pytest.raises(ValueError, match=match):
             bt.task("random-6", **overrides)
     with pytest.raises(ValueError, match="must be a mapping"):
@@ -208,27 +232,51 @@ def test_bad_arguments_are_refused(tmp_path):
 @pytest.mark.parametrize("algorithm", bt.ALGORITHMS)
 def test_train_benchmarl_end_to_end(algorithm, tmp_path):
     # trains on a tiny budget, checkpoints, scores with evaluate; the checkpoint restores the policy
-    args = [sys.executable, str(ROOT / "examples" / "train_benchmarl.py"), "--algorithm", algorithm,
-            "--task", "random-6", "--seed", "0", "--frames", "400", "--frames-per-batch", "200", "--n-envs", "2",
-            "--minibatch-iters", "1", "--optimizer-steps", "2", "--episodes", "2"]
-    proc = subprocess.run(args + ["--out-dir", str(tmp_path / "train")], capture_output=True, text=True, cwd=ROOT,
-                          timeout=900)
+    args = [
+        sys.executable,
+        str(ROOT / "examples" / "train_benchmarl.py"),
+        "--algorithm",
+        algorithm,
+        "--task",
+        "random-6",
+        "--seed",
+        "0",
+        "--frames",
+        "400",
+        "--frames-per-batch",
+        "200",
+        "--n-envs",
+        "2",
+        "--minibatch-iters",
+        "1",
+        "--optimizer-steps",
+        "2",
+        "--episodes",
+        "2",
+    ]
+    proc = subprocess.run(
+        args + ["--out-dir", str(tmp_path / "train")], capture_output=True, text=True, cwd=ROOT, timeout=900
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     trained = [line for line in proc.stdout.splitlines() if line.startswith("trained ")]
     assert trained and trained[0].startswith("trained 400 frames; checkpoint ")
     checkpoint = trained[0].split("checkpoint ")[1]
-    result = json.loads(proc.stdout[proc.stdout.index("{"):])
+    result = json.loads(proc.stdout[proc.stdout.index("{") :])
     assert result["policy"] == algorithm and result["episodes"] == 2
     assert result["formation_error"] > 0 and set(result["success_rates"]) == {"0.5", "0.25", "0.1"}
     saved = json.loads(next((tmp_path / "train").glob("*/evaluation.json")).read_text())
     assert saved["formation_error"] == result["formation_error"]
     # another seed: only the checkpoint's weights can give the same scores
-    restored = subprocess.run([a if a != "0" else "5" for a in args] + ["--out-dir", str(tmp_path / "restored"),
-                                                                        "--restore", checkpoint],
-                              capture_output=True, text=True, cwd=ROOT, timeout=900)
+    restored = subprocess.run(
+        [a if a != "0" else "5" for a in args] + ["--out-dir", str(tmp_path / "restored"), "--restore", checkpoint],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=900,
+    )
     assert restored.returncode == 0, restored.stderr[-3000:]
     assert "trained " not in restored.stdout
-    again = json.loads(restored.stdout[restored.stdout.index("{"):])
+    again = json.loads(restored.stdout[restored.stdout.index("{") :])
     assert again["formation_error"] == result["formation_error"]  # the same policy, the same episodes
 
 
@@ -248,9 +296,27 @@ def test_the_readme_benchmarl_example_runs_as_written(tmp_path, monkeypatch):
 
 def test_the_rl_protocol_gains_benchmarl_rows_and_merges_runs(tmp_path):
     script = str(ROOT / "benchmarks" / "rl_benchmark.py")
-    proc = subprocess.run([sys.executable, script, "--timesteps", "2400", "--seeds", "0", "--variants", "--algorithms",
-                           "ippo", "--episodes", "1", "--out-dir", str(tmp_path / "bm")],
-                          capture_output=True, text=True, cwd=ROOT, timeout=900)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            script,
+            "--timesteps",
+            "2400",
+            "--seeds",
+            "0",
+            "--variants",
+            "--algorithms",
+            "ippo",
+            "--episodes",
+            "1",
+            "--out-dir",
+            str(tmp_path / "bm"),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=900,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     results = json.loads((tmp_path / "bm" / "results.json").read_text())
     assert list(results["results"]) == ["random", "shortest", "oracle", "IPPO shaped+feat (2k)"]
@@ -258,17 +324,45 @@ def test_the_rl_protocol_gains_benchmarl_rows_and_merges_runs(tmp_path):
     assert curve[0][0] == 4096 * 6 and len(curve) == 2  # one batch of the protocol's 4096 frames, then the end
     assert (tmp_path / "bm" / "learning_curves.png").exists()
     # a later run takes the learned rows of earlier ones into its table
-    merged = subprocess.run([sys.executable, script, "--baselines-only", "--episodes", "1", "--include",
-                             str(tmp_path / "bm" / "results.json"), "--out-dir", str(tmp_path / "merged")],
-                            capture_output=True, text=True, cwd=ROOT, timeout=900)
+    merged = subprocess.run(
+        [
+            sys.executable,
+            script,
+            "--baselines-only",
+            "--episodes",
+            "1",
+            "--include",
+            str(tmp_path / "bm" / "results.json"),
+            "--out-dir",
+            str(tmp_path / "merged"),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=900,
+    )
     assert merged.returncode == 0, merged.stderr[-2000:]
     table = (tmp_path / "merged" / "table.md").read_text()
     assert "| IPPO shaped+feat (2k) |" in table and "**arrival_spread**" in table
     again = json.loads((tmp_path / "merged" / "results.json").read_text())
     assert again["results"]["IPPO shaped+feat (2k)"] == results["results"]["IPPO shaped+feat (2k)"]
-    bad = subprocess.run([sys.executable, script, "--baselines-only", "--episodes", "2", "--include",
-                          str(tmp_path / "bm" / "results.json"), "--out-dir", str(tmp_path / "bad")],
-                         capture_output=True, text=True, cwd=ROOT, timeout=900)
+    bad = subprocess.run(
+        [
+            sys.executable,
+            script,
+            "--baselines-only",
+            "--episodes",
+            "2",
+            "--include",
+            str(tmp_path / "bm" / "results.json"),
+            "--out-dir",
+            str(tmp_path / "bad"),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=900,
+    )
     assert bad.returncode != 0 and "scored 1 episodes per suite, this run 2" in bad.stderr
 
 
@@ -278,8 +372,13 @@ def test_the_adapter_acts_as_the_policy_does_inside_benchmarl(normalize, tmp_pat
     # observations of the same env, choose the same actions: the adapter normalises as the task does
     from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-    exp = bt.experiment("mappo", frames=200, out_dir=str(tmp_path), experiment_overrides=TINY,
-                        task_overrides={"normalize_observations": normalize})
+    exp = bt.experiment(
+        "mappo",
+        frames=200,
+        out_dir=str(tmp_path),
+        experiment_overrides=TINY,
+        task_overrides={"normalize_observations": normalize},
+    )
     policy = bt.BenchMARLPolicy.from_experiment(exp)
     assert (policy.normalization is not None) == normalize
     td = exp.test_env.reset()

@@ -38,8 +38,12 @@ def test_seed_takes_none_or_a_non_negative_integer():
 
 def test_positive_finite_and_flag():
     assert checks.positive(0.0, "x", allow_zero=True) == 0.0
-    for bad, message in ((0.0, "x must be > 0 and finite"), (float("inf"), r"x must be at most 1e\+09"),
-                         (-1.0, "x must be > 0 and finite"), (2e9, r"x must be at most 1e\+09 \(observations are float32\)")):
+    for bad, message in (
+        (0.0, "x must be > 0 and finite"),
+        (float("inf"), r"x must be at most 1e\+09"),
+        (-1.0, "x must be > 0 and finite"),
+        (2e9, r"x must be at most 1e\+09 \(observations are float32\)"),
+    ):
         with pytest.raises(ValueError, match=message):
             checks.positive(bad, "x")
     with pytest.raises(ValueError, match="x must be finite and at most 1e"):

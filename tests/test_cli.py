@@ -1,4 +1,5 @@
 """The command line: every subcommand, and one-line errors with exit code 2."""
+
 import json
 import subprocess
 import sys
@@ -7,8 +8,20 @@ import pytest
 
 from dubins_env.cli import main
 
-REQUIRED = {"policy", "scenario", "episodes", "dt", "arrival_time", "min_common_time", "formation_error",
-            "heading_rmse", "arrival_spread", "success_rate", "success_rates", "collisions"}
+REQUIRED = {
+    "policy",
+    "scenario",
+    "episodes",
+    "dt",
+    "arrival_time",
+    "min_common_time",
+    "formation_error",
+    "heading_rmse",
+    "arrival_spread",
+    "success_rate",
+    "success_rates",
+    "collisions",
+}
 
 
 def test_paper_reproduces_table4_and_writes_figures(capsys, tmp_path):
@@ -31,16 +44,51 @@ def test_evaluate_json(capsys):
 
 
 def test_evaluate_table_and_random_scenario(capsys):
-    assert main(["evaluate", "--policy", "shortest", "--scenario", "random", "--episodes", "2", "--n-agents", "3",
-                 "--formation", "line"]) == 0
+    assert (
+        main(
+            [
+                "evaluate",
+                "--policy",
+                "shortest",
+                "--scenario",
+                "random",
+                "--episodes",
+                "2",
+                "--n-agents",
+                "3",
+                "--formation",
+                "line",
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
     assert "formation_error" in out and "success_rate" in out and "2 episodes" in out
     assert "by tol: 0.5: 0.000  0.25: 0.000  0.1: 0.000" in out
 
 
 def test_plan_and_feasible(capsys, tmp_path):
-    assert main(["plan", "--start", "0", "0", "0", "--goal", "4", "3", "1.57", "--length", "9", "--json",
-                 "--plot", str(tmp_path / "p.png")]) == 0
+    assert (
+        main(
+            [
+                "plan",
+                "--start",
+                "0",
+                "0",
+                "0",
+                "--goal",
+                "4",
+                "3",
+                "1.57",
+                "--length",
+                "9",
+                "--json",
+                "--plot",
+                str(tmp_path / "p.png"),
+            ]
+        )
+        == 0
+    )
     path = json.loads(capsys.readouterr().out)
     assert abs(sum(s["length"] for s in path["segments"]) - 9.0) < 1e-9
     assert (tmp_path / "p.png").exists()
@@ -91,22 +139,55 @@ def test_negative_numbers_in_exponent_form_parse(capsys):
 
 
 def test_help_screens_show_the_defaults():
-    proc = subprocess.run([sys.executable, "-m", "dubins_env.cli", "evaluate", "--help"], capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "dubins_env.cli", "evaluate", "--help"], capture_output=True, text=True
+    )
     assert proc.returncode == 0 and "(default: 0.05)" in proc.stdout and "(default: paper-A)" in proc.stdout
 
 
 def test_render_png_frames_are_written_one_by_one(tmp_path, capsys):
     out = tmp_path / "frames.png"
-    assert main(["render", "--scenario", "paper-A", "--policy", "shortest", "--dt", "1.0", "--every", "3",
-                 "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "render",
+                "--scenario",
+                "paper-A",
+                "--policy",
+                "shortest",
+                "--dt",
+                "1.0",
+                "--every",
+                "3",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     frames = sorted(tmp_path.glob("frames_*.png"))
     assert len(frames) == 1 + 4 and frames[0].read_bytes()[:4] == b"\x89PNG"  # 10 steps: 0, 3, 6, 9 and the last
     assert "wrote 5 frames" in capsys.readouterr().out
 
 
 def test_evaluate_reports_safety_and_takes_the_separated_arrival_time(capsys):
-    assert main(["evaluate", "--policy", "oracle", "--scenario", "random", "--episodes", "2", "--arrival-time",
-                 "separated", "--json"]) == 0
+    assert (
+        main(
+            [
+                "evaluate",
+                "--policy",
+                "oracle",
+                "--scenario",
+                "random",
+                "--episodes",
+                "2",
+                "--arrival-time",
+                "separated",
+                "--json",
+            ]
+        )
+        == 0
+    )
     result = json.loads(capsys.readouterr().out)
     assert result["collision_free_rate"] == result["safe_success_rate"] == 1.0 and result["collisions"] == 0
     assert result["arrival_time"] >= result["min_common_time"]
@@ -130,8 +211,23 @@ def test_ctrl_c_leaves_no_partial_frames_and_exits_130(tmp_path):
     import time
 
     (tmp_path / "f_0000.png").write_bytes(b"an earlier frame")
-    proc = subprocess.Popen([sys.executable, "-m", "dubins_env.cli", "render", "--dt", "0.01", "--every", "1",
-                             "--out", str(tmp_path / "f.png")], stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "dubins_env.cli",
+            "render",
+            "--dt",
+            "0.01",
+            "--every",
+            "1",
+            "--out",
+            str(tmp_path / "f.png"),
+        ],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.monotonic() + 60
     while not any(p.name.startswith(".f-frames-") and any(p.iterdir()) for p in tmp_path.iterdir()):
         assert time.monotonic() < deadline and proc.poll() is None

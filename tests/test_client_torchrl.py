@@ -2,6 +2,7 @@
 
 Skipped, with the reason, when the ``clients`` extra is not installed.
 """
+
 import os
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
@@ -73,8 +74,19 @@ from dubins_env.envs.formation_vector import FormationVectorEnv  # noqa: E402
 from dubins_env.envs.torchrl_env import FormationTorchEnv  # noqa: E402
 
 
-@pytest.mark.parametrize("kw", [{}, {"action_type": "discrete", "reward": "shaped", "feasibility_features": True,
-                                     "n_agents": 3, "formation": "line"}])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {
+            "action_type": "discrete",
+            "reward": "shaped",
+            "feasibility_features": True,
+            "n_agents": 3,
+            "formation": "line",
+        },
+    ],
+)
 def test_formation_torch_env_specs_and_whole_episodes(kw):
     env = FormationTorchEnv(num_envs=4, dt=0.5, seed=0, **kw)
     check_env_specs(env)

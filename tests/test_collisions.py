@@ -1,4 +1,5 @@
 """Contacts: counted once, obstacles, the conservative skipping, the broad and narrow phases."""
+
 import math
 
 import numpy as np
@@ -11,8 +12,9 @@ def test_collisions_are_counted_once_per_contact_and_can_terminate():
     starts = np.array([[0.0, 0.0, 0.0], [3.05, 0.0, math.pi]])  # head on
     slots = np.array([[10.0, 0.0, 0.0], [10.0, 5.0, 0.0]])
     for mode, steps_expected in (("count", None), ("terminate", 26)):
-        env = formation_v0.parallel_env(n_agents=2, formation=slots, collision_radius=0.25, on_collision=mode,
-                                        arrival_time=20.0)
+        env = formation_v0.parallel_env(
+            n_agents=2, formation=slots, collision_radius=0.25, on_collision=mode, arrival_time=20.0
+        )
         env.reset(seed=0, options={"starts": starts})
         steps = 0
         while env.agents:
@@ -26,8 +28,9 @@ def test_collisions_are_counted_once_per_contact_and_can_terminate():
 
 def test_obstacles_are_collisions_too():
     box = [[2.0, -1.0], [3.0, -1.0], [3.0, 1.0], [2.0, 1.0]]
-    env = formation_v0.parallel_env(n_agents=1, formation=np.array([[10.0, 0.0, 0.0]]), obstacles=[box],
-                                    arrival_time=5.0)
+    env = formation_v0.parallel_env(
+        n_agents=1, formation=np.array([[10.0, 0.0, 0.0]]), obstacles=[box], arrival_time=5.0
+    )
     env.reset(seed=0, options={"starts": np.array([[0.0, 0.0, 0.0]])})
     while env.agents:
         _, _, _, _, infos = env.step({a: np.zeros(1) for a in env.agents})
@@ -102,9 +105,18 @@ def test_skipped_collision_checks_never_miss_a_contact(seed):
     box = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]) * 0.7 + 2.0
     n, radius = 12, 0.3
     speeds = np.linspace(0.5, 2.0, n)
-    env = formation_v0.parallel_env(n_agents=n, formation="circle", speed=speeds, radius=0.5, dt=0.1,
-                                    collision_radius=radius, obstacles=[box], start_region=(-3, 3, -3, 3),
-                                    min_separation=0.65, arrival_time=40.0)
+    env = formation_v0.parallel_env(
+        n_agents=n,
+        formation="circle",
+        speed=speeds,
+        radius=0.5,
+        dt=0.1,
+        collision_radius=radius,
+        obstacles=[box],
+        start_region=(-3, 3, -3, 3),
+        min_separation=0.65,
+        arrival_time=40.0,
+    )
     rng = np.random.default_rng(seed)
     env.reset(seed=seed)
     reference = PymunkReference(n, radius, [box])
@@ -209,8 +221,16 @@ def test_vector_env_contacts_match_pymunk_in_every_env_across_resets():
 
     box = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]) * 0.5 + 1.0
     num_envs, n, radius, penalty = 8, 6, 0.35, 2.0
-    envs = FormationVectorEnv(num_envs, n, collision_radius=radius, obstacles=[box], start_region=(-3, 3, -3, 3),
-                              min_separation=0.75, collision_penalty=penalty, max_cycles=40)
+    envs = FormationVectorEnv(
+        num_envs,
+        n,
+        collision_radius=radius,
+        obstacles=[box],
+        start_region=(-3, 3, -3, 3),
+        min_separation=0.75,
+        collision_penalty=penalty,
+        max_cycles=40,
+    )
     envs.reset(seed=3)
     references = [PymunkReference(n, radius, [box]) for _ in range(num_envs)]
     counted = np.zeros(num_envs, dtype=int)
@@ -270,8 +290,9 @@ def test_the_collisions_object_counts_contacts_as_they_begin_and_skips_what_cann
 def test_obstacles_may_have_different_numbers_of_vertices():
     triangle = [[2.0, -1.0], [3.0, 0.0], [2.0, 1.0]]
     square = [[-3.0, -1.0], [-2.0, -1.0], [-2.0, 1.0], [-3.0, 1.0]]
-    env = formation_v0.parallel_env(n_agents=1, formation=np.array([[10.0, 0.0, 0.0]]), obstacles=[triangle, square],
-                                    arrival_time=5.0)
+    env = formation_v0.parallel_env(
+        n_agents=1, formation=np.array([[10.0, 0.0, 0.0]]), obstacles=[triangle, square], arrival_time=5.0
+    )
     env.reset(seed=0, options={"starts": np.array([[0.0, 0.0, 0.0]])})
     while env.agents:
         _, _, _, _, infos = env.step({a: np.zeros(1) for a in env.agents})
@@ -320,8 +341,10 @@ def _disc_touches_polygon(c, r, poly) -> bool:
 CONCAVE = {
     "L": [[0.0, 0.0], [3.0, 0.0], [3.0, 1.0], [1.0, 1.0], [1.0, 3.0], [0.0, 3.0]],
     "U clockwise": [[0.0, 0.0], [0.0, 3.0], [1.0, 3.0], [1.0, 1.0], [2.0, 1.0], [2.0, 3.0], [3.0, 3.0], [3.0, 0.0]],
-    "star": [[np.cos(a) * (2.0 if k % 2 == 0 else 0.7), np.sin(a) * (2.0 if k % 2 == 0 else 0.7)]
-             for k, a in enumerate(np.linspace(0.0, 2 * np.pi, 10, endpoint=False))],
+    "star": [
+        [np.cos(a) * (2.0 if k % 2 == 0 else 0.7), np.sin(a) * (2.0 if k % 2 == 0 else 0.7)]
+        for k, a in enumerate(np.linspace(0.0, 2 * np.pi, 10, endpoint=False))
+    ],
 }
 
 
@@ -342,8 +365,9 @@ def test_concave_obstacles_are_exact_not_their_convex_hull(name):
 
 def test_a_vehicle_in_the_notch_of_an_l_shaped_wall_touches_nothing():
     wall = CONCAVE["L"]
-    env = formation_v0.parallel_env(n_agents=1, formation=np.array([[1.5, 1.5, 0.0]]), obstacles=[wall],
-                                    arrival_time=2.0, collision_radius=0.25)
+    env = formation_v0.parallel_env(
+        n_agents=1, formation=np.array([[1.5, 1.5, 0.0]]), obstacles=[wall], arrival_time=2.0, collision_radius=0.25
+    )
     # straight into the notch, down its diagonal: into the convex hull, never nearer the wall than 0.58
     env.reset(seed=0, options={"starts": np.array([[3.0, 3.0, -0.75 * np.pi]])})
     while env.agents:
@@ -352,11 +376,14 @@ def test_a_vehicle_in_the_notch_of_an_l_shaped_wall_touches_nothing():
     assert infos["vehicle_0"]["collisions"] == 0  # one contact was counted against the convex hull
 
 
-@pytest.mark.parametrize("poly, message", [
-    ([[0, 0], [2, 2], [2, 0], [0, 2]], "edges 0 and 2 cross"),  # a bow tie
-    ([[0, 0], [4, 0], [4, 4], [0, 4], [2, 0]], "must be a simple polygon"),  # a vertex on an edge
-    ([[0, 0], [1, 1], [2, 2]], "positive area"),
-])
+@pytest.mark.parametrize(
+    "poly, message",
+    [
+        ([[0, 0], [2, 2], [2, 0], [0, 2]], "edges 0 and 2 cross"),  # a bow tie
+        ([[0, 0], [4, 0], [4, 4], [0, 4], [2, 0]], "must be a simple polygon"),  # a vertex on an edge
+        ([[0, 0], [1, 1], [2, 2]], "positive area"),
+    ],
+)
 def test_self_intersecting_and_flat_obstacles_are_refused(poly, message):
     with pytest.raises(ValueError, match=message):
         formation_v0.parallel_env(obstacles=[poly])

@@ -1,5 +1,6 @@
 """task.config: TaskConfig validates every argument of the environments and builds the
 observation, action and state spaces that every front end exposes."""
+
 import gymnasium as gym
 import numpy as np
 import pytest

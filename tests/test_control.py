@@ -36,7 +36,9 @@ def test_rollout_flies_what_the_env_flies():
         assert math.remainder(fleet.poses[0, 0, 2] - theta[k + 1], 2 * math.pi) == pytest.approx(0.0, abs=1e-13)
 
 
-@pytest.mark.parametrize("phi", [0.0, 1e-9, 1e-6, 1e-3, 0.05, 2 * SERIES_BELOW - 1e-9, 2 * SERIES_BELOW, 0.5, 3.0, -0.7])
+@pytest.mark.parametrize(
+    "phi", [0.0, 1e-9, 1e-6, 1e-3, 0.05, 2 * SERIES_BELOW - 1e-9, 2 * SERIES_BELOW, 0.5, 3.0, -0.7]
+)
 def test_the_chord_derivative_agrees_with_a_central_difference(phi):
     # chord(phi) = ds sin(phi / 2) / (phi / 2), differentiated in extended precision
     ds = 0.37

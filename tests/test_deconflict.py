@@ -1,5 +1,6 @@
 """planners.deconflict: which options keep a fleet apart (sampled proofs, exact decisions)
 and the search that picks one option per vehicle."""
+
 import math
 
 import numpy as np

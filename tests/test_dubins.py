@@ -1,4 +1,5 @@
 """Shortest paths: exactness, and the degenerate configurations that trip other libraries."""
+
 import math
 
 import pytest
@@ -69,8 +70,10 @@ def test_goal_straight_ahead_is_one_straight(th, d):
     assert path.length == pytest.approx(d, rel=1e-9)
 
 
-@pytest.mark.parametrize("th0, th1", [(0.0, 0.0), (0.0, TWO_PI), (TWO_PI, 0.0), (1.0, 1.0 + 4 * math.pi),
-                                      (-3.0, -3.0 + 1e-13), (5.0, 5.0 - 1e-13)])
+@pytest.mark.parametrize(
+    "th0, th1",
+    [(0.0, 0.0), (0.0, TWO_PI), (TWO_PI, 0.0), (1.0, 1.0 + 4 * math.pi), (-3.0, -3.0 + 1e-13), (5.0, 5.0 - 1e-13)],
+)
 def test_coincident_poses_have_length_zero(th0, th1):
     path = shortest_path((3.0, -4.0, th0), (3.0, -4.0, th1))
     assert path.length == 0.0 and path.word == "" and path.segments == ()
@@ -161,11 +164,14 @@ def test_shortest_is_no_longer_than_any_sampled_candidate_after_rotation(a, b):
     assert shortest_length(*turned) == pytest.approx(shortest_length(a, b), rel=1e-9, abs=1e-9)
 
 
-@pytest.mark.parametrize("start, goal, radius", [
-    ((1e100, 0.0, 0.0), (1e100, 1.0, 0.0), 1e-10),  # 1e110 radii from the origin
-    ((0.0, 0.0, 0.0), (-1e90, 3.0, 1.0), 1e-11),
-    ((2e6, 0.0, 0.0), (0.0, 0.0, 1.0), 1e-95),
-])
+@pytest.mark.parametrize(
+    "start, goal, radius",
+    [
+        ((1e100, 0.0, 0.0), (1e100, 1.0, 0.0), 1e-10),  # 1e110 radii from the origin
+        ((0.0, 0.0, 0.0), (-1e90, 3.0, 1.0), 1e-11),
+        ((2e6, 0.0, 0.0), (0.0, 0.0, 1.0), 1e-95),
+    ],
+)
 def test_the_scalar_planners_have_the_batch_domain(start, goal, radius):
     # the batch refuses poses beyond MAX_COORD turning radii of the origin; the scalar API answered
     for call in (shortest_length, shortest_path, dubins_paths, feasible_lengths):

@@ -1,4 +1,5 @@
 """elongate: a path of exactly every feasible length, and a clear error for the others."""
+
 import math
 import random
 
@@ -122,14 +123,29 @@ def test_huge_lengths_and_coordinates():
         verify_path(elongate(start, goal, s), start, goal, 1.0, length=s)
 
 
-@pytest.mark.parametrize("pair, r, want", [
-    # 2.5e-12 below an isolated lm, and 2.1e-12 above an l1: in the set by its membership
-    # tolerance, and both raised RuntimeError before they were built at the interval's end
-    (((-0.6609239457684675, -2.0385029005952813, 1.7352450507445782),
-      (0.5602649853544008, 8.58102784899728e-05, 1.5977508238651081)), 1.0, 2.5480417881830713),
-    (((0.24847483676097948, 2.634894976671063, -0.7127745738707256),
-      (1.6555967876432778, 3.3124527810106086, 0.1657764861743889)), 0.5, 2.0728210147392296),
-])
+@pytest.mark.parametrize(
+    "pair, r, want",
+    [
+        # 2.5e-12 below an isolated lm, and 2.1e-12 above an l1: in the set by its membership
+        # tolerance, and both raised RuntimeError before they were built at the interval's end
+        (
+            (
+                (-0.6609239457684675, -2.0385029005952813, 1.7352450507445782),
+                (0.5602649853544008, 8.58102784899728e-05, 1.5977508238651081),
+            ),
+            1.0,
+            2.5480417881830713,
+        ),
+        (
+            (
+                (0.24847483676097948, 2.634894976671063, -0.7127745738707256),
+                (1.6555967876432778, 3.3124527810106086, 0.1657764861743889),
+            ),
+            0.5,
+            2.0728210147392296,
+        ),
+    ],
+)
 def test_lengths_accepted_at_the_edge_of_the_membership_tolerance_are_built(pair, r, want):
     assert want in feasible_lengths(*pair, r)
     path = elongate(*pair, want, r)
@@ -137,12 +153,23 @@ def test_lengths_accepted_at_the_edge_of_the_membership_tolerance_are_built(pair
     assert abs(path.length - want) <= 1e-12 * max(want, r) + 4 * math.ulp(want)  # the tolerance, to rounding
 
 
-@pytest.mark.parametrize("start, goal, r, s", [
-    ((11265.728212731474, -16273.930239787045, 0.23866219024953977),
-     (6975.642923691104, -13135.18566677804, 3.380354843839333), 1000.0, 7141.692653486934),
-    ((-8599.824907296035, -17673.465133498335, 3.141592653589793),
-     (-10478.81743303324, -16142.263206986121, 6.283185297179586), 1000.0, 5084.282795586175),
-])
+@pytest.mark.parametrize(
+    "start, goal, r, s",
+    [
+        (
+            (11265.728212731474, -16273.930239787045, 0.23866219024953977),
+            (6975.642923691104, -13135.18566677804, 3.380354843839333),
+            1000.0,
+            7141.692653486934,
+        ),
+        (
+            (-8599.824907296035, -17673.465133498335, 3.141592653589793),
+            (-10478.81743303324, -16142.263206986121, 6.283185297179586),
+            1000.0,
+            5084.282795586175,
+        ),
+    ],
+)
 def test_a_length_at_the_edge_of_the_tolerance_is_measured_on_the_path_returned(start, goal, r, s):
     # the shortest path was returned for lm + 1e-12 relative because r * lm was within the
     # tolerance, but its segments sum to an ulp less: off by 1.00007 times the tolerance
@@ -151,8 +178,17 @@ def test_a_length_at_the_edge_of_the_tolerance_is_measured_on_the_path_returned(
     verify_path(path, start, goal, r, length=s)
 
 
-@pytest.mark.parametrize("goal, s", [((3.0, 1.0, 0.2), 9.0), ((3.0, 1.0, 0.2), 3.5), ((0.5, 0.2, 3.0), 12.0),
-                                     ((6.0, 0.0, 0.0), 7.0), ((6.0, 0.0, 0.0), 20.0), ((1.0, 0.5, 3.0), 7.0)])
+@pytest.mark.parametrize(
+    "goal, s",
+    [
+        ((3.0, 1.0, 0.2), 9.0),
+        ((3.0, 1.0, 0.2), 3.5),
+        ((0.5, 0.2, 3.0), 12.0),
+        ((6.0, 0.0, 0.0), 7.0),
+        ((6.0, 0.0, 0.0), 20.0),
+        ((1.0, 0.5, 3.0), 7.0),
+    ],
+)
 def test_elongations_are_distinct_exact_paths_elongates_first(goal, s):
     from planners.elongation import elongations
 
@@ -165,12 +201,15 @@ def test_elongations_are_distinct_exact_paths_elongates_first(goal, s):
         assert abs(path.length - s) <= 1e-12 * max(s, 1.0)
 
 
-@pytest.mark.parametrize("start, goal, radius", [
-    ((0.0, 0.0, 0.0), (3.0, 1.0, 2.0), 1.0),
-    ((1e6, -1e6, 0.4), (1e6 + 3.0, -1e6 + 1.0, 2.0), 1.0),
-    ((0.0, 0.0, 0.0), (0.2, 0.1, 1.0), 1e-3),
-    ((0.0, 0.0, 1e-12), (-2.0, 0.0, 0.0), 1.0),  # semicircles 1e-12 short of pi: stretched, they moved the end
-])
+@pytest.mark.parametrize(
+    "start, goal, radius",
+    [
+        ((0.0, 0.0, 0.0), (3.0, 1.0, 2.0), 1.0),
+        ((1e6, -1e6, 0.4), (1e6 + 3.0, -1e6 + 1.0, 2.0), 1.0),
+        ((0.0, 0.0, 0.0), (0.2, 0.1, 1.0), 1e-3),
+        ((0.0, 0.0, 1e-12), (-2.0, 0.0, 0.0), 1.0),  # semicircles 1e-12 short of pi: stretched, they moved the end
+    ],
+)
 def test_lengths_beyond_the_accuracy_bound_are_refused_and_those_within_end_on_the_goal(start, goal, radius):
     # elongate's end missed the goal by 1e-4 at a length of 1e12 (1e34 at 1e50) and
     # verify_path passed it, its tolerance growing with the length: now lengths up to
@@ -187,7 +226,10 @@ def test_lengths_beyond_the_accuracy_bound_are_refused_and_those_within_end_on_t
         with pytest.raises(ValueError, match="query 0: .*at most 1e\\+05 times"):
             batch_elongation.elongate([start], [goal], [length], radius)
     for length in (bound, 0.5 * bound):
-        for path in (elongate(start, goal, length, radius), batch_elongation.elongate([start], [goal], [length], radius)[0]):
+        for path in (
+            elongate(start, goal, length, radius),
+            batch_elongation.elongate([start], [goal], [length], radius)[0],
+        ):
             end = verify_path(path, start, goal, radius, length=length)
             assert math.hypot(end.x - goal[0], end.y - goal[1]) <= 1e-9 * scale
             assert math.hypot(path.end.x - goal[0], path.end.y - goal[1]) <= 1e-9 * scale

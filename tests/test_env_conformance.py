@@ -1,4 +1,5 @@
 """Gymnasium's and PettingZoo's own checkers, run on every environment."""
+
 import os
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")  # headless: pygame windows go nowhere
@@ -33,8 +34,14 @@ def test_gymnasium_check_env(env_id, render_mode, kw):
     env.close()
 
 
-@pytest.mark.parametrize("kw", [{}, {"action_type": "discrete", "n_agents": 4, "formation": "line"},
-                                {"scenario": "paper-C", "reward": "shaped", "feasibility_features": True}])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {"action_type": "discrete", "n_agents": 4, "formation": "line"},
+        {"scenario": "paper-C", "reward": "shaped", "feasibility_features": True},
+    ],
+)
 def test_pettingzoo_parallel_api(kw):
     parallel_api_test(formation_v0.parallel_env(**kw), num_cycles=400)
 

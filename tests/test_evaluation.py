@@ -1,4 +1,5 @@
 """baselines.evaluation: evaluate() takes any policy with act(); graded success."""
+
 import numpy as np
 import pytest
 
@@ -38,8 +39,9 @@ def test_graded_success_tells_near_misses_apart_and_its_finest_is_the_success_ra
     one = np.ones(2)
 
     def graded(position, heading):
-        return graded_success({"position_errors": np.array([0.01, position]),
-                               "heading_errors": np.array([heading, 0.01])}, one)
+        return graded_success(
+            {"position_errors": np.array([0.01, position]), "heading_errors": np.array([heading, 0.01])}, one
+        )
 
     assert graded(0.05, 0.05) == {"0.5": True, "0.25": True, "0.1": True}
     assert graded(0.2, 0.05) == graded(0.05, 0.2) == {"0.5": True, "0.25": True, "0.1": False}
@@ -59,8 +61,10 @@ def test_graded_success_tells_near_misses_apart_and_its_finest_is_the_success_ra
     scores = fleet.scores()
     outcomes = set()
     for e in range(400):
-        at = graded_success({"position_errors": scores["position_errors"][e],
-                             "heading_errors": scores["heading_errors"][e]}, fleet.radii[e])
+        at = graded_success(
+            {"position_errors": scores["position_errors"][e], "heading_errors": scores["heading_errors"][e]},
+            fleet.radii[e],
+        )
         assert at["0.1"] == scores["success"][e]
         assert at["0.5"] >= at["0.25"] >= at["0.1"]
         outcomes.add(tuple(at.values()))

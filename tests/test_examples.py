@@ -1,4 +1,5 @@
 """The examples run as documented."""
+
 import pathlib
 import runpy
 import subprocess
@@ -24,16 +25,23 @@ def test_plot_elongation_writes_a_png(tmp_path, monkeypatch, capsys):
 
 
 def test_bench_planners_runs_on_a_small_budget(monkeypatch, capsys):
-    out = _run_in_process(monkeypatch, capsys, ROOT / "benchmarks" / "bench_planners.py", "--queries", "200",
-                          "--batch", "2000")
+    out = _run_in_process(
+        monkeypatch, capsys, ROOT / "benchmarks" / "bench_planners.py", "--queries", "200", "--batch", "2000"
+    )
     assert "planners.shortest_path" in out and "queries/s" in out
 
 
 def test_bench_env_runs_on_a_small_budget():
     # every row runs (the peers that are not installed are named with their install command),
     # each compared stepper in its own worker process
-    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_env.py"), "--seconds", "0.05"],
-                          check=True, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "bench_env.py"), "--seconds", "0.05"],
+        check=True,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     out = proc.stdout
     assert "FormationVectorEnv(1024, 6), autoresets included" in out and "1000 vehicles" in out
     for peer in ("mpe2", "jaxmarl", "vmas"):
@@ -47,6 +55,10 @@ def test_train_benchmarl_names_the_missing_extra():
 
     if importlib.util.find_spec("benchmarl") is not None:
         pytest.skip("benchmarl is installed: tests/test_benchmarl.py runs the script")
-    proc = subprocess.run([sys.executable, str(ROOT / "examples" / "train_benchmarl.py"), "--help"],
-                          cwd=ROOT, capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "train_benchmarl.py"), "--help"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode != 0 and "needs the benchmarl extra" in proc.stderr and "'.[benchmarl]'" in proc.stderr

@@ -1,4 +1,5 @@
 """sim.fleet: the batched simulation core, exact arc integration, the frame features and the arrival record."""
+
 import math
 
 import numpy as np
@@ -12,8 +13,9 @@ from dubins_env.sim.fleet import Fleet
 @pytest.mark.parametrize("u", [1.0, -0.4, 0.0])
 def test_constant_command_flies_the_analytic_arc(dt, u):
     speeds, radii = np.array([1.0, 2.5]), np.array([1.0, 3.0])
-    env = formation_v0.parallel_env(n_agents=2, formation="line", speed=speeds, radius=radii, arrival_time=40.0,
-                                    collision_radius=0.0)
+    env = formation_v0.parallel_env(
+        n_agents=2, formation="line", speed=speeds, radius=radii, arrival_time=40.0, collision_radius=0.0
+    )
     env.reset(seed=1)
     start = np.array(env.poses)
     steps = 0

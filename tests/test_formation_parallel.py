@@ -1,4 +1,5 @@
 """The PettingZoo parallel env (dubins_env.envs.formation_parallel): actions, determinism, state."""
+
 import math
 
 import numpy as np

@@ -1,4 +1,5 @@
 """task.formation_task: resets that check everything before anything changes, episode ends, scores and rewards."""
+
 import math
 
 import gymnasium as gym
@@ -33,8 +34,15 @@ BAD_OPTIONS = [
 
 
 def snapshot(env):
-    return (env.poses.copy(), env.slots.copy(), env.time, env.arrival_time, env.min_common_time,
-            env.np_random.bit_generator.state, env.state().copy())
+    return (
+        env.poses.copy(),
+        env.slots.copy(),
+        env.time,
+        env.arrival_time,
+        env.min_common_time,
+        env.np_random.bit_generator.state,
+        env.state().copy(),
+    )
 
 
 @pytest.mark.parametrize("options, match", BAD_OPTIONS)
@@ -123,6 +131,7 @@ def test_formation_reset_computes_the_feasible_sets_once(monkeypatch, kw):
         assert batched == ([16] if kw.get("assignment") == "optimal" else [4]) and not scalar
     # and the sets it used are those of the poses: T is the minimum common time of them
     from planners import schedule_arrival
+
     assert env.arrival_time == pytest.approx(schedule_arrival(env.poses, env.slots).arrival_time, rel=1e-12)
 
 
@@ -179,8 +188,9 @@ def test_shaped_reward_telescopes_to_the_sparse_reward_when_T_is_feasible():
 
 @pytest.mark.parametrize("weight", [0.0, 1.0, 2.5])
 def test_final_reward_is_minus_the_position_and_heading_miss(weight):
-    env = formation_v0.parallel_env(n_agents=3, formation="line", collision_radius=0.0, radius=[1.0, 2.0, 0.5],
-                                    heading_weight=weight)
+    env = formation_v0.parallel_env(
+        n_agents=3, formation="line", collision_radius=0.0, radius=[1.0, 2.0, 0.5], heading_weight=weight
+    )
     trace = _run(env, lambda a, o: np.array([0.3], np.float32))
     final = trace[-1]
     info = next(iter(final[4].values()))

@@ -1,4 +1,5 @@
 """envs.formation_vector: FormationVectorEnv, one array program over many formation episodes."""
+
 import math
 
 import numpy as np
@@ -35,7 +36,7 @@ def test_each_env_matches_the_single_env_step_for_step():
         actions = rng.uniform(-1, 1, (num, 6)).astype(np.float32)
         obs, rew, term, trunc, info = envs.step(actions)
         for i, env in enumerate(singles):
-            o, r, *_ = env.step({a: actions[i, k:k + 1] for k, a in enumerate(env.possible_agents)})
+            o, r, *_ = env.step({a: actions[i, k : k + 1] for k, a in enumerate(env.possible_agents)})
             assert np.array_equal(np.stack([o[a] for a in env.possible_agents]), obs[i])
             assert sum(r.values()) == pytest.approx(rew[i], abs=1e-12)
 
@@ -64,7 +65,7 @@ def test_the_batched_oracle_flies_every_env_to_its_formation():
     oracle = OraclePolicy()
     oracle.reset(envs)
     for e in range(2):  # planned in one batched call: paths of exactly v T to every slot
-        for i, path in oracle.plans[e].items():
+        for path in oracle.plans[e].values():
             assert path.length == pytest.approx(envs.arrival_time[e], rel=1e-12)
     while True:
         obs, _, term, _, info = envs.step(oracle.act(envs, obs))
@@ -118,9 +119,17 @@ def test_baselines_drive_the_vector_env_as_they_drive_one_env(name):
         assert seen.all()
 
 
-@pytest.mark.parametrize("kw", [{}, {"reward": "shaped", "feasibility_features": True, "speed": [1.0, 1.5, 0.5, 1, 1, 2]},
-                                {"scenario": "paper-B"}, {"assignment": "optimal", "n_agents": 4},
-                                {"arrival_slack": 0.3, "radius": [1.0, 0.5, 2.0, 1, 1, 1]}, {"arrival_time": 9.0}])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {"reward": "shaped", "feasibility_features": True, "speed": [1.0, 1.5, 0.5, 1, 1, 2]},
+        {"scenario": "paper-B"},
+        {"assignment": "optimal", "n_agents": 4},
+        {"arrival_slack": 0.3, "radius": [1.0, 0.5, 2.0, 1, 1, 1]},
+        {"arrival_time": 9.0},
+    ],
+)
 def test_batched_resets_start_the_same_episodes_as_one_at_a_time(kw):
     # reset_many draws every fleet, then asks for all their feasible sets in one call and
     # finds their arrival times in numpy (resolve_arrival_times)
@@ -182,7 +191,7 @@ def test_episodes_prepared_ahead_are_the_episodes_each_env_would_draw():
             if ended[i]:  # NEXT_STEP: this step reset env i
                 o, _ = env.reset()
             else:
-                o, *_ = env.step({a: actions[i, k:k + 1] for k, a in enumerate(env.possible_agents)})
+                o, *_ = env.step({a: actions[i, k : k + 1] for k, a in enumerate(env.possible_agents)})
             assert np.array_equal(np.stack([o[a] for a in env.possible_agents]), obs[i]), (t, i)
         ended = term | trunc
     assert reseeded and formation_vector.PREPARE_AHEAD >= num and prepared == num - 1  # all others were ready
@@ -210,8 +219,9 @@ def test_a_reset_that_raises_changes_no_env_and_no_generator():
 def test_autoresets_of_many_touching_envs_drop_their_contacts_at_once():
     # every env resets while in contact: the contacts of all of them go in one pass (one
     # filter of the key array per env made this quadratic in the number of envs)
-    envs = FormationVectorEnv(2000, 6, start_region=(-1, 1, -1, 1), min_separation=0.0, collision_radius=3.0,
-                              max_cycles=1, n_neighbours=0)
+    envs = FormationVectorEnv(
+        2000, 6, start_region=(-1, 1, -1, 1), min_separation=0.0, collision_radius=3.0, max_cycles=1, n_neighbours=0
+    )
     envs.reset(seed=0)
     zeros = np.zeros((2000, 6))
     envs.step(zeros)

@@ -1,4 +1,5 @@
 """Formation slots."""
+
 import numpy as np
 
 from dubins_env import formation_v0
@@ -12,7 +13,12 @@ def test_triangle_has_rows_of_one_two_three_and_is_the_papers_for_six():
     assert np.array_equal(six[:, :2], np.array(SLOTS)) and np.all(six[:, 2] == 0.0)
     assert sorted(map(tuple, np.round(triangle_rows(6), 12))) == sorted(map(tuple, np.round(np.array(SLOTS), 12)))
     ten = triangle_rows(10)
-    assert [int(np.sum(np.isclose(ten[:, 0], x))) for x in sorted(set(np.round(ten[:, 0], 9)), reverse=True)] == [1, 2, 3, 4]
+    assert [int(np.sum(np.isclose(ten[:, 0], x))) for x in sorted(set(np.round(ten[:, 0], 9)), reverse=True)] == [
+        1,
+        2,
+        3,
+        4,
+    ]
     four = triangle_rows(4)  # a leader, two behind, one centred behind them
     assert np.allclose(four, [[3**0.5, 0], [0, 1], [0, -1], [-(3**0.5), 0]])
     for n in (2, 4, 7, 10):

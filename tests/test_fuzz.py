@@ -1,6 +1,7 @@
 """Fuzz the public entry points with values of every kind: a clear ValueError and nothing
 changed, or an answer that checks out. Hypothesis profiles (tests/conftest.py): ``ci``
 (derandomised, the default under CI), ``dev`` and ``deep`` (``HYPOTHESIS_PROFILE=deep``)."""
+
 import math
 
 import numpy as np
@@ -14,8 +15,13 @@ from planners.errors import InfeasibleLengthError
 
 # anything a caller might pass: numbers of every kind and size, and things that are not numbers
 scalars = st.one_of(
-    st.none(), st.booleans(), st.integers(-10**20, 10**20), st.floats(allow_nan=True, allow_infinity=True),
-    st.complex_numbers(max_magnitude=1e3), st.text(max_size=4), st.binary(max_size=4),
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**20), 10**20),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.complex_numbers(max_magnitude=1e3),
+    st.text(max_size=4),
+    st.binary(max_size=4),
 )
 values = st.one_of(
     scalars,
@@ -24,9 +30,26 @@ values = st.one_of(
     st.dictionaries(st.text(max_size=3), scalars, max_size=2),
     st.sets(st.integers(0, 5), max_size=3),
 )
-ARGS = ("dt", "speed", "radius", "arrival_time", "arrival_slack", "max_cycles", "n_neighbours", "feasibility_features",
-        "pos_tol", "heading_tol", "collision_radius", "obstacles", "start_region", "min_separation",
-        "formation_spacing", "formation_heading", "heading_weight", "shaping_gamma")
+ARGS = (
+    "dt",
+    "speed",
+    "radius",
+    "arrival_time",
+    "arrival_slack",
+    "max_cycles",
+    "n_neighbours",
+    "feasibility_features",
+    "pos_tol",
+    "heading_tol",
+    "collision_radius",
+    "obstacles",
+    "start_region",
+    "min_separation",
+    "formation_spacing",
+    "formation_heading",
+    "heading_weight",
+    "shaping_gamma",
+)
 
 
 def _flies(env) -> None:
@@ -110,11 +133,17 @@ fleet_values = st.one_of(
 number_values = st.one_of(scalars, st.floats(1e-3, 1e3), st.lists(st.floats(0.1, 10), min_size=1, max_size=3))
 
 
-@given(starts=fleet_values, goals=fleet_values, speeds=number_values, radii=number_values,
-       window=st.one_of(st.none(), values, st.tuples(st.floats(allow_nan=True), st.floats(allow_nan=True))),
-       lower=scalars)
+@given(
+    starts=fleet_values,
+    goals=fleet_values,
+    speeds=number_values,
+    radii=number_values,
+    window=st.one_of(st.none(), values, st.tuples(st.floats(allow_nan=True), st.floats(allow_nan=True))),
+    lower=scalars,
+)
 def test_fleet_planners_refuse_clearly_or_answer(starts, goals, speeds, radii, window, lower):
     from planners import assign_slots, schedule_arrival
+
     try:
         plan = schedule_arrival(starts, goals, speeds, radii, window=window)
     except ValueError:
@@ -133,9 +162,12 @@ def test_fleet_planners_refuse_clearly_or_answer(starts, goals, speeds, radii, w
 @given(starts=values, goals=values, radius=number_values, lengths=values)
 def test_batch_planners_refuse_clearly_or_answer(starts, goals, radius, lengths):
     from planners import batch, batch_elongation
-    for call in (lambda: batch.shortest_lengths(starts, goals, radius),
-                 lambda: batch.feasible_lengths(starts, goals, radius),
-                 lambda: batch_elongation.elongate(starts, goals, lengths, radius)):
+
+    for call in (
+        lambda: batch.shortest_lengths(starts, goals, radius),
+        lambda: batch.feasible_lengths(starts, goals, radius),
+        lambda: batch_elongation.elongate(starts, goals, lengths, radius),
+    ):
         try:
             out = call()
         except ValueError:
@@ -147,6 +179,7 @@ def test_batch_planners_refuse_clearly_or_answer(starts, goals, radius, lengths)
 @given(start=values, radius=scalars, segments=values, step=scalars)
 def test_paths_and_samples_refuse_clearly_or_answer(start, radius, segments, step):
     from planners import Path
+
     try:
         path = Path(start, radius, segments)
     except ValueError:
@@ -159,9 +192,22 @@ def test_paths_and_samples_refuse_clearly_or_answer(start, radius, segments, ste
 
 
 action_values = st.one_of(
-    values, st.sampled_from([np.True_, np.array([True]), np.array(["0.5"]), np.array([0.5], dtype=object),
-                             np.array([1j]), np.datetime64("2020-01-01"), np.timedelta64(1, "s"), 10**400]),
-    st.floats(-2, 2), st.integers(0, 2), st.just(np.zeros(1, np.float32)),
+    values,
+    st.sampled_from(
+        [
+            np.True_,
+            np.array([True]),
+            np.array(["0.5"]),
+            np.array([0.5], dtype=object),
+            np.array([1j]),
+            np.datetime64("2020-01-01"),
+            np.timedelta64(1, "s"),
+            10**400,
+        ]
+    ),
+    st.floats(-2, 2),
+    st.integers(0, 2),
+    st.just(np.zeros(1, np.float32)),
 )
 
 
@@ -175,8 +221,11 @@ def _is_a_number(action) -> bool:
     return arr.dtype.kind in "iuf" and arr.size == 1 and not (isinstance(action, (list, tuple)) and holds_bool(action))
 
 
-@given(action=action_values, action_type=st.sampled_from(["continuous", "discrete"]),
-       front_end=st.sampled_from(["parallel", "aec", "Formation-v0", "Arrival-v0", "vector"]))
+@given(
+    action=action_values,
+    action_type=st.sampled_from(["continuous", "discrete"]),
+    front_end=st.sampled_from(["parallel", "aec", "Formation-v0", "Arrival-v0", "vector"]),
+)
 def test_every_front_end_flies_only_actions_that_are_numbers(action, action_type, front_end):
     import gymnasium as gym
 
@@ -218,8 +267,11 @@ def test_every_front_end_flies_only_actions_that_are_numbers(action, action_type
     assert np.isfinite(task.fleet.poses).all()
 
 
-simple_polygons = st.integers(3, 9).flatmap(lambda m: st.lists(
-    st.tuples(st.floats(-3, 3, allow_nan=False), st.floats(-3, 3, allow_nan=False)), min_size=m, max_size=m))
+simple_polygons = st.integers(3, 9).flatmap(
+    lambda m: st.lists(
+        st.tuples(st.floats(-3, 3, allow_nan=False), st.floats(-3, 3, allow_nan=False)), min_size=m, max_size=m
+    )
+)
 
 
 @given(poly=simple_polygons, points=st.lists(st.tuples(st.floats(-4, 4), st.floats(-4, 4)), min_size=1, max_size=20))
@@ -250,6 +302,7 @@ def test_a_window_and_schedule_at_accept_the_same_times(seed, ulps, n):
     # one tolerance rule for windows and sets: (T, T) near the earliest common time is a
     # window schedule_arrival takes exactly when schedule_at takes T (1e-12 is ~4500 ulps)
     from planners import schedule_arrival, schedule_at
+
     rng = np.random.default_rng(seed)
     starts = np.column_stack([rng.uniform(-3, 3, (n, 2)), rng.uniform(-4, 4, n)])
     goals = np.column_stack([rng.uniform(-3, 3, (n, 2)), rng.uniform(-4, 4, n)])
@@ -267,9 +320,14 @@ def test_a_window_and_schedule_at_accept_the_same_times(seed, ulps, n):
     assert at == windowed and at in (None, t)
 
 
-raw_segments = st.lists(st.tuples(st.sampled_from(["L", "R", "S"]),
-                                  st.one_of(scalars, st.integers(10**300, 10**400), st.floats(0, 1e308)),
-                                  st.one_of(scalars, st.just(math.inf), st.floats(0.5, 1e308))), max_size=4)
+raw_segments = st.lists(
+    st.tuples(
+        st.sampled_from(["L", "R", "S"]),
+        st.one_of(scalars, st.integers(10**300, 10**400), st.floats(0, 1e308)),
+        st.one_of(scalars, st.just(math.inf), st.floats(0.5, 1e308)),
+    ),
+    max_size=4,
+)
 
 
 @given(segments=raw_segments)
@@ -277,11 +335,17 @@ def test_segments_paths_and_dicts_refuse_anything_but_numbers(segments):
     # strings, bools, ints beyond the float range, a missing radius, an infinite total:
     # a ValueError, or a path of float fields and a finite length (the same by every door)
     from planners import Path, Segment
+
     doors = {
         "Segment": lambda: Path((0.0, 0.0, 0.0), 0.5, [Segment(*s) for s in segments]),
         "Path": lambda: Path((0.0, 0.0, 0.0), 0.5, segments),
-        "from_dict": lambda: Path.from_dict({"start": [0.0, 0.0, 0.0], "radius": 0.5, "segments": [
-            {"kind": k, "length": length, "radius": r} for k, length, r in segments]}),
+        "from_dict": lambda: Path.from_dict(
+            {
+                "start": [0.0, 0.0, 0.0],
+                "radius": 0.5,
+                "segments": [{"kind": k, "length": length, "radius": r} for k, length, r in segments],
+            }
+        ),
     }
     outcomes = {}
     for door, build in doors.items():
@@ -309,21 +373,27 @@ def _refuses(call) -> bool:
 def test_empty_batches_refuse_the_radii_that_one_query_refuses(radius):
     # one number for every query (a list is one per query: it cannot fit both batches)
     from planners import batch, batch_elongation
+
     one, empty = (np.zeros((1, 3)), np.ones((1, 3))), (np.zeros((0, 3)), np.zeros((0, 3)))
     for call in (batch.shortest_lengths, batch.feasible_lengths):
-        assert _refuses(lambda: call(*empty, radius)) == _refuses(lambda: call(*one, radius))
+        assert _refuses(lambda call=call: call(*empty, radius)) == _refuses(lambda call=call: call(*one, radius))
     assert _refuses(lambda: batch_elongation.elongate(*empty, np.zeros(0), radius)) == _refuses(
-        lambda: batch.feasible_lengths(*one, radius))
+        lambda: batch.feasible_lengths(*one, radius)
+    )
 
 
 exponents = st.integers(-120, 110)
 
 
-@given(xy=st.lists(st.tuples(st.floats(-1, 1), exponents), min_size=4, max_size=4), r_exp=exponents,
-       headings=st.tuples(st.floats(-3, 3), st.floats(-3, 3)))
+@given(
+    xy=st.lists(st.tuples(st.floats(-1, 1), exponents), min_size=4, max_size=4),
+    r_exp=exponents,
+    headings=st.tuples(st.floats(-3, 3), st.floats(-3, 3)),
+)
 def test_the_scalar_and_the_batched_planners_refuse_the_same_poses(xy, r_exp, headings):
     # one domain: poses within MAX_COORD of the origin and within MAX_COORD turning radii of it
     from planners import batch, shortest_length
+
     (x0, y0, x1, y1) = (m * 10.0**e for m, e in xy)
     start, goal, radius = (x0, y0, headings[0]), (x1, y1, headings[1]), 10.0**r_exp
     scalar = _refuses(lambda: shortest_length(start, goal, radius))
@@ -331,36 +401,52 @@ def test_the_scalar_and_the_batched_planners_refuse_the_same_poses(xy, r_exp, he
     assert scalar == _refuses(lambda: batch.shortest_lengths([start], [goal], radius))
 
 
-@given(separation=st.one_of(st.floats(0.0, 1e-290), st.sampled_from([5e-324, 1e-310, 0.5])),
-       speeds=st.one_of(st.just(1.0), st.floats(1e-320, 1e-90), st.floats(1e90, 1e308)))
+@given(
+    separation=st.one_of(st.floats(0.0, 1e-290), st.sampled_from([5e-324, 1e-310, 0.5])),
+    speeds=st.one_of(st.just(1.0), st.floats(1e-320, 1e-90), st.floats(1e90, 1e308)),
+)
 def test_extreme_separations_and_speeds_are_refused_without_a_warning(separation, speeds):
     import warnings
 
     from planners import assign_slots, min_separation, schedule_arrival, shortest_path
-    starts, goals = [(0.0, 0.0, 0.0), (4.0, 0.0, 1.0), (0.0, 4.0, 2.0)], [(1.0, 1.0, 0.0), (3.0, 1.0, 0.0), (2.0, 3.0, 0.0)]
+
+    starts, goals = (
+        [(0.0, 0.0, 0.0), (4.0, 0.0, 1.0), (0.0, 4.0, 2.0)],
+        [(1.0, 1.0, 0.0), (3.0, 1.0, 0.0), (2.0, 3.0, 0.0)],
+    )
     paths = [shortest_path(s, g) for s, g in zip(starts, goals)]
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        for call in (lambda: schedule_arrival(starts, goals, speeds, separation=separation),
-                     lambda: assign_slots(starts, goals, speeds, separation=separation),
-                     lambda: min_separation(paths, speeds)):
+        for call in (
+            lambda: schedule_arrival(starts, goals, speeds, separation=separation),
+            lambda: assign_slots(starts, goals, speeds, separation=separation),
+            lambda: min_separation(paths, speeds),
+        ):
             _refuses(call)
 
 
-@given(pair=st.tuples(st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7)),
-                      st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7))),
-       radius=st.floats(0.01, 100), log_ratio=st.floats(-1, 60))
+@given(
+    pair=st.tuples(
+        st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7)),
+        st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7)),
+    ),
+    radius=st.floats(0.01, 100),
+    log_ratio=st.floats(-1, 60),
+)
 def test_huge_lengths_are_refused_or_end_on_the_goal(pair, radius, log_ratio):
     # a length of up to 1e60 times the problem's scale: a ValueError, or a path that ends
     # within 1e-9 of the scale of the goal (verify_path's tolerance no longer grows with it)
     from planners import batch_elongation, schedule_at
     from planners.pose import problem_scale
+
     start, goal = pair
     scale = problem_scale(start, goal, radius)
     length = scale * 10.0**log_ratio
-    for build in (lambda: elongate(start, goal, length, radius),
-                  lambda: batch_elongation.elongate([start], [goal], [length], radius)[0],
-                  lambda: schedule_at([start], [goal], length, radii=radius).paths[0]):
+    for build in (
+        lambda: elongate(start, goal, length, radius),
+        lambda: batch_elongation.elongate([start], [goal], [length], radius)[0],
+        lambda: schedule_at([start], [goal], length, radii=radius).paths[0],
+    ):
         try:
             path = build()
         except ValueError:
@@ -370,13 +456,19 @@ def test_huge_lengths_are_refused_or_end_on_the_goal(pair, radius, log_ratio):
         assert math.hypot(path.end.x - goal[0], path.end.y - goal[1]) <= 1e-9 * scale
 
 
-@given(pair=st.tuples(st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7)),
-                      st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7))),
-       extra=st.floats(0, 40), count=st.integers(1, 200_000))
+@given(
+    pair=st.tuples(
+        st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7)),
+        st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-7, 7)),
+    ),
+    extra=st.floats(0, 40),
+    count=st.integers(1, 200_000),
+)
 def test_sample_is_pose_at_of_linspace_in_bounded_memory(pair, extra, count):
     # sample is evaluated a chunk at a time: the same poses to the bit as pose_at of the
     # whole np.linspace, and a peak within 1.5x the result (it was 3.6x)
     import tracemalloc
+
     start, goal = pair
     fs = feasible_lengths(start, goal)
     path = elongate(start, goal, fs.next_feasible(fs.lm + extra))
@@ -393,9 +485,14 @@ def test_sample_is_pose_at_of_linspace_in_bounded_memory(pair, extra, count):
     assert peak <= 1.5 * poses.nbytes + (8 << 20)  # + one chunk's temporaries (~5 MB)
 
 
-@given(centres=st.tuples(st.floats(-5, 5), st.floats(-5, 5)), phases=st.tuples(st.floats(-4, 4), st.floats(-4, 4)),
-       turns=st.tuples(st.sampled_from("LR"), st.sampled_from("LR")), radius=st.floats(0.3, 3.0),
-       same_rate=st.booleans(), log_length=st.floats(0, 6))
+@given(
+    centres=st.tuples(st.floats(-5, 5), st.floats(-5, 5)),
+    phases=st.tuples(st.floats(-4, 4), st.floats(-4, 4)),
+    turns=st.tuples(st.sampled_from("LR"), st.sampled_from("LR")),
+    radius=st.floats(0.3, 3.0),
+    same_rate=st.booleans(),
+    log_length=st.floats(0, 6),
+)
 def test_long_arcs_are_answered_in_bounded_memory_or_refused(centres, phases, turns, radius, same_rate, log_length):
     # two vehicles circling for up to 1e6: at one rate the first period answers, at two
     # rates the work cap (MAX_CUTS) refuses what it cannot do in bounded time; memory
@@ -403,6 +500,7 @@ def test_long_arcs_are_answered_in_bounded_memory_or_refused(centres, phases, tu
     import tracemalloc
 
     from planners import Path, Segment, min_separation
+
     length = 10.0**log_length
     a = Path((0.0, 0.0, phases[0]), 1.0, (Segment(turns[0], length, 1.0),))
     r_b = radius if same_rate else radius * 1.01
@@ -420,9 +518,15 @@ def test_long_arcs_are_answered_in_bounded_memory_or_refused(centres, phases, tu
     assert peak < 150e6
     # never closer than the two circles are, and no farther than dense sampling of the start
     ca = np.array(Path((0.0, 0.0, phases[0]), 1.0, ()).start[:2]) + (
-        (-math.sin(phases[0]), math.cos(phases[0])) if turns[0] == "L" else (math.sin(phases[0]), -math.cos(phases[0])))
-    cb = np.array(centres) + r_b * (np.array((-math.sin(phases[1]), math.cos(phases[1])) if turns[1] == "L"
-                                             else (math.sin(phases[1]), -math.cos(phases[1]))))
+        (-math.sin(phases[0]), math.cos(phases[0])) if turns[0] == "L" else (math.sin(phases[0]), -math.cos(phases[0]))
+    )
+    cb = np.array(centres) + r_b * (
+        np.array(
+            (-math.sin(phases[1]), math.cos(phases[1]))
+            if turns[1] == "L"
+            else (math.sin(phases[1]), -math.cos(phases[1]))
+        )
+    )
     gap = np.hypot(*(ca - cb))
     floor = max(gap - 1.0 - r_b, abs(1.0 - r_b) - gap, 0.0)
     t = np.linspace(0.0, min(length, 4 * 2 * math.pi), 20_001)
@@ -439,6 +543,7 @@ def test_a_search_budget_is_refused_clearly_or_kept(max_seconds, seed):
 
     from planners import schedule_arrival
     from planners.pose import is_real
+
     rng = np.random.default_rng(seed)
     starts = np.column_stack([rng.uniform(-4, 4, (8, 2)), rng.uniform(-3, 3, 8)])
     goals = np.column_stack([rng.uniform(-2, 2, (8, 2)), np.zeros(8)])

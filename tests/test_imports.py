@@ -1,4 +1,5 @@
 """planners' modules import each other without a cycle and take no private name from another."""
+
 import ast
 import pathlib
 
@@ -48,7 +49,7 @@ def _cycle(graph):
         state[m] = "open"
         for n in sorted(graph[m]):
             if state.get(n) == "open":
-                return trail[trail.index(n):] + [n]
+                return trail[trail.index(n) :] + [n]
             if n not in state:
                 found = walk(n, trail + [n])
                 if found:

@@ -1,4 +1,5 @@
 """Infos are finite and keep the same keys, types and shapes at every step of every env."""
+
 import math
 
 import gymnasium as gym
@@ -12,9 +13,24 @@ from dubins_env.baselines.evaluation import run_episode
 from dubins_env.baselines.policies import OraclePolicy, ShortestPolicy
 from dubins_env.envs.formation_vector import MASKED_BY_FINAL, FormationVectorEnv
 
-RUNNING = ("time", "time_to_go", "collisions", "episode_end", "arrival_time", "min_common_time", "formation_error",
-           "heading_rmse", "shape_error", "success", "position_errors", "heading_errors", "arrived",
-           "arrival_times", "all_arrived", "arrival_spread")
+RUNNING = (
+    "time",
+    "time_to_go",
+    "collisions",
+    "episode_end",
+    "arrival_time",
+    "min_common_time",
+    "formation_error",
+    "heading_rmse",
+    "shape_error",
+    "success",
+    "position_errors",
+    "heading_errors",
+    "arrived",
+    "arrival_times",
+    "all_arrived",
+    "arrival_spread",
+)
 
 
 def signature(value):
@@ -64,14 +80,20 @@ def test_gymnasium_infos_are_finite_and_constant_over_whole_episodes(env_id, kw)
         assert_finite(info, "reset info")
 
 
-@pytest.mark.parametrize("kw", [{}, {"scenario": "paper-C", "reward": "shaped", "feasibility_features": True},
-                                {"n_agents": 1, "formation": "line", "max_cycles": 9}])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {"scenario": "paper-C", "reward": "shaped", "feasibility_features": True},
+        {"n_agents": 1, "formation": "line", "max_cycles": 9},
+    ],
+)
 def test_pettingzoo_infos_are_finite_and_constant_over_whole_episodes(kw):
     env = formation_v0.parallel_env(dt=0.3, **kw)
     _, infos = env.reset(seed=1)
     shape = signature(infos[env.possible_agents[0]])
     rng = np.random.default_rng(0)
-    for episode in range(2):
+    for _episode in range(2):
         while env.agents:
             actions = {a: rng.uniform(-1, 1, 1).astype(np.float32) for a in env.agents}
             _, _, terms, truncs, infos = env.step(actions)
@@ -138,6 +160,7 @@ def test_evaluation_reports_the_spread_only_where_everyone_arrived():
 
 # -- the vector env ----------------------------------------------------------------------------
 
+
 def assert_same_infos(ours, peer, where):
     """``ours`` holds every key of Gymnasium's ``peer`` with the same values, dtypes and masks
     (the masks of the episode results mark the final step, where the peer's are all True)."""
@@ -158,8 +181,13 @@ def assert_same_infos(ours, peer, where):
 def test_vector_env_is_gymnasiums_sync_vector_env_of_formation_v0_step_for_step(mode):
     kw = {"dt": 0.4, "reward": "shaped"}
     ours = gym.make_vec("dubins_env/Formation-v0", num_envs=3, autoreset_mode=mode, **kw)
-    peer = gym.make_vec("dubins_env/Formation-v0", num_envs=3, vectorization_mode="sync",
-                        vector_kwargs={"autoreset_mode": AutoresetMode(mode)}, **kw)
+    peer = gym.make_vec(
+        "dubins_env/Formation-v0",
+        num_envs=3,
+        vectorization_mode="sync",
+        vector_kwargs={"autoreset_mode": AutoresetMode(mode)},
+        **kw,
+    )
     assert isinstance(ours.unwrapped, FormationVectorEnv)
     assert ours.metadata["autoreset_mode"] == peer.metadata["autoreset_mode"] == AutoresetMode(mode)
     assert ours.single_observation_space == peer.single_observation_space
@@ -195,7 +223,9 @@ def test_vector_infos_keep_their_keys_and_dtypes_at_every_step():
         _, _, term, trunc, info = envs.step(envs.action_space.sample())
         assert signature(info) == shape
         assert_finite(info, "vector info")
-        assert np.array_equal(info["episode_end"], term | trunc) and np.array_equal(info["_formation_error"], info["episode_end"])
+        assert np.array_equal(info["episode_end"], term | trunc) and np.array_equal(
+            info["_formation_error"], info["episode_end"]
+        )
 
 
 def test_vector_reset_takes_seed_lists_and_reset_masks():
@@ -218,13 +248,19 @@ def test_vector_reset_takes_seed_lists_and_reset_masks():
     assert info["time"] == pytest.approx([6 * 0.05, 0.05, 6 * 0.05])
 
 
-@pytest.mark.parametrize("seed, options, match", [
-    ([1, 2], None, "seed"), ("0", None, "seed"), (-1, None, "seed"), ([1.5, 2, 3], None, "seed"),
-    (None, {"reset_mask": [True, False, True]}, "reset_mask"),
-    (None, {"reset_mask": np.zeros(3, dtype=bool)}, "reset_mask"),
-    (None, {"reset_mask": np.ones(2, dtype=bool)}, "reset_mask"),
-    (None, {"starts": np.zeros((6, 3))}, "reset_mask"),
-])
+@pytest.mark.parametrize(
+    "seed, options, match",
+    [
+        ([1, 2], None, "seed"),
+        ("0", None, "seed"),
+        (-1, None, "seed"),
+        ([1.5, 2, 3], None, "seed"),
+        (None, {"reset_mask": [True, False, True]}, "reset_mask"),
+        (None, {"reset_mask": np.zeros(3, dtype=bool)}, "reset_mask"),
+        (None, {"reset_mask": np.ones(2, dtype=bool)}, "reset_mask"),
+        (None, {"starts": np.zeros((6, 3))}, "reset_mask"),
+    ],
+)
 def test_vector_reset_refuses_bad_seeds_and_options(seed, options, match):
     envs = FormationVectorEnv(num_envs=3, n_agents=6)
     with pytest.raises(ValueError, match=match):
@@ -248,6 +284,7 @@ def test_make_vec_layouts_and_max_episode_steps():
 
 
 # -- the global state --------------------------------------------------------------------------
+
 
 def test_state_is_every_vehicle_pose_slot_speed_radius_and_time_to_go():
     kw = {"n_agents": 4, "formation": "line", "speed": [1.0, 1.5, 2.0, 1.0], "radius": [1, 2, 1, 3]}

@@ -1,4 +1,5 @@
 """planners.kinematics: one heading range, [-pi, pi), and the steps that paths take."""
+
 import math
 
 import numpy as np
@@ -16,8 +17,30 @@ from planners.kinematics import (
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi
-ANGLES = [0.0, -0.0, PI, -PI, TWO_PI, -TWO_PI, 3 * PI, -3 * PI, 1e6, -1e6, 1e4, 5e-324, -5e-324, 1e-300, -1e-300,
-          1e-12, math.nextafter(PI, math.inf), math.nextafter(PI, 0.0), math.nextafter(-PI, 0.0), 7.0, -7.0, 2.5]
+ANGLES = [
+    0.0,
+    -0.0,
+    PI,
+    -PI,
+    TWO_PI,
+    -TWO_PI,
+    3 * PI,
+    -3 * PI,
+    1e6,
+    -1e6,
+    1e4,
+    5e-324,
+    -5e-324,
+    1e-300,
+    -1e-300,
+    1e-12,
+    math.nextafter(PI, math.inf),
+    math.nextafter(PI, 0.0),
+    math.nextafter(-PI, 0.0),
+    7.0,
+    -7.0,
+    2.5,
+]
 
 
 def _edges():
@@ -31,8 +54,11 @@ def _edges():
             up, down = np.nextafter(up, np.inf), np.nextafter(down, -np.inf)
             out += [up, down]
     rng = np.random.default_rng(0)
-    out += [rng.uniform(-20, 20, 20000), rng.uniform(-1e4, 1e4, 20000),
-            10.0 ** rng.uniform(-320, 8, 20000) * rng.choice([-1.0, 1.0], 20000)]
+    out += [
+        rng.uniform(-20, 20, 20000),
+        rng.uniform(-1e4, 1e4, 20000),
+        10.0 ** rng.uniform(-320, 8, 20000) * rng.choice([-1.0, 1.0], 20000),
+    ]
     return np.concatenate(out)
 
 
@@ -113,8 +139,9 @@ def test_path_headings_are_in_the_range():
     # an arc of exactly pi from heading 0 ends on pi: the one range makes that -pi
     path = Path((0.0, 0.0, 0.0), 1.0, (Segment("L", PI, 1.0),))
     assert path.end.theta == -PI
-    sampled = Path((0.0, 0.0, 3.0), 0.5, (Segment("L", 9.0, 0.5), Segment("S", 1.0, math.inf),
-                                          Segment("R", 7.0, 0.5))).sample(0.01)
+    sampled = Path(
+        (0.0, 0.0, 3.0), 0.5, (Segment("L", 9.0, 0.5), Segment("S", 1.0, math.inf), Segment("R", 7.0, 0.5))
+    ).sample(0.01)
     assert np.all((sampled[:, 2] >= -PI) & (sampled[:, 2] < PI))
 
 

@@ -1,4 +1,5 @@
 """planners.kinematics' step schedule (step_count, last_duration, step_durations) as the envs fly it."""
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -17,8 +18,9 @@ def skip_ahead(env, steps):
 
 def test_steps_are_counted_so_long_episodes_end_exactly_at_T():
     # 20,000 steps of 0.05: summing dt would leave a sliver step at the end (and be off k * dt from step 6 on)
-    env = formation_v0.parallel_env(n_agents=1, formation=np.array([[0.0, 0.0, 0.0]]), arrival_time=1000.0,
-                                    collision_radius=0.0)
+    env = formation_v0.parallel_env(
+        n_agents=1, formation=np.array([[0.0, 0.0, 0.0]]), arrival_time=1000.0, collision_radius=0.0
+    )
     env.reset(options={"starts": [[5.0, 0.0, 0.0]]})
     assert step_count(1000.0, 0.05) == 20000 == len(env.remaining_durations())
     for steps in range(1, 1001):  # every step ends at k * dt exactly
@@ -34,8 +36,10 @@ def test_steps_are_counted_so_long_episodes_end_exactly_at_T():
     assert step_count(10 * 0.1 + 1e-12, 0.1) == 10 and step_count(1.05, 0.1) == 11 and step_count(1e-6, 0.1) == 1
 
 
-@pytest.mark.parametrize("dt, k", [(0.01, 26214403), (0.3, 16777218), (1e-6, 16777218), (0.1, 25165824),
-                                   (0.001, 32768014), (0.07, 999999937)])
+@pytest.mark.parametrize(
+    "dt, k",
+    [(0.01, 26214403), (0.3, 16777218), (1e-6, 16777218), (0.1, 25165824), (0.001, 32768014), (0.07, 999999937)],
+)
 def test_multiples_of_dt_beyond_two_to_the_24_steps_take_no_sliver_step(dt, k):
     # T / dt is k to a few ulps of k, which outgrow the fixed FOLD of 1e-9 beyond 2**24:
     # the episode took one more step, of length 0 or 1e-9 dt

@@ -1,4 +1,5 @@
 """sim.neighbours: nearest neighbours, by blocks of every pair and on a grid for large fleets."""
+
 import numpy as np
 import pytest
 
@@ -7,6 +8,7 @@ def test_nearest_neighbours_in_blocks_are_those_of_one_pass():
     # memory stays linear in N because rows are taken a block at a time; the answer,
     # ties included, must not depend on the block
     from dubins_env.sim.neighbours import nearest
+
     rng = np.random.default_rng(4)
     z = rng.normal(size=(3, 400)) + 1j * rng.normal(size=(3, 400))
     z[0, 5] = z[0, 6] = z[0, 7]  # exact ties
@@ -41,8 +43,9 @@ def test_the_neighbour_grid_of_large_fleets_is_exact_ties_included(layout):
     elif layout == "line":  # a formation line: one cell high
         z = 2.0 * np.arange(n) + 1j * rng.normal(0, 1e-3, n)
     elif layout == "crowd":  # half the fleet within 0.01: the crowded cells are answered from every pair
-        z = (np.where(np.arange(n) < n // 2, rng.normal(0, 0.01, n), rng.uniform(-50, 50, n))
-             + 1j * rng.uniform(-1, 1, n))
+        z = np.where(np.arange(n) < n // 2, rng.normal(0, 0.01, n), rng.uniform(-50, 50, n)) + 1j * rng.uniform(
+            -1, 1, n
+        )
     elif layout == "far":  # a few vehicles far from the rest: their k-th nearest is beyond the grid's reach
         z = rng.uniform(-10, 10, n) + 1j * rng.uniform(-10, 10, n)
         z[:3] = [30.0, 37.0, 44.0]
@@ -65,8 +68,11 @@ def test_the_neighbour_grid_is_exact_on_clustered_fleets_with_strays():
     for trial in range(60):
         n, m = int(rng.integers(200, 400)), int(rng.integers(1, 20))
         centres = rng.uniform(-50, 50, m) + 1j * rng.uniform(-50, 50, m)
-        z = (centres[rng.integers(0, m, n)] + rng.normal(0, rng.uniform(0.2, 3), n)
-             + 1j * rng.normal(0, rng.uniform(0.2, 3), n))
+        z = (
+            centres[rng.integers(0, m, n)]
+            + rng.normal(0, rng.uniform(0.2, 3), n)
+            + 1j * rng.normal(0, rng.uniform(0.2, 3), n)
+        )
         stray = rng.random(n) < 0.05
         z[stray] = rng.uniform(-60, 60, stray.sum()) + 1j * rng.uniform(-60, 60, stray.sum())
         every = _nearest_by_sorting(z[None], 4)  # sorted once: its first k columns are the k nearest

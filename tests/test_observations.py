@@ -1,4 +1,5 @@
 """task.observations: the named observation layout and its documented table."""
+
 import math
 
 import numpy as np
@@ -27,8 +28,13 @@ def test_observations_follow_the_named_layout_and_its_documented_table(kw):
 
 
 def test_observation_layout():
-    env = formation_v0.parallel_env(n_agents=2, formation=np.array([[3.0, 4.0, 0.5], [0.0, -9.0, 0.0]]),
-                                    feasibility_features=True, n_neighbours=5, collision_radius=0.0)
+    env = formation_v0.parallel_env(
+        n_agents=2,
+        formation=np.array([[3.0, 4.0, 0.5], [0.0, -9.0, 0.0]]),
+        feasibility_features=True,
+        n_neighbours=5,
+        collision_radius=0.0,
+    )
     obs, _ = env.reset(seed=0, options={"starts": np.array([[1.0, 1.0, math.pi / 2], [-4.0, 1.0, 0.0]])})
     o = obs["vehicle_0"]
     assert o.shape == (7 + 4 * 1 + 3,) and o.dtype == np.float32

@@ -1,4 +1,5 @@
 """The paper's own numbers: Table 4 and the minimum common lengths of cases A, B, C."""
+
 import math
 
 import pytest
@@ -8,6 +9,7 @@ from planners.intervals import earliest_common
 from planners.paper import CASES, MIN_COMMON, SLOTS, TABLE4
 
 INF = math.inf
+
 
 def _sets(case):
     return [feasible_lengths(start, (*slot, 0.0), 1.0) for start, slot in zip(CASES[case], SLOTS)]

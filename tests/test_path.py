@@ -1,4 +1,5 @@
 """Path: exact evaluation, sampling, serialisation and validation."""
+
 import json
 import math
 

@@ -25,8 +25,14 @@ def test_oracle_error_shrinks_with_dt():
 
 
 def test_oracle_on_random_formations_with_heterogeneous_vehicles():
-    env = formation_v0.parallel_env(n_agents=4, formation="line", speed=[1.0, 1.5, 0.8, 1.2],
-                                    radius=[1.0, 0.7, 1.3, 1.0], start_region=(-8, 8, -8, 8), dt=0.1)
+    env = formation_v0.parallel_env(
+        n_agents=4,
+        formation="line",
+        speed=[1.0, 1.5, 0.8, 1.2],
+        radius=[1.0, 0.7, 1.3, 1.0],
+        start_region=(-8, 8, -8, 8),
+        dt=0.1,
+    )
     for seed in range(3):
         info = run_episode(env, OraclePolicy(), seed=seed)
         assert info["formation_error"] <= 1e-3, seed

@@ -22,8 +22,11 @@ def _modules():
 
 def _unannotated(func) -> list:
     sig = inspect.signature(func)
-    missing = [name for name, p in sig.parameters.items()
-               if name not in ("self", "cls") and p.annotation is inspect.Parameter.empty]
+    missing = [
+        name
+        for name, p in sig.parameters.items()
+        if name not in ("self", "cls") and p.annotation is inspect.Parameter.empty
+    ]
     if sig.return_annotation is inspect.Signature.empty and func.__name__ != "__init__":
         missing.append("return")
     return missing
@@ -45,8 +48,9 @@ def _public_functions(module):
 
 
 def test_every_public_function_and_method_is_annotated():
-    missing = {name: gaps for module in _modules() for name, func in _public_functions(module)
-               if (gaps := _unannotated(func))}
+    missing = {
+        name: gaps for module in _modules() for name, func in _public_functions(module) if (gaps := _unannotated(func))
+    }
     assert missing == {}
 
 
@@ -67,4 +71,4 @@ def test_the_short_entry_points():
     assert TaskConfig().n_agents == 6 and callable(formation_v0.parallel_env)
     assert set(dubins_env.__all__) <= set(dir(dubins_env))
     with pytest.raises(AttributeError, match="no attribute 'Nope'"):
-        dubins_env.Nope
+        _ = dubins_env.Nope

@@ -1,4 +1,5 @@
 """The README's Python example runs and says what the code does."""
+
 import math
 import pathlib
 import re
@@ -95,10 +96,14 @@ def test_the_floors_ci_installs_are_the_lower_bounds_of_pyproject():
 def test_the_architecture_table_lists_every_module_and_the_layers_hold():
     root = pathlib.Path(__file__).resolve().parents[1]
     text = (root / "README.md").read_text()
-    section = text[text.index("## Architecture"):text.index("## Tests and benchmarks")]
+    section = text[text.index("## Architecture") : text.index("## Tests and benchmarks")]
     listed = set(re.findall(r"^\| `((?:planners|dubins_env)(?:\.\w+)+)` \|", section, flags=re.M))
-    modules = {".".join(p.relative_to(root).with_suffix("").parts) for pkg in ("planners", "dubins_env")
-               for p in (root / pkg).rglob("*.py") if p.stem != "__init__"}
+    modules = {
+        ".".join(p.relative_to(root).with_suffix("").parts)
+        for pkg in ("planners", "dubins_env")
+        for p in (root / pkg).rglob("*.py")
+        if p.stem != "__init__"
+    }
     assert listed == modules
     for path in (root / "planners").glob("*.py"):
         assert not re.search(r"^\s*(from|import) dubins_env", path.read_text(), flags=re.M), path.name
@@ -122,7 +127,7 @@ def _imported_rooms(path: pathlib.Path, package: list) -> set:
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.ImportFrom):
             if node.level:  # relative: resolve against the module's package
-                base = package[:len(package) - node.level + 1] + (node.module.split(".") if node.module else [])
+                base = package[: len(package) - node.level + 1] + (node.module.split(".") if node.module else [])
             else:
                 base = (node.module or "").split(".")
             names = [base + [alias.name] for alias in node.names] if len(base) == 1 else [base]
@@ -145,5 +150,7 @@ def test_the_rooms_of_dubins_env_import_only_the_rooms_below_them():
         package = parts[:-1] if path.stem != "__init__" else parts[:-1]
         imported = _imported_rooms(path, package) - {room}
         seen[room] = seen.get(room, set()) | imported
-        assert imported <= ROOM_MAY_IMPORT[room], f"{path.relative_to(root)} imports {sorted(imported - ROOM_MAY_IMPORT[room])}"
+        assert imported <= ROOM_MAY_IMPORT[room], (
+            f"{path.relative_to(root)} imports {sorted(imported - ROOM_MAY_IMPORT[room])}"
+        )
     assert set(seen) == set(ROOM_MAY_IMPORT)  # every room is checked, and no room is missing from the table

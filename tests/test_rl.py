@@ -2,6 +2,7 @@
 
 Skipped, with the reason, when the extra is not installed.
 """
+
 import json
 import pathlib
 import runpy
@@ -65,8 +66,20 @@ def test_ppo_on_arrival_end_to_end(tmp_path, _run):
 @pytest.mark.parametrize("backend", ["supersuit", "vector"])
 def test_parameter_shared_ppo_on_formation_end_to_end(tmp_path, backend, _run):
     # one rollout of 33 steps of 0.5 for each of the 12 vehicles: whole episodes, ended and reset
-    result = _run("train_sb3_formation.py", "--backend", backend, "--timesteps", "400", "--num-envs", "2",
-                  "--dt", "0.5", "--episodes", "1", tmp=tmp_path)
+    result = _run(
+        "train_sb3_formation.py",
+        "--backend",
+        backend,
+        "--timesteps",
+        "400",
+        "--num-envs",
+        "2",
+        "--dt",
+        "0.5",
+        "--episodes",
+        "1",
+        tmp=tmp_path,
+    )
     assert KEYS <= set(result) and result["policy"] == f"ppo-{backend}"
     assert (tmp_path / f"model_{backend}.zip").exists() and (tmp_path / f"vecnormalize_{backend}.pkl").exists()
     assert len((tmp_path / f"learning_curve_{backend}.csv").read_text().splitlines()) > 1
@@ -82,8 +95,22 @@ def test_rl_benchmark_protocol_end_to_end(tmp_path, in_process, monkeypatch):
     assert (b.NUM_ENVS, b.CURVE_EPISODES) == (16, 10)
     monkeypatch.setattr(b, "NUM_ENVS", 2)
     monkeypatch.setattr(b, "CURVE_EPISODES", 1)
-    in_process(["rl_benchmark.py", "--timesteps", "2000", "--seeds", "0", "--variants", "shaped+feat",
-                "--episodes", "1", "--out-dir", tmp_path], main=b.main)
+    in_process(
+        [
+            "rl_benchmark.py",
+            "--timesteps",
+            "2000",
+            "--seeds",
+            "0",
+            "--variants",
+            "shaped+feat",
+            "--episodes",
+            "1",
+            "--out-dir",
+            tmp_path,
+        ],
+        main=b.main,
+    )
     results = json.loads((tmp_path / "results.json").read_text())
     rows = results["results"]
     assert list(rows) == ["random", "shortest", "oracle", "PPO shaped+feat (2k)"]

@@ -2,6 +2,7 @@
 
 Skipped, with the reason, when the extra is not installed.
 """
+
 import json
 import pathlib
 import subprocess
@@ -33,9 +34,26 @@ def test_registered_env_is_the_parallel_env_behind_rllibs_wrapper():
 
 
 def test_multi_agent_ppo_end_to_end(tmp_path):
-    proc = subprocess.run([sys.executable, str(ROOT / "examples" / "train_rllib_formation.py"), "--timesteps", "1000",
-                           "--batch-size", "500", "--n-agents", "3", "--episodes", "1", "--out-dir", str(tmp_path)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=900)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "examples" / "train_rllib_formation.py"),
+            "--timesteps",
+            "1000",
+            "--batch-size",
+            "500",
+            "--n-agents",
+            "3",
+            "--episodes",
+            "1",
+            "--out-dir",
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=900,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     result = json.loads(proc.stdout.strip().splitlines()[-1])
     assert result["policy"] == "ppo-rllib" and result["n_agents"] == 3 and result["episodes"] == 1
@@ -53,10 +71,30 @@ def test_the_same_script_runs_on_a_multi_node_cluster(tmp_path):
         for _ in range(2):
             cluster.add_node(num_cpus=1)
         cluster.wait_for_nodes()
-        proc = subprocess.run([sys.executable, str(ROOT / "examples" / "train_rllib_formation.py"), "--address",
-                               cluster.address, "--num-env-runners", "2", "--timesteps", "1000", "--batch-size", "500",
-                               "--n-agents", "3", "--episodes", "1", "--out-dir", str(tmp_path)],
-                              capture_output=True, text=True, cwd=ROOT, timeout=900)
+        proc = subprocess.run(
+            [
+                sys.executable,
+                str(ROOT / "examples" / "train_rllib_formation.py"),
+                "--address",
+                cluster.address,
+                "--num-env-runners",
+                "2",
+                "--timesteps",
+                "1000",
+                "--batch-size",
+                "500",
+                "--n-agents",
+                "3",
+                "--episodes",
+                "1",
+                "--out-dir",
+                str(tmp_path),
+            ],
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+            timeout=900,
+        )
         assert proc.returncode == 0, proc.stderr[-3000:]
         assert "Connecting to existing Ray cluster" in proc.stderr  # it joined, rather than starting its own
         assert json.loads(proc.stdout.strip().splitlines()[-1])["policy"] == "ppo-rllib"

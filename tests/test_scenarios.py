@@ -1,4 +1,5 @@
 """task.scenarios: start poses (random and the paper's) and the arrival time rules."""
+
 import math
 
 import numpy as np
@@ -31,9 +32,17 @@ def _reference_starts(rng, n, region, min_separation, max_tries=200):
     raise ValueError("jammed")
 
 
-@pytest.mark.parametrize("case", [(6, (-5.0, 5.0, -5.0, 5.0), 1.0), (12, (-3.0, 3.0, -2.0, 4.0), 1.0),
-                                  (1, (-1.0, 1.0, -1.0, 1.0), 0.0), (8, (-2.0, 2.0, -2.0, 2.0), 1.3),
-                                  (11, (-2.0, 2.0, -2.0, 2.0), 1.3), (3, (0.0, 1e-9, 0.0, 1.0), 0.0)])
+@pytest.mark.parametrize(
+    "case",
+    [
+        (6, (-5.0, 5.0, -5.0, 5.0), 1.0),
+        (12, (-3.0, 3.0, -2.0, 4.0), 1.0),
+        (1, (-1.0, 1.0, -1.0, 1.0), 0.0),
+        (8, (-2.0, 2.0, -2.0, 2.0), 1.3),
+        (11, (-2.0, 2.0, -2.0, 2.0), 1.3),
+        (3, (0.0, 1e-9, 0.0, 1.0), 0.0),
+    ],
+)
 @pytest.mark.parametrize("bits", [np.random.PCG64, np.random.MT19937])
 def test_random_starts_draw_what_scalar_uniform_calls_draw(case, bits):
     """The starts, and where they leave the generator, are those of rng.uniform called one draw

@@ -1,4 +1,5 @@
 """Cooperative planning: schedule_arrival."""
+
 import math
 import warnings
 
@@ -150,7 +151,7 @@ def _parted_min(paths, speeds, t_end, separation, samples=20001):
             d = np.hypot(*(pos[i] - pos[j]).T)
             parted = np.flatnonzero(d >= separation)
             if len(parted):
-                worst = min(worst, float(d[parted[0]:].min()))
+                worst = min(worst, float(d[parted[0] :].min()))
     return worst
 
 
@@ -258,9 +259,11 @@ def test_schedule_at_without_separation_is_the_elongated_plan():
 
 def test_flights_too_long_to_sample_and_absurd_separations_are_refused():
     starts, goals_ = [(0.0, 0.0, 0.0), (0.0, 3.0, 0.0)], [(6.0, 0.0, 0.0), (6.0, 3.0, 0.0)]
-    for call in (lambda: schedule_at(starts, goals_, 1e4, separation=0.5),
-                 lambda: schedule_arrival(starts, goals_, window=(1e5, math.inf), separation=0.5),
-                 lambda: schedule_arrival(starts, goals_, separation=1e-6)):
+    for call in (
+        lambda: schedule_at(starts, goals_, 1e4, separation=0.5),
+        lambda: schedule_arrival(starts, goals_, window=(1e5, math.inf), separation=0.5),
+        lambda: schedule_arrival(starts, goals_, separation=1e-6),
+    ):
         with pytest.raises(ValueError, match="sampled .* at most 20,000"):
             call()
     with pytest.raises(ValueError, match="separation must be a finite distance in"):
@@ -272,8 +275,9 @@ def test_flights_too_long_to_sample_and_absurd_separations_are_refused():
 def test_a_separated_plan_with_other_radii_stretches_without_rounding_below_zero():
     # a stretched semicircle at the end of an arc of exactly pi r left a last piece of -4e-16
     s0, g0 = (9.176922571709127, 6.89630155447081, 0.002239520368934933), (5.5, 8.5, 1.7257656569619844)
-    plan = schedule_at([s0, (100.0, 100.0, 0.0)], [g0, (130.0, 100.0, 0.0)], 31.0,
-                       radii=[0.8924917760125824, 1.0], separation=0.55)
+    plan = schedule_at(
+        [s0, (100.0, 100.0, 0.0)], [g0, (130.0, 100.0, 0.0)], 31.0, radii=[0.8924917760125824, 1.0], separation=0.55
+    )
     assert plan.min_separation >= 0.55
 
 
@@ -305,9 +309,12 @@ def test_arrival_times_whose_lengths_pass_the_accuracy_bound_are_refused():
     start, goal = CASES["A"], goals()
     scale = min(max(1.0, abs(s[0]), abs(s[1]), abs(g[0]), abs(g[1])) for s, g in zip(start, goal))
     t_max = MAX_LENGTH_RATIO * scale  # at speed 1
-    for call in (lambda: schedule_at(start, goal, 1e20), lambda: schedule_arrival(start, goal, window=(1e20, math.inf)),
-                 lambda: schedule_at(start, goal, 2.0 * t_max, separation=0.5),
-                 lambda: schedule_at(start, goal, 1e12, speeds=2.0)):
+    for call in (
+        lambda: schedule_at(start, goal, 1e20),
+        lambda: schedule_arrival(start, goal, window=(1e20, math.inf)),
+        lambda: schedule_at(start, goal, 2.0 * t_max, separation=0.5),
+        lambda: schedule_at(start, goal, 1e12, speeds=2.0),
+    ):
         with pytest.raises(ValueError, match="arrival time .* at most 1e\\+05 times") as info:
             call()
         assert not isinstance(info.value, InfeasibleLengthError)
@@ -330,7 +337,10 @@ def test_a_time_budget_stops_the_separated_search_with_the_best_plan_found(monke
     from planners import schedule as schedule_module
     from planners.errors import BudgetExceededError
 
-    starts, goals_ = [(0.0, 0.0, 0.0), (0.4, 0.0, 0.0), (0.0, 0.4, 0.0)], [(5.0, 0.0, 0.0), (5.0, 0.6, 0.0), (5.0, 1.2, 0.0)]
+    starts, goals_ = (
+        [(0.0, 0.0, 0.0), (0.4, 0.0, 0.0), (0.0, 0.4, 0.0)],
+        [(5.0, 0.0, 0.0), (5.0, 0.6, 0.0), (5.0, 1.2, 0.0)],
+    )
     for bad in (0.0, -1.0, math.nan, "1", True):
         with pytest.raises(ValueError, match="max_seconds"):
             schedule_arrival(starts, goals_, separation=0.55, max_seconds=bad)

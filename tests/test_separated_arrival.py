@@ -1,5 +1,6 @@
 """Collision-free simultaneous arrival in the envs: arrival_time="separated", the
 deconflicted oracle, separated assignment, the collision penalty and the safety scores."""
+
 import math
 
 import numpy as np

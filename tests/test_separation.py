@@ -1,5 +1,6 @@
 """planners.min_separation: closest approach per pair of pieces, against closed forms and
 dense sampling."""
+
 import math
 import warnings
 
@@ -58,8 +59,10 @@ def test_random_fleets_against_dense_sampling(seed):
     goals = np.column_stack([rng.uniform(-3, 3, n), rng.uniform(-3, 3, n), rng.uniform(0, 2 * math.pi, n)])
     radii = rng.uniform(0.5, 2.0, n)
     # some vehicles fly elongated paths (loops, detours) of a common length
-    paths = [shortest_path(s, g, r) if k % 2 else elongate(s, g, shortest_path(s, g, r).length + 7.0, r)
-             for k, (s, g, r) in enumerate(zip(starts, goals, radii))]
+    paths = [
+        shortest_path(s, g, r) if k % 2 else elongate(s, g, shortest_path(s, g, r).length + 7.0, r)
+        for k, (s, g, r) in enumerate(zip(starts, goals, radii))
+    ]
     speeds, t0 = rng.uniform(0.5, 2.0, n), rng.uniform(0.0, 2.0, n) * (seed % 2)
     got = min_separation(paths, speeds, t0)
     horizon = max(t + p.length / v for p, v, t in zip(paths, speeds, t0))
@@ -68,20 +71,25 @@ def test_random_fleets_against_dense_sampling(seed):
     slack = 2.0 * speeds.max() * horizon / 100000
     assert dense - slack <= got.distance <= dense + 1e-12
     i, j = got.pair
-    at = [p.pose_at(min(max((got.time - t) * v, 0.0), p.length)) for p, v, t in
-          ((paths[i], speeds[i], t0[i]), (paths[j], speeds[j], t0[j]))]
+    at = [
+        p.pose_at(min(max((got.time - t) * v, 0.0), p.length))
+        for p, v, t in ((paths[i], speeds[i], t0[i]), (paths[j], speeds[j], t0[j]))
+    ]
     assert math.hypot(at[0].x - at[1].x, at[0].y - at[1].y) == pytest.approx(got.distance, abs=1e-9)
 
 
-@pytest.mark.parametrize("kw, match", [
-    ({"paths": []}, "two or more"),
-    ({"speeds": [1.0]}, "speeds"),
-    ({"speeds": 0.0}, "speeds"),
-    ({"start_times": -1.0}, "start_times"),
-    ({"start_times": [0.0, math.nan]}, "start_times"),
-    ({"horizon": math.inf}, "horizon"),
-    ({"horizon": "soon"}, "horizon"),
-])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"paths": []}, "two or more"),
+        ({"speeds": [1.0]}, "speeds"),
+        ({"speeds": 0.0}, "speeds"),
+        ({"start_times": -1.0}, "start_times"),
+        ({"start_times": [0.0, math.nan]}, "start_times"),
+        ({"horizon": math.inf}, "horizon"),
+        ({"horizon": "soon"}, "horizon"),
+    ],
+)
 def test_bad_input_is_refused(kw, match):
     args = {"paths": [straight((0, 0, 0), 1.0), straight((0, 3, 0), 1.0)], **kw}
     with pytest.raises(ValueError, match=match):
@@ -104,7 +112,7 @@ def test_a_pair_that_starts_in_contact_counts_only_once_it_has_parted():
     assert plain[0] == pytest.approx(0.2) and parted[0] >= 0.5 - 1e-12
     ts = np.linspace(0.0, 5.0, 200001)
     d = np.hypot(*(a.pose_at(np.clip(ts, 0, a.length))[:, :2] - c.pose_at(np.clip(ts, 0, c.length))[:, :2]).T)
-    after = d[np.flatnonzero(d >= 0.5)[0]:]
+    after = d[np.flatnonzero(d >= 0.5)[0] :]
     assert parted[0] == pytest.approx(after.min(), abs=1e-4)  # a sample step of 2.5e-5 at relative speed <= 2
 
 
@@ -153,7 +161,7 @@ def test_long_arcs_at_one_rate_cost_one_period():
     c = Path((4.0, 1.0, math.pi), 2.0, (Segment("R", 2e6, 2.0),))
     parked = Path((5.0, 1.0, 0.0), 1.0, (Segment("S", 1.0, math.inf),))
     for paths, speeds in (([a, c], [1.0, 2.0]), ([a, parked], [1.0, 1.0])):
-        got, peak = _peak(lambda: min_separation(paths, speeds))
+        got, peak = _peak(lambda paths=paths, speeds=speeds: min_separation(paths, speeds))
         t = np.linspace(0.0, 3 * 2 * math.pi, 400_001)
         xy = [p.pose_at(np.minimum(v * t, p.length))[:, :2] for p, v in zip(paths, speeds)]
         sampled = np.hypot(*(xy[0] - xy[1]).T).min()
@@ -182,13 +190,17 @@ def test_pair_minima_in_groups_and_chunks_is_every_pair_on_its_own_to_the_bit(se
     from planners.separation import flights, pair_minima
 
     rng = np.random.default_rng(seed)
-    paths = [elongate((*rng.uniform(-3, 3, 2), rng.uniform(-3, 3)), (*rng.uniform(-3, 3, 2), rng.uniform(-3, 3)),
-                      40.0) for _ in range(6)]
+    paths = [
+        elongate((*rng.uniform(-3, 3, 2), rng.uniform(-3, 3)), (*rng.uniform(-3, 3, 2), rng.uniform(-3, 3)), 40.0)
+        for _ in range(6)
+    ]
     moves = flights(paths, rng.uniform(0.5, 2.0, 6))
     pairs = [(i, j) for i in range(6) for j in range(6) if i != j]
     leave = rng.choice([0.0, 0.5, 2.0], len(pairs))
-    alone = [[pair_minima(moves, [p], 30.0, None if lv is None else [lv]) for p, lv in zip(pairs, ls)]
-             for ls in ([None] * len(pairs), leave)]
+    alone = [
+        [pair_minima(moves, [p], 30.0, None if lv is None else [lv]) for p, lv in zip(pairs, ls)]
+        for ls in ([None] * len(pairs), leave)
+    ]
     for group, rows, batch in ((1 << 18, 1 << 16, 4096), (300, 128, 5)):
         monkeypatch.setattr(separation, "_GROUP", group)
         monkeypatch.setattr(separation, "_ROWS", rows)

@@ -8,6 +8,7 @@ every length the feasible set contains, interval ends included, must be built by
 set that jumps inside the snapping window (the words disagreeing about one geometry)
 claims lengths no path has, and fails here.
 """
+
 import math
 import random
 
@@ -70,8 +71,26 @@ def threshold_goal(kind, rng, offset):
     raise KeyError(kind)
 
 
-KINDS = ["LR2", "RL2", "LL0", "RR0", "LL0x", "RR0x", "LL4", "RR4", "t=0", "t=pi", "t=2pi", "q=0", "q=pi", "q=2pi", "p=4",
-         "heading", "coincident", "ahead"]
+KINDS = [
+    "LR2",
+    "RL2",
+    "LL0",
+    "RR0",
+    "LL0x",
+    "RR0x",
+    "LL4",
+    "RR4",
+    "t=0",
+    "t=pi",
+    "t=2pi",
+    "q=0",
+    "q=pi",
+    "q=2pi",
+    "p=4",
+    "heading",
+    "coincident",
+    "ahead",
+]
 
 
 def _lengths(fs, n=5):
@@ -152,8 +171,11 @@ def test_a_sliver_first_interval_is_built_to_snap():
 # almost nothing in (lm, l2) could be flown (found by a stage-removal search of elongate).
 LOOP_PAIRS = [
     ((0.0, 0.0, 0.0), (1.821019204360302, -2.8269759127886176, -1.9970778458944392), 2.0),
-    ((1.1105144316227715, -2.879327059691785, -0.27060161002831196),
-     (1.959779419771381, -1.1024949471120362, 2.520463498140702), 1.0),
+    (
+        (1.1105144316227715, -2.879327059691785, -0.27060161002831196),
+        (1.959779419771381, -1.1024949471120362, 2.520463498140702),
+        1.0,
+    ),
     ((0.0, 0.0, 0.0), (0.25667720437349806, 1.9664971872325436, 2.8820100056254465), 1.0),
 ]
 
@@ -181,8 +203,13 @@ def test_a_genuine_ccc_of_length_lm_plus_2pi_is_not_a_loop():
         verify_path(elongate(START, goal, s), START, goal, 1.0, length=s)
 
 
-@pytest.mark.parametrize("goal", [(-0.9887539282295018, 1.1495516791315585, 4.562274143200443),
-                                  (-0.8895388323317742, 1.456861469220204, 4.2379252631862645)])
+@pytest.mark.parametrize(
+    "goal",
+    [
+        (-0.9887539282295018, 1.1495516791315585, 4.562274143200443),
+        (-0.8895388323317742, 1.456861469220204, 4.2379252631862645),
+    ],
+)
 def test_l1_equal_to_l2_leaves_no_gap(goal):
     # an LSL arc 1e-8 short of pi (just outside O1): the paths that set l1 (RLR, last arc
     # 0) and l2 (RSL, straight 0) are twins, so [lm, l1] U [l2, inf) is [lm, inf); it was
@@ -193,8 +220,13 @@ def test_l1_equal_to_l2_leaves_no_gap(goal):
         verify_path(elongate(START, goal, float(s)), START, goal, 1.0, length=float(s))
 
 
-@pytest.mark.parametrize("goal", [(0.08185064892934207, -1.9966446062926115, 3.223534972725626),
-                                  (0.4613685205008793, 1.8872085933395748, 2.6620555713151273)])
+@pytest.mark.parametrize(
+    "goal",
+    [
+        (0.08185064892934207, -1.9966446062926115, 3.223534972725626),
+        (0.4613685205008793, 1.8872085933395748, 2.6620555713151273),
+    ],
+)
 def test_two_pairs_near_tangent_at_once_are_made_tangent_together(goal):
     # both cross pairs (LR and RL) within the window: projecting onto one undid the other
     # (left 9e-12 off), the words disagreed, and a first interval of 1e-10 was not flown
@@ -228,8 +260,10 @@ def test_lengths_next_to_a_ccc_born_at_centres_4r_apart_are_built(delta):
     # region O4 with the right centres exactly 4r apart: the RLR word (middle arc pi) is
     # born there, and near it the arc family's RSL word touched tangency; unsnapped it
     # blinked out (d a few ulps below 2), so lengths within 1e-7 of the CCC's were not built
-    start, goal = (2.381618489681914, -0.1516372390300944, -1.679614974359004), (
-        -0.9656657381226696, -1.9243762226358339, -1.081180480451791)
+    start, goal = (
+        (2.381618489681914, -0.1516372390300944, -1.679614974359004),
+        (-0.9656657381226696, -1.9243762226358339, -1.081180480451791),
+    )
     fs = feasible_lengths(start, goal)
     assert fs.region == "O4"
     s = 5.684750813272374 - delta
@@ -244,18 +278,32 @@ def test_lengths_next_to_a_ccc_born_at_centres_4r_apart_are_built(delta):
 # search between grid samples, which acted before the split; that search found no case of
 # its own in 16,000 near-degenerate lengths and on a coarse grid, and was removed.
 LATE_STAGE_PAIRS = [
-    ((0.0, 0.0, 0.0), (0.06834523864915154, -1.2529043344539434e-05, -0.025402100959236888), 1.0,
-     0.06835096400511083),
-    ((-0.3285263583532574, -0.21099847829196516, -0.39829363339203105),
-     (-0.09116585942883662, -0.30248087919643596, -0.36579480364409456), 1.0, 0.2545068102887022),
-    ((-0.3285263583532574, -0.21099847829196516, -0.39829363339203105),
-     (-0.09116585942883662, -0.30248087919643596, -0.36579480364409456), 1.0, 0.25455406408357717),
-    ((-1.212309901620296, 3.585505605405414, -1.2075906258759825),
-     (-1.0152814329050994, 3.043248868559737, -1.2075858497320666), 2.0, 0.5773216856547503),
-    ((-1.6171966179194202, 0.9425021666164621, 1.4004185848050366),
-     (-3.5882381964021572, 1.2816114349832808, 4.5420112380928295), 1.0, 3.141592672524876),
-    ((0.0, 0.0, 0.0), (0.002383697892476873, -2.6403155737320105e-06, 6.280887344283622), 1.0,
-     0.0023836999157562555),
+    ((0.0, 0.0, 0.0), (0.06834523864915154, -1.2529043344539434e-05, -0.025402100959236888), 1.0, 0.06835096400511083),
+    (
+        (-0.3285263583532574, -0.21099847829196516, -0.39829363339203105),
+        (-0.09116585942883662, -0.30248087919643596, -0.36579480364409456),
+        1.0,
+        0.2545068102887022,
+    ),
+    (
+        (-0.3285263583532574, -0.21099847829196516, -0.39829363339203105),
+        (-0.09116585942883662, -0.30248087919643596, -0.36579480364409456),
+        1.0,
+        0.25455406408357717,
+    ),
+    (
+        (-1.212309901620296, 3.585505605405414, -1.2075906258759825),
+        (-1.0152814329050994, 3.043248868559737, -1.2075858497320666),
+        2.0,
+        0.5773216856547503,
+    ),
+    (
+        (-1.6171966179194202, 0.9425021666164621, 1.4004185848050366),
+        (-3.5882381964021572, 1.2816114349832808, 4.5420112380928295),
+        1.0,
+        3.141592672524876,
+    ),
+    ((0.0, 0.0, 0.0), (0.002383697892476873, -2.6403155737320105e-06, 6.280887344283622), 1.0, 0.0023836999157562555),
 ]
 
 
@@ -282,14 +330,29 @@ def test_goals_a_hair_off_the_start_circle_and_tangent_to_the_other(eps):
             verify_path(path, START, goal, 1.0, length=s)
 
 
-@pytest.mark.parametrize("start, goal, r, s", [
-    ((5.024327932683676, 0.2341578586028028, -1e-10), (5.024327932983676, 0.23415785860280286, -2e-10), 1.0,
-     2.7500016052636694e-10),
-    ((0.6404761187582135, -3.6722301222086484, 6.283185307079586),
-     (0.6404761189082135, -3.6722301222086484, 6.283185306979586), 0.5, 1.1500003706969565e-10),
-    ((19.12930795095715, 6.3022501457874185, 0.0), (19.12930795155715, 6.3022501457874185, -1e-10), 2.0,
-     4.600001482787826e-10),
-])
+@pytest.mark.parametrize(
+    "start, goal, r, s",
+    [
+        (
+            (5.024327932683676, 0.2341578586028028, -1e-10),
+            (5.024327932983676, 0.23415785860280286, -2e-10),
+            1.0,
+            2.7500016052636694e-10,
+        ),
+        (
+            (0.6404761187582135, -3.6722301222086484, 6.283185307079586),
+            (0.6404761189082135, -3.6722301222086484, 6.283185306979586),
+            0.5,
+            1.1500003706969565e-10,
+        ),
+        (
+            (19.12930795095715, 6.3022501457874185, 0.0),
+            (19.12930795155715, 6.3022501457874185, -1e-10),
+            2.0,
+            4.600001482787826e-10,
+        ),
+    ],
+)
 def test_a_sliver_a_hair_wider_than_snap_is_built(start, goal, r, s):
     # near-coincident poses (1e-10 .. 3e-10 radii apart, headings 1e-10 off): the first
     # interval is 1.000001e-10 radii wide, just over the old SLIVER of SNAP, and its
@@ -299,4 +362,3 @@ def test_a_sliver_a_hair_wider_than_snap_is_built(start, goal, r, s):
     path = elongate(start, goal, s, r)
     verify_path(path, start, goal, r, length=s)
     assert abs(path.length - s) <= SNAP * r
-

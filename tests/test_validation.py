@@ -1,4 +1,5 @@
 """Bad input gets a ValueError that says what was wrong, from every public function."""
+
 import math
 
 import numpy as np
@@ -58,17 +59,20 @@ def test_bad_length(length):
         elongate(GOOD, (5, 0, 0), length)
 
 
-@pytest.mark.parametrize("kw, match", [
-    ({"feasibility_features": "no"}, "feasibility_features"),
-    ({"feasibility_features": 1}, "feasibility_features"),
-    ({"radius": True}, "radius"),
-    ({"speed": "1.0"}, "speed"),
-    ({"speed": [1, 1, 1 + 1j]}, "speed"),
-    ({"dt": "0.05"}, "dt"),
-    ({"pos_tol": True}, "pos_tol"),
-    ({"arrival_time": True}, "arrival_time"),
-    ({"arrival_time": "3"}, "arrival_time"),
-])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"feasibility_features": "no"}, "feasibility_features"),
+        ({"feasibility_features": 1}, "feasibility_features"),
+        ({"radius": True}, "radius"),
+        ({"speed": "1.0"}, "speed"),
+        ({"speed": [1, 1, 1 + 1j]}, "speed"),
+        ({"dt": "0.05"}, "dt"),
+        ({"pos_tol": True}, "pos_tol"),
+        ({"arrival_time": True}, "arrival_time"),
+        ({"arrival_time": "3"}, "arrival_time"),
+    ],
+)
 def test_env_arguments_of_the_wrong_kind_are_refused(kw, match):
     from dubins_env import formation_v0
 
@@ -83,8 +87,9 @@ def test_numbers_of_every_real_kind_are_accepted():
 
     pose = (np.float32(1.0), np.int64(2), Fraction(1, 2))
     assert shortest_length(pose, (np.array(4.0), 0, 0), radius=np.float16(1.0)) > 0
-    env = formation_v0.parallel_env(n_agents=2, formation="line", dt=np.float32(0.25), radius=np.array([1, 2]),
-                                    feasibility_features=np.bool_(True))
+    env = formation_v0.parallel_env(
+        n_agents=2, formation="line", dt=np.float32(0.25), radius=np.array([1, 2]), feasibility_features=np.bool_(True)
+    )
     assert env.dt == 0.25 and env.config.feasibility_features is True
 
 
@@ -100,25 +105,30 @@ def test_the_core_never_imports_the_rl_libraries():
     import subprocess
     import sys
 
-    code = ("import sys, planners, dubins_env, dubins_env.envs.formation_vector, dubins_env.baselines.evaluation, dubins_env.cli; "
-            "print(sorted(m for m in ('torch', 'stable_baselines3', 'supersuit', 'ray') if m in sys.modules))")
+    code = (
+        "import sys, planners, dubins_env, dubins_env.envs.formation_vector, dubins_env.baselines.evaluation, dubins_env.cli; "  # noqa: E501
+        "print(sorted(m for m in ('torch', 'stable_baselines3', 'supersuit', 'ray') if m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
 
 
-@pytest.mark.parametrize("kw, match", [
-    ({"start_region": (0, 1, 2)}, "start_region"),
-    ({"start_region": (0, math.nan, 0, 1)}, "start_region"),
-    ({"start_region": "abcd"}, "start_region"),
-    ({"n_neighbours": True}, "n_neighbours"),
-    ({"max_cycles": 1.5}, "max_cycles"),
-    ({"max_cycles": True}, "max_cycles"),
-    ({"formation_spacing": "a"}, "formation_spacing"),
-    ({"formation_heading": math.nan}, "formation_heading"),
-    ({"obstacles": 5}, "obstacles"),
-    ({"obstacles": [[[0, 0], [1, 0], [0, "x"]]]}, "obstacle 0"),
-    ({"n_agents": 10**6}, "n_agents"),
-])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"start_region": (0, 1, 2)}, "start_region"),
+        ({"start_region": (0, math.nan, 0, 1)}, "start_region"),
+        ({"start_region": "abcd"}, "start_region"),
+        ({"n_neighbours": True}, "n_neighbours"),
+        ({"max_cycles": 1.5}, "max_cycles"),
+        ({"max_cycles": True}, "max_cycles"),
+        ({"formation_spacing": "a"}, "formation_spacing"),
+        ({"formation_heading": math.nan}, "formation_heading"),
+        ({"obstacles": 5}, "obstacles"),
+        ({"obstacles": [[[0, 0], [1, 0], [0, "x"]]]}, "obstacle 0"),
+        ({"n_agents": 10**6}, "n_agents"),
+    ],
+)
 def test_more_env_arguments_of_the_wrong_kind(kw, match):
     from dubins_env import formation_v0
 
@@ -132,7 +142,11 @@ def test_bools_among_numbers_are_refused_not_read_as_one_and_zero():
     from dubins_env import formation_v0
     from planners import batch
 
-    for kw in ({"speed": [True, 1.0]}, {"radius": (1.0, np.True_)}, {"formation": [[0.0, 0.0, 0.0], [2.0, 0.0, False]]}):
+    for kw in (
+        {"speed": [True, 1.0]},
+        {"radius": (1.0, np.True_)},
+        {"formation": [[0.0, 0.0, 0.0], [2.0, 0.0, False]]},
+    ):
         with pytest.raises(ValueError, match="bool"):
             formation_v0.parallel_env(n_agents=2, **kw)
     env = formation_v0.parallel_env(n_agents=2)
@@ -146,7 +160,10 @@ def test_bools_among_numbers_are_refused_not_read_as_one_and_zero():
         batch.shortest_lengths([(0.0, 0.0, 0.0)], [(3.0, 1.0, 0.0)], radius=[np.bool_(True)])
     # numbers of every kind in lists are still numbers
     assert batch.shortest_lengths([[0, 0, 0.0]], [(3, np.int64(1), np.float32(0.5))]).shape == (1,)
-    assert formation_v0.parallel_env(n_agents=2, speed=[1, np.float32(1.5)]).unwrapped.task.config.speeds.tolist() == [1.0, 1.5]
+    assert formation_v0.parallel_env(n_agents=2, speed=[1, np.float32(1.5)]).unwrapped.task.config.speeds.tolist() == [
+        1.0,
+        1.5,
+    ]
 
 
 def test_fleets_beyond_the_supported_scale_are_refused_before_allocating():
@@ -163,8 +180,11 @@ def test_bad_seeds_are_value_errors_and_numpy_ints_are_seeds(seed):
     import dubins_env  # noqa: F401
     from dubins_env import formation_v0
 
-    envs = [formation_v0.parallel_env(), gym.make("dubins_env/Formation-v0").unwrapped,
-            gym.make("dubins_env/Arrival-v0").unwrapped]
+    envs = [
+        formation_v0.parallel_env(),
+        gym.make("dubins_env/Formation-v0").unwrapped,
+        gym.make("dubins_env/Arrival-v0").unwrapped,
+    ]
     for env in envs:
         with pytest.raises(ValueError, match="seed"):
             env.reset(seed=seed)
@@ -186,13 +206,16 @@ def test_planner_arguments_of_the_wrong_kind():
             path.sample(step)
 
 
-@pytest.mark.parametrize("start, goal, radius, match", [
-    ((0, 0, 0), (1, 1, 1), 1e308, "radius"),
-    ((0, 0, 0), (1, 1, 1), 1e-308, "radius"),
-    ((0, 0, 1e15), (1, 1, 1), 1.0, "heading"),
-    ((0, 0, 0), (1, 1, -1e9), 1.0, "heading"),
-    ((1e160, 0, 0), (0, 0, 0), 1.0, r"\|x\|"),
-])
+@pytest.mark.parametrize(
+    "start, goal, radius, match",
+    [
+        ((0, 0, 0), (1, 1, 1), 1e308, "radius"),
+        ((0, 0, 0), (1, 1, 1), 1e-308, "radius"),
+        ((0, 0, 1e15), (1, 1, 1), 1.0, "heading"),
+        ((0, 0, 0), (1, 1, -1e9), 1.0, "heading"),
+        ((1e160, 0, 0), (0, 0, 0), 1.0, r"\|x\|"),
+    ],
+)
 def test_values_beyond_the_supported_range_are_refused(start, goal, radius, match):
     from planners import batch
 
@@ -268,8 +291,20 @@ def test_hostile_input_gets_a_value_error(name):
 from dubins_env import formation_v0  # noqa: E402
 
 NOT_NUMBERS = [
-    "0.5", b"1", True, np.True_, np.array([True]), np.array(["0.5"]), np.array([0.5], dtype=object),
-    0.5 + 0j, np.array([1j]), np.datetime64("2020-01-01"), np.timedelta64(1, "s"), None, [None], 10**400,
+    "0.5",
+    b"1",
+    True,
+    np.True_,
+    np.array([True]),
+    np.array(["0.5"]),
+    np.array([0.5], dtype=object),
+    0.5 + 0j,
+    np.array([1j]),
+    np.datetime64("2020-01-01"),
+    np.timedelta64(1, "s"),
+    None,
+    [None],
+    10**400,
 ]
 
 
