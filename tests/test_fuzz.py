@@ -247,7 +247,8 @@ def test_every_front_end_flies_only_actions_that_are_numbers(action, action_type
         env.reset(seed=0)
         grid = np.empty((1, 2), dtype=object)
         grid[0, 0] = grid[0, 1] = action
-        fly = lambda: env.step(grid.astype(float) if _is_a_number(action) else grid)  # noqa: E731
+        number = np.full((1, 2), np.asarray(action).reshape(-1)[0]) if _is_a_number(action) else None
+        fly = lambda: env.step(grid if number is None else number)  # noqa: E731
         task = env.task
     else:
         kw = dict(kw, n_agents=1) if front_end == "Arrival-v0" else kw
