@@ -197,7 +197,7 @@ def pair_minima(
 
     Cost: a pair's motion is cut into at most ``MAX_CUTS`` pieces (``ValueError`` beyond:
     two vehicles that turn against each other through more than ``MAX_CUTS * MAX_TURN``
-    rad, which no closed form shortens; see :func:`_cuts`); pairs are evaluated some
+    rad, which no closed form shortens; see :func:`_pieces_of_pairs`); pairs are evaluated some
     ``_GROUP`` cuts at a time and the cuts ``_ROWS`` at a time, so memory is bounded by
     those, not by the length of the flights. ``budget``, if given, is called before each
     group (a search's clock: it raises to stop the work)."""
