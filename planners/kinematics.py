@@ -4,9 +4,9 @@ Every pose update of the package is this step: a vehicle that flies an arc lengt
 while its heading turns by ``2 h`` moves along the chord ``ds sin(h) / h`` in the mean
 heading ``theta + h`` (:func:`arc_step`). The chord form stays exact for tiny and for
 huge coordinates alike and needs no special case at zero curvature. Paths
-(:mod:`planners.path`), the environments' integrator (``dubins_env.core``) and the
-oracle's rollout (``dubins_env.control``) all call it, so the env flies exactly what a
-planner computes. A path's straight segments are :func:`straight_step`, ``x + ds cos
+(:mod:`planners.path`), the environments' integrator (``dubins_env.sim.fleet``) and the
+oracle's rollout (``dubins_env.baselines.control``, through :func:`arc_rollout`) all call
+it, so the env flies exactly what a planner computes. A path's straight segments are :func:`straight_step`, ``x + ds cos
 theta``: the chord form at ``h = 0`` is that to rounding only (``(ds sin t) / t`` rounds
 twice, and differs from ``ds`` in the last bit for about a quarter of all ``ds``).
 

@@ -46,7 +46,7 @@ def test_heterogeneous_speeds_and_radii():
 
 
 def test_earliest_arrival_is_the_formula_every_caller_wrote_to_the_bit():
-    # assignment, schedule, dubins_env.scenarios and dubins_env.cli each wrote
+    # assignment, schedule, dubins_env.task.scenarios and dubins_env.cli each wrote
     # earliest_common(scale(fs.intervals, 1 / v) ...): one function computes it now
     from planners.intervals import earliest_common, scale
     from planners.schedule import arrival_times, earliest_arrival

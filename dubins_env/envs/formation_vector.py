@@ -1,7 +1,7 @@
 """``FormationVectorEnv``: many formation episodes stepped as one array program.
 
 A :class:`gymnasium.vector.VectorEnv` over ``num_envs`` copies of the formation task (the
-same :class:`~dubins_env.task.FormationTask` core as ``formation_v0`` and
+same :class:`~dubins_env.task.formation_task.FormationTask` core as ``formation_v0`` and
 ``Formation-v0``, not a loop over env objects). It is also the ``vector_entry_point`` of
 ``dubins_env/Formation-v0``, so ``gymnasium.make_vec("dubins_env/Formation-v0",
 num_envs=8)`` builds it with Formation-v0's single spaces:

@@ -28,7 +28,7 @@ COLORS = [
 
 
 class Renderer:
-    """Draws frames of one environment of a :class:`~dubins_env.task.FormationTask`."""
+    """Draws frames of one environment of a :class:`~dubins_env.task.formation_task.FormationTask`."""
 
     def __init__(self, mode: str, fps: int, size: int = 640, trail_length: int = 400):
         self.mode, self.fps, self.size = mode, fps, size
