@@ -5,6 +5,7 @@
     dubins-env plan --start 0 0 0 --goal 4 3 1.57 --length 9 [--radius 1] [--plot path.png] [--json]
     dubins-env feasible --start 0 0 0 --goal 0.5 0.2 3 [--radius 1] [--json]
     dubins-env render --scenario paper-A --policy oracle --out episode.gif
+    dubins-env demonstrations --scenario random-6 --episodes 100 --out out/demos
 
 Bad arguments give one line on stderr and exit code 2, never a traceback.
 """
@@ -25,7 +26,10 @@ from planners import InfeasibleLengthError, elongate, feasible_lengths
 from planners.paper import CASES, MIN_COMMON, RADIUS, TABLE4, goals
 from planners.schedule import earliest_arrival
 
+from .baselines.suites import SUITES
 from .task.scenarios import SCENARIOS
+
+FLEET_SUITES = tuple(name for name in SUITES if name.startswith("random-"))  # --scenario random-6 and the like
 
 MAX_GIF_FRAMES = 2000  # a 640 x 640 GIF frame is 0.4 MB in the writer, which holds them all
 MAX_GIF_FRAME_MS = 655_350  # a GIF frame's delay is 16 bits of hundredths of a second
@@ -116,13 +120,15 @@ def _table(result: dict) -> str:
         lines.append(f"{key:<18}{result[key]:>12.3f}")
     graded = "  ".join(f"{tol}: {rate:.3f}" for tol, rate in result["success_rates"].items())
     lines.append(f"success within tol turning radii and tol rad, by tol: {graded}")
+    safe = "  ".join(f"{tol}: {rate:.3f}" for tol, rate in result["safe_success_rates"].items())
+    lines.append(f"the same without a contact (safe success), by tol: {safe}")
     return "\n".join(lines)
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from .baselines.evaluation import evaluate, json_ready
 
-    kwargs = dict(scenario=args.scenario, dt=args.dt, arrival_time=args.arrival_time, **_fleet(args))
+    kwargs = dict(dt=args.dt, arrival_time=args.arrival_time, **_fleet(args))
     result = evaluate(args.policy, episodes=args.episodes, seed=args.seed, progress=True, **kwargs)
     if args.json:
         result.pop("per_episode")
@@ -133,7 +139,17 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def _fleet(args) -> dict:
-    """``n_agents`` and ``formation`` for the scenario: the paper's fixed six, or the options."""
+    """``scenario``, ``n_agents`` and ``formation``: the paper's fixed six, a protocol suite
+    (``random-6``: its vehicles and formation), or ``random`` with the options."""
+    if args.scenario in FLEET_SUITES:
+        suite = dict(SUITES[args.scenario])
+        if args.n_agents is not None and args.n_agents != suite["n_agents"]:
+            raise UsageError(
+                f"--scenario {args.scenario} has {suite['n_agents']} vehicles; --n-agents is {args.n_agents}"
+            )
+        if args.formation is not None:
+            suite["formation"] = args.formation
+        return suite
     if args.scenario.startswith("paper-"):
         given = [f"--{k.replace('_', '-')}" for k in ("n_agents", "formation") if getattr(args, k) is not None]
         if given:
@@ -142,8 +158,8 @@ def _fleet(args) -> dict:
                 f"{args.scenario} has the paper's "
                 "6 vehicles in the triangle formation"
             )
-        return {}
-    return {"n_agents": args.n_agents or 6, "formation": args.formation or "triangle"}
+        return {"scenario": args.scenario}
+    return {"scenario": args.scenario, "n_agents": args.n_agents or 6, "formation": args.formation or "triangle"}
 
 
 def _pose(values, name):
@@ -192,6 +208,33 @@ def cmd_feasible(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_demonstrations(args: argparse.Namespace) -> int:
+    from .baselines.demonstrations import record, write_minari
+
+    kwargs = dict(
+        dt=args.dt,
+        arrival_time=args.arrival_time,
+        n_neighbours=args.n_neighbours,
+        reward=args.reward,
+        feasibility_features=not args.no_feasibility_features,
+        **_fleet(args),
+    )
+    dataset_id = args.dataset_id or f"dubins_env/{args.scenario}-{args.policy}-v0"
+    target = os.path.join(os.path.abspath(args.out), *dataset_id.split("/"))
+    if os.path.exists(target):
+        raise UsageError(f"{target} exists: remove it or give another --dataset-id")
+    from .formation_v0 import parallel_env
+
+    parallel_env(**kwargs).close()  # bad arguments are refused before any episode flies
+    episodes = record(args.policy, episodes=args.episodes, seed=args.seed, progress=True, **kwargs)
+    dataset = write_minari(episodes, args.out, dataset_id, kwargs, algorithm_name=args.policy)
+    print(
+        f"wrote {target}: {dataset.total_episodes} vehicle episodes ({args.episodes} fleet episodes), "
+        f"{dataset.total_steps} steps"
+    )
+    return 0
+
+
 def cmd_render(args: argparse.Namespace) -> int:
 
     from . import formation_v0
@@ -201,9 +244,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     ext = os.path.splitext(out)[1].lower()
     if ext not in (".gif", ".png"):
         raise UsageError(f"--out must end in .gif (an animation) or .png (numbered frames); got {out!r}")
-    kwargs = dict(
-        scenario=args.scenario, dt=args.dt, arrival_time=args.arrival_time, render_mode="rgb_array", **_fleet(args)
-    )
+    kwargs = dict(dt=args.dt, arrival_time=args.arrival_time, render_mode="rgb_array", **_fleet(args))
     try:
         from PIL import Image
     except ImportError:
@@ -315,6 +356,10 @@ def _integer(text: str, low: int) -> int:
     return value
 
 
+def _count(text: str) -> int:
+    return _integer(text, 0)
+
+
 def _positive_int(text: str) -> int:
     return _integer(text, 1)
 
@@ -332,12 +377,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-figures", action="store_true", help="print the tables only")
     p.set_defaults(run=cmd_paper)
 
-    def episode_args(q, policy_default="oracle"):
+    def episode_args(q, policy_default="oracle", scenario_default="paper-A", dt_default=0.05, arrival_default="min"):
         q.add_argument(
             "--policy", choices=("oracle", "shortest", "random"), default=policy_default, help="the baseline that flies"
         )
-        q.add_argument("--scenario", choices=SCENARIOS, default="paper-A", help="start configurations")
-        q.add_argument("--dt", type=_positive_float, default=0.05, help="step duration")
+        q.add_argument(
+            "--scenario",
+            choices=SCENARIOS + FLEET_SUITES,
+            default=scenario_default,
+            help="start configurations (random-3, random-6, random-12: the protocol's random fleets)",
+        )
+        q.add_argument("--dt", type=_positive_float, default=dt_default, help="step duration")
         q.add_argument("--seed", type=_seed, default=0, help="episode k is reset with seed + k")
         q.add_argument(
             "--n-agents",
@@ -354,7 +404,7 @@ def build_parser() -> argparse.ArgumentParser:
         q.add_argument(
             "--arrival-time",
             choices=("min", "separated"),
-            default="min",
+            default=arrival_default,
             help="T: the collision-blind minimum, or the earliest of a plan that keeps the vehicles apart",
         )
 
@@ -385,6 +435,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="FILE.gif", help="a .gif animation or .png frames")
     p.add_argument("--every", type=_positive_int, default=2, help="keep every n-th frame")
     p.set_defaults(run=cmd_render)
+
+    p = sub.add_parser(
+        "demonstrations", help="record episodes of a baseline as a Minari dataset, one episode per vehicle"
+    )
+    episode_args(p, scenario_default="random-6", dt_default=0.1, arrival_default="separated")
+    p.add_argument("--episodes", type=_positive_int, default=100, help="fleet episodes to record")
+    p.add_argument("--out", required=True, metavar="DIR", help="the datasets folder (Minari's MINARI_DATASETS_PATH)")
+    p.add_argument("--dataset-id", default=None, help="the dataset's id (default: dubins_env/SCENARIO-POLICY-v0)")
+    p.add_argument("--n-neighbours", type=_count, default=2, help="neighbours each vehicle observes")
+    p.add_argument("--reward", choices=("sparse", "shaped"), default="shaped", help="the reward recorded")
+    p.add_argument(
+        "--no-feasibility-features", action="store_true", help="observations without the three feasibility numbers"
+    )
+    p.set_defaults(run=cmd_demonstrations)
     return parser
 
 

@@ -41,6 +41,7 @@ def test_evaluate_json(capsys):
     assert result["policy"] == "oracle" and result["episodes"] == 1 and result["formation_error"] < 1e-3
     assert result["min_common_time"] == pytest.approx(8.0845, abs=5e-5)
     assert result["success_rates"] == {"0.5": 1.0, "0.25": 1.0, "0.1": 1.0}
+    assert set(result["safe_success_rates"]) == {"0.5", "0.25", "0.1"}
 
 
 def test_evaluate_table_and_random_scenario(capsys):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from dubins_env.baselines.evaluation import evaluate
-from dubins_env.baselines.policies import Policy
+from dubins_env.baselines.policies import OraclePolicy, Policy
 
 
 def test_a_user_policy_needs_only_act():
@@ -91,3 +91,15 @@ def test_graded_success_tells_near_misses_apart_and_its_finest_is_the_success_ra
     assert rates["0.5"] > rates["0.1"] == blurred["success_rate"] > 0
     for key, rate in rates.items():
         assert rate == np.mean([row["success_at"][key] for row in blurred["per_episode"]])
+
+
+def test_safe_success_rates_count_only_episodes_without_a_contact():
+    # planned alone, the oracle meets the paper's formation but its vehicles touch (case A: one contact);
+    # deconflicted it meets it without one
+    alone = evaluate(OraclePolicy(deconflict=False), episodes=1, scenario="paper-A", dt=0.1)
+    assert alone["collisions"] >= 1
+    assert alone["success_rates"] == {"0.5": 1.0, "0.25": 1.0, "0.1": 1.0}
+    assert alone["safe_success_rates"] == {"0.5": 0.0, "0.25": 0.0, "0.1": 0.0}
+    kept = evaluate(OraclePolicy(), episodes=1, scenario="paper-A", dt=0.1)
+    assert kept["collisions"] == 0 and kept["safe_success_rates"] == {"0.5": 1.0, "0.25": 1.0, "0.1": 1.0}
+    assert kept["safe_success_rates"]["0.1"] == kept["safe_success_rate"]

@@ -78,7 +78,9 @@ def evaluate(
     ``formation_error``, ``heading_rmse``, ``shape_error``, ``arrival_spread`` (over the
     episodes where every vehicle arrived; ``None`` if none did), ``success_rate``,
     ``collisions`` (per episode), ``collision_free_rate`` (the share of episodes without a
-    contact), ``safe_success_rate`` (the share that succeeded without a contact), a
+    contact), ``safe_success_rate`` (the share that succeeded without a contact),
+    ``success_rates`` and ``safe_success_rates`` (the same at each of ``SUCCESS_TOLERANCES``,
+    keyed ``"0.5"``, ``"0.25"``, ``"0.1"``: :func:`graded_success`), a
     ``spread`` entry with mean/std/min/max of each score, and ``per_episode`` (the scores
     of every episode).
     """
@@ -128,6 +130,10 @@ def evaluate(
         "collisions": float(np.mean([row["collisions"] for row in rows])),
         "collision_free_rate": float(np.mean([row["collisions"] == 0 for row in rows])),
         "safe_success_rate": float(np.mean([row["success"] and row["collisions"] == 0 for row in rows])),
+        "safe_success_rates": {
+            key: float(np.mean([row["success_at"][key] and row["collisions"] == 0 for row in rows]))
+            for key in rows[0]["success_at"]
+        },
         "spread": spread,
         "per_episode": rows,
     }
