@@ -128,14 +128,42 @@ def _table(result: dict) -> str:
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from .baselines.evaluation import evaluate, json_ready
 
-    kwargs = dict(dt=args.dt, arrival_time=args.arrival_time, **_fleet(args))
-    result = evaluate(args.policy, episodes=args.episodes, seed=args.seed, progress=True, **kwargs)
+    policy, observe = _policy(args)
+    kwargs = dict(arrival_time=args.arrival_time, **observe, **_fleet(args))
+    result = evaluate(policy, episodes=args.episodes, seed=args.seed, progress=True, **kwargs)
     if args.json:
         result.pop("per_episode")
         print(json.dumps(json_ready(result), allow_nan=False))
     else:
         print(_table(result))
     return 0
+
+
+BASELINES = ("oracle", "shortest", "random")
+
+
+def _policy_name(text: str) -> str:
+    if text in BASELINES or text.endswith(".zip"):
+        return text
+    raise argparse.ArgumentTypeError(f"a baseline ({', '.join(BASELINES)}) or a policy file FILE.zip; got {text!r}")
+
+
+def _policy(args) -> Tuple[Any, Dict[str, Any]]:
+    """The policy of ``--policy`` and the env arguments it observes with: a baseline at
+    ``--dt``, or a policy file (``save_policy``) with its own observation arguments and,
+    unless ``--dt`` is given, its training step."""
+    if args.policy in BASELINES:
+        return args.policy, {"dt": args.dt if args.dt is not None else args.dt_default}
+    from .integrations.sb3 import OBSERVATION_KWARGS, load_policy
+
+    try:
+        policy = load_policy(args.policy)
+    except ImportError as exc:
+        raise UsageError(str(exc)) from None
+    observe = {k: policy.env_kwargs[k] for k in OBSERVATION_KWARGS if k in policy.env_kwargs}
+    if args.dt is not None:
+        observe["dt"] = args.dt
+    return policy, observe
 
 
 def _fleet(args) -> dict:
@@ -211,23 +239,24 @@ def cmd_feasible(args: argparse.Namespace) -> int:
 def cmd_demonstrations(args: argparse.Namespace) -> int:
     from .baselines.demonstrations import record, write_minari
 
+    policy, observe = _policy(args)  # a policy file observes as it was trained to
     kwargs = dict(
-        dt=args.dt,
         arrival_time=args.arrival_time,
         n_neighbours=args.n_neighbours,
         reward=args.reward,
         feasibility_features=not args.no_feasibility_features,
-        **_fleet(args),
+        **{**_fleet(args), **observe},
     )
-    dataset_id = args.dataset_id or f"dubins_env/{args.scenario}-{args.policy}-v0"
+    name = os.path.splitext(os.path.basename(args.policy))[0]
+    dataset_id = args.dataset_id or f"dubins_env/{args.scenario}-{name}-v0"
     target = os.path.join(os.path.abspath(args.out), *dataset_id.split("/"))
     if os.path.exists(target):
         raise UsageError(f"{target} exists: remove it or give another --dataset-id")
     from .formation_v0 import parallel_env
 
     parallel_env(**kwargs).close()  # bad arguments are refused before any episode flies
-    episodes = record(args.policy, episodes=args.episodes, seed=args.seed, progress=True, **kwargs)
-    dataset = write_minari(episodes, args.out, dataset_id, kwargs, algorithm_name=args.policy)
+    episodes = record(policy, episodes=args.episodes, seed=args.seed, progress=True, **kwargs)
+    dataset = write_minari(episodes, args.out, dataset_id, kwargs, algorithm_name=name)
     print(
         f"wrote {target}: {dataset.total_episodes} vehicle episodes ({args.episodes} fleet episodes), "
         f"{dataset.total_steps} steps"
@@ -244,7 +273,9 @@ def cmd_render(args: argparse.Namespace) -> int:
     ext = os.path.splitext(out)[1].lower()
     if ext not in (".gif", ".png"):
         raise UsageError(f"--out must end in .gif (an animation) or .png (numbered frames); got {out!r}")
-    kwargs = dict(dt=args.dt, arrival_time=args.arrival_time, render_mode="rgb_array", **_fleet(args))
+    policy, observe = _policy(args)
+    args.dt = observe["dt"]
+    kwargs = dict(arrival_time=args.arrival_time, render_mode="rgb_array", **observe, **_fleet(args))
     try:
         from PIL import Image
     except ImportError:
@@ -252,7 +283,8 @@ def cmd_render(args: argparse.Namespace) -> int:
             "render needs Pillow (it comes with the render extra): pip install 'dubins-env[render]'"
         ) from None
     env = formation_v0.parallel_env(**kwargs)
-    policy = make_policy(args.policy, seed=args.seed)
+    if isinstance(policy, str):
+        policy = make_policy(policy, seed=args.seed)
     obs, _ = env.reset(seed=args.seed)
     frames = -(-len(env.remaining_durations()) // args.every) + 1
     if ext == ".gif" and frames > MAX_GIF_FRAMES:
@@ -379,7 +411,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     def episode_args(q, policy_default="oracle", scenario_default="paper-A", dt_default=0.05, arrival_default="min"):
         q.add_argument(
-            "--policy", choices=("oracle", "shortest", "random"), default=policy_default, help="the baseline that flies"
+            "--policy",
+            type=_policy_name,
+            default=policy_default,
+            metavar="{oracle,shortest,random,FILE.zip}",
+            help="the baseline that flies, or a policy file saved by dubins_env.integrations.sb3.save_policy",
         )
         q.add_argument(
             "--scenario",
@@ -387,7 +423,13 @@ def build_parser() -> argparse.ArgumentParser:
             default=scenario_default,
             help="start configurations (random-3, random-6, random-12: the protocol's random fleets)",
         )
-        q.add_argument("--dt", type=_positive_float, default=dt_default, help="step duration")
+        q.add_argument(
+            "--dt",
+            type=_positive_float,
+            default=None,
+            help=f"step duration (default: {dt_default} for a baseline, a policy file's own for a file)",
+        )
+        q.set_defaults(dt_default=dt_default)
         q.add_argument("--seed", type=_seed, default=0, help="episode k is reset with seed + k")
         q.add_argument(
             "--n-agents",

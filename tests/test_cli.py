@@ -143,7 +143,8 @@ def test_help_screens_show_the_defaults():
     proc = subprocess.run(
         [sys.executable, "-m", "dubins_env.cli", "evaluate", "--help"], capture_output=True, text=True
     )
-    assert proc.returncode == 0 and "(default: 0.05)" in proc.stdout and "(default: paper-A)" in proc.stdout
+    assert proc.returncode == 0 and "(default: paper-A)" in proc.stdout
+    assert "(default: 0.05 for a baseline" in proc.stdout
 
 
 def test_render_png_frames_are_written_one_by_one(tmp_path, capsys):

@@ -2,6 +2,9 @@
 
 - :class:`SB3Policy` turns a trained SB3 model into a :mod:`dubins_env.baselines.policies` policy, so
   that :func:`dubins_env.baselines.evaluation.evaluate` scores it like the baselines.
+- :func:`save_policy` and :func:`load_policy` keep a trained model, its observation
+  normalisation and the env arguments it observes in one SB3 ``.zip``
+  (``dubins-env evaluate --policy FILE.zip`` scores it);
 - :func:`vehicle_vec_env` presents a :class:`~dubins_env.envs.formation_vector.FormationVectorEnv` to SB3
   as a ``VecEnv`` with one entry per vehicle (``num_envs * n_agents``), for parameter-shared
   training on the batched core.
@@ -9,7 +12,9 @@
 
 from __future__ import annotations
 
-from typing import Any, Dict, List, Sequence
+import json
+import os
+from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -28,6 +33,8 @@ class SB3Policy(Policy):
     def __init__(self, model: Any, deterministic: bool = True, name: str = "sb3", normalizer: Any = None):
         self.model, self.deterministic, self.name = model, deterministic, name
         self.normalizer = normalizer
+        self.env_kwargs: Dict[str, Any] = {}  # the env arguments it observes with (set by load_policy)
+        self.about: Dict[str, Any] = {}
 
     def act(self, env: Any, observations: Dict[str, np.ndarray]) -> Dict[str, Any]:
         agents = list(observations)
@@ -36,6 +43,82 @@ class SB3Policy(Policy):
             obs = self.normalizer.normalize_obs(obs)
         actions, _ = self.model.predict(obs, deterministic=self.deterministic)
         return {a: actions[k] for k, a in enumerate(agents)}
+
+
+# the env arguments that set what a vehicle observes and does: a policy file keeps them, and is scored with them
+OBSERVATION_KWARGS = ("n_neighbours", "feasibility_features", "action_type", "dt")
+
+
+class ObservationNorm:
+    """``clip((obs - mean) / sqrt(var + epsilon), -clip, clip)``, as SB3's ``VecNormalize``
+    normalises (fixed statistics: acting does not update them)."""
+
+    def __init__(self, mean: Any, var: Any, clip: float = 10.0, epsilon: float = 1e-8) -> None:
+        self.mean, self.var = np.asarray(mean, dtype=np.float64), np.asarray(var, dtype=np.float64)
+        self.clip, self.epsilon = float(clip), float(epsilon)
+
+    def normalize_obs(self, obs: np.ndarray) -> np.ndarray:
+        out = (np.asarray(obs, dtype=np.float64) - self.mean) / np.sqrt(self.var + self.epsilon)
+        return np.clip(out, -self.clip, self.clip).astype(np.float32)
+
+    @classmethod
+    def of(cls, normalizer: Any) -> Optional["ObservationNorm"]:
+        """The statistics of a ``VecNormalize`` (or an ObservationNorm, or None)."""
+        if normalizer is None or isinstance(normalizer, ObservationNorm):
+            return normalizer
+        rms = normalizer.obs_rms
+        return cls(rms.mean, rms.var, normalizer.clip_obs, normalizer.epsilon)
+
+    def to_dict(self) -> Dict[str, Any]:
+        return {"mean": self.mean.tolist(), "var": self.var.tolist(), "clip": self.clip, "epsilon": self.epsilon}
+
+
+def save_policy(
+    path: str, model: Any, normalizer: Any, env_kwargs: Dict[str, Any], about: Optional[Dict[str, Any]] = None
+) -> str:
+    """Save ``model`` (an SB3 model) with its observation normalisation (a ``VecNormalize``,
+    an :class:`ObservationNorm` or None), the env arguments it was trained on and ``about``
+    (free JSON: the command that made it, its seed) as one ``.zip``; returns the path."""
+    norm = ObservationNorm.of(normalizer)
+    meta = {
+        "format": 1,
+        "env_kwargs": json.loads(json.dumps(env_kwargs)),
+        "normalization": None if norm is None else norm.to_dict(),
+        "about": json.loads(json.dumps(about or {})),
+    }
+    model.dubins_env = meta
+    path = path if path.endswith(".zip") else path + ".zip"
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    model.save(path, include=["dubins_env"])
+    del model.dubins_env
+    return path
+
+
+def load_policy(path: str, deterministic: bool = True) -> "SB3Policy":
+    """The policy saved by :func:`save_policy` at ``path``; its ``env_kwargs`` and ``about``
+    are attributes. Needs the ``rl`` extra (SB3 and torch)."""
+    if not os.path.isfile(path):
+        raise ValueError(f"no policy file at {path!r}")
+    try:
+        from stable_baselines3 import PPO
+    except ImportError as exc:
+        raise ImportError("a policy file needs the rl extra: pip install '.[rl]'") from exc
+    try:
+        model = PPO.load(path, device="cpu")
+    except Exception as exc:  # not a zip, or not SB3's
+        raise ValueError(f"{path} is not a policy saved by dubins_env.integrations.sb3.save_policy: {exc}") from None
+    meta = getattr(model, "dubins_env", None)
+    if not isinstance(meta, dict) or meta.get("format") != 1:
+        raise ValueError(f"{path} is an SB3 model without the dubins_env record of save_policy")
+    norm = meta["normalization"]
+    policy = SB3Policy(
+        model,
+        deterministic=deterministic,
+        name=meta["about"].get("name", os.path.splitext(os.path.basename(path))[0]),
+        normalizer=None if norm is None else ObservationNorm(**norm),
+    )
+    policy.env_kwargs, policy.about = meta["env_kwargs"], meta["about"]
+    return policy
 
 
 def vehicle_vec_env(vector_env: Any) -> Any:

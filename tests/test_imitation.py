@@ -1,0 +1,85 @@
+"""Behaviour cloning of the oracle into an SB3 PPO policy, its policy file and ``evaluate --policy FILE``."""
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3", reason="the rl extra is not installed: pip install '.[rl]'")
+pytest.importorskip("minari", reason="the offline extra is not installed: pip install '.[offline]'")
+
+import torch  # noqa: E402
+
+from dubins_env.baselines.demonstrations import record, write_minari  # noqa: E402
+from dubins_env.baselines.evaluation import evaluate  # noqa: E402
+from dubins_env.baselines.suites import suite_kwargs  # noqa: E402
+from dubins_env.cli import main  # noqa: E402
+from dubins_env.integrations.imitation import actor_mean, clone_dataset, saturated_loss  # noqa: E402
+from dubins_env.integrations.sb3 import load_policy, save_policy  # noqa: E402
+
+KWARGS = dict(suite_kwargs("random-3"), feasibility_features=True, reward="shaped")
+
+
+def test_the_saturated_loss_charges_a_full_turn_only_for_falling_short():
+    target = torch.tensor([1.0, -1.0, 0.3, 1.0, -1.0])
+    assert float(saturated_loss(torch.tensor([1.7, -3.0, 0.3, 1.0, -1.0]), target)) == 0.0
+    # short of a full turn, or off an unsaturated label: the squared error
+    assert float(saturated_loss(torch.tensor([0.5, -1.0, 0.3, 1.0, -1.0]), target)) == pytest.approx(0.25 / 5)
+    assert float(saturated_loss(torch.tensor([1.0, -0.5, 0.8, 1.0, -1.0]), target)) == pytest.approx(0.5 / 5)
+
+
+@pytest.fixture(scope="module")
+def cloned(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demos")
+    write_minari(record("oracle", episodes=6, seed=0, **KWARGS), str(out), "dubins_env/bc-test-v0", KWARGS)
+    policy, history = clone_dataset(str(out), "dubins_env/bc-test-v0", seed=0, epochs=40, batch_size=256, lr=3e-3)
+    return policy, history
+
+
+def test_cloning_fits_the_demonstrations(cloned):
+    policy, history = cloned
+    assert [row["epoch"] for row in history] == list(range(1, 41))
+    assert history[-1]["train_loss"] < 0.2 * history[0]["train_loss"]
+    # the cloned policy acts on the env it observes with and moves the vehicles towards their slots:
+    # better than a policy that turns at random
+    assert policy.env_kwargs == KWARGS
+    cloned = evaluate(policy, episodes=3, seed=0, **KWARGS)
+    random = evaluate("random", episodes=3, seed=0, **KWARGS)
+    assert cloned["formation_error"] < 0.5 * random["formation_error"]
+
+
+def test_a_policy_file_keeps_the_actor_its_normalisation_and_arguments(cloned, tmp_path):
+    policy, _ = cloned
+    path = save_policy(str(tmp_path / "bc"), policy.model, policy.normalizer, KWARGS, {"seed": 0, "name": "bc"})
+    assert path.endswith("bc.zip")
+    loaded = load_policy(path)
+    assert loaded.env_kwargs == KWARGS and loaded.about == {"seed": 0, "name": "bc"} and loaded.name == "bc"
+    obs = np.random.default_rng(0).normal(size=(50, 18)).astype(np.float32)
+    with torch.no_grad():
+        a = actor_mean(policy.model, torch.as_tensor(policy.normalizer.normalize_obs(obs)))
+        b = actor_mean(loaded.model, torch.as_tensor(loaded.normalizer.normalize_obs(obs)))
+    np.testing.assert_array_equal(a.numpy(), b.numpy())
+    assert (
+        evaluate(loaded, episodes=2, seed=3, **KWARGS)["per_episode"]
+        == evaluate(policy, episodes=2, seed=3, **KWARGS)["per_episode"]
+    )
+
+
+def test_evaluate_scores_a_policy_file_with_its_own_observations(cloned, tmp_path, capsys):
+    policy, _ = cloned
+    path = save_policy(str(tmp_path / "bc.zip"), policy.model, policy.normalizer, KWARGS, {"name": "bc"})
+    argv = ["evaluate", "--policy", path, "--scenario", "random-3", "--episodes", "2", "--json"]
+    assert main(argv) == 0
+    result = json.loads(capsys.readouterr().out)
+    want = evaluate(policy, episodes=2, seed=0, **KWARGS)
+    assert result["policy"] == "bc" and result["dt"] == 0.1
+    assert result["formation_error"] == pytest.approx(want["formation_error"], rel=1e-12)
+    assert set(result["safe_success_rates"]) == {"0.5", "0.25", "0.1"}
+    # a missing file, a file that is not a policy: one line, exit 2
+    assert main(["evaluate", "--policy", str(tmp_path / "none.zip")]) == 2
+    assert "no policy file" in capsys.readouterr().err
+    (tmp_path / "junk.zip").write_bytes(b"not a zip")
+    assert main(["evaluate", "--policy", str(tmp_path / "junk.zip")]) == 2
+    assert "is not a policy saved by" in capsys.readouterr().err
+    assert main(["evaluate", "--policy", "orcale"]) == 2
+    assert "a baseline (oracle, shortest, random) or a policy file" in capsys.readouterr().err
