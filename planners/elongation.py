@@ -39,7 +39,7 @@ from .path import Path, trusted_segment
 from .pose import Pose, check_length, problem_scale
 from .surgery import bump, bump_fits, stretch, stretchable, stretches_exactly, with_loop
 from .verify import verify_path
-from .words import LABELS, SNAP, canonical_goal, relative, word_params
+from .words import LABELS, SNAP, canonical_goal, relative, word_param, word_params
 
 # in radii: a first interval [lm, l1] this narrow is built to SNAP * r (its nearer end is
 # at most SNAP away); near-coincident poses have first intervals a hair wider than SNAP
@@ -77,9 +77,13 @@ class _Family(NamedTuple):
         family's length is continuous in ``t`` and its roots exact."""
         return word_params(*relative(*self.moved(t), self.r, snap=0.0), snap=0.0)
 
+    def word(self, label: str, t: float):
+        """``words(t)[label]``, computing only that word."""
+        return word_param(label, *relative(*self.moved(t), self.r, snap=0.0), snap=0.0)
+
     def value(self, label: str, t: float, target: float) -> Optional[float]:
         """Length (radii) of the family's path with word ``label`` at ``t``, minus ``target``."""
-        tpq = self.words(t)[label]
+        tpq = self.word(label, t)
         return None if tpq is None else t + sum(tpq) - target
 
     def path(self, label: str, t: float, tpq) -> Path:
@@ -164,7 +168,7 @@ def _false_position(fam: _Family, label: str, lo: float, hi: float, target: floa
     (Illinois false position, unsnapped words); None if the bracket holds a jump."""
 
     def f(t):
-        tpq = fam.words(t)[label]
+        tpq = fam.word(label, t)
         return (None, None) if tpq is None else (t + sum(tpq) - target, tpq)
 
     (f_lo, _), (f_hi, _) = f(lo), f(hi)
@@ -220,7 +224,7 @@ def _continuous_parts(fam: _Family, label: str, lo: float, hi: float):
     each end found by bisection on "still continuous with this end"."""
 
     def params(t):
-        return fam.words(t)[label]
+        return fam.word(label, t)
 
     parts = []
     for anchor, other in ((lo, hi), (hi, lo)):
@@ -232,7 +236,11 @@ def _continuous_parts(fam: _Family, label: str, lo: float, hi: float):
             mid = 0.5 * (inside + outside)
             here = params(mid)
             if here is not None and _continuous(base, here):
+                if mid == inside:  # the ends are adjacent floats: every further step is this one
+                    break
                 inside, base = mid, here
+            elif mid == outside:
+                break
             else:
                 outside = mid
         parts.append((anchor, inside) if anchor < inside else (inside, anchor))
@@ -244,7 +252,7 @@ def _refine(fam: _Family, label: str, lo: float, hi: float, target: float, tol: 
     bisection of a sign change in ``[lo, hi]``; None when the bracket held a jump, not a root."""
 
     def f(t):
-        tpq = fam.words(t)[label]
+        tpq = fam.word(label, t)
         return (None, None) if tpq is None else (t + sum(tpq) - target, tpq)
 
     flo, _ = f(lo)

@@ -288,6 +288,32 @@ def word_params(X: float, Y: float, b: float, snap: float = SNAP) -> dict:
     }
 
 
+def word_param(label: str, X: float, Y: float, b: float, snap: float = SNAP) -> Optional[Tuple[float, float, float]]:
+    """``word_params(X, Y, b, snap)[label]``, computing only that word (to the bit the same):
+    the elongation's bisections ask for one word at many goals."""
+    sb = math.sin(b)
+    cb = math.cos(b)
+    if snap and X > 0.0 and abs(Y) <= STRAIGHT_SNAP * max(1.0, X) and (b < snap or b > TWO_PI - snap):
+        sb, cb, b, Y = 0.0, 1.0, 0.0, 0.0  # as word_params: the goal straight ahead
+    glx, gly = X - sb, Y + cb
+    grx, gry = X + sb, Y - cb
+    if label == "LSL":
+        return _csc_same(glx, gly - 1.0, b, True, snap)
+    if label == "RSR":
+        return _csc_same(grx, gry + 1.0, b, False, snap)
+    if label == "LSR":
+        return _csc_cross(grx, gry - 1.0, b, True, snap)
+    if label == "RSL":
+        return _csc_cross(glx, gly + 1.0, b, False, snap)
+    if label in ("LRL+", "LRL-"):
+        pair = _ccc(0.0, 1.0, glx, gly, b, True, snap)
+    elif label in ("RLR+", "RLR-"):
+        pair = _ccc(0.0, -1.0, grx, gry, b, False, snap)
+    else:
+        raise ValueError(f"label must be one of {LABELS}; got {label!r}")
+    return pair[0] if label.endswith("+") else pair[1]
+
+
 def centre_distances(X: float, Y: float, b: float) -> Tuple[float, float]:
     """Distances (in radii) between the right centres and between the left centres of start and goal."""
     sb = math.sin(b)
