@@ -229,6 +229,9 @@ def test_ctrl_c_leaves_no_partial_frames_and_exits_130(tmp_path):
         stderr=subprocess.PIPE,
         stdout=subprocess.PIPE,
         text=True,
+        # a shell that runs the suite in the background starts it with Ctrl-C ignored, which the
+        # child would inherit (and rightly keep): the child gets the terminal's default
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 60
     while not any(p.name.startswith(".f-frames-") and any(p.iterdir()) for p in tmp_path.iterdir()):

@@ -83,3 +83,24 @@ def test_evaluate_scores_a_policy_file_with_its_own_observations(cloned, tmp_pat
     assert "is not a policy saved by" in capsys.readouterr().err
     assert main(["evaluate", "--policy", "orcale"]) == 2
     assert "a baseline (oracle, shortest, random) or a policy file" in capsys.readouterr().err
+
+
+def test_dagger_adds_the_teachers_labels_of_the_states_the_policy_visits():
+    from dubins_env.baselines.teacher import OracleTeacher
+    from dubins_env.integrations.imitation import dagger, make_ppo, visited_states
+    from dubins_env.integrations.sb3 import ObservationNorm, SB3Policy
+
+    teacher = OracleTeacher(deconflict=False)
+    # flown by the teacher itself, the labels are the commands it flew, and it meets the formation
+    obs, labels, finals = visited_states(teacher, OracleTeacher(deconflict=False), KWARGS, episodes=1, seed=3)
+    assert obs.shape == (len(labels), 18) and labels.shape == (len(labels), 1)
+    assert finals[0]["success"] and teacher.labels == len(labels)
+    model, _ = make_ppo(KWARGS, num_envs=1)
+    policy = SB3Policy(model, normalizer=ObservationNorm(obs.mean(axis=0), obs.var(axis=0)))
+    before = [p.detach().clone() for p in policy.model.policy.action_net.parameters()]
+    start_obs, start_act = obs[:10], labels[:10]
+    rows = dagger(policy, start_obs, start_act, KWARGS, rounds=1, episodes=1, epochs=2, seed=0, teacher=teacher)
+    assert [r["round"] for r in rows] == [1] and rows[0]["pairs"] == 10 + rows[0]["labels"]
+    assert rows[0]["labels"] > 0 and rows[0]["labels"] % 3 == 0  # three vehicles, every step of the episode
+    after = list(policy.model.policy.action_net.parameters())
+    assert any(not torch.equal(a, b) for a, b in zip(before, after))  # and the policy was trained on them

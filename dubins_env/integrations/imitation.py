@@ -43,7 +43,9 @@ def saturated_loss(pred: Any, target: Any, bound: float = SATURATED) -> Any:
     return (diff * diff).mean()
 
 
-def make_ppo(env_kwargs: Dict[str, Any], num_envs: int = 16, seed: int = 0, gamma: float = 0.995, **ppo_kwargs: Any):
+def make_ppo(
+    env_kwargs: Dict[str, Any], num_envs: int = 16, seed: int = 0, gamma: float = 0.995, **ppo_kwargs: Any
+) -> Tuple[Any, Any]:
     """An SB3 ``PPO`` on ``FormationVectorEnv(num_envs, **env_kwargs)`` (one entry per vehicle),
     with the actor and critic of :data:`NET_ARCH` and a narrow initial exploration; returns
     ``(model, vec_env)``. Observations are normalised by the policy (its ``ObservationNorm``), not
@@ -157,3 +159,81 @@ def clone_dataset(
 def observation_kwargs(env_kwargs: Dict[str, Any], keys: Sequence[str]) -> Dict[str, Any]:
     """The entries of ``env_kwargs`` named in ``keys``."""
     return {k: env_kwargs[k] for k in keys if k in env_kwargs}
+
+
+def visited_states(
+    policy: Any, teacher: Any, env_kwargs: Dict[str, Any], episodes: int, seed: int
+) -> Tuple[np.ndarray, np.ndarray, List[Dict[str, Any]]]:
+    """Fly ``episodes`` episodes of ``formation_v0.parallel_env(**env_kwargs)`` with ``policy``
+    (episode ``k`` reset with seed ``seed + k``) and label every vehicle's observation with
+    ``teacher``'s command at that state (:class:`~dubins_env.baselines.teacher.OracleTeacher`).
+    Returns the observations, the labels and each episode's final info."""
+    from .. import formation_v0
+
+    env = formation_v0.parallel_env(**env_kwargs)
+    obs_rows, labels, finals = [], [], []
+    for k in range(episodes):
+        observations, _ = env.reset(seed=seed + k)
+        policy.reset(env)
+        teacher.reset(env)
+        info: Dict[str, Any] = {}
+        while env.agents:
+            wanted = teacher.commands(env)
+            for agent in env.agents:
+                obs_rows.append(observations[agent])
+                labels.append(wanted[env.possible_agents.index(agent)])
+            observations, _, _, _, infos = env.step(policy.act(env, observations))
+            info = next(iter(infos.values()))
+        finals.append(info)
+    env.close()
+    return np.asarray(obs_rows, dtype=np.float32), np.asarray(labels, dtype=np.float32)[:, None], finals
+
+
+def dagger(
+    policy: SB3Policy,
+    observations: np.ndarray,
+    actions: np.ndarray,
+    env_kwargs: Dict[str, Any],
+    rounds: int = 4,
+    episodes: int = 32,
+    epochs: int = 10,
+    seed: int = 0,
+    teacher: Any = None,
+    on_round: Any = None,
+) -> List[Dict[str, Any]]:
+    """DAgger from a cloned ``policy`` (an :class:`SB3Policy` of :func:`make_ppo`'s model with an
+    :class:`ObservationNorm`) and the pairs it was cloned on: each round flies ``episodes``
+    episodes with the policy, has the teacher (default ``OracleTeacher()``) label every state
+    visited, adds them to the pairs and trains the policy ``epochs`` more epochs on all of them.
+    Round ``k``'s episodes are reset with seeds ``seed + 1000 k + j``. ``on_round(k, policy,
+    row)`` is called after each round. Returns per round ``round``, ``labels`` (the teacher's,
+    that round), ``pairs`` (in all), the visited episodes' ``success_at_0.25`` and the loss."""
+    from ..baselines.evaluation import graded_success
+    from ..baselines.teacher import OracleTeacher
+
+    teacher = teacher if teacher is not None else OracleTeacher()
+    obs, act = np.asarray(observations, dtype=np.float32), np.asarray(actions, dtype=np.float32).reshape(-1, 1)
+    radii = None
+    history = []
+    for k in range(1, rounds + 1):
+        new_obs, new_act, finals = visited_states(policy, teacher, env_kwargs, episodes, seed + 1000 * k)
+        if radii is None:
+            from .. import formation_v0
+
+            probe = formation_v0.parallel_env(**env_kwargs)
+            radii = probe.config.radii
+            probe.close()
+        obs, act = np.concatenate([obs, new_obs]), np.concatenate([act, new_act])
+        fit = clone(policy.model, obs, act, policy.normalizer, epochs=epochs, seed=seed + k)
+        row = {
+            "round": k,
+            "labels": len(new_obs),
+            "pairs": len(obs),
+            "visited_success_at_0.25": float(np.mean([graded_success(f, radii)["0.25"] for f in finals])),
+            "train_loss": fit[-1]["train_loss"],
+            "validation_loss": fit[-1]["validation_loss"],
+        }
+        history.append(row)
+        if on_round is not None:
+            on_round(k, policy, row)
+    return history
