@@ -104,3 +104,23 @@ def test_dagger_adds_the_teachers_labels_of_the_states_the_policy_visits():
     assert rows[0]["labels"] > 0 and rows[0]["labels"] % 3 == 0  # three vehicles, every step of the episode
     after = list(policy.model.policy.action_net.parameters())
     assert any(not torch.equal(a, b) for a, b in zip(before, after))  # and the policy was trained on them
+
+
+def test_fine_tuning_trains_the_critic_alone_first_then_the_actor(cloned):
+    from dubins_env.integrations.imitation import fine_tune
+
+    policy, _ = cloned
+    cloned_actor = [p.detach().clone() for p in policy.model.policy.action_net.parameters()]
+    small = dict(n_steps=16, batch_size=32, n_epochs=2)
+    kept = fine_tune(policy, KWARGS, timesteps=2 * 96, num_envs=2, critic_warmup=5, **small)
+    assert all(torch.equal(a, b) for a, b in zip(cloned_actor, kept.model.policy.action_net.parameters()))
+    assert not all(
+        torch.equal(a, b)
+        for a, b in zip(policy.model.policy.value_net.parameters(), kept.model.policy.value_net.parameters())
+    )
+    tuned = fine_tune(policy, KWARGS, timesteps=3 * 96, num_envs=2, critic_warmup=1, **small)
+    assert not all(torch.equal(a, b) for a, b in zip(cloned_actor, tuned.model.policy.action_net.parameters()))
+    # the cloned policy itself is left as it was, and the tuned one acts with its normalisation and arguments
+    assert all(torch.equal(a, b) for a, b in zip(cloned_actor, policy.model.policy.action_net.parameters()))
+    assert tuned.name == "bc+ppo" and tuned.normalizer is policy.normalizer and tuned.env_kwargs == KWARGS
+    assert np.isfinite(evaluate(tuned, episodes=1, seed=0, **KWARGS)["formation_error"])

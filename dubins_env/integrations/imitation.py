@@ -237,3 +237,87 @@ def dagger(
         if on_round is not None:
             on_round(k, policy, row)
     return history
+
+
+def normalized_vec_env(venv: Any, norm: ObservationNorm) -> Any:
+    """``venv`` (an SB3 VecEnv) with its observations normalised by the fixed ``norm``, the
+    terminal observations in ``infos`` too, so that PPO trains on what the policy acts on."""
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    class FixedNorm(VecEnvWrapper):
+        def reset(self):
+            return norm.normalize_obs(self.venv.reset())
+
+        def step_wait(self):
+            obs, rewards, dones, infos = self.venv.step_wait()
+            for info in infos:
+                if "terminal_observation" in info:
+                    info["terminal_observation"] = norm.normalize_obs(info["terminal_observation"])
+            return norm.normalize_obs(obs), rewards, dones, infos
+
+    return FixedNorm(venv)
+
+
+def fine_tune(
+    policy: SB3Policy,
+    env_kwargs: Dict[str, Any],
+    timesteps: int,
+    seed: int = 0,
+    num_envs: int = 16,
+    critic_warmup: int = 5,
+    callback: Any = None,
+    **ppo_kwargs: Any,
+) -> SB3Policy:
+    """PPO from a cloned ``policy`` (of :func:`make_ppo`) on ``FormationVectorEnv(num_envs,
+    **env_kwargs)`` for ``timesteps`` vehicle-steps. The cloned critic has learnt nothing, so
+    the first ``critic_warmup`` rollouts train the critic alone (the actor frozen), lest
+    its first advantages undo the cloning. ``ppo_kwargs`` override PPO's settings (the
+    defaults: ``n_steps=256``, ``batch_size=1024``, learning rate 1e-4, ``clip_range`` 0.1).
+    Returns a new :class:`SB3Policy` (``name`` "bc+ppo") on the trained model."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from ..envs.formation_vector import FormationVectorEnv
+
+    norm = policy.normalizer
+    envs = FormationVectorEnv(num_envs=num_envs, **env_kwargs)
+    venv = normalized_vec_env(VecMonitor(vehicle_vec_env(envs)), norm)
+    settings = dict(n_steps=256, batch_size=1024, learning_rate=1e-4, clip_range=0.1, gamma=0.995)
+    settings.update(ppo_kwargs)
+    model = PPO(
+        "MlpPolicy",
+        venv,
+        seed=seed,
+        verbose=0,
+        policy_kwargs=dict(
+            net_arch=dict(pi=list(NET_ARCH), vf=list(NET_ARCH)), activation_fn=torch.nn.Tanh, log_std_init=LOG_STD_INIT
+        ),
+        **settings,
+    )
+    model.policy.load_state_dict(policy.model.policy.state_dict())
+    actor = list(model.policy.mlp_extractor.policy_net.parameters()) + list(model.policy.action_net.parameters())
+    actor.append(model.policy.log_std)
+
+    class Warmup(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.rollouts = 0
+
+        def _on_rollout_end(self) -> None:
+            frozen = self.rollouts < critic_warmup
+            for p in actor:
+                p.requires_grad_(not frozen)
+            self.rollouts += 1
+
+        def _on_step(self) -> bool:
+            return True
+
+    callbacks = [Warmup()] + ([callback] if callback is not None else [])
+    model.learn(total_timesteps=timesteps, callback=CallbackList(callbacks))
+    for p in actor:
+        p.requires_grad_(True)
+    tuned = SB3Policy(model, name="bc+ppo", normalizer=norm)
+    tuned.env_kwargs = dict(getattr(policy, "env_kwargs", {}) or env_kwargs)
+    return tuned
