@@ -284,7 +284,7 @@ def fine_tune(
     norm = policy.normalizer
     envs = FormationVectorEnv(num_envs=num_envs, **env_kwargs)
     venv = normalized_vec_env(VecMonitor(vehicle_vec_env(envs)), norm)
-    settings = dict(n_steps=256, batch_size=1024, learning_rate=1e-4, clip_range=0.1, gamma=0.995)
+    settings: Dict[str, Any] = dict(n_steps=256, batch_size=1024, learning_rate=1e-4, clip_range=0.1, gamma=0.995)
     settings.update(ppo_kwargs)
     model = PPO(
         "MlpPolicy",
