@@ -23,8 +23,8 @@ import time
 
 from dubins_env.baselines.demonstrations import env_kwargs_of, load_minari
 from dubins_env.baselines.evaluation import evaluate, json_ready
-from dubins_env.integrations.imitation import clone, dagger, dataset_pairs, make_ppo
-from dubins_env.integrations.sb3 import ObservationNorm, SB3Policy, save_policy
+from dubins_env.integrations.imitation import clone, dagger, dataset_pairs, fine_tune, make_ppo
+from dubins_env.integrations.sb3 import ObservationNorm, SB3Policy, load_policy, save_policy
 
 EVAL_EPISODES = 20
 EVAL_SEED = 10_000
@@ -41,10 +41,17 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=4, help="DAgger rounds (0: cloning only)")
     parser.add_argument("--episodes", type=int, default=32, help="episodes a DAgger round")
     parser.add_argument("--round-epochs", type=int, default=10, help="epochs after each DAgger round")
+    parser.add_argument("--fine-tune", type=int, default=0, help="PPO vehicle-steps from the imitated policy (0: none)")
+    parser.add_argument(
+        "--fine-tune-arrival", default="separated", help="the arrival time PPO trains at (min is cheaper to reset)"
+    )
+    parser.add_argument("--start", default=None, help="a policy file to fine-tune, instead of cloning and DAgger")
     parser.add_argument("--out-dir", default="out/imitation")
     args = parser.parse_args()
-    if min(args.epochs, args.episodes, args.round_epochs) < 1 or args.rounds < 0 or args.seed < 0:
-        parser.error("--epochs, --episodes and --round-epochs must be positive, --rounds and --seed >= 0")
+    if min(args.epochs, args.episodes, args.round_epochs) < 1 or min(args.rounds, args.seed, args.fine_tune) < 0:
+        parser.error("--epochs, --episodes and --round-epochs must be positive, --rounds, --seed, --fine-tune >= 0")
+    if args.start and not args.fine_tune:
+        parser.error("--start FILE goes with --fine-tune STEPS")
     import torch
 
     torch.set_num_threads(1)
@@ -53,7 +60,11 @@ def main() -> None:
         ["python benchmarks/imitation.py", f"--demos {args.demos}", f"--dataset-id {args.dataset_id}"]
         + [f"--seed {args.seed} --epochs {args.epochs} --rounds {args.rounds} --episodes {args.episodes}"]
         + [f"--round-epochs {args.round_epochs}"]
+        + ([f"--fine-tune {args.fine_tune} --fine-tune-arrival {args.fine_tune_arrival}"] if args.fine_tune else [])
+        + ([f"--start {args.start}"] if args.start else [])
     )
+    if args.start:
+        return fine_tune_only(args, command)
     dataset = load_minari(args.demos, args.dataset_id)
     env_kwargs = env_kwargs_of(dataset)
     observations, actions = dataset_pairs(dataset)
@@ -83,7 +94,13 @@ def main() -> None:
 
     report("bc", len(observations), len(observations), {"train_loss": fit[-1]["train_loss"]})
     about = {"seed": args.seed, "command": command}
-    save_policy(os.path.join(args.out_dir, f"bc-seed{args.seed}"), model, norm, env_kwargs, {"name": "bc", **about})
+    save_policy(
+        os.path.join(args.out_dir, f"bc-seed{args.seed}"),
+        model,
+        norm,
+        env_kwargs,
+        {"name": "bc", "oracle_labels": len(observations), **about},
+    )
     labels = [len(observations)]
 
     def on_round(k: int, policy: SB3Policy, row: dict) -> None:
@@ -91,7 +108,11 @@ def main() -> None:
         policy.name = "dagger"
         report(f"dagger-{k}", sum(labels), sum(labels), row)
         save_policy(
-            os.path.join(args.out_dir, f"dagger-seed{args.seed}"), model, norm, env_kwargs, {"name": "dagger", **about}
+            os.path.join(args.out_dir, f"dagger-seed{args.seed}"),
+            model,
+            norm,
+            env_kwargs,
+            {"name": "dagger", "rounds": k, "oracle_labels": sum(labels), **about},
         )
 
     if args.rounds:
@@ -106,6 +127,62 @@ def main() -> None:
             seed=DAGGER_SEED + 10_000 * args.seed,
             on_round=on_round,
         )
+
+    if args.fine_tune:
+        tune(policy, env_kwargs, args, command, rows, report, sum(labels))
+
+
+def tune(policy, env_kwargs: dict, args, command: str, rows: list, report, labels: int) -> None:
+    """PPO from ``policy`` for ``--fine-tune`` vehicle-steps; one more row, one more policy file."""
+    start = time.perf_counter()
+    tuned = fine_tune(policy, {**env_kwargs, "arrival_time": args.fine_tune_arrival}, args.fine_tune, seed=args.seed)
+    seconds = time.perf_counter() - start
+    policy.model, policy.name = tuned.model, "bc+ppo"
+    report(
+        "bc+ppo",
+        labels,
+        labels + args.fine_tune,
+        {
+            "ppo_steps": args.fine_tune,
+            "ppo_seconds": round(seconds, 1),
+            "ppo_steps_per_second": round(args.fine_tune / seconds, 1),
+        },
+    )
+    save_policy(
+        os.path.join(args.out_dir, f"bc+ppo-seed{args.seed}"),
+        tuned.model,
+        tuned.normalizer,
+        env_kwargs,
+        {"name": "bc+ppo", "seed": args.seed, "command": command},
+    )
+
+
+def fine_tune_only(args, command: str) -> None:
+    policy = load_policy(args.start)
+    env_kwargs = policy.env_kwargs
+    rows: list = []
+    results_path = os.path.join(args.out_dir, f"results-finetune-seed{args.seed}.json")
+    clock = time.perf_counter()
+
+    def report(stage: str, labels: int, env_steps: int, extra: dict) -> None:
+        scores = evaluate(policy, episodes=EVAL_EPISODES, seed=EVAL_SEED, **env_kwargs)
+        rows.append(
+            {
+                "stage": stage,
+                "oracle_labels": labels,
+                "env_steps": env_steps,
+                "seconds": round(time.perf_counter() - clock, 1),
+                **extra,
+                **{k: scores[k] for k in KEYS},
+            }
+        )
+        print(json.dumps(json_ready(rows[-1])), flush=True)
+        with open(results_path, "w") as fh:
+            json.dump(json_ready({"command": command, "env_kwargs": env_kwargs, "rows": rows}), fh, indent=1)
+
+    labels = int(policy.about.get("oracle_labels", 0))
+    report("start", labels, labels, {"file": args.start})
+    tune(policy, env_kwargs, args, command, rows, report, labels)
 
 
 if __name__ == "__main__":
