@@ -36,15 +36,14 @@ class Level(NamedTuple):
         return {**COMMON, **SUITES[self.suite], "arrival_time": self.arrival_time, **self.extra}
 
 
-# two square obstacles off the random start region's centre, which the random starts avoid
-HARD_OBSTACLES = (
-    ((-1.0, 7.0), (1.0, 7.0), (1.0, 9.0), (-1.0, 9.0)),
-    ((-9.0, -1.0), (-7.0, -1.0), (-7.0, 1.0), (-9.0, 1.0)),
-)
+# The levels are scored at the separated arrival time, where the oracle flies without a contact. The
+# hard level has no obstacles: the oracle does not plan around them (on random-12 with two squares
+# beside the formation it met every slot but touched them 2.7 times an episode), so a level with
+# them would have no expert that solves it safely.
 LEVELS: Dict[str, Level] = {
     "easy": Level("random-3", 0.5),
     "medium": Level("random-6", 0.25),
-    "hard": Level("random-12", 0.1, extra={"obstacles": HARD_OBSTACLES}),
+    "hard": Level("random-12", 0.1),
 }
 
 
