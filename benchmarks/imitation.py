@@ -46,10 +46,15 @@ def main() -> None:
         "--fine-tune-arrival", default="separated", help="the arrival time PPO trains at (min is cheaper to reset)"
     )
     parser.add_argument("--start", default=None, help="a policy file to fine-tune, instead of cloning and DAgger")
+    parser.add_argument(
+        "--eval-episodes", type=int, default=EVAL_EPISODES, help=f"episodes scored (the protocol: {EVAL_EPISODES})"
+    )
     parser.add_argument("--out-dir", default="out/imitation")
     args = parser.parse_args()
     if min(args.epochs, args.episodes, args.round_epochs) < 1 or min(args.rounds, args.seed, args.fine_tune) < 0:
         parser.error("--epochs, --episodes and --round-epochs must be positive, --rounds, --seed, --fine-tune >= 0")
+    if args.eval_episodes < 1:
+        parser.error("--eval-episodes must be positive")
     if args.start and not args.fine_tune:
         parser.error("--start FILE goes with --fine-tune STEPS")
     import torch
@@ -77,7 +82,7 @@ def main() -> None:
     results_path = os.path.join(args.out_dir, f"results-seed{args.seed}.json")
 
     def report(stage: str, labels: int, env_steps: int, extra: dict) -> None:
-        scores = evaluate(policy, episodes=EVAL_EPISODES, seed=EVAL_SEED, **env_kwargs)
+        scores = evaluate(policy, episodes=args.eval_episodes, seed=EVAL_SEED, **env_kwargs)
         rows.append(
             {
                 "stage": stage,
@@ -165,7 +170,7 @@ def fine_tune_only(args, command: str) -> None:
     clock = time.perf_counter()
 
     def report(stage: str, labels: int, env_steps: int, extra: dict) -> None:
-        scores = evaluate(policy, episodes=EVAL_EPISODES, seed=EVAL_SEED, **env_kwargs)
+        scores = evaluate(policy, episodes=args.eval_episodes, seed=EVAL_SEED, **env_kwargs)
         rows.append(
             {
                 "stage": stage,
