@@ -74,3 +74,18 @@ def test_the_teacher_refuses_what_it_cannot_steer():
     env.reset(seed=0)
     with pytest.raises(ValueError, match="action_type='continuous'"):
         OracleTeacher().reset(env)
+
+
+def test_path_commands_are_the_turn_commands_of_the_path_tails():
+    from dubins_env.baselines.control import turn_command
+    from planners import feasible_lengths
+
+    rng = np.random.default_rng(2)
+    for _ in range(40):
+        start, goal = rng.uniform(-4, 4, 3), rng.uniform(-4, 4, 3)
+        length = feasible_lengths(start, goal, 1.0).lm + rng.uniform(0.0, 6.0)
+        path = nearest_length(elongate, start, goal, length, 1.0)
+        durations = np.full(int(path.length / 0.15) + 3, 0.1)  # the last steps lie beyond the path's end
+        ends = np.minimum(np.concatenate([[0.0], np.cumsum(1.5 * durations)]), path.length)
+        want = [turn_command(path.tail(a), b - a) for a, b in zip(ends[:-1], ends[1:])]
+        np.testing.assert_allclose(path_commands(path, 1.5, durations), want, rtol=0, atol=1e-10)

@@ -30,7 +30,7 @@ from planners import InfeasibleLengthError, Path, elongate
 from planners.elongation import elongations
 from planners.separation import flights, pair_minima
 
-from .control import shoot, turn_command
+from .control import shoot
 from .policies import _PerEnv, _require_continuous
 
 MISS_RETRY = 1e-6  # radii: a correction that misses the slot by more is tried again from the straight flight
@@ -48,9 +48,21 @@ def nearest_length(planner, pose, slot, budget: float, r: float):
 
 
 def path_commands(path: Path, v: float, durations: np.ndarray) -> np.ndarray:
-    """The per-step commands (m,) that fly ``path`` at speed ``v`` over ``durations`` (m,)."""
-    ends = np.minimum(np.concatenate([[0.0], np.cumsum(v * durations)]), path.length)
-    return np.array([turn_command(path.tail(a), b - a) for a, b in zip(ends[:-1], ends[1:])])
+    """The per-step commands (m,) that fly ``path`` at speed ``v`` over ``durations`` (m,): a
+    step's command turns as much as the path does over the step's length, as
+    :func:`~dubins_env.baselines.control.turn_command` of the path's tail (here from the
+    path's turning angle, piecewise linear in arc length, for every step at once)."""
+    lengths = np.array([seg.length for seg in path.segments], dtype=float)
+    curvature = np.array(
+        [0.0 if seg.kind == "S" else (1.0 if seg.kind == "L" else -1.0) / seg.radius for seg in path.segments]
+    )
+    at = np.concatenate([[0.0], np.cumsum(lengths)])
+    turned = np.concatenate([[0.0], np.cumsum(curvature * lengths)])
+    ends = np.minimum(np.concatenate([[0.0], np.cumsum(v * np.asarray(durations, dtype=float))]), path.length)
+    angle = np.interp(ends, at, turned)
+    ds = np.diff(ends)
+    safe = np.where(ds > 0.0, ds, 1.0)
+    return np.where(ds > 0.0, np.clip(np.diff(angle) * path.radius / safe, -1.0, 1.0), 0.0)
 
 
 def teacher_command(
