@@ -45,6 +45,9 @@ def main() -> None:
     parser.add_argument(
         "--fine-tune-arrival", default="separated", help="the arrival time PPO trains at (min is cheaper to reset)"
     )
+    parser.add_argument(
+        "--collision-penalty", type=float, default=0.0, help="reward taken off per contact while PPO trains"
+    )
     parser.add_argument("--start", default=None, help="a policy file to fine-tune, instead of cloning and DAgger")
     parser.add_argument(
         "--eval-episodes", type=int, default=EVAL_EPISODES, help=f"episodes scored (the protocol: {EVAL_EPISODES})"
@@ -65,7 +68,12 @@ def main() -> None:
         ["python benchmarks/imitation.py", f"--demos {args.demos}", f"--dataset-id {args.dataset_id}"]
         + [f"--seed {args.seed} --epochs {args.epochs} --rounds {args.rounds} --episodes {args.episodes}"]
         + [f"--round-epochs {args.round_epochs}"]
-        + ([f"--fine-tune {args.fine_tune} --fine-tune-arrival {args.fine_tune_arrival}"] if args.fine_tune else [])
+        + (
+            [f"--fine-tune {args.fine_tune} --fine-tune-arrival {args.fine_tune_arrival}"]
+            + [f"--collision-penalty {args.collision_penalty:g}"]
+            if args.fine_tune
+            else []
+        )
         + ([f"--start {args.start}"] if args.start else [])
     )
     if args.start:

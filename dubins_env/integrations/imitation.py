@@ -272,7 +272,8 @@ def fine_tune(
     **env_kwargs)`` for ``timesteps`` vehicle-steps. The cloned critic has learnt nothing, so
     the first ``critic_warmup`` rollouts train the critic alone (the actor frozen), lest
     its first advantages undo the cloning. ``ppo_kwargs`` override PPO's settings (the
-    defaults: ``n_steps=256``, ``batch_size=1024``, learning rate 1e-4, ``clip_range`` 0.1).
+    defaults: ``n_steps=256``, ``batch_size=1024``, learning rate 1e-4, ``clip_range`` 0.1,
+    discount 0.995, which is also the shaping discount unless ``env_kwargs`` sets one).
     Returns a new :class:`SB3Policy` (``name`` "bc+ppo") on the trained model."""
     import torch
     from stable_baselines3 import PPO
@@ -282,10 +283,11 @@ def fine_tune(
     from ..envs.formation_vector import FormationVectorEnv
 
     norm = policy.normalizer
-    envs = FormationVectorEnv(num_envs=num_envs, **env_kwargs)
-    venv = normalized_vec_env(VecMonitor(vehicle_vec_env(envs)), norm)
     settings: Dict[str, Any] = dict(n_steps=256, batch_size=1024, learning_rate=1e-4, clip_range=0.1, gamma=0.995)
     settings.update(ppo_kwargs)
+    # the shaping keeps the optimal policy only at the learner's own discount
+    envs = FormationVectorEnv(num_envs=num_envs, **{"shaping_gamma": settings["gamma"], **env_kwargs})
+    venv = normalized_vec_env(VecMonitor(vehicle_vec_env(envs)), norm)
     model = PPO(
         "MlpPolicy",
         venv,
