@@ -91,7 +91,16 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
         if not (is_real(max_extra_length) and math.isfinite(float(max_extra_length)) and max_extra_length > 0):
             raise ValueError(f"max_extra_length must be positive and finite; got {max_extra_length!r}")
         self.max_extra_length = float(max_extra_length)
-        self._setup(render_mode, TaskConfig(n_agents=1, formation=np.zeros((1, 3)), **kwargs))
+        self._setup(
+            render_mode,
+            TaskConfig.from_kwargs(
+                "Arrival-v0",
+                ("render_mode", "arrival_time", "max_extra_length"),
+                n_agents=1,
+                formation=np.zeros((1, 3)),
+                **kwargs,
+            ),
+        )
         self.observation_space = self.config.observation_space()
         self.action_space = self.config.action_space()
         self.length_drawn = math.nan

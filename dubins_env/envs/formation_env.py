@@ -35,7 +35,7 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
     metadata = {"render_modes": RENDER_MODES, "render_fps": SingleEnvAdapter.render_fps}
 
     def __init__(self, render_mode: Optional[str] = None, **kwargs: Any):
-        self._setup(render_mode, TaskConfig(**kwargs))
+        self._setup(render_mode, TaskConfig.from_kwargs("Formation-v0", ("render_mode",), **kwargs))
         self.observation_space = self.config.fleet_observation_space()
         self.action_space = self.config.fleet_action_space()
 

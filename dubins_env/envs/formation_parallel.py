@@ -153,7 +153,7 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
     }
 
     def __init__(self, render_mode: Optional[str] = None, **kwargs: Any):
-        self._setup(render_mode, TaskConfig(**kwargs))
+        self._setup(render_mode, TaskConfig.from_kwargs("formation_v0", ("render_mode",), **kwargs))
         self.possible_agents = [f"vehicle_{i}" for i in range(self.config.n_agents)]
         self.agents: list = []
         self._index = {a: i for i, a in enumerate(self.possible_agents)}

@@ -119,7 +119,12 @@ class FormationVectorEnv(VectorEnv):
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
         self.num_envs = int(num_envs)
         self.observation_layout = observation_layout
-        self.config = TaskConfig(n_agents=n_agents, **kwargs)
+        self.config = TaskConfig.from_kwargs(
+            "FormationVectorEnv",
+            ("num_envs", "observation_layout", "autoreset_mode", "render_mode"),
+            n_agents=n_agents,
+            **kwargs,
+        )
         self.task = FormationTask(self.config, num_envs=self.num_envs)
         self.single_observation_space = self.config.fleet_observation_space(
             per_vehicle=observation_layout == "per_vehicle"

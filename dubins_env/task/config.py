@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import difflib
+from dataclasses import dataclass, field, fields
 from typing import Any, Optional, Sequence, Union
 
 import numpy as np
@@ -36,6 +37,13 @@ PER_VEHICLE = ("position_errors", "heading_errors")
 MAX_AGENTS = 10_000  # vehicles in one env
 MAX_VEHICLES = 10_000_000  # vehicles in one core (num_envs * n_agents): about 1.1 kB of state each
 STATE_PER_VEHICLE = 10  # x, y, sin, cos of the pose; x, y, sin, cos of the slot; speed; radius
+
+
+class UnknownArgumentError(ValueError, TypeError):
+    """An argument that no front end takes. A ValueError, as every bad argument here; also the
+    TypeError Python raises for it, with its words ("got an unexpected keyword argument"),
+    which libraries that probe for optional arguments (TorchRL's ``GymEnv`` with
+    ``frameskip``) catch."""
 
 
 @dataclass
@@ -76,6 +84,22 @@ class TaskConfig:
     speeds: np.ndarray = field(init=False, repr=False)
     radii: np.ndarray = field(init=False, repr=False)
     slots: np.ndarray = field(init=False, repr=False)
+
+    @classmethod
+    def from_kwargs(cls, who: str, own: Sequence[str] = (), **kwargs: Any) -> "TaskConfig":
+        """``TaskConfig(**kwargs)`` for the front end ``who``, whose own arguments are ``own``:
+        an unknown name raises :class:`UnknownArgumentError`, which names it and the closest
+        valid names (not Python's TypeError about ``TaskConfig.__init__``)."""
+        valid = sorted({f.name for f in fields(cls) if f.init} | set(own))
+        unknown = [k for k in kwargs if k not in valid]
+        if unknown:
+            name = unknown[0]
+            close = difflib.get_close_matches(name, valid, n=2, cutoff=0.6)
+            hint = f" (did you mean {' or '.join(map(repr, close))}?)" if close else ""
+            raise UnknownArgumentError(
+                f"{who} got an unexpected keyword argument {name!r}{hint}; its arguments are {', '.join(valid)}"
+            )
+        return cls(**kwargs)
 
     def __post_init__(self) -> None:
         self.n_agents = checks.count(self.n_agents, "n_agents", 1, MAX_AGENTS)
