@@ -402,6 +402,9 @@ def _seed(text: str) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="dubins-env", description="Exact planning and environments for Dubins fleets.")
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"dubins-env {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("paper", help="reproduce the elongation paper's Table 4, minimum times and figures")

@@ -242,3 +242,15 @@ def test_ctrl_c_leaves_no_partial_frames_and_exits_130(tmp_path):
     assert proc.returncode == 130 and err.strip() == "dubins-env: interrupted"
     assert [p.name for p in tmp_path.iterdir()] == ["f_0000.png"]  # no partial set, no temporary folder
     assert (tmp_path / "f_0000.png").read_bytes() == b"an earlier frame"
+
+
+def test_version_prints_the_package_version():
+    import dubins_env
+
+    proc = subprocess.run([sys.executable, "-m", "dubins_env.cli", "--version"], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout.strip() == f"dubins-env {dubins_env.__version__}"
+    import pathlib
+    import re
+
+    pyproject = (pathlib.Path(__file__).resolve().parents[1] / "pyproject.toml").read_text()
+    assert re.search(r'^version = "([^"]+)"', pyproject, re.M).group(1) == dubins_env.__version__
