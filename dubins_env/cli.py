@@ -500,7 +500,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Optional[List[str]] = None) -> int:
     try:
         args = build_parser().parse_args(argv)
-        return args.run(args)
+        code = args.run(args)
+        sys.stdout.flush()  # a closed pipe is met here, inside the handlers, not at exit
+        return code
     except UsageError as exc:
         print(f"dubins-env: error: {exc}", file=sys.stderr)
         return 2
@@ -510,6 +512,10 @@ def main(argv: Optional[List[str]] = None) -> int:
     except ValueError as exc:  # bad input reaches the user as one line
         print(f"dubins-env: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader went away (``| head -1``): nothing more to say, not an error
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # so that the interpreter's last flush finds no pipe
+        return 0
     except KeyboardInterrupt:  # Ctrl-C: what was being written is not left half-done
         print("dubins-env: interrupted", file=sys.stderr)
         return 130

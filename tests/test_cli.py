@@ -254,3 +254,18 @@ def test_version_prints_the_package_version():
 
     pyproject = (pathlib.Path(__file__).resolve().parents[1] / "pyproject.toml").read_text()
     assert re.search(r'^version = "([^"]+)"', pyproject, re.M).group(1) == dubins_env.__version__
+
+
+def test_a_closed_pipe_ends_quietly_with_status_0():
+    # the reader has gone before anything is written (as ``| head -1`` once it has its line)
+    import os
+
+    read, write = os.pipe()
+    os.close(read)
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "dubins_env.cli", "paper", "--no-figures"], stdout=write, stderr=subprocess.PIPE
+        )
+    finally:
+        os.close(write)
+    assert proc.returncode == 0 and proc.stderr == b""
