@@ -196,22 +196,47 @@ def _pose(values, name):
     return tuple(values)
 
 
+PLOT_FORMATS = (".png", ".pdf", ".svg", ".jpg", ".jpeg")
+
+
+def _plot_target(name: str) -> str:
+    """The file ``--plot`` writes: ``name``, or ``name.png`` without a suffix (as matplotlib
+    would write it); refused before anything is planned if it cannot be written."""
+    if not name.strip():
+        raise UsageError("--plot needs a file name, such as path.png; got an empty one")
+    if os.path.isdir(name):
+        raise UsageError(f"--plot {name!r} is a folder; give a file name, such as {os.path.join(name, 'path.png')}")
+    suffix = os.path.splitext(name)[1].lower()
+    if not suffix:
+        name, suffix = name + ".png", ".png"
+    if suffix not in PLOT_FORMATS:
+        raise UsageError(f"--plot {name!r}: the picture must be one of {', '.join(PLOT_FORMATS)}")
+    folder = os.path.dirname(os.path.abspath(name))
+    if not os.path.isdir(folder):
+        raise UsageError(f"--plot {name!r}: the folder {folder!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise UsageError(f"--plot {name!r}: the folder {folder!r} is not writable")
+    return name
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     start, goal = _pose(args.start, "start"), _pose(args.goal, "goal")
+    plot = _plot_target(args.plot) if args.plot is not None else None
     path = elongate(start, goal, args.length, args.radius)
-    if args.plot:
+    if plot:
         from .figures import plot_path
 
-        plot_path(path, args.plot, goal)
+        plot_path(path, plot, goal)
     if args.json:
         print(json.dumps(path.to_dict()))
     else:
-        print(f"path {path.word} of length {path.length:.12g} (radius {path.radius:g})")
+        word = path.word or "(empty: no segment, the start is the goal)"
+        print(f"path {word} of length {path.length:.12g} (radius {path.radius:g})")
         for seg in path.segments:
             radius = "" if seg.kind == "S" else f"  radius {seg.radius:g}"
             print(f"  {seg.kind}  {seg.length:.12g}{radius}")
-        if args.plot:
-            print(f"wrote {args.plot}")
+        if plot:
+            print(f"wrote {plot}")
     return 0
 
 
@@ -460,8 +485,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_evaluate)
 
     def pose_args(q):
-        q.add_argument("--start", type=float, nargs=3, metavar=("X", "Y", "THETA"), help="start pose (radians)")
-        q.add_argument("--goal", type=float, nargs=3, metavar=("X", "Y", "THETA"), help="goal pose (radians)")
+        q.add_argument(
+            "--start", type=float, nargs=3, metavar=("X", "Y", "THETA"), required=True, help="start pose (radians)"
+        )
+        q.add_argument(
+            "--goal", type=float, nargs=3, metavar=("X", "Y", "THETA"), required=True, help="goal pose (radians)"
+        )
         q.add_argument("--radius", type=_positive_float, default=1.0, help="minimum turning radius")
         q.add_argument("--json", action="store_true", help="print one JSON object")
 

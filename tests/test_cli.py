@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from dubins_env.cli import main
+from dubins_env.cli import build_parser, main
 
 REQUIRED = {
     "policy",
@@ -269,3 +269,29 @@ def test_a_closed_pipe_ends_quietly_with_status_0():
     finally:
         os.close(write)
     assert proc.returncode == 0 and proc.stderr == b""
+
+
+def test_plot_names_the_file_it_wrote_and_refuses_what_it_cannot_write(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    base = ["plan", "--start", "0", "0", "0", "--goal", "4", "3", "1.57", "--length", "9"]
+    assert main(base + ["--plot", str(tmp_path / "p")]) == 0
+    assert f"wrote {tmp_path / 'p.png'}" in capsys.readouterr().out
+    assert (tmp_path / "p.png").read_bytes()[:4] == b"\x89PNG"
+    for bad, says in [
+        (str(tmp_path), "is a folder"),
+        ("", "needs a file name"),
+        (str(tmp_path / "none" / "p.png"), "does not exist"),
+        (str(tmp_path / "p.gif"), "must be one of"),
+    ]:
+        assert main(base + ["--plot", bad]) == 2
+        assert says in capsys.readouterr().err
+
+
+def test_an_empty_path_says_so_and_required_options_show_as_required(capsys):
+    assert main(["plan", "--start", "0", "0", "0", "--goal", "0", "0", "0", "--length", "0"]) == 0
+    assert "path (empty: no segment, the start is the goal) of length 0" in capsys.readouterr().out
+    usage = build_parser()._subparsers._group_actions[0].choices["plan"].format_usage()
+    assert "--start X Y THETA --goal X Y THETA" in usage and "--length LENGTH" in usage
+    assert "[--start" not in usage and "[--length" not in usage
+    assert main(["plan", "--goal", "0", "0", "0", "--length", "1"]) == 2
+    assert "the following arguments are required: --start" in capsys.readouterr().err
