@@ -177,17 +177,19 @@ def _fleet(args) -> dict:
             )
         if args.formation is not None:
             suite["formation"] = args.formation
-        return suite
+        return suite if args.start_region is None else {**suite, "start_region": tuple(args.start_region)}
     if args.scenario.startswith("paper-"):
-        given = [f"--{k.replace('_', '-')}" for k in ("n_agents", "formation") if getattr(args, k) is not None]
+        named = ("n_agents", "formation", "start_region")
+        given = [f"--{k.replace('_', '-')}" for k in named if getattr(args, k) is not None]
         if given:
             raise UsageError(
-                f"{' and '.join(given)} {'go' if len(given) > 1 else 'goes'} with --scenario random; "
+                f"{' and '.join(given)} {'go' if len(given) > 1 else 'goes'} with a random scenario; "
                 f"{args.scenario} has the paper's "
                 "6 vehicles in the triangle formation"
             )
         return {"scenario": args.scenario}
-    return {"scenario": args.scenario, "n_agents": args.n_agents or 6, "formation": args.formation or "triangle"}
+    fleet = {"scenario": args.scenario, "n_agents": args.n_agents or 6, "formation": args.formation or "triangle"}
+    return fleet if args.start_region is None else {**fleet, "start_region": tuple(args.start_region)}
 
 
 def _pose(values, name):
@@ -470,6 +472,14 @@ def build_parser() -> argparse.ArgumentParser:
             choices=("triangle", "line", "wedge", "circle", "grid"),
             default=None,
             help="slots, with --scenario random only (triangle when not given)",
+        )
+        q.add_argument(
+            "--start-region",
+            type=float,
+            nargs=4,
+            metavar=("XMIN", "XMAX", "YMIN", "YMAX"),
+            default=None,
+            help="where random starts are drawn (default (-5, 5, -5, 5), grown to hold a fleet of more than 42)",
         )
         q.add_argument(
             "--arrival-time",

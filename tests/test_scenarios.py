@@ -9,13 +9,15 @@ from dubins_env import formation_v0
 from planners import feasible_lengths
 from planners.paper import CASES, MIN_COMMON
 
+BOX = (-5.0, 5.0, -5.0, 5.0)  # the default region of fleets up to 42
+
 
 def test_a_start_region_too_small_for_the_fleet_fails_at_once():
     # refused before a single draw (the message names the capacity), not after a long search
     with pytest.raises(ValueError, match="holds about 84 vehicles"):
-        formation_v0.parallel_env(n_agents=90, formation="line").reset(seed=0)
+        formation_v0.parallel_env(n_agents=90, formation="line", start_region=BOX).reset(seed=0)
     with pytest.raises(ValueError, match="could not place 82"):  # within the estimate, but the draws jam
-        formation_v0.parallel_env(n_agents=82, formation="line").reset(seed=0)
+        formation_v0.parallel_env(n_agents=82, formation="line", start_region=BOX).reset(seed=0)
 
 
 def _reference_starts(rng, n, region, min_separation, max_tries=200):
@@ -99,3 +101,29 @@ def test_slack_and_fixed_arrival_times():
     fixed = formation_v0.parallel_env(scenario="paper-B", arrival_time=5.0)
     fixed.reset(seed=0)
     assert fixed.arrival_time == 5.0 and fixed.min_common_time == base.arrival_time
+
+
+def test_the_default_start_region_grows_with_the_fleet_and_only_past_42():
+    from dubins_env.task.config import TaskConfig
+    from dubins_env.task.scenarios import DEFAULT_START_REGION, START_FILL, default_start_region, start_capacity
+
+    assert TaskConfig(n_agents=42).start_region == DEFAULT_START_REGION  # what every fleet up to 42 had
+    for n in (43, 80, 500, 2000):
+        region = default_start_region(n, 1.0)
+        assert region[1] > 5.0 and START_FILL * start_capacity(region, 1.0) == pytest.approx(n)
+    # and such fleets are placed by the envs at their defaults; a region given is kept
+    env = formation_v0.parallel_env(n_agents=80)
+    env.reset(seed=0)
+    assert len(env.agents) == 80
+    assert TaskConfig(n_agents=80, start_region=(-20, 20, -20, 20)).start_region == (-20.0, 20.0, -20.0, 20.0)
+
+
+def test_the_command_line_takes_a_start_region(capsys):
+    from dubins_env.cli import main
+
+    argv = ["evaluate", "--policy", "random", "--scenario", "random", "--n-agents", "80", "--episodes", "1", "--json"]
+    assert main(argv + ["--dt", "1.0"]) == 0
+    assert main(argv + ["--dt", "1.0", "--start-region", "-2", "2", "-2", "2"]) == 2  # 80 do not fit in 4 x 4
+    assert "start_region (-2.0, 2.0, -2.0, 2.0) holds about" in capsys.readouterr().err
+    assert main(["evaluate", "--scenario", "paper-A", "--start-region", "0", "1", "0", "1"]) == 2
+    assert "--start-region goes with a random scenario" in capsys.readouterr().err

@@ -43,7 +43,7 @@ Shaping is potential-based (Ng et al. 1999), so it does not change optimal polic
 
 ## Starting state
 
-``scenario="random"``: positions uniform in ``start_region`` (default ``(-5, 5, -5, 5)``),
+``scenario="random"``: positions uniform in ``start_region`` (default ``(-5, 5, -5, 5)``, larger for a large fleet),
 at least ``min_separation`` apart, headings uniform in ``[0, 2 pi)``; ``"paper-A"``,
 ``"paper-B"``, ``"paper-C"``: exactly the paper's Tables 1-3 (6 vehicles, formation
 ``"triangle"``).
@@ -111,7 +111,7 @@ time to go are ``>= 0``. ``env(...)`` (AEC) has the same ``state()`` and ``state
 | ``collision_penalty`` | 0.0 | reward each vehicle gets taken off per contact it begins |
 | ``obstacles`` | () | static polygons, each an ``(M, 2)`` array of vertices in order, simple (edges meet only at shared vertices; a self-intersecting or flat one is refused), convex or concave (a concave one is the exact union of convex parts) |
 | ``on_collision`` | ``"count"`` | or ``"terminate"`` |
-| ``start_region``, ``min_separation`` | ``(-5, 5, -5, 5)``, 1.0 | random starts |
+| ``start_region``, ``min_separation`` | ``(-5, 5, -5, 5)``, 1.0 | random starts; the default region grows to hold a fleet of more than 42 (``default_start_region``) |
 | ``formation_spacing``, ``formation_heading`` | 2.0, 0.0 | slot spacing and heading |
 | ``assignment`` | ``"fixed"`` | vehicle ``i`` takes slot ``i``; ``"optimal"``: the assignment with the smallest common arrival time (:func:`planners.assign_slots`; with ``arrival_time="separated"``, the smallest separated one) |
 | ``render_mode`` | None | ``"human"`` or ``"rgb_array"`` |

@@ -17,7 +17,7 @@ from ..sim.collisions import check_obstacles
 from ..sim.fleet import NOT_YET
 from .formations import formation_slots
 from .observations import ObservationLayout
-from .scenarios import SCENARIOS, check_arrival_time
+from .scenarios import SCENARIOS, check_arrival_time, default_start_region
 
 ACTION_TYPES = ("continuous", "discrete")
 REWARDS = ("sparse", "shaped")
@@ -76,7 +76,7 @@ class TaskConfig:
     collision_penalty: float = 0.0
     obstacles: Sequence = ()
     on_collision: str = "count"
-    start_region: Sequence[float] = (-5.0, 5.0, -5.0, 5.0)
+    start_region: Optional[Sequence[float]] = None  # None: default_start_region(n_agents, min_separation)
     min_separation: float = 1.0
     formation_spacing: float = 2.0
     formation_heading: float = 0.0
@@ -129,6 +129,8 @@ class TaskConfig:
         self.obstacles = check_obstacles(self.obstacles)
         checks.choice(self.on_collision, ON_COLLISION, "on_collision")
         self.min_separation = checks.positive(self.min_separation, "min_separation", allow_zero=True)
+        if self.start_region is None:  # (-5, 5, -5, 5), grown to hold a large fleet
+            self.start_region = default_start_region(self.n_agents, self.min_separation)
         self.start_region = checks.region(self.start_region)
         checks.choice(self.assignment, ASSIGNMENTS, "assignment")
 

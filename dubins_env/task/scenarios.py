@@ -43,6 +43,24 @@ def start_capacity(region: Sequence[float], min_separation: float) -> float:
     return JAMMING * 4.0 / math.pi * ((xmax - xmin) / s + 1.0) * ((ymax - ymin) / s + 1.0)
 
 
+DEFAULT_START_REGION = (-5.0, 5.0, -5.0, 5.0)
+START_FILL = 0.5  # the default region holds a fleet at most half as many as random placement fits
+
+
+def default_start_region(n: int, min_separation: float) -> tuple:
+    """The start region a fleet of ``n`` gets by default: ``DEFAULT_START_REGION``, or, when
+    that holds fewer than ``n / START_FILL`` vehicles ``min_separation`` apart
+    (:func:`start_capacity`), the square about the origin that holds that many, so that any
+    fleet size is placed without jamming (with ``min_separation`` 1: 42 vehicles or fewer
+    keep ``(-5, 5, -5, 5)``; 80 get about ``(-7.1, 7.1)`` squared)."""
+    if min_separation <= 0 or n <= START_FILL * start_capacity(DEFAULT_START_REGION, min_separation):
+        return DEFAULT_START_REGION
+    # capacity = JAMMING 4 / pi (2 h / s + 1)^2 = n / START_FILL, solved for the half-width h
+    side = math.sqrt(n / (START_FILL * JAMMING * 4.0 / math.pi))
+    half = 0.5 * min_separation * (side - 1.0)
+    return (-half, half, -half, half)
+
+
 def random_starts(
     rng: np.random.Generator,
     n: int,
