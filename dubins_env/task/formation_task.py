@@ -179,6 +179,7 @@ class FormationTask:
     def _starts(self, rng: np.random.Generator) -> np.ndarray:
         cfg = self.config
         if cfg.scenario == "random":
+            assert cfg.start_region is not None  # TaskConfig fills in the default
             return random_starts(rng, cfg.n_agents, cfg.start_region, cfg.min_separation)
         return paper_starts(cfg.scenario)
 
