@@ -54,6 +54,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import pickle
 import sys
 import time
 
@@ -162,6 +163,7 @@ def train(variant: str, seed: int, timesteps: int, run_dir: str):
     checkpoint(model.num_timesteps)
     model.save(os.path.join(run_dir, "model"))
     venv.save(os.path.join(run_dir, "vecnormalize.pkl"))
+    export(run_dir, variant, seed, timesteps)
     save_curve(
         returns.rows,
         os.path.join(run_dir, "learning_curve.csv"),
@@ -172,6 +174,23 @@ def train(variant: str, seed: int, timesteps: int, run_dir: str):
         fh.write("timesteps,formation_error,heading_rmse\n")
         fh.writelines(f"{t},{e},{h}\n" for t, e, h in curve)
     return policy, curve
+
+
+def export(run_dir: str, variant: str, seed: int, timesteps: int) -> str:
+    """The PPO run in ``run_dir`` (``model.zip``, ``vecnormalize.pkl``) as one policy file,
+    ``policy.zip`` (:func:`dubins_env.integrations.sb3.save_policy`), which
+    ``dubins-env evaluate --policy FILE`` scores with the observations it was trained on."""
+    from stable_baselines3 import PPO
+
+    from dubins_env.integrations.sb3 import save_policy
+
+    model = PPO.load(os.path.join(run_dir, "model.zip"), device="cpu")
+    with open(os.path.join(run_dir, "vecnormalize.pkl"), "rb") as fh:
+        normalizer = pickle.load(fh)  # VecNormalize pickles its statistics without its env
+    env_kwargs = {**TRAIN, **COMMON, **VARIANTS[variant], "shaping_gamma": GAMMA}
+    command = f"python benchmarks/rl_benchmark.py --variants {variant} --seeds {seed} --timesteps {timesteps}"
+    about = {"name": f"ppo-{variant}", "seed": seed, "timesteps": timesteps, "command": command}
+    return save_policy(os.path.join(run_dir, "policy.zip"), model, normalizer, env_kwargs, about)
 
 
 def train_benchmarl(
@@ -325,6 +344,12 @@ def main() -> None:
     )
     parser.add_argument("--baselines-only", action="store_true")
     parser.add_argument(
+        "--export",
+        metavar="RUN_DIR",
+        default=None,
+        help="only write RUN_DIR/policy.zip from a finished PPO run of --variants (one) --seeds (one) --timesteps",
+    )
+    parser.add_argument(
         "--episodes",
         type=int,
         default=EPISODES,
@@ -334,6 +359,11 @@ def main() -> None:
     args = parser.parse_args()
     if args.timesteps < 1 or args.episodes < 1:
         parser.error("--timesteps and --episodes must be positive")
+    if args.export:
+        if len(args.variants) != 1 or len(args.seeds) != 1:
+            parser.error("--export takes one variant and one seed")
+        print(export(args.export, args.variants[0], args.seeds[0], args.timesteps))
+        return
     os.makedirs(args.out_dir, exist_ok=True)
 
     results, curves, timing = {}, {}, {}

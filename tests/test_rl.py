@@ -5,6 +5,7 @@ Skipped, with the reason, when the extra is not installed.
 
 import json
 import pathlib
+import pickle
 import runpy
 import sys
 
@@ -119,6 +120,16 @@ def test_rl_benchmark_protocol_end_to_end(tmp_path, in_process, monkeypatch):
     assert results["curves"]["shaped+feat"][0][0][0] > 0  # (steps, formation_error, heading_rmse) rows
     assert "| PPO shaped+feat (2k) |" in (tmp_path / "table.md").read_text()
     assert (tmp_path / "learning_curves.png").exists() and (tmp_path / "runs" / "shaped+feat-0" / "model.zip").exists()
+    # the run is also one policy file, which evaluate scores with the observations it was trained on
+    from dubins_env.integrations.sb3 import load_policy
+
+    policy = load_policy(str(tmp_path / "runs" / "shaped+feat-0" / "policy.zip"))
+    assert policy.env_kwargs["feasibility_features"] and policy.env_kwargs["n_neighbours"] == 2
+    assert policy.about["timesteps"] == 2000 and policy.name == "ppo-shaped+feat"
+    with open(tmp_path / "runs" / "shaped+feat-0" / "vecnormalize.pkl", "rb") as fh:
+        trained_behind = pickle.load(fh)
+    obs = np.random.default_rng(0).normal(size=(4, 18)).astype(np.float32)
+    np.testing.assert_allclose(policy.normalizer.normalize_obs(obs), trained_behind.normalize_obs(obs), rtol=1e-6)
 
 
 def test_vehicle_vec_env_resets_in_the_same_step():
