@@ -1,0 +1,34 @@
+"""The shipped policies: each loads with the rl extra alone, says how it was made, and is scored by the CLI."""
+
+import json
+import pathlib
+
+import pytest
+
+pytest.importorskip("stable_baselines3", reason="the rl extra is not installed: pip install '.[rl]'")
+
+from dubins_env.cli import main  # noqa: E402
+from dubins_env.integrations.sb3 import load_policy  # noqa: E402
+
+PRETRAINED = pathlib.Path(__file__).resolve().parents[1] / "examples" / "pretrained"
+FILES = sorted(PRETRAINED.glob("*.zip"))
+
+
+def test_there_is_a_policy_of_each_family_and_the_readme_names_each():
+    names = {load_policy(str(f)).about["name"] for f in FILES}
+    assert {"bc", "dagger"} <= names
+    text = (PRETRAINED / "README.md").read_text()
+    for f in FILES:
+        assert f"`{f.name}`" in text
+        assert f.stat().st_size < 1_000_000  # small files
+
+
+@pytest.mark.parametrize("path", FILES, ids=[f.name for f in FILES])
+def test_each_says_how_it_was_made_and_is_scored_by_the_cli(path, capsys):
+    policy = load_policy(str(path))
+    assert policy.about["command"].startswith("python benchmarks/") and isinstance(policy.about["seed"], int)
+    assert policy.env_kwargs["n_neighbours"] == 2 and policy.env_kwargs["dt"] == 0.1
+    argv = ["evaluate", "--policy", str(path), "--scenario", "random-6", "--arrival-time", "separated"]
+    assert main(argv + ["--episodes", "1", "--seed", "10000", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["policy"] == policy.name and result["dt"] == 0.1 and result["formation_error"] < 2.0
