@@ -48,6 +48,7 @@ def main() -> None:
     parser.add_argument(
         "--collision-penalty", type=float, default=0.0, help="reward taken off per contact while PPO trains"
     )
+    parser.add_argument("--name", default="bc+ppo", help="the fine-tuned policy's name (its row and file)")
     parser.add_argument("--start", default=None, help="a policy file to fine-tune, instead of cloning and DAgger")
     parser.add_argument(
         "--eval-episodes", type=int, default=EVAL_EPISODES, help=f"episodes scored (the protocol: {EVAL_EPISODES})"
@@ -75,6 +76,7 @@ def main() -> None:
             else []
         )
         + ([f"--start {args.start}"] if args.start else [])
+        + ([f"--name {args.name}"] if args.name != "bc+ppo" else [])
     )
     if args.start:
         return fine_tune_only(args, command)
@@ -150,9 +152,9 @@ def tune(policy, env_kwargs: dict, args, command: str, rows: list, report, label
     start = time.perf_counter()
     tuned = fine_tune(policy, {**env_kwargs, "arrival_time": args.fine_tune_arrival}, args.fine_tune, seed=args.seed)
     seconds = time.perf_counter() - start
-    policy.model, policy.name = tuned.model, "bc+ppo"
+    policy.model, policy.name = tuned.model, args.name
     report(
-        "bc+ppo",
+        args.name,
         labels,
         labels + args.fine_tune,
         {
@@ -162,11 +164,11 @@ def tune(policy, env_kwargs: dict, args, command: str, rows: list, report, label
         },
     )
     save_policy(
-        os.path.join(args.out_dir, f"bc+ppo-seed{args.seed}"),
+        os.path.join(args.out_dir, f"{args.name}-seed{args.seed}"),
         tuned.model,
         tuned.normalizer,
         env_kwargs,
-        {"name": "bc+ppo", "seed": args.seed, "command": command},
+        {"name": args.name, "seed": args.seed, "command": command},
     )
 
 

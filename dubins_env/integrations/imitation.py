@@ -266,16 +266,17 @@ def fine_tune(
     num_envs: int = 16,
     critic_warmup: int = 5,
     callback: Any = None,
+    name: str = "bc+ppo",
     **ppo_kwargs: Any,
 ) -> SB3Policy:
-    """PPO from a cloned ``policy`` (of :func:`make_ppo`) on ``FormationVectorEnv(num_envs,
+    """PPO from a cloned ``policy`` (of :func:`make_ppo`, or any SB3 ``MlpPolicy`` model with an
+    :class:`ObservationNorm`, such as a PPO run's policy file) on ``FormationVectorEnv(num_envs,
     **env_kwargs)`` for ``timesteps`` vehicle-steps. The cloned critic has learnt nothing, so
     the first ``critic_warmup`` rollouts train the critic alone (the actor frozen), lest
     its first advantages undo the cloning. ``ppo_kwargs`` override PPO's settings (the
     defaults: ``n_steps=256``, ``batch_size=1024``, learning rate 1e-4, ``clip_range`` 0.1,
     discount 0.995, which is also the shaping discount unless ``env_kwargs`` sets one).
-    Returns a new :class:`SB3Policy` (``name`` "bc+ppo") on the trained model."""
-    import torch
+    Returns a new :class:`SB3Policy` called ``name`` on the trained model."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList
     from stable_baselines3.common.vec_env import VecMonitor
@@ -288,16 +289,9 @@ def fine_tune(
     # the shaping keeps the optimal policy only at the learner's own discount
     envs = FormationVectorEnv(num_envs=num_envs, **{"shaping_gamma": settings["gamma"], **env_kwargs})
     venv = normalized_vec_env(VecMonitor(vehicle_vec_env(envs)), norm)
-    model = PPO(
-        "MlpPolicy",
-        venv,
-        seed=seed,
-        verbose=0,
-        policy_kwargs=dict(
-            net_arch=dict(pi=list(NET_ARCH), vf=list(NET_ARCH)), activation_fn=torch.nn.Tanh, log_std_init=LOG_STD_INIT
-        ),
-        **settings,
-    )
+    # the architecture of the policy given (make_ppo's, or any SB3 MlpPolicy's)
+    architecture = dict(getattr(policy.model, "policy_kwargs", None) or {})
+    model = PPO("MlpPolicy", venv, seed=seed, verbose=0, policy_kwargs=architecture, **settings)
     model.policy.load_state_dict(policy.model.policy.state_dict())
     actor = list(model.policy.mlp_extractor.policy_net.parameters()) + list(model.policy.action_net.parameters())
     actor.append(model.policy.log_std)
@@ -320,6 +314,6 @@ def fine_tune(
     model.learn(total_timesteps=timesteps, callback=CallbackList(callbacks))
     for p in actor:
         p.requires_grad_(True)
-    tuned = SB3Policy(model, name="bc+ppo", normalizer=norm)
+    tuned = SB3Policy(model, name=name, normalizer=norm)
     tuned.env_kwargs = dict(getattr(policy, "env_kwargs", {}) or env_kwargs)
     return tuned
