@@ -16,7 +16,7 @@ FILES = sorted(PRETRAINED.glob("*.zip"))
 
 def test_there_is_a_policy_of_each_family_and_the_readme_names_each():
     names = {load_policy(str(f)).about["name"] for f in FILES}
-    assert {"bc", "dagger"} <= names
+    assert {"bc", "dagger", "bc+ppo", "ppo-shaped+feat"} <= names  # imitation, imitation + PPO, from scratch
     text = (PRETRAINED / "README.md").read_text()
     for f in FILES:
         assert f"`{f.name}`" in text

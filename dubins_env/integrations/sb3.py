@@ -78,7 +78,8 @@ def save_policy(
 ) -> str:
     """Save ``model`` (an SB3 model) with its observation normalisation (a ``VecNormalize``,
     an :class:`ObservationNorm` or None), the env arguments it was trained on and ``about``
-    (free JSON: the command that made it, its seed) as one ``.zip``; returns the path."""
+    (free JSON: the command that made it, its seed) as one ``.zip``, without the optimizer's
+    state; returns the path."""
     norm = ObservationNorm.of(normalizer)
     meta = {
         "format": 1,
@@ -89,8 +90,15 @@ def save_policy(
     model.dubins_env = meta
     path = path if path.endswith(".zip") else path + ".zip"
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    model.save(path, include=["dubins_env"])
-    del model.dubins_env
+    # a policy file is for acting: the optimizer's moments (twice the weights) are left out, and
+    # training from the file starts a fresh optimizer
+    trained = model.policy.optimizer
+    model.policy.optimizer = type(trained)(model.policy.parameters(), **trained.defaults)
+    try:
+        model.save(path, include=["dubins_env"])
+    finally:
+        model.policy.optimizer = trained
+        del model.dubins_env
     return path
 
 
