@@ -22,7 +22,7 @@ one that keeps farthest from the paths the other vehicles would fly from where t
 
 from __future__ import annotations
 
-from typing import Any, List, Sequence
+from typing import Any, Callable, List, Sequence
 
 import numpy as np
 
@@ -36,7 +36,9 @@ from .policies import _PerEnv, _require_continuous
 MISS_RETRY = 1e-6  # radii: a correction that misses the slot by more is tried again from the straight flight
 
 
-def nearest_length(planner, pose, slot, budget: float, r: float):
+def nearest_length(
+    planner: Callable[..., Any], pose: Sequence[float], slot: Sequence[float], budget: float, r: float
+) -> Any:
     """``planner(pose, slot, budget, r)``, or with the nearest feasible length to ``budget``."""
     try:
         return planner(pose, slot, budget, r)
