@@ -48,6 +48,7 @@ def main() -> None:
     parser.add_argument(
         "--collision-penalty", type=float, default=0.0, help="reward taken off per contact while PPO trains"
     )
+    parser.add_argument("--fine-tune-envs", type=int, default=16, help="envs PPO trains on (16 x 256 steps a rollout)")
     parser.add_argument("--name", default="bc+ppo", help="the fine-tuned policy's name (its row and file)")
     parser.add_argument("--start", default=None, help="a policy file to fine-tune, instead of cloning and DAgger")
     parser.add_argument(
@@ -57,8 +58,8 @@ def main() -> None:
     args = parser.parse_args()
     if min(args.epochs, args.episodes, args.round_epochs) < 1 or min(args.rounds, args.seed, args.fine_tune) < 0:
         parser.error("--epochs, --episodes and --round-epochs must be positive, --rounds, --seed, --fine-tune >= 0")
-    if args.eval_episodes < 1:
-        parser.error("--eval-episodes must be positive")
+    if args.eval_episodes < 1 or args.fine_tune_envs < 1:
+        parser.error("--eval-episodes and --fine-tune-envs must be positive")
     if args.start and not args.fine_tune:
         parser.error("--start FILE goes with --fine-tune STEPS")
     import torch
@@ -72,6 +73,7 @@ def main() -> None:
         + (
             [f"--fine-tune {args.fine_tune} --fine-tune-arrival {args.fine_tune_arrival}"]
             + [f"--collision-penalty {args.collision_penalty:g}"]
+            + ([f"--fine-tune-envs {args.fine_tune_envs}"] if args.fine_tune_envs != 16 else [])
             if args.fine_tune
             else []
         )

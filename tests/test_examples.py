@@ -92,6 +92,7 @@ def test_ladder_and_imitation_run_on_a_small_budget(tmp_path):
         [sys.executable, str(ROOT / "benchmarks" / "imitation.py"), "--demos", demos]
         + ["--dataset-id", "dubins_env/random-3-oracle-v0", "--epochs", "1", "--rounds", "1", "--episodes", "1"]
         + ["--round-epochs", "1", "--fine-tune", "64", "--fine-tune-arrival", "min", "--eval-episodes", "1"]
+        + ["--fine-tune-envs", "1"]
         + ["--out-dir", str(out)],
         check=True,
         cwd=ROOT,
