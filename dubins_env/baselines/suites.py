@@ -36,10 +36,11 @@ class Level(NamedTuple):
         return {**COMMON, **SUITES[self.suite], "arrival_time": self.arrival_time, **self.extra}
 
 
-# The levels are flown at the separated arrival time, whose plans keep the vehicles apart (flown in
-# steps of 0.1 the oracle still touches on random-12: 0.65 contacts an episode). The hard level has no obstacles: the oracle does not plan around them (on random-12 with two squares
-# beside the formation it met every slot but touched them 2.7 times an episode), so a level with
-# them would have no expert that solves it safely.
+# The levels are flown at the separated arrival time, whose plans keep the vehicles apart (flown
+# in steps of 0.1 the oracle still touches on random-12: 0.65 contacts an episode). The hard
+# level has no obstacles: the oracle does not plan around them (on random-12 with two squares
+# beside the formation it met every slot but touched them 2.7 times an episode), so a level
+# with them would have no expert that solves it safely.
 LEVELS: Dict[str, Level] = {
     "easy": Level("random-3", 0.5),
     "medium": Level("random-6", 0.25),
