@@ -52,6 +52,14 @@ def test_a_policy_file_keeps_the_actor_its_normalisation_and_arguments(cloned, t
     policy, _ = cloned
     path = save_policy(str(tmp_path / "bc"), policy.model, policy.normalizer, KWARGS, {"seed": 0, "name": "bc"})
     assert path.endswith("bc.zip")
+    # no pickle of the training run's arrays (numpy 2's do not load under numpy 1): load_policy makes
+    # the spaces from the recorded env arguments
+    import zipfile
+
+    from dubins_env.integrations.sb3 import RUNTIME_STATE
+
+    stored = json.loads(zipfile.ZipFile(path).read("data"))
+    assert not set(RUNTIME_STATE) & set(stored) and stored["dubins_env"]["env_kwargs"] == KWARGS
     loaded = load_policy(path)
     assert loaded.env_kwargs == KWARGS and loaded.about == {"seed": 0, "name": "bc"} and loaded.name == "bc"
     obs = np.random.default_rng(0).normal(size=(50, 18)).astype(np.float32)

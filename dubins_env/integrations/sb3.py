@@ -95,11 +95,50 @@ def save_policy(
     trained = model.policy.optimizer
     model.policy.optimizer = type(trained)(model.policy.parameters(), **trained.defaults)
     try:
-        model.save(path, include=["dubins_env"])
+        model.save(path, include=["dubins_env"], exclude=list(RUNTIME_STATE))
     finally:
         model.policy.optimizer = trained
         del model.dubins_env
     return path
+
+
+# what SB3 pickles of a model's training run (numpy arrays and deques): left out of a policy file
+RUNTIME_STATE = ("_last_obs", "_last_episode_starts", "_last_original_obs", "ep_info_buffer", "ep_success_buffer")
+
+
+def _record(path: str) -> Dict[str, Any]:
+    """The ``dubins_env`` record of a policy file, read as JSON from the zip (before SB3 loads it)."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as archive:
+            data = json.loads(archive.read("data"))
+    except (zipfile.BadZipFile, KeyError, ValueError) as exc:
+        raise ValueError(f"{path} is not a policy saved by dubins_env.integrations.sb3.save_policy: {exc}") from None
+    meta = data.get("dubins_env")
+    if not isinstance(meta, dict) or meta.get("format") != 1:
+        raise ValueError(f"{path} is an SB3 model without the dubins_env record of save_policy")
+    return meta
+
+
+def _unpickled(env_kwargs: Dict[str, Any]) -> Dict[str, Any]:
+    """What SB3 would unpickle from a policy file, made here instead: pickles of numpy 2 arrays
+    do not load under numpy 1 (and a schedule class of one SB3 release is not in another).
+    The spaces come from the env arguments the file records; acting needs no schedule."""
+    from ..task.config import TaskConfig
+
+    config = TaskConfig.from_kwargs("a policy file's env_kwargs", **env_kwargs)
+
+    def constant(_: float) -> float:
+        return 0.0
+
+    return {
+        "observation_space": config.observation_space(),
+        "action_space": config.action_space(),
+        "lr_schedule": constant,
+        "clip_range": constant,
+        **{key: None for key in RUNTIME_STATE},
+    }
 
 
 def load_policy(path: str, deterministic: bool = True) -> "SB3Policy":
@@ -111,13 +150,11 @@ def load_policy(path: str, deterministic: bool = True) -> "SB3Policy":
         from stable_baselines3 import PPO
     except ImportError as exc:
         raise ImportError("a policy file needs the rl extra: pip install '.[rl]'") from exc
+    meta = _record(path)
     try:
-        model = PPO.load(path, device="cpu")
-    except Exception as exc:  # not a zip, or not SB3's
+        model = PPO.load(path, device="cpu", custom_objects=_unpickled(meta["env_kwargs"]))
+    except Exception as exc:  # not SB3's, or not loadable here
         raise ValueError(f"{path} is not a policy saved by dubins_env.integrations.sb3.save_policy: {exc}") from None
-    meta = getattr(model, "dubins_env", None)
-    if not isinstance(meta, dict) or meta.get("format") != 1:
-        raise ValueError(f"{path} is an SB3 model without the dubins_env record of save_policy")
     norm = meta["normalization"]
     policy = SB3Policy(
         model,
