@@ -27,11 +27,10 @@ def policy_and_kwargs(name: str):
     """A baseline name, or a policy file with the env arguments it observes with."""
     if not name.endswith(".zip"):
         return name, name, {}
-    from dubins_env.integrations.sb3 import OBSERVATION_KWARGS, load_policy
+    from dubins_env.integrations.sb3 import load_policy, observed_with
 
     policy = load_policy(name)
-    observe = {k: policy.env_kwargs[k] for k in OBSERVATION_KWARGS if k in policy.env_kwargs}
-    return os.path.basename(name)[:-4], policy, observe
+    return os.path.basename(name)[:-4], policy, observed_with(policy)
 
 
 def main() -> None:

@@ -154,13 +154,13 @@ def _policy(args) -> Tuple[Any, Dict[str, Any]]:
     unless ``--dt`` is given, its training step."""
     if args.policy in BASELINES:
         return args.policy, {"dt": args.dt if args.dt is not None else args.dt_default}
-    from .integrations.sb3 import OBSERVATION_KWARGS, load_policy
+    from .integrations.sb3 import load_policy, observed_with
 
     try:
         policy = load_policy(args.policy)
     except ImportError as exc:
         raise UsageError(str(exc)) from None
-    observe = {k: policy.env_kwargs[k] for k in OBSERVATION_KWARGS if k in policy.env_kwargs}
+    observe = observed_with(policy)
     if args.dt is not None:
         observe["dt"] = args.dt
     return policy, observe

@@ -19,7 +19,7 @@ samples the action spaces. A learned policy only needs ``act`` (``reset`` may do
 from __future__ import annotations
 
 import weakref
-from typing import Any, Dict, Optional
+from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -165,6 +165,22 @@ def _step_length(env, i: int) -> float:
     return float(env.speeds[i]) * min(env.dt, env.arrival_time - env.time)
 
 
+def nearest_feasible(
+    planner: Callable[..., Any], pose: Sequence[float], slot: Sequence[float], budget: float, r: float
+) -> Tuple[Any, bool]:
+    """``planner(pose, slot, budget, r)`` (:func:`planners.elongate` or
+    :func:`planners.elongation.elongations`), or, when ``budget`` is outside the feasible set,
+    the same at the nearest feasible length (the error names the ones below and above it);
+    and whether it had to fall back so."""
+    try:
+        return planner(pose, slot, budget, r), False
+    except InfeasibleLengthError as err:
+        below, above = err.below, err.above
+        if above is not None and (below is None or above - budget < budget - below):
+            return planner(pose, slot, above, r), True
+        return planner(pose, slot, below, r), True
+
+
 MIN_STEPS = 3  # the oracle steers three residuals (x, y, heading) with one command a step
 
 
@@ -239,15 +255,10 @@ class OraclePolicy(_PerEnv):
         """``planner(pose, slot, length, radius)`` for vehicle ``i`` with the remaining
         length, or, when drift has put that outside the feasible set, the nearest feasible
         one (counted in ``fallbacks``)."""
-        pose, slot, r = env.poses[i], env.slots[i], float(env.radii[i])
         budget = float(env.speeds[i]) * (env.arrival_time - env.time)
-        try:
-            return planner(pose, slot, budget, r)
-        except InfeasibleLengthError as err:  # it names the nearest feasible lengths
-            self.fallbacks += 1
-            below, above = err.below, err.above
-            nearest = above if below is None or above - budget < budget - below else below
-            return planner(pose, slot, nearest, r)
+        plan, fell_back = nearest_feasible(planner, env.poses[i], env.slots[i], budget, float(env.radii[i]))
+        self.fallbacks += fell_back
+        return plan
 
     def _commands(self, env, i: int, durations: np.ndarray, path: Path) -> tuple:
         v, r = float(env.speeds[i]), float(env.radii[i])

@@ -26,12 +26,12 @@ from typing import Any, Callable, List, Sequence
 
 import numpy as np
 
-from planners import InfeasibleLengthError, Path, elongate
+from planners import Path, elongate
 from planners.elongation import elongations
 from planners.separation import flights, pair_minima
 
 from .control import shoot
-from .policies import _PerEnv, _require_continuous
+from .policies import _PerEnv, _require_continuous, nearest_feasible
 
 MISS_RETRY = 1e-6  # radii: a correction that misses the slot by more is tried again from the straight flight
 
@@ -40,13 +40,7 @@ def nearest_length(
     planner: Callable[..., Any], pose: Sequence[float], slot: Sequence[float], budget: float, r: float
 ) -> Any:
     """``planner(pose, slot, budget, r)``, or with the nearest feasible length to ``budget``."""
-    try:
-        return planner(pose, slot, budget, r)
-    except InfeasibleLengthError as err:
-        below, above = err.below, err.above
-        if above is None or (below is not None and budget - below <= above - budget):
-            return planner(pose, slot, below, r)
-        return planner(pose, slot, above, r)
+    return nearest_feasible(planner, pose, slot, budget, r)[0]
 
 
 def path_commands(path: Path, v: float, durations: np.ndarray) -> np.ndarray:

@@ -141,6 +141,12 @@ def _unpickled(env_kwargs: Dict[str, Any]) -> Dict[str, Any]:
     }
 
 
+def observed_with(policy: Any) -> Dict[str, Any]:
+    """The env arguments a loaded policy file observes with (:data:`OBSERVATION_KWARGS` of
+    its ``env_kwargs``): what an env must be made with for it to act."""
+    return {k: policy.env_kwargs[k] for k in OBSERVATION_KWARGS if k in policy.env_kwargs}
+
+
 def load_policy(path: str, deterministic: bool = True) -> "SB3Policy":
     """The policy saved by :func:`save_policy` at ``path``; its ``env_kwargs`` and ``about``
     are attributes. Needs the ``rl`` extra (SB3 and torch)."""
