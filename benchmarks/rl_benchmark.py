@@ -61,6 +61,7 @@ import time
 import numpy as np
 
 from dubins_env.baselines.evaluation import evaluate, json_ready
+from dubins_env.baselines.suites import COMMON, SUITES  # the suites, and the arguments every one is flown with
 
 GAMMA = 0.995
 NUM_ENVS = 16
@@ -68,16 +69,7 @@ EPISODES = 20
 EVAL_EVERY = 100_000
 CURVE_EPISODES = 10
 EVAL_SEED = 10_000
-COMMON = dict(dt=0.1, n_neighbours=2)
 TRAIN = dict(n_agents=6, formation="triangle", scenario="random")
-SUITES = {
-    "paper-A": dict(scenario="paper-A"),
-    "paper-B": dict(scenario="paper-B"),
-    "paper-C": dict(scenario="paper-C"),
-    "random-3": dict(scenario="random", n_agents=3, formation="wedge"),
-    "random-6": dict(scenario="random", n_agents=6, formation="triangle"),
-    "random-12": dict(scenario="random", n_agents=12, formation="wedge"),
-}
 BENCHMARL = dict(
     on_policy_collected_frames_per_batch=4096,
     on_policy_n_envs_per_worker=NUM_ENVS,
