@@ -32,6 +32,31 @@ DAGGER_SEED = 300_000
 KEYS = ("formation_error", "heading_rmse", "success_rates", "safe_success_rates", "collisions")
 
 
+def reporter(policy, env_kwargs: dict, args, command: str, name: str, start: float):
+    """``report(stage, labels, env_steps, extra)``: scores ``policy`` (as it is then) with
+    ``evaluate``, prints the row and rewrites ``--out-dir``/``name`` with every row so far."""
+    rows: list = []
+    path = os.path.join(args.out_dir, name)
+
+    def report(stage: str, labels: int, env_steps: int, extra: dict) -> None:
+        scores = evaluate(policy, episodes=args.eval_episodes, seed=EVAL_SEED, **env_kwargs)
+        rows.append(
+            {
+                "stage": stage,
+                "oracle_labels": labels,
+                "env_steps": env_steps,
+                "seconds": round(time.perf_counter() - start, 1),
+                **extra,
+                **{k: scores[k] for k in KEYS},
+            }
+        )
+        print(json.dumps(json_ready(rows[-1])), flush=True)
+        with open(path, "w") as fh:
+            json.dump(json_ready({"command": command, "env_kwargs": env_kwargs, "rows": rows}), fh, indent=1)
+
+    return report
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--demos", default="out/demos", help="the datasets folder of dubins-env demonstrations")
@@ -90,24 +115,7 @@ def main() -> None:
     model, _ = make_ppo(env_kwargs, seed=args.seed)
     fit = clone(model, observations, actions, norm, epochs=args.epochs, seed=args.seed)
     policy = SB3Policy(model, name="bc", normalizer=norm)
-    rows = []
-    results_path = os.path.join(args.out_dir, f"results-seed{args.seed}.json")
-
-    def report(stage: str, labels: int, env_steps: int, extra: dict) -> None:
-        scores = evaluate(policy, episodes=args.eval_episodes, seed=EVAL_SEED, **env_kwargs)
-        rows.append(
-            {
-                "stage": stage,
-                "oracle_labels": labels,
-                "env_steps": env_steps,
-                "seconds": round(time.perf_counter() - start, 1),
-                **extra,
-                **{k: scores[k] for k in KEYS},
-            }
-        )
-        print(json.dumps(json_ready(rows[-1])), flush=True)
-        with open(results_path, "w") as fh:
-            json.dump(json_ready({"command": command, "env_kwargs": env_kwargs, "rows": rows}), fh, indent=1)
+    report = reporter(policy, env_kwargs, args, command, f"results-seed{args.seed}.json", start)
 
     report("bc", len(observations), len(observations), {"train_loss": fit[-1]["train_loss"]})
     about = {"seed": args.seed, "command": command}
@@ -146,14 +154,22 @@ def main() -> None:
         )
 
     if args.fine_tune:
-        tune(policy, env_kwargs, args, command, rows, report, sum(labels))
+        tune(policy, env_kwargs, args, command, report, sum(labels))
 
 
-def tune(policy, env_kwargs: dict, args, command: str, rows: list, report, labels: int) -> None:
+def tune(policy, env_kwargs: dict, args, command: str, report, labels: int) -> None:
     """PPO from ``policy`` for ``--fine-tune`` vehicle-steps; one more row, one more policy file."""
     start = time.perf_counter()
-    tuned = fine_tune(policy, {**env_kwargs, "arrival_time": args.fine_tune_arrival}, args.fine_tune, seed=args.seed)
+    tuned = fine_tune(
+        policy,
+        {**env_kwargs, "arrival_time": args.fine_tune_arrival, "collision_penalty": args.collision_penalty},
+        args.fine_tune,
+        seed=args.seed,
+        num_envs=args.fine_tune_envs,
+        name=args.name,
+    )
     seconds = time.perf_counter() - start
+    trained_on = tuned.model.get_env().unwrapped.envs  # the FormationVectorEnv PPO stepped
     policy.model, policy.name = tuned.model, args.name
     report(
         args.name,
@@ -163,6 +179,9 @@ def tune(policy, env_kwargs: dict, args, command: str, rows: list, report, label
             "ppo_steps": args.fine_tune,
             "ppo_seconds": round(seconds, 1),
             "ppo_steps_per_second": round(args.fine_tune / seconds, 1),
+            "ppo_num_envs": trained_on.num_envs,
+            "ppo_collision_penalty": trained_on.config.collision_penalty,
+            "ppo_arrival_time": trained_on.config.arrival_time,
         },
     )
     save_policy(
@@ -177,29 +196,10 @@ def tune(policy, env_kwargs: dict, args, command: str, rows: list, report, label
 def fine_tune_only(args, command: str) -> None:
     policy = load_policy(args.start)
     env_kwargs = policy.env_kwargs
-    rows: list = []
-    results_path = os.path.join(args.out_dir, f"results-finetune-seed{args.seed}.json")
-    clock = time.perf_counter()
-
-    def report(stage: str, labels: int, env_steps: int, extra: dict) -> None:
-        scores = evaluate(policy, episodes=args.eval_episodes, seed=EVAL_SEED, **env_kwargs)
-        rows.append(
-            {
-                "stage": stage,
-                "oracle_labels": labels,
-                "env_steps": env_steps,
-                "seconds": round(time.perf_counter() - clock, 1),
-                **extra,
-                **{k: scores[k] for k in KEYS},
-            }
-        )
-        print(json.dumps(json_ready(rows[-1])), flush=True)
-        with open(results_path, "w") as fh:
-            json.dump(json_ready({"command": command, "env_kwargs": env_kwargs, "rows": rows}), fh, indent=1)
-
+    report = reporter(policy, env_kwargs, args, command, f"results-finetune-seed{args.seed}.json", time.perf_counter())
     labels = int(policy.about.get("oracle_labels", 0))
     report("start", labels, labels, {"file": args.start})
-    tune(policy, env_kwargs, args, command, rows, report, labels)
+    tune(policy, env_kwargs, args, command, report, labels)
 
 
 if __name__ == "__main__":

@@ -92,7 +92,7 @@ def test_ladder_and_imitation_run_on_a_small_budget(tmp_path):
         [sys.executable, str(ROOT / "benchmarks" / "imitation.py"), "--demos", demos]
         + ["--dataset-id", "dubins_env/random-3-oracle-v0", "--epochs", "1", "--rounds", "1", "--episodes", "1"]
         + ["--round-epochs", "1", "--fine-tune", "64", "--fine-tune-arrival", "min", "--eval-episodes", "1"]
-        + ["--fine-tune-envs", "1"]
+        + ["--fine-tune-envs", "1", "--collision-penalty", "2"]
         + ["--out-dir", str(out)],
         check=True,
         cwd=ROOT,
@@ -104,3 +104,6 @@ def test_ladder_and_imitation_run_on_a_small_budget(tmp_path):
     assert [r["stage"] for r in result["rows"]] == ["bc", "dagger-1", "bc+ppo"]
     assert result["rows"][1]["oracle_labels"] > result["rows"][0]["oracle_labels"]
     assert sorted(p.name for p in out.glob("*.zip")) == ["bc+ppo-seed0.zip", "bc-seed0.zip", "dagger-seed0.zip"]
+    # PPO stepped the env the options asked for (read off the env it trained on)
+    tuned = result["rows"][2]
+    assert (tuned["ppo_num_envs"], tuned["ppo_collision_penalty"], tuned["ppo_arrival_time"]) == (1, 2.0, "min")
