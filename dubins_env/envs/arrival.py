@@ -27,10 +27,7 @@ a pose or a ``(1, 3)`` array; either one not given is drawn). A refused reset (a
 option) raises ``ValueError`` and changes nothing: the running episode, the generator and
 ``length_drawn`` stay as they were.
 
-Other arguments: ``dt`` (0.05), ``speed`` (1.0), ``radius`` (1.0), ``max_cycles``,
-``action_type``, ``reward``, ``shaping_gamma``, ``heading_weight``, ``feasibility_features``, ``pos_tol``,
-``heading_tol``, ``start_region``, ``max_extra_length`` (``2 pi``), ``obstacles``,
-``collision_radius``, ``on_collision``, ``render_mode``.
+The other arguments are in the table below.
 """
 
 from __future__ import annotations
@@ -45,6 +42,7 @@ from planners import feasible_lengths
 from planners.pose import is_real, pose_array, real_array
 
 from .. import checks
+from ..task.arguments import MEANINGS, argument_table, with_arguments
 from ..task.config import TaskConfig
 from ..task.scenarios import check_arrival_time, draw_length
 from .adapter import RENDER_MODES, SingleEnvAdapter
@@ -176,3 +174,18 @@ class ArrivalEnv(SingleEnvAdapter, gym.Env):
         info = self._info()
         self._after_step()
         return self.task.observe()[0, 0], float(rewards[0, 0]), term, trunc, info
+
+
+ArrivalEnv.__doc__ = with_arguments(
+    __doc__,
+    argument_table(
+        ArrivalEnv.__init__,
+        exclude=_NOT_HERE,
+        own={
+            "arrival_time": '``"random"``, ``"min"``, ``"gap"`` or a number (time units): the table above',
+            "max_extra_length": 'with ``"random"``: the feasible lengths drawn lie in ``[lm, lm + '
+            "max_extra_length * r]`` (in turning radii; positive)",
+            "render_mode": MEANINGS["render_mode"],
+        },
+    ),
+)

@@ -1,7 +1,7 @@
 """``dubins_env/Formation-v0``: the formation task with one centralized controller (Gymnasium).
 
 The same task as :mod:`dubins_env.formation_v0` (see :mod:`dubins_env.envs.formation_parallel` for the
-full rules and arguments), seen by a single-agent algorithm that controls every vehicle.
+full rules; the arguments are in the table below), seen by a single-agent algorithm that controls every vehicle.
 
 | | |
 | --- | --- |
@@ -25,6 +25,7 @@ import gymnasium as gym
 import numpy as np
 
 from .. import checks
+from ..task.arguments import MEANINGS, argument_table, with_arguments
 from ..task.config import TaskConfig
 from .adapter import RENDER_MODES, SingleEnvAdapter
 
@@ -69,3 +70,9 @@ class FormationEnv(SingleEnvAdapter, gym.Env):
         info = self._info(rewards[0].copy())
         self._after_step()
         return self.task.observe()[0].reshape(-1), float(rewards[0].sum()), term, trunc, info
+
+
+FormationEnv.__doc__ = with_arguments(
+    __doc__,
+    argument_table(FormationEnv.__init__, own={"render_mode": MEANINGS["render_mode"]}),
+)

@@ -91,30 +91,7 @@ time to go are ``>= 0``. ``env(...)`` (AEC) has the same ``state()`` and ``state
 
 ## Arguments
 
-| argument | default | meaning |
-| --- | --- | --- |
-| ``n_agents`` | 6 | number of vehicles; a custom formation array must have this many slots; the paper scenarios have 6 |
-| ``formation`` | ``"triangle"`` | ``"triangle"`` (rows of 1, 2, 3, ...; the paper's slots for 6 vehicles), ``"line"``, ``"wedge"``, ``"circle"``, ``"grid"``, or an ``(N, 2)``/``(N, 3)`` array of slots |
-| ``scenario`` | ``"random"`` | ``"random"``, ``"paper-A"``, ``"paper-B"``, ``"paper-C"`` |
-| ``dt`` | 0.05 | step duration |
-| ``speed``, ``radius`` | 1.0, 1.0 | per-vehicle speed and minimum turning radius (number or sequence of N) |
-| ``arrival_time`` | ``"min"`` | ``"min"``, ``"separated"`` (the earliest ``T`` of a plan that keeps every two vehicles ``2 collision_radius + 0.05`` apart, :func:`planners.schedule_arrival` with ``separation``; its best attempt's ``T`` when none is found; ``"min"`` without collisions), or a number (solvable or not) |
-| ``arrival_slack`` | 0.0 | with ``"min"`` or ``"separated"``: ``T`` >= ``(1 + slack) T_min`` (the earliest common feasible time, or separated plan, from there) |
-| ``max_cycles`` | None | truncate after this many steps |
-| ``action_type`` | ``"continuous"`` | or ``"discrete"`` |
-| ``reward`` | ``"sparse"`` | or ``"shaped"`` (``shaping_gamma`` 1.0) |
-| ``heading_weight`` | 1.0 | weight of the final heading error (radians) against the position error (turning radii) in the reward; 0 scores position only |
-| ``n_neighbours`` | 3 | neighbours per observation |
-| ``feasibility_features`` | False | append lm, l1, l2 of the remaining problem |
-| ``pos_tol``, ``heading_tol`` | 0.1, 0.1 | arrival tolerances (distance, radians) |
-| ``collision_radius`` | 0.25 | vehicle disc radius in pymunk (0 disables collisions) |
-| ``collision_penalty`` | 0.0 | reward each vehicle gets taken off per contact it begins |
-| ``obstacles`` | () | static polygons, each an ``(M, 2)`` array of vertices in order, simple (edges meet only at shared vertices; a self-intersecting or flat one is refused), convex or concave (a concave one is the exact union of convex parts) |
-| ``on_collision`` | ``"count"`` | or ``"terminate"`` |
-| ``start_region``, ``min_separation`` | ``(-5, 5, -5, 5)``, 1.0 | random starts; the default region grows to hold a fleet of more than 42 (``default_start_region``) |
-| ``formation_spacing``, ``formation_heading`` | 2.0, 0.0 | slot spacing and heading |
-| ``assignment`` | ``"fixed"`` | vehicle ``i`` takes slot ``i``; ``"optimal"``: the assignment with the smallest common arrival time (:func:`planners.assign_slots`; with ``arrival_time="separated"``, the smallest separated one) |
-| ``render_mode`` | None | ``"human"`` or ``"rgb_array"`` |
+{argument_table}
 
 The unwrapped env exposes read-only arrays for baselines and tests: ``poses`` (N, 3),
 ``slots`` (N, 3), ``speeds``, ``radii``, and ``dt``, ``time``, ``arrival_time``;
@@ -135,6 +112,7 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from .. import checks
+from ..task.arguments import MEANINGS, argument_table, with_arguments
 from ..task.config import TaskConfig
 from ..task.observations import observation_table
 from .adapter import RENDER_MODES, SingleEnvAdapter
@@ -287,6 +265,12 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
         super().set_planned_paths({self._index[a] if isinstance(a, str) else a: p for a, p in paths.items()})
 
 
+ARGUMENTS = argument_table(FormationParallelEnv.__init__, own={"render_mode": MEANINGS["render_mode"]})
+__doc__ = __doc__.replace("{argument_table}", ARGUMENTS)
+ARGUMENTS_SECTION = with_arguments("", ARGUMENTS)  # what help(formation_v0.env) shows after its line
+ARGUMENTS = argument_table(FormationParallelEnv.__init__, own={"render_mode": MEANINGS["render_mode"]})
+__doc__ = __doc__.replace("{argument_table}", ARGUMENTS)
+ARGUMENTS_SECTION = with_arguments("", ARGUMENTS)  # what help(formation_v0.env) shows after its line
 FormationParallelEnv.__doc__ = __doc__  # help() on an env shows its tables
 
 

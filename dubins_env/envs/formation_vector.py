@@ -37,7 +37,7 @@ up to ``PREPARE_AHEAD`` envs (those that end soonest) are drawn from their own g
 together, with one feasible-set call for all their fleets; each env still gets exactly the
 episodes it would get reset by reset (a test replays them against ``formation_v0``).
 
-Every keyword of ``formation_v0`` works here (``formation``, ``scenario``, ``dt``, ``reward``, ...).
+Every keyword of ``formation_v0`` works here (the table below).
 With ``arrival_time="separated"`` every reset of an env plans its separated paths (about
 0.1 s for 6 vehicles, 0.3 s for 12; ``benchmarks/bench_separation.py``); the batched
 stepping is unchanged.
@@ -53,6 +53,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .. import checks
+from ..task.arguments import argument_table, with_arguments
 from ..task.config import TaskConfig
 from ..task.formation_task import FormationTask
 from .adapter import readonly
@@ -377,3 +378,19 @@ def make_vector_env(
             raise ValueError("give max_episode_steps or max_cycles, not both")
         kwargs["max_cycles"] = max_episode_steps
     return FormationVectorEnv(num_envs, observation_layout=observation_layout, **kwargs)
+
+
+FormationVectorEnv.__doc__ = with_arguments(
+    __doc__,
+    argument_table(
+        FormationVectorEnv.__init__,
+        own={
+            "num_envs": "number of envs stepped together (a positive integer)",
+            "observation_layout": '``"per_vehicle"``: observations ``(num_envs, N, D)``, for parameter-shared '
+            'training; ``"joint"``: ``(num_envs, N * D)``, exactly Formation-v0\'s',
+            "autoreset_mode": '``AutoresetMode.NEXT_STEP`` (or ``"NextStep"``), ``AutoresetMode.SAME_STEP`` '
+            '(``"SameStep"``) or ``AutoresetMode.DISABLED`` (``"Disabled"``): see autoreset above',
+            "render_mode": "``None`` only: the vector env does not render (render one env, ``formation_v0``)",
+        },
+    ),
+)
