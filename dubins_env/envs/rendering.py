@@ -136,10 +136,19 @@ class Renderer:
             return None
         return np.transpose(np.array(pygame.surfarray.pixels3d(surf)), (1, 0, 2)).copy()
 
+    _PYGAME = ("_screen", "_clock", "_font")  # made at the first draw, made again after close or unpickling
+
+    def __getstate__(self) -> Dict[str, Any]:
+        # pygame's objects do not pickle: an env that has rendered pickles without them
+        state = self.__dict__.copy()
+        state.update(dict.fromkeys(self._PYGAME))
+        return state
+
     def close(self) -> None:
-        if self._screen is not None:
+        """Release every pygame object this renderer holds (the window too, in ``"human"``)."""
+        if self._screen is not None and self.mode == "human":
             import pygame
 
-            if self.mode == "human":
-                pygame.display.quit()
-            self._screen = None
+            pygame.display.quit()
+        for name in self._PYGAME:
+            setattr(self, name, None)
