@@ -5,6 +5,7 @@ argument, what was given and what is allowed, and returns the value as the env k
 
 from __future__ import annotations
 
+import argparse
 import math
 from typing import Any, Dict, Optional, Sequence
 
@@ -109,3 +110,50 @@ def options(value: Any, allowed: str) -> Dict[str, Any]:
     if not isinstance(value, dict):
         raise ValueError(f"reset options must be a dict ({allowed}); got {value!r}")
     return dict(value)
+
+
+# command-line options (argparse ``type=``): a bad value is one line of usage error, not a traceback
+
+
+def _float_option(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+
+
+def positive_float_option(text: str) -> float:
+    """A finite number > 0."""
+    value = _float_option(text)
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive number: {text!r}")
+    return value
+
+
+def nonnegative_float_option(text: str) -> float:
+    """A finite number >= 0."""
+    value = _float_option(text)
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"must be a number >= 0: {text!r}")
+    return value
+
+
+def integer_option(text: str, low: int) -> int:
+    """An integer >= ``low``."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < low:
+        raise argparse.ArgumentTypeError(f"must be an integer >= {low}: {text!r}")
+    return value
+
+
+def count_option(text: str) -> int:
+    """An integer >= 0 (a seed, a number of neighbours)."""
+    return integer_option(text, 0)
+
+
+def positive_int_option(text: str) -> int:
+    """An integer >= 1 (episodes, timesteps, envs, vehicles)."""
+    return integer_option(text, 1)

@@ -26,6 +26,7 @@ from planners import InfeasibleLengthError, elongate, feasible_lengths
 from planners.paper import CASES, MIN_COMMON, RADIUS, TABLE4, goals
 from planners.schedule import earliest_arrival
 
+from . import checks
 from .baselines.suites import SUITES
 from .task.scenarios import SCENARIOS
 
@@ -395,36 +396,10 @@ def _render_frames(
     return written, next(iter(infos.values()))
 
 
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a positive number: {text!r}")
-    return value
-
-
-def _integer(text: str, low: int) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < low:
-        raise argparse.ArgumentTypeError(f"must be an integer >= {low}: {text!r}")
-    return value
-
-
-def _count(text: str) -> int:
-    return _integer(text, 0)
-
-
-def _positive_int(text: str) -> int:
-    return _integer(text, 1)
-
-
-def _seed(text: str) -> int:
-    return _integer(text, 0)
+_positive_float = checks.positive_float_option
+_count = checks.count_option
+_positive_int = checks.positive_int_option
+_seed = checks.count_option
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -9,12 +9,13 @@ prints (paper cases are deterministic, one episode each; random policies are see
 import argparse
 
 from dubins_env.baselines.evaluation import evaluate
+from dubins_env.checks import count_option, positive_int_option
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--episodes", type=int, default=20)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--episodes", type=positive_int_option, default=20)
+    parser.add_argument("--seed", type=count_option, default=0)
     args = parser.parse_args()
     print(
         "| policy | scenario | episodes | formation error (mean) | heading RMSE (mean) | arrival spread (mean) | success rate | collisions / episode | collision-free rate | safe success rate |"

@@ -1,6 +1,6 @@
 """Figure: a shortest path and elongated paths of several lengths, and a feasible set with a gap.
 
-    python examples/plot_elongation.py [--out docs/elongation.png]
+    python examples/plot_elongation.py [--out out/elongation.png]   # the README's: --out docs/elongation.png
 
 Left: a pair in O (every length >= lm is feasible). Middle: the paper's case B, UAV 2,
 a pair in nabla-O, at lm, inside [lm, l1], at l1, at l2 and beyond. Right: that pair's
@@ -9,6 +9,7 @@ feasible set on the length axis.
 
 import argparse
 import math
+import os
 
 import matplotlib
 
@@ -54,7 +55,11 @@ def draw_paths(ax, start, goal, lengths, title):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", default="docs/elongation.png")
+    parser.add_argument(
+        "--out",
+        default="out/elongation.png",
+        help="the PNG to write (its folder is made); docs/elongation.png is the README's",
+    )
     args = parser.parse_args()
 
     fig, axes = plt.subplots(1, 3, figsize=(17, 5.6), gridspec_kw={"width_ratios": [1, 1, 0.8]})
@@ -94,6 +99,8 @@ def main() -> None:
     ax.set_title("its feasible lengths [lm, l1] U [l2, inf)")
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
+    if os.path.dirname(args.out):
+        os.makedirs(os.path.dirname(args.out), exist_ok=True)
     fig.savefig(args.out, dpi=110)
     print(f"wrote {args.out}")
 

@@ -20,6 +20,8 @@ import argparse
 import json
 import os
 
+from dubins_env.checks import count_option, positive_float_option, positive_int_option
+
 
 def main() -> None:
     try:
@@ -33,22 +35,34 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--algorithm", choices=ALGORITHMS, default="mappo")
     parser.add_argument("--task", choices=tuple(TASK_CONFIGS), default="random-6")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--frames", type=int, default=333_334, help="env steps to collect (all vehicles of an env)")
+    parser.add_argument("--seed", type=count_option, default=0)
     parser.add_argument(
-        "--frames-per-batch", type=int, default=None, help="frames collected per iteration (default: BenchMARL's, 6000)"
+        "--frames", type=positive_int_option, default=333_334, help="env steps to collect (all vehicles of an env)"
     )
-    parser.add_argument("--n-envs", type=int, default=None, help="batched envs collecting (default: BenchMARL's, 10)")
     parser.add_argument(
-        "--minibatch-iters", type=int, default=None, help="on-policy epochs per iteration (default: BenchMARL's, 45)"
+        "--frames-per-batch",
+        type=positive_int_option,
+        default=None,
+        help="frames collected per iteration (default: BenchMARL's, 6000)",
+    )
+    parser.add_argument(
+        "--n-envs", type=positive_int_option, default=None, help="batched envs collecting (default: BenchMARL's, 10)"
+    )
+    parser.add_argument(
+        "--minibatch-iters",
+        type=positive_int_option,
+        default=None,
+        help="on-policy epochs per iteration (default: BenchMARL's, 45)",
     )
     parser.add_argument(
         "--optimizer-steps",
-        type=int,
+        type=positive_int_option,
         default=None,
         help="off-policy optimizer steps per iteration (default: BenchMARL's, 1000)",
     )
-    parser.add_argument("--lr", type=float, default=None, help="learning rate (default: BenchMARL's, 5e-5)")
+    parser.add_argument(
+        "--lr", type=positive_float_option, default=None, help="learning rate (default: BenchMARL's, 5e-5)"
+    )
     parser.add_argument(
         "--raw-observations",
         action="store_true",
@@ -59,16 +73,11 @@ def main() -> None:
         action="store_true",
         help="share_param_critic=False: the centralised critic values each vehicle on its own",
     )
-    parser.add_argument("--episodes", type=int, default=20, help="evaluation episodes")
-    parser.add_argument("--eval-seed", type=int, default=10_000)
+    parser.add_argument("--episodes", type=positive_int_option, default=20, help="evaluation episodes")
+    parser.add_argument("--eval-seed", type=count_option, default=10_000)
     parser.add_argument("--restore", default=None, help="a checkpoint to score instead of training")
     parser.add_argument("--out-dir", default="out/benchmarl")
     args = parser.parse_args()
-    if args.frames < 1 or args.episodes < 1:
-        parser.error("--frames and --episodes must be positive")
-    for name in ("frames_per_batch", "n_envs", "minibatch_iters", "optimizer_steps"):
-        if getattr(args, name) is not None and getattr(args, name) < 1:
-            parser.error(f"--{name.replace('_', '-')} must be positive")
 
     import torch
 
@@ -92,17 +101,20 @@ def main() -> None:
         overrides["off_policy_n_optimizer_steps"] = args.optimizer_steps
     if args.lr is not None:
         overrides["lr"] = args.lr
-    exp = experiment(
-        args.algorithm,
-        args.task,
-        seed=args.seed,
-        frames=args.frames,
-        out_dir=args.out_dir,
-        experiment_overrides=overrides,
-        restore=args.restore,
-        task_overrides={"normalize_observations": False} if args.raw_observations else None,
-        algorithm_overrides={"share_param_critic": False} if args.per_vehicle_critic else None,
-    )
+    try:
+        exp = experiment(
+            args.algorithm,
+            args.task,
+            seed=args.seed,
+            frames=args.frames,
+            out_dir=args.out_dir,
+            experiment_overrides=overrides,
+            restore=args.restore,
+            task_overrides={"normalize_observations": False} if args.raw_observations else None,
+            algorithm_overrides={"share_param_critic": False} if args.per_vehicle_critic else None,
+        )
+    except ValueError as err:  # a wrong --restore file: one line
+        raise SystemExit(f"train_benchmarl.py: {err}") from None
     if args.restore is None:
         exp.run()
         print(f"trained {exp.total_frames} frames; checkpoint {checkpoint_of(exp)}")

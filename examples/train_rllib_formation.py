@@ -16,28 +16,34 @@ import argparse
 import json
 import os
 
+from dubins_env.checks import count_option, positive_float_option, positive_int_option
+
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--timesteps", type=int, default=200_000, help="env steps to sample")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--n-agents", type=int, default=6)
+    parser.add_argument("--timesteps", type=positive_int_option, default=200_000, help="env steps to sample")
+    parser.add_argument("--seed", type=count_option, default=0)
+    parser.add_argument("--n-agents", type=positive_int_option, default=6)
     parser.add_argument("--reward", choices=("sparse", "shaped"), default="shaped")
     parser.add_argument("--feasibility-features", action="store_true")
-    parser.add_argument("--dt", type=float, default=0.1)
+    parser.add_argument("--dt", type=positive_float_option, default=0.1)
     parser.add_argument("--address", default=None, help="Ray cluster address ('auto' to join a running one)")
-    parser.add_argument("--num-env-runners", type=int, default=0, help="sampling workers (0: in this process)")
-    parser.add_argument("--batch-size", type=int, default=4000, help="env steps per training iteration")
-    parser.add_argument("--episodes", type=int, default=10, help="evaluation episodes")
+    parser.add_argument("--num-env-runners", type=count_option, default=0, help="sampling workers (0: in this process)")
+    parser.add_argument("--batch-size", type=positive_int_option, default=4000, help="env steps per training iteration")
+    parser.add_argument("--episodes", type=positive_int_option, default=10, help="evaluation episodes")
     parser.add_argument("--out-dir", default="out/rllib_formation")
     args = parser.parse_args()
-    if args.timesteps < 1 or args.batch_size < 1:
-        parser.error("--timesteps and --batch-size must be positive")
 
-    import ray
-    from ray.rllib.algorithms.ppo import PPOConfig
-    from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
-    from ray.rllib.core.rl_module.rl_module import RLModuleSpec
+    try:
+        import ray
+        from ray.rllib.algorithms.ppo import PPOConfig
+        from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
+        from ray.rllib.core.rl_module.rl_module import RLModuleSpec
+    except ImportError as exc:  # the extra is missing: say how to get it, in one line
+        raise SystemExit(
+            f"{exc}; this example needs the rllib extra, in its own venv (it pins gymnasium): "
+            "pip install torch==2.13.0 && pip install '.[rllib]'"
+        ) from None
 
     from dubins_env.baselines.evaluation import evaluate, json_ready
     from dubins_env.integrations.rllib import RLlibPolicy, register

@@ -13,24 +13,26 @@ shortest).
 import argparse
 import json
 import os
+import sys
 
 import gymnasium as gym
 import numpy as np
 
 import dubins_env  # noqa: F401  (registers the ids)
 from dubins_env.baselines.evaluation import evaluate, json_ready
+from dubins_env.checks import count_option, nonnegative_float_option, positive_float_option, positive_int_option
 from dubins_env.integrations.sb3 import SB3Policy, learning_curve_callback, save_curve
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--timesteps", type=int, default=200_000)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--timesteps", type=positive_int_option, default=200_000)
+    parser.add_argument("--seed", type=count_option, default=0)
     parser.add_argument("--reward", choices=("sparse", "shaped"), default="shaped")
     parser.add_argument("--feasibility-features", action="store_true")
-    parser.add_argument("--dt", type=float, default=0.1)
-    parser.add_argument("--episodes", type=int, default=20, help="evaluation episodes")
-    parser.add_argument("--slack", type=float, default=0.3, help="evaluation: arrival_slack")
+    parser.add_argument("--dt", type=positive_float_option, default=0.1)
+    parser.add_argument("--episodes", type=positive_int_option, default=20, help="evaluation episodes")
+    parser.add_argument("--slack", type=nonnegative_float_option, default=0.3, help="evaluation: arrival_slack")
     parser.add_argument("--out-dir", default="out/sb3_arrival")
     args = parser.parse_args()
 
@@ -46,7 +48,7 @@ def main() -> None:
         DummyVecEnv([lambda: Monitor(gym.make("dubins_env/Arrival-v0", **kw))]), norm_obs=True, norm_reward=False
     )  # observations normalised, as in benchmarks/rl_benchmark.py
     model = PPO("MlpPolicy", env, seed=args.seed, verbose=0, n_steps=min(1024, max(64, args.timesteps)), batch_size=64)
-    curve = learning_curve_callback()
+    curve = learning_curve_callback(progress=sys.stderr, total=args.timesteps)  # a line per rollout
     model.learn(total_timesteps=args.timesteps, callback=curve)
     model.save(os.path.join(args.out_dir, "model"))
     env.save(os.path.join(args.out_dir, "vecnormalize.pkl"))

@@ -6,34 +6,45 @@
 
 ``--backend supersuit``: ``formation_v0.parallel_env`` through SuperSuit's
 ``pettingzoo_env_to_vec_env_v1`` and ``concat_vec_envs_v1`` (every vehicle is one SB3 env
-sharing the policy). ``--backend vector``: the batched ``FormationVectorEnv`` seen vehicle
+sharing the policy; :func:`dubins_env.integrations.sb3.supersuit_vec_env` adds the ``seed``
+that SuperSuit's ``ConcatVecEnv`` lacks and ``PPO(seed=...)`` calls, and makes its
+``uint8`` dones ``bool`` for ``VecNormalize``). ``--backend vector``: the batched ``FormationVectorEnv`` seen vehicle
 by vehicle (:func:`dubins_env.integrations.sb3.vehicle_vec_env`). Observations are normalised by SB3's
 ``VecNormalize``, as in ``benchmarks/rl_benchmark.py``. Saves the model, the normaliser's
-statistics and the learning curve (CSV and PNG) in ``--out-dir``, then scores the policy
+statistics and the learning curve (CSV and PNG) in ``--out-dir`` (default ``out/sb3_formation``,
+under the folder it runs in), with a line per rollout on stderr, then scores the policy
 with the evaluation code of ``dubins-env evaluate``.
 """
 
 import argparse
 import json
 import os
+import sys
 
 from dubins_env import formation_v0
 from dubins_env.baselines.evaluation import evaluate, json_ready
+from dubins_env.checks import count_option, positive_float_option, positive_int_option
 from dubins_env.envs.formation_vector import FormationVectorEnv
-from dubins_env.integrations.sb3 import SB3Policy, learning_curve_callback, save_curve, vehicle_vec_env
+from dubins_env.integrations.sb3 import (
+    SB3Policy,
+    learning_curve_callback,
+    save_curve,
+    supersuit_vec_env,
+    vehicle_vec_env,
+)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--backend", choices=("supersuit", "vector"), default="supersuit")
-    parser.add_argument("--timesteps", type=int, default=200_000)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--n-agents", type=int, default=6)
-    parser.add_argument("--num-envs", type=int, default=8, help="copies of the env (both backends)")
+    parser.add_argument("--timesteps", type=positive_int_option, default=200_000)
+    parser.add_argument("--seed", type=count_option, default=0)
+    parser.add_argument("--n-agents", type=positive_int_option, default=6)
+    parser.add_argument("--num-envs", type=positive_int_option, default=8, help="copies of the env (both backends)")
     parser.add_argument("--reward", choices=("sparse", "shaped"), default="shaped")
     parser.add_argument("--feasibility-features", action="store_true")
-    parser.add_argument("--dt", type=float, default=0.1)
-    parser.add_argument("--episodes", type=int, default=10, help="evaluation episodes")
+    parser.add_argument("--dt", type=positive_float_option, default=0.1)
+    parser.add_argument("--episodes", type=positive_int_option, default=10, help="evaluation episodes")
     parser.add_argument("--out-dir", default="out/sb3_formation")
     args = parser.parse_args()
 
@@ -51,20 +62,14 @@ def main() -> None:
         reward=args.reward,
         feasibility_features=args.feasibility_features,
     )
-    if args.backend == "supersuit":
-        import supersuit as ss
-
-        venv = ss.pettingzoo_env_to_vec_env_v1(formation_v0.parallel_env(**kw))
-        venv = ss.concat_vec_envs_v1(venv, args.num_envs, num_cpus=0, base_class="stable_baselines3")
-        concat = venv.venv
-        if not hasattr(concat, "seed"):  # SuperSuit 3.11's ConcatVecEnv seeds through reset only; SB3 2.9 calls seed
-            concat.seed = lambda seed=None: concat.reset(seed=seed)
+    if args.backend == "supersuit":  # with SuperSuit's missing seed() and uint8 dones mended
+        venv = supersuit_vec_env(formation_v0.parallel_env(**kw), args.num_envs)
     else:
         venv = vehicle_vec_env(FormationVectorEnv(num_envs=args.num_envs, **kw))
     venv = VecNormalize(VecMonitor(venv), norm_obs=True, norm_reward=False)  # the RL benchmark's setting
     n_steps = max(16, min(256, args.timesteps // max(1, venv.num_envs)))
     model = PPO("MlpPolicy", venv, seed=args.seed, verbose=0, n_steps=n_steps, batch_size=256)
-    curve = learning_curve_callback()
+    curve = learning_curve_callback(progress=sys.stderr, total=args.timesteps)  # a line per rollout
     model.learn(total_timesteps=args.timesteps, callback=curve)
     model.save(os.path.join(args.out_dir, f"model_{args.backend}"))
     venv.save(os.path.join(args.out_dir, f"vecnormalize_{args.backend}.pkl"))

@@ -223,6 +223,11 @@ def test_bad_arguments_are_refused(tmp_path):
     assert discrete.get_env_fun(num_envs=1, continuous_actions=False, seed=0, device="cpu")().discrete
     with pytest.raises(ValueError, match="checkpoint file"):
         bt.experiment("mappo", frames=200, out_dir=str(tmp_path), restore=str(tmp_path / "missing.pt"))
+    with pytest.raises(ValueError, match="README.md' is not a checkpoint torch can read"):
+        bt.experiment("mappo", frames=200, out_dir=str(tmp_path), restore=str(ROOT / "README.md"))
+    torch.save({"weights": torch.zeros(2)}, tmp_path / "other.pt")
+    with pytest.raises(ValueError, match="is a torch file but not a BenchMARL experiment's checkpoint"):
+        bt.experiment("mappo", frames=200, out_dir=str(tmp_path), restore=str(tmp_path / "other.pt"))
     task = bt.task("random-6", max_cycles=None)
     env = task.get_env_fun(num_envs=1, continuous_actions=True, seed=0, device="cpu")()
     with pytest.raises(ValueError, match="needs max_cycles"):
@@ -278,6 +283,19 @@ def test_train_benchmarl_end_to_end(algorithm, tmp_path):
     assert "trained " not in restored.stdout
     again = json.loads(restored.stdout[restored.stdout.index("{") :])
     assert again["formation_error"] == result["formation_error"]  # the same policy, the same episodes
+    if algorithm == "masac":
+        # a checkpoint of another algorithm: one line that says so, not BenchMARL's internals
+        wrong = subprocess.run(
+            [a if a != "masac" else "mappo" for a in args]
+            + ["--out-dir", str(tmp_path / "w"), "--restore", checkpoint],
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+            timeout=900,
+        )
+        lines = [line for line in wrong.stderr.splitlines() if line.strip() and "Warning" not in line]
+        assert wrong.returncode == 1 and "Traceback" not in wrong.stderr, wrong.stderr[-3000:]
+        assert "is not a checkpoint of mappo on random-6" in lines[-1] and "(its folder says masac)" in lines[-1]
 
 
 def test_the_readme_benchmarl_example_runs_as_written(tmp_path, monkeypatch):

@@ -5,6 +5,8 @@ import runpy
 import subprocess
 import sys
 
+import pytest
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
@@ -107,3 +109,58 @@ def test_ladder_and_imitation_run_on_a_small_budget(tmp_path):
     # PPO stepped the env the options asked for (read off the env it trained on)
     tuned = result["rows"][2]
     assert (tuned["ppo_num_envs"], tuned["ppo_collision_penalty"], tuned["ppo_arrival_time"]) == (1, 2.0, "min")
+
+
+def _refused(monkeypatch, capsys, script, *args):
+    """Runs ``script args`` from a fresh folder and returns (exit status, what it wrote to stderr)."""
+    import pytest
+
+    monkeypatch.setattr(sys, "argv", [str(script), *map(str, args)])
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stop:
+        runpy.run_path(str(script), run_name="__main__")
+    code = stop.value.code
+    err = capsys.readouterr().err + (code if isinstance(code, str) else "")
+    return (1 if isinstance(code, str) else code), err
+
+
+NONSENSE = [
+    ("train_sb3_formation.py", "--timesteps", "0"),
+    ("train_sb3_formation.py", "--num-envs", "0"),
+    ("train_sb3_formation.py", "--n-agents", "-1"),
+    ("train_sb3_formation.py", "--dt", "nan"),
+    ("train_sb3_arrival.py", "--timesteps", "0"),
+    ("train_sb3_arrival.py", "--slack", "-1"),
+    ("train_rllib_formation.py", "--timesteps", "0"),
+    ("train_rllib_formation.py", "--batch-size", "two"),
+    ("baseline_table.py", "--episodes", "0"),
+    ("baseline_table.py", "--seed", "-3"),
+]
+
+
+@pytest.mark.parametrize("script, option, value", NONSENSE)
+def test_every_example_refuses_a_nonsense_budget_in_one_line(tmp_path, monkeypatch, capsys, script, option, value):
+    monkeypatch.chdir(tmp_path)  # from any folder
+    code, err = _refused(monkeypatch, capsys, ROOT / "examples" / script, option, value)
+    last = err.strip().splitlines()[-1]
+    assert code == 2 and f"argument {option}:" in last and repr(value) in last and "Traceback" not in err
+    assert not any(tmp_path.iterdir())  # refused before anything is written
+
+
+def test_train_rllib_names_the_missing_extra_in_one_line(tmp_path, monkeypatch, capsys):
+    import importlib.util
+
+    if importlib.util.find_spec("ray") is not None:
+        pytest.skip("ray is installed: tests/test_rllib.py runs the script")
+    monkeypatch.chdir(tmp_path)
+    code, err = _refused(monkeypatch, capsys, ROOT / "examples" / "train_rllib_formation.py", "--timesteps", "10")
+    assert code == 1 and err.strip().count("\n") == 0 and "needs the rllib extra, in its own venv" in err
+    assert "Traceback" not in err
+
+
+def test_plot_elongation_writes_under_out_by_default(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)  # never over the tracked docs/elongation.png
+    monkeypatch.setattr(sys, "argv", ["plot_elongation.py"])
+    runpy.run_path(str(ROOT / "examples" / "plot_elongation.py"), run_name="__main__")
+    assert "wrote out/elongation.png" in capsys.readouterr().out
+    assert (tmp_path / "out" / "elongation.png").read_bytes()[:4] == b"\x89PNG"

@@ -39,7 +39,9 @@ def in_process(monkeypatch, capsys):
             runpy.run_path(str(argv[0]), run_name="__main__")
         else:
             main()
-        return capsys.readouterr().out
+        captured = capsys.readouterr()
+        run.err = captured.err  # what the script wrote to stderr
+        return captured.out
 
     yield run
     torch.set_num_threads(threads)
@@ -199,3 +201,43 @@ def test_supersuit_frame_skip_over_whole_episodes(frames):
         aec.step(None if term or trunc else aec.action_space(agent).sample())
     # (SuperSuit's AEC frame skip hands on the info of the frame before the last one)
     assert ended == 3 and aec.unwrapped.time == aec.unwrapped.arrival_time
+
+
+@pytest.mark.parametrize("backend", ["supersuit", "vector"])
+def test_one_vehicle_in_one_env_trains_from_any_folder_with_progress(tmp_path, backend, in_process, monkeypatch):
+    # SuperSuit's uint8 dones made SB3's VecNormalize raise IndexError for one vehicle in one env;
+    # without --out-dir the example writes under out/ of the folder it runs in
+    monkeypatch.chdir(tmp_path)
+    out = in_process(
+        [ROOT / "examples" / "train_sb3_formation.py", "--backend", backend, "--n-agents", "1", "--num-envs", "1"]
+        + ["--timesteps", "300", "--dt", "0.5", "--episodes", "1"]
+    )
+    result = json.loads(out.strip().splitlines()[-1])
+    assert result["n_agents"] == 1 and result["episodes"] == 1
+    assert (tmp_path / "out" / "sb3_formation" / f"model_{backend}.zip").exists()
+    progress = [line for line in in_process.err.splitlines() if line.startswith("steps ")]
+    assert len(progress) >= 2 and "/ 300:" in progress[0] and "mean return" in progress[-1]
+
+
+def test_supersuit_vec_env_seeds_and_gives_bool_dones():
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from dubins_env import formation_v0
+    from dubins_env.integrations.sb3 import supersuit_vec_env
+
+    inner = supersuit_vec_env(formation_v0.parallel_env(n_agents=1, formation="line", dt=0.5))
+    starts = []
+    for seed in (3, 3, 4):  # PPO(seed=...) seeds through seed(), which SuperSuit's ConcatVecEnv lacks
+        inner.seed(seed)
+        starts.append(inner.reset())
+    assert np.array_equal(starts[0], starts[1]) and not np.array_equal(starts[0], starts[2])
+    venv = VecNormalize(inner)
+    venv.reset()
+    ended = 0
+    for _ in range(40):
+        _, _, dones, _ = venv.step(np.zeros((1, 1), np.float32))
+        assert dones.dtype == bool
+        ended += int(dones.sum())
+    assert ended >= 1  # whole episodes, ended and reset through VecNormalize
+    with pytest.raises(ValueError, match="num_envs must be a positive integer"):
+        supersuit_vec_env(formation_v0.parallel_env(), 0)

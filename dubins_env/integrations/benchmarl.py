@@ -494,8 +494,8 @@ def experiment(
             raise ValueError(f"{what} must be a dict of field names to values; got {overrides!r}")
     if "restore_file" in (experiment_overrides or {}):
         raise ValueError("give a checkpoint as restore=..., not as experiment_overrides['restore_file']")
-    if restore is not None and not os.path.isfile(restore):
-        raise ValueError(f"restore must be a checkpoint file; {restore!r} is not a file")
+    if restore is not None:
+        _check_checkpoint(restore)
     algorithm_config = _algorithm_config(algorithm, algorithm_overrides)
     the_task = task(task_name_, **(task_overrides or {}))
     config = ExperimentConfig.get_from_yaml()
@@ -510,15 +510,54 @@ def experiment(
     _override(config, experiment_overrides)
     config.restore_file = None if restore is None else os.path.abspath(restore)
     os.makedirs(config.save_folder, exist_ok=True)
-    return Experiment(
-        task=the_task,
-        algorithm_config=algorithm_config,
-        model_config=MlpConfig.get_from_yaml(),
-        critic_model_config=MlpConfig.get_from_yaml(),
-        seed=seed,
-        config=config,
-        callbacks=list(callbacks),
-    )
+    try:
+        return Experiment(
+            task=the_task,
+            algorithm_config=algorithm_config,
+            model_config=MlpConfig.get_from_yaml(),
+            critic_model_config=MlpConfig.get_from_yaml(),
+            seed=seed,
+            config=config,
+            callbacks=list(callbacks),
+        )
+    except (AttributeError, KeyError, RuntimeError, TypeError) as err:
+        if restore is None:
+            raise
+        # BenchMARL loads the checkpoint into the experiment it builds: a checkpoint of another
+        # algorithm, task or network fails there with an error about its internals
+        made = _made_by(restore)
+        raise ValueError(
+            f"restore: {restore!r} is not a checkpoint of {algorithm} on {task_name_} with these settings"
+            f"{f' (its folder says {made})' if made else ''}: loading it failed with {type(err).__name__}: "
+            f"{str(err).splitlines()[0] if str(err) else ''}"
+        ) from err
+
+
+def _check_checkpoint(path: str) -> None:
+    """A BenchMARL checkpoint file, or a ValueError that says what it is not."""
+    import torch
+
+    if not os.path.isfile(path):
+        raise ValueError(f"restore must be a checkpoint file; {path!r} is not a file")
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as err:  # torch.load raises many kinds for a file that is not its own
+        raise ValueError(
+            f"restore: {path!r} is not a checkpoint torch can read ({type(err).__name__}: "
+            f"{str(err).splitlines()[0] if str(err) else ''})"
+        ) from None
+    if not (isinstance(state, dict) and "state" in state and any(k.startswith("loss_") for k in state)):
+        raise ValueError(f"restore: {path!r} is a torch file but not a BenchMARL experiment's checkpoint")
+
+
+def _made_by(path: str) -> Optional[str]:
+    """The algorithm a checkpoint's run folder is named after (BenchMARL names it
+    ``{algorithm}_{task}_{model}__...``), if any."""
+    for part in reversed(os.path.abspath(path).split(os.sep)):
+        for name in ALGORITHMS:
+            if part.startswith(f"{name}_"):
+                return name
+    return None
 
 
 def train(

@@ -14,10 +14,12 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Dict, List, Optional, Sequence
+import time
+from typing import Any, Dict, List, Optional, Sequence, TextIO
 
 import numpy as np
 
+from .. import checks
 from ..baselines.policies import Policy
 
 
@@ -236,21 +238,70 @@ def vehicle_vec_env(vector_env: Any) -> Any:
     return VehicleVecEnv(vector_env)
 
 
-def learning_curve_callback() -> Any:
+def supersuit_vec_env(parallel_env: Any, num_envs: int = 1) -> Any:
+    """A PettingZoo parallel env through SuperSuit (``pettingzoo_env_to_vec_env_v1`` then
+    ``concat_vec_envs_v1``) as an SB3 ``VecEnv``, one entry per vehicle of ``num_envs`` copies,
+    with two of SuperSuit's gaps closed:
+
+    - its ``ConcatVecEnv`` (3.9 to 3.11) has no ``seed``, which ``PPO(seed=...)`` calls: it
+      gets one that seeds through ``reset(seed=...)``;
+    - its ``dones`` are ``uint8``, which SB3's ``VecNormalize`` uses as an index
+      (``returns[dones] = 0``): with one vehicle that raises ``IndexError``, with more it
+      clears the wrong returns. They are made ``bool``.
+    """
+    import supersuit as ss
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    num_envs = checks.count(num_envs, "num_envs", 1, allowed="a positive integer")
+    venv = ss.concat_vec_envs_v1(
+        ss.pettingzoo_env_to_vec_env_v1(parallel_env), num_envs, num_cpus=0, base_class="stable_baselines3"
+    )
+    concat = venv.venv
+    if not hasattr(concat, "seed"):
+        concat.seed = lambda seed=None: concat.reset(seed=seed)
+
+    class BoolDones(VecEnvWrapper):
+        def reset(self):
+            return self.venv.reset()
+
+        def step_wait(self):
+            obs, rewards, dones, infos = self.venv.step_wait()
+            return obs, rewards, np.asarray(dones, dtype=bool), infos
+
+    return BoolDones(venv)
+
+
+def learning_curve_callback(progress: Optional[TextIO] = None, total: Optional[int] = None) -> Any:
     """An SB3 callback that records ``(timesteps, episode return)`` of every finished episode
-    (needs a ``Monitor``/``VecMonitor`` underneath); the rows are in ``callback.rows``."""
+    (needs a ``Monitor``/``VecMonitor`` underneath); the rows are in ``callback.rows``.
+
+    With ``progress`` (a text stream, e.g. ``sys.stderr``) it writes one line per rollout:
+    the steps done (of ``total``), the mean return of the last 100 episodes and the seconds
+    since training began."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class LearningCurve(BaseCallback):
         def __init__(self):
             super().__init__()
             self.rows: List[tuple] = []
+            self._started = time.monotonic()
+
+        def _on_training_start(self) -> None:
+            self._started = time.monotonic()
 
         def _on_step(self) -> bool:
             for info in self.locals.get("infos", []):
                 if "episode" in info:
                     self.rows.append((int(self.num_timesteps), float(info["episode"]["r"])))
             return True
+
+        def _on_rollout_end(self) -> None:
+            if progress is None:
+                return
+            done = f"{self.num_timesteps:,}" + (f" / {total:,}" if total else "")
+            last = [r for _, r in self.rows[-100:]]
+            mean = f"mean return {np.mean(last):.3f} ({len(last)} episodes)" if last else "no episode ended yet"
+            print(f"steps {done}: {mean}, {time.monotonic() - self._started:.0f} s", file=progress, flush=True)
 
     return LearningCurve()
 
