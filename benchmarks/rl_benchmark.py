@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import pickle
 import sys
@@ -110,8 +111,10 @@ def score(policy, features: bool = False, episodes: int = EPISODES) -> dict:
     return out
 
 
-def train(variant: str, seed: int, timesteps: int, run_dir: str):
+def train(variant: str, seed: int, timesteps: int, run_dir: str, collision_penalty: float = 0.0):
     """Train one PPO run; saves the model, the normaliser and the learning curves in ``run_dir``.
+    ``collision_penalty``: the reward each vehicle loses per contact it begins, while it trains
+    (the protocol's is 0; the scoring is the same either way).
 
     Returns ``(policy, curve)``: an :class:`~dubins_env.integrations.sb3.SB3Policy` and the rows
     ``(vehicle-steps, formation_error, heading_rmse)`` of the periodic evaluations.
@@ -127,7 +130,14 @@ def train(variant: str, seed: int, timesteps: int, run_dir: str):
     torch.set_num_threads(1)
     os.makedirs(run_dir, exist_ok=True)
     features = VARIANTS[variant]["feasibility_features"]
-    envs = FormationVectorEnv(num_envs=NUM_ENVS, shaping_gamma=GAMMA, **TRAIN, **COMMON, **VARIANTS[variant])
+    envs = FormationVectorEnv(
+        num_envs=NUM_ENVS,
+        shaping_gamma=GAMMA,
+        collision_penalty=collision_penalty,
+        **TRAIN,
+        **COMMON,
+        **VARIANTS[variant],
+    )
     venv = VecNormalize(VecMonitor(vehicle_vec_env(envs)), norm_obs=True, norm_reward=False, gamma=GAMMA)
     model = PPO("MlpPolicy", venv, seed=seed, gamma=GAMMA, n_steps=256, batch_size=1024, verbose=0)
     policy = SB3Policy(model, name=f"ppo-{variant}", normalizer=venv)
@@ -155,7 +165,7 @@ def train(variant: str, seed: int, timesteps: int, run_dir: str):
     checkpoint(model.num_timesteps)
     model.save(os.path.join(run_dir, "model"))
     venv.save(os.path.join(run_dir, "vecnormalize.pkl"))
-    export(run_dir, variant, seed, timesteps)
+    export(run_dir, variant, seed, timesteps, envs.config.collision_penalty)  # read off the env it trained on
     save_curve(
         returns.rows,
         os.path.join(run_dir, "learning_curve.csv"),
@@ -168,7 +178,7 @@ def train(variant: str, seed: int, timesteps: int, run_dir: str):
     return policy, curve
 
 
-def export(run_dir: str, variant: str, seed: int, timesteps: int) -> str:
+def export(run_dir: str, variant: str, seed: int, timesteps: int, collision_penalty: float = 0.0) -> str:
     """The PPO run in ``run_dir`` (``model.zip``, ``vecnormalize.pkl``) as one policy file,
     ``policy.zip`` (:func:`dubins_env.integrations.sb3.save_policy`), which
     ``dubins-env evaluate --policy FILE`` scores with the observations it was trained on."""
@@ -181,7 +191,15 @@ def export(run_dir: str, variant: str, seed: int, timesteps: int) -> str:
         normalizer = pickle.load(fh)  # VecNormalize pickles its statistics without its env
     env_kwargs = {**TRAIN, **COMMON, **VARIANTS[variant], "shaping_gamma": GAMMA}
     command = f"python benchmarks/rl_benchmark.py --variants {variant} --seeds {seed} --timesteps {timesteps}"
-    about = {"name": f"ppo-{variant}", "seed": seed, "timesteps": timesteps, "command": command}
+    if collision_penalty:
+        command += f" --collision-penalty {collision_penalty:g}"
+    about = {
+        "name": f"ppo-{variant}",
+        "seed": seed,
+        "timesteps": timesteps,
+        "command": command,
+        "collision_penalty": collision_penalty,
+    }
     return save_policy(os.path.join(run_dir, "policy.zip"), model, normalizer, env_kwargs, about)
 
 
@@ -334,6 +352,12 @@ def main() -> None:
         default=[],
         help="results.json files of earlier runs whose learned rows and curves join the table",
     )
+    parser.add_argument(
+        "--collision-penalty",
+        type=float,
+        default=0.0,
+        help="PPO rows: reward a vehicle loses per contact it begins, while it trains (the protocol: 0)",
+    )
     parser.add_argument("--baselines-only", action="store_true")
     parser.add_argument(
         "--export",
@@ -351,10 +375,12 @@ def main() -> None:
     args = parser.parse_args()
     if args.timesteps < 1 or args.episodes < 1:
         parser.error("--timesteps and --episodes must be positive")
+    if not (math.isfinite(args.collision_penalty) and args.collision_penalty >= 0):
+        parser.error(f"--collision-penalty must be a number >= 0; got {args.collision_penalty}")
     if args.export:
         if len(args.variants) != 1 or len(args.seeds) != 1:
             parser.error("--export takes one variant and one seed")
-        print(export(args.export, args.variants[0], args.seeds[0], args.timesteps))
+        print(export(args.export, args.variants[0], args.seeds[0], args.timesteps, args.collision_penalty))
         return
     os.makedirs(args.out_dir, exist_ok=True)
 
@@ -395,18 +421,21 @@ def main() -> None:
                 results[row].append(score(policy, True, args.episodes))
                 curves[label].append(curve)
                 print(f"{row} seed {seed}: trained in {timing[run]:.0f} s", file=sys.stderr)
+        penalty = f", penalty {args.collision_penalty:g}" if args.collision_penalty else ""
         for variant in args.variants:
-            row = f"PPO {variant} ({args.timesteps // 1000}k)"
-            results[row], curves[variant] = [], []
+            row = f"PPO {variant}{penalty} ({args.timesteps // 1000}k)"
+            label = variant + penalty
+            results[row], curves[label] = [], []
             for seed in args.seeds:
                 start = time.perf_counter()
+                run = f"{variant}{f'-penalty{args.collision_penalty:g}' if penalty else ''}-{seed}"
                 policy, curve = train(
-                    variant, seed, args.timesteps, os.path.join(args.out_dir, "runs", f"{variant}-{seed}")
+                    variant, seed, args.timesteps, os.path.join(args.out_dir, "runs", run), args.collision_penalty
                 )
-                timing[f"{variant}-{seed}"] = time.perf_counter() - start
+                timing[run] = time.perf_counter() - start
                 results[row].append(score(policy, VARIANTS[variant]["feasibility_features"], args.episodes))
-                curves[variant].append(curve)
-                print(f"{row} seed {seed}: trained in {timing[f'{variant}-{seed}']:.0f} s", file=sys.stderr)
+                curves[label].append(curve)
+                print(f"{row} seed {seed}: trained in {timing[run]:.0f} s", file=sys.stderr)
     if curves:
         plot_curves(curves, os.path.join(args.out_dir, "learning_curves.png"))
     with open(os.path.join(args.out_dir, "results.json"), "w") as fh:

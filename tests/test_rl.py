@@ -109,6 +109,8 @@ def test_rl_benchmark_protocol_end_to_end(tmp_path, in_process, monkeypatch):
             "shaped+feat",
             "--episodes",
             "1",
+            "--collision-penalty",
+            "2",
             "--out-dir",
             tmp_path,
         ],
@@ -116,19 +118,22 @@ def test_rl_benchmark_protocol_end_to_end(tmp_path, in_process, monkeypatch):
     )
     results = json.loads((tmp_path / "results.json").read_text())
     rows = results["results"]
-    assert list(rows) == ["random", "shortest", "oracle", "PPO shaped+feat (2k)"]
+    assert list(rows) == ["random", "shortest", "oracle", "PPO shaped+feat, penalty 2 (2k)"]
     assert set(rows["oracle"][0]) == {"paper-A", "paper-B", "paper-C", "random-3", "random-6", "random-12"}
     assert max(s["formation_error"] for s in rows["oracle"][0].values()) < 1e-2  # the oracle really flies the plan
-    assert results["curves"]["shaped+feat"][0][0][0] > 0  # (steps, formation_error, heading_rmse) rows
-    assert "| PPO shaped+feat (2k) |" in (tmp_path / "table.md").read_text()
-    assert (tmp_path / "learning_curves.png").exists() and (tmp_path / "runs" / "shaped+feat-0" / "model.zip").exists()
+    assert results["curves"]["shaped+feat, penalty 2"][0][0][0] > 0  # (steps, formation_error, heading_rmse) rows
+    assert "| PPO shaped+feat, penalty 2 (2k) |" in (tmp_path / "table.md").read_text()
+    run = tmp_path / "runs" / "shaped+feat-penalty2-0"
+    assert (tmp_path / "learning_curves.png").exists() and (run / "model.zip").exists()
     # the run is also one policy file, which evaluate scores with the observations it was trained on
     from dubins_env.integrations.sb3 import load_policy
 
-    policy = load_policy(str(tmp_path / "runs" / "shaped+feat-0" / "policy.zip"))
+    policy = load_policy(str(run / "policy.zip"))
     assert policy.env_kwargs["feasibility_features"] and policy.env_kwargs["n_neighbours"] == 2
     assert policy.about["timesteps"] == 2000 and policy.name == "ppo-shaped+feat"
-    with open(tmp_path / "runs" / "shaped+feat-0" / "vecnormalize.pkl", "rb") as fh:
+    # the penalty read off the env PPO trained on (a flag taken and dropped would show 0 here)
+    assert policy.about["collision_penalty"] == 2.0 and policy.about["command"].endswith("--collision-penalty 2")
+    with open(run / "vecnormalize.pkl", "rb") as fh:
         trained_behind = pickle.load(fh)
     obs = np.random.default_rng(0).normal(size=(4, 18)).astype(np.float32)
     np.testing.assert_allclose(policy.normalizer.normalize_obs(obs), trained_behind.normalize_obs(obs), rtol=1e-6)
@@ -241,3 +246,25 @@ def test_supersuit_vec_env_seeds_and_gives_bool_dones():
     assert ended >= 1  # whole episodes, ended and reset through VecNormalize
     with pytest.raises(ValueError, match="num_envs must be a positive integer"):
         supersuit_vec_env(formation_v0.parallel_env(), 0)
+
+
+def test_supersuit_black_death_v3_cannot_end_our_episodes():
+    # the README's Training section says so: black_death_v3 ends an episode only where an agent is
+    # terminated AND truncated, and ours terminate at T (or are truncated at max_cycles), never both.
+    # If this fails, a SuperSuit release has fixed the wrapper: change that paragraph.
+    import supersuit
+
+    from dubins_env import formation_v0
+
+    for kw in ({}, {"max_cycles": 5}):
+        env = supersuit.black_death_v3(formation_v0.parallel_env(dt=0.5, n_agents=3, formation="line", **kw))
+        env.reset(seed=0)
+        inner = env.unwrapped
+        steps = 0
+        while inner.agents:
+            _, _, terms, truncs, _ = env.step({a: np.zeros(1, np.float32) for a in env.agents})
+            steps += 1
+        assert steps == 5 if kw else inner.time == inner.arrival_time  # truncated, or terminated at T
+        assert env.agents and not any(terms.values()) and not any(truncs.values())  # the end is missed
+        with pytest.raises(ValueError, match="finished episode"):
+            env.step({a: np.zeros(1, np.float32) for a in env.agents})
