@@ -24,6 +24,7 @@ of :mod:`planners.surgery`, 4 is this module's own:
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import List, NamedTuple, Optional, Sequence, Tuple
 
@@ -108,15 +109,37 @@ def _grid() -> List[float]:
 _T_GRID = _grid()
 
 
-def _scan(start: Pose, goal: Pose, r: float, target: float):
+class _Grid(NamedTuple):
+    """What the arc families of one pair are on the grid of ``t``, whatever length is asked:
+    each family's words at every grid point, and the continuous parts of the cells where a
+    word breaks (filled in as they are needed)."""
+
+    families: Tuple[Tuple[_Family, list], ...]
+    parts: dict  # (family index, label, cell) -> the cell's continuous parts
+
+
+@functools.lru_cache(maxsize=8)
+def _grid_of(key: Tuple[str, ...], start: Pose, goal: Pose, r: float) -> _Grid:
+    # keyed on the floats' bits (``key``), so that 0.0 and -0.0 are two pairs; a few pairs are
+    # kept because elongate is asked many lengths of one pair (elongations, the searches)
+    del key
+    families = tuple(
+        (fam, [fam.words(t) for t in _T_GRID]) for fam in (_Family(start, goal, r, w, k) for w, k in _FAMILIES)
+    )
+    return _Grid(families, {})
+
+
+def _words_on_grid(start: Pose, goal: Pose, r: float) -> _Grid:
+    return _grid_of(tuple(float(v).hex() for v in (*start, *goal, r)), start, goal, r)
+
+
+def _scan(grid_words: _Grid, target: float):
     """The arc families on the grid of ``t``: the cells where a word's length crosses
     ``target`` (radii), and those where a word breaks (ends, or wraps through 2 pi)."""
     grid = _T_GRID
     crossings: List[Tuple[float, _Family, str, float, float]] = []
-    breaks: List[Tuple[_Family, str, int]] = []
-    for where, kind in _FAMILIES:
-        fam = _Family(start, goal, r, where, kind)
-        rows = [fam.words(t) for t in grid]
+    breaks: List[Tuple[int, _Family, str, int]] = []
+    for index, (fam, rows) in enumerate(grid_words.families):
         for label in rows[0]:
             values = [None if row[label] is None else t + sum(row[label]) - target for t, row in zip(grid, rows)]
             linked = [
@@ -128,7 +151,7 @@ def _scan(start: Pose, goal: Pose, r: float, target: float):
                 if ok and a is not None and b is not None and (a == 0.0 or a * b < 0.0):  # ok: both are numbers
                     crossings.append((grid[k], fam, label, grid[k], grid[k + 1]))
                 elif not ok and (values[k] is not None or values[k + 1] is not None):
-                    breaks.append((fam, label, k))
+                    breaks.append((index, fam, label, k))
     crossings.sort(key=lambda item: item[0])
     return crossings, breaks
 
@@ -203,14 +226,18 @@ def _false_position(fam: _Family, label: str, lo: float, hi: float, target: floa
 def _arc_family(start: Pose, goal: Pose, r: float, length: float, tol: float) -> Optional[Path]:
     target = length / r
     grid = _T_GRID
-    crossings, breaks = _scan(start, goal, r, target)
+    grid_words = _words_on_grid(start, goal, r)
+    crossings, breaks = _scan(grid_words, target)
     for _, fam, label, lo, hi in crossings:
         path = _refine(fam, label, lo, hi, target, tol)
         if path is not None:
             return path
     # A word that ends (or wraps) inside a cell may cross the target before it does.
-    for fam, label, k in breaks:
-        for lo, hi in _continuous_parts(fam, label, grid[k], grid[k + 1]):
+    for index, fam, label, k in breaks:
+        parts = grid_words.parts.get((index, label, k))
+        if parts is None:  # they do not depend on the length asked
+            parts = grid_words.parts[index, label, k] = _continuous_parts(fam, label, grid[k], grid[k + 1])
+        for lo, hi in parts:
             f_lo, f_hi = fam.value(label, lo, target), fam.value(label, hi, target)
             if f_lo is not None and f_hi is not None and f_lo * f_hi <= 0.0:
                 path = _refine(fam, label, lo, hi, target, tol)
