@@ -301,8 +301,8 @@ def test_train_benchmarl_end_to_end(algorithm, tmp_path):
 def test_the_readme_benchmarl_example_runs_as_written(tmp_path, monkeypatch):
     import re
 
-    readme = (ROOT / "README.md").read_text()
-    blocks = [b for b in re.findall(r"```python\n(.*?)```", readme, re.S) if "benchmarl" in b]
+    page = (ROOT / "docs" / "benchmarl.md").read_text()  # the README links it
+    blocks = [b for b in re.findall(r"```python\n(.*?)```", page, re.S) if "benchmarl" in b]
     assert len(blocks) == 1
     monkeypatch.chdir(tmp_path)  # BenchMARL writes its experiment folder here
     env: dict = {}

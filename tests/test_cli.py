@@ -1,6 +1,7 @@
 """The command line: every subcommand, and one-line errors with exit code 2."""
 
 import json
+import pathlib
 import subprocess
 import sys
 
@@ -8,6 +9,7 @@ import pytest
 
 from dubins_env.cli import build_parser, main
 
+DOCS = pathlib.Path(__file__).resolve().parents[1] / "docs"
 REQUIRED = {
     "policy",
     "scenario",
@@ -29,9 +31,24 @@ def test_paper_reproduces_table4_and_writes_figures(capsys, tmp_path):
     out = capsys.readouterr().out
     assert "case B: 8.7279 | 8.7279" in out and "case A: 9.7219 | 9.7219" in out
     assert "2.7219 | 2.7219" in out and "7.8609 | 7.8609" in out
-    for case in "ABC":
-        assert (tmp_path / f"paper_case_{case}.png").read_bytes()[:4] == b"\x89PNG"
-    assert (tmp_path / "separation_case_B.png").read_bytes()[:4] == b"\x89PNG"
+    # every committed figure comes out again, pixel for pixel, where matplotlib is the release
+    # that drew it (each PNG names it; another release may place text a pixel apart)
+    import matplotlib
+    import numpy as np
+    from PIL import Image
+
+    compared = 0
+    for name in [f"paper_case_{case}.png" for case in "ABC"] + ["separation_case_B.png"]:
+        made = tmp_path / name
+        assert made.read_bytes()[:4] == b"\x89PNG"
+        committed = Image.open(DOCS / name)
+        if committed.info.get("Software", "").split(",")[0] != f"Matplotlib version{matplotlib.__version__}":
+            continue
+        drawn = np.asarray(Image.open(made).convert("RGB"))
+        assert np.array_equal(drawn, np.asarray(committed.convert("RGB"))), f"docs/{name} is not what the code draws"
+        compared += 1
+    if not compared:
+        pytest.skip(f"the committed figures were drawn by another matplotlib than {matplotlib.__version__}")
 
 
 def test_evaluate_json(capsys):

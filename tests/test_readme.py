@@ -95,8 +95,7 @@ def test_the_floors_ci_installs_are_the_lower_bounds_of_pyproject():
 
 def test_the_architecture_table_lists_every_module_and_the_layers_hold():
     root = pathlib.Path(__file__).resolve().parents[1]
-    text = (root / "README.md").read_text()
-    section = text[text.index("## Architecture") : text.index("## Tests and benchmarks")]
+    section = (root / "docs" / "architecture.md").read_text()
     listed = set(re.findall(r"^\| `((?:planners|dubins_env)(?:\.\w+)+)` \|", section, flags=re.M))
     modules = {
         ".".join(p.relative_to(root).with_suffix("").parts)
@@ -154,3 +153,49 @@ def test_the_rooms_of_dubins_env_import_only_the_rooms_below_them():
             f"{path.relative_to(root)} imports {sorted(imported - ROOM_MAY_IMPORT[room])}"
         )
     assert set(seen) == set(ROOM_MAY_IMPORT)  # every room is checked, and no room is missing from the table
+
+
+def _slug(heading: str) -> str:
+    """GitHub's anchor of a heading: lower case, punctuation dropped, spaces to hyphens."""
+    text = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+    return text.replace(" ", "-")
+
+
+def _pages():
+    root = README.parent
+    return [README, *sorted((root / "docs").glob("*.md")), root / "examples" / "pretrained" / "README.md"]
+
+
+def test_every_link_of_the_readme_and_the_docs_resolves():
+    checked = 0
+    for page in _pages():
+        text = re.sub(r"```.*?```", "", page.read_text(), flags=re.S)  # no links inside code
+        for target in re.findall(r"\]\(([^)\s]+)\)", text):
+            if target.startswith(("http://", "https://")):
+                continue
+            path, _, anchor = target.partition("#")
+            linked = (page.parent / path).resolve() if path else page
+            assert linked.exists(), f"{page.name} links to {target}, which does not exist"
+            if anchor:
+                headings = re.findall(r"^#+ (.*)$", linked.read_text(), flags=re.M)
+                assert anchor in {_slug(h) for h in headings}, f"{page.name} links to {target}: no such heading"
+            checked += 1
+    assert checked >= 20
+
+
+def test_every_docs_page_is_linked_from_the_readme():
+    text = README.read_text()
+    for page in (README.parent / "docs").glob("*.md"):
+        assert f"](docs/{page.name}" in text, f"docs/{page.name} is not linked from the README"
+
+
+def test_the_python_examples_of_the_docs_run():
+    blocks = [
+        b
+        for page in _pages()[1:]
+        for b in re.findall(r"```python\n(.*?)```", page.read_text(), re.S)
+        if "benchmarl" not in b  # tests/test_benchmarl.py runs those, in the venv that has BenchMARL
+    ]
+    assert blocks
+    for block in blocks:
+        exec(block.replace("print(", "_ = ("), {})  # noqa: S102 - our own docs
