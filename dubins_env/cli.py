@@ -214,12 +214,18 @@ def _plot_target(name: str) -> str:
         name, suffix = name + ".png", ".png"
     if suffix not in PLOT_FORMATS:
         raise UsageError(f"--plot {name!r}: the picture must be one of {', '.join(PLOT_FORMATS)}")
-    folder = os.path.dirname(os.path.abspath(name))
-    if not os.path.isdir(folder):
-        raise UsageError(f"--plot {name!r}: the folder {folder!r} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise UsageError(f"--plot {name!r}: the folder {folder!r} is not writable")
+    _check_folder("--plot", name, os.path.dirname(os.path.abspath(name)))
     return name
+
+
+def _check_folder(option: str, name: str, folder: str) -> None:
+    """Refuses, before any work, an output whose folder is missing, is a file or cannot be written."""
+    if os.path.exists(folder) and not os.path.isdir(folder):
+        raise UsageError(f"{option} {name!r}: {folder!r} is a file, not a folder")
+    if not os.path.isdir(folder):
+        raise UsageError(f"{option} {name!r}: the folder {folder!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise UsageError(f"{option} {name!r}: the folder {folder!r} is not writable")
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
@@ -329,8 +335,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         )
     stem = out[:-4]
     folder, base = os.path.split(os.path.abspath(stem))
-    if not os.path.isdir(folder):
-        raise UsageError(f"--out {out!r}: the folder {folder!r} does not exist")
+    _check_folder("--out", out, folder)
     # frames go to a fresh folder beside the output and are moved into place only when all are
     # written: an interrupted or failed run leaves no partial set and no earlier frame changed
     work = tempfile.mkdtemp(prefix=f".{base}-frames-", dir=folder)

@@ -312,3 +312,26 @@ def test_an_empty_path_says_so_and_required_options_show_as_required(capsys):
     assert "[--start" not in usage and "[--length" not in usage
     assert main(["plan", "--goal", "0", "0", "0", "--length", "1"]) == 2
     assert "the following arguments are required: --start" in capsys.readouterr().err
+
+
+def test_an_output_that_cannot_be_written_is_refused_before_the_episode_flies(tmp_path, capsys, monkeypatch):
+    import dubins_env.cli as cli
+
+    def never(*args, **kwargs):
+        raise AssertionError("the episode flew before its output was checked")
+
+    monkeypatch.setattr(cli, "_render_frames", never)
+    a_file = tmp_path / "notes.txt"
+    a_file.write_text("x")
+    render = ["render", "--scenario", "paper-C", "--policy", "oracle", "--out"]
+    assert main(render + [str(a_file / "episode.gif")]) == 2
+    assert "is a file, not a folder" in capsys.readouterr().err
+    assert main(render + [str(tmp_path / "none" / "episode.gif")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    monkeypatch.setattr(cli.os, "access", lambda path, mode: False)  # as a read-only folder is to a user
+    assert main(render + [str(tmp_path / "episode.gif")]) == 2
+    assert "is not writable" in capsys.readouterr().err
+    base = ["plan", "--start", "0", "0", "0", "--goal", "4", "3", "1.57", "--length", "9", "--plot"]
+    assert main(base + [str(tmp_path / "p.png")]) == 2
+    assert "is not writable" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]  # nothing written, no frames folder
