@@ -15,6 +15,7 @@ code of ``dubins-env evaluate``.
 import argparse
 import json
 import os
+import sys
 
 from dubins_env.checks import count_option, positive_float_option, positive_int_option
 
@@ -83,6 +84,8 @@ def main() -> None:
         mean_return = result["env_runners"].get("episode_return_mean")
         if mean_return is not None:
             rows.append((sampled, float(mean_return)))
+        shown = "no episode ended yet" if mean_return is None else f"mean return {float(mean_return):.3f}"
+        print(f"steps {sampled:,} / {args.timesteps:,}: {shown}", file=sys.stderr, flush=True)  # a line per iteration
     algo.save_to_path(os.path.abspath(os.path.join(args.out_dir, "checkpoint")))
     save_curve(
         rows,
