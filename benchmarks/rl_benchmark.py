@@ -58,6 +58,7 @@ import os
 import pickle
 import sys
 import time
+from typing import Optional
 
 import numpy as np
 
@@ -101,11 +102,13 @@ METRICS = (
 )
 
 
-def score(policy, features: bool = False, episodes: int = EPISODES) -> dict:
-    """Evaluate ``policy`` on every suite; returns ``{suite: summary}``."""
+def score(policy, features: bool = False, episodes: int = EPISODES, observe: Optional[dict] = None) -> dict:
+    """Evaluate ``policy`` on every suite; returns ``{suite: summary}``. ``observe``: the
+    observation arguments of a policy file (its ``dt``, neighbours, features), over ``COMMON``'s."""
     out = {}
+    looks = {**COMMON, "feasibility_features": features, **(observe or {})}
     for suite, kw in SUITES.items():
-        result = evaluate(policy, episodes=episodes, seed=EVAL_SEED, feasibility_features=features, **COMMON, **kw)
+        result = evaluate(policy, episodes=episodes, seed=EVAL_SEED, **looks, **kw)
         result.pop("per_episode")
         out[suite] = json_ready(result)
     return out
@@ -358,6 +361,13 @@ def main() -> None:
         default=0.0,
         help="PPO rows: reward a vehicle loses per contact it begins, while it trains (the protocol: 0)",
     )
+    parser.add_argument(
+        "--policy-files",
+        nargs="*",
+        default=[],
+        metavar="FILE",
+        help="policy files (save_policy: the imitation rows, examples/pretrained/*.zip) scored as rows, untrained",
+    )
     parser.add_argument("--baselines-only", action="store_true")
     parser.add_argument(
         "--export",
@@ -395,6 +405,15 @@ def main() -> None:
     for name in ("random", "shortest", "oracle"):
         results[name] = [score(name, episodes=args.episodes)]
         print(f"{name}: done", file=sys.stderr)
+    files = {}
+    for path in args.policy_files:  # learned elsewhere (imitation.py, an earlier run): scored here alike
+        from dubins_env.integrations.sb3 import load_policy, observed_with
+
+        policy = load_policy(path)
+        row = f"{policy.name} ({os.path.basename(path)})"
+        results[row] = [score(policy, episodes=args.episodes, observe=observed_with(policy))]
+        files[row] = {"file": path, **policy.about}
+        print(f"{row}: done", file=sys.stderr)
     for earlier in earlier_runs:  # their learned rows; the baselines are this run's
         results.update((row, runs) for row, runs in earlier["results"].items() if row not in results)
         curves.update(earlier["curves"])
@@ -446,6 +465,7 @@ def main() -> None:
                     "seeds": args.seeds,
                     "episodes": args.episodes,
                     "train_seconds": timing,
+                    "policy_files": files,
                     "curves": curves,
                     "results": results,
                 }

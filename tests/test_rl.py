@@ -111,6 +111,8 @@ def test_rl_benchmark_protocol_end_to_end(tmp_path, in_process, monkeypatch):
             "1",
             "--collision-penalty",
             "2",
+            "--policy-files",
+            ROOT / "examples" / "pretrained" / "bc-random6.zip",
             "--out-dir",
             tmp_path,
         ],
@@ -118,7 +120,10 @@ def test_rl_benchmark_protocol_end_to_end(tmp_path, in_process, monkeypatch):
     )
     results = json.loads((tmp_path / "results.json").read_text())
     rows = results["results"]
-    assert list(rows) == ["random", "shortest", "oracle", "PPO shaped+feat, penalty 2 (2k)"]
+    assert list(rows) == ["random", "shortest", "oracle", "bc (bc-random6.zip)", "PPO shaped+feat, penalty 2 (2k)"]
+    # a policy file is a row of the same suites, with the command that made it
+    assert set(rows["bc (bc-random6.zip)"][0]) == set(rows["oracle"][0])
+    assert results["policy_files"]["bc (bc-random6.zip)"]["command"].startswith("python benchmarks/imitation.py")
     assert set(rows["oracle"][0]) == {"paper-A", "paper-B", "paper-C", "random-3", "random-6", "random-12"}
     assert max(s["formation_error"] for s in rows["oracle"][0].values()) < 1e-2  # the oracle really flies the plan
     assert results["curves"]["shaped+feat, penalty 2"][0][0][0] > 0  # (steps, formation_error, heading_rmse) rows
