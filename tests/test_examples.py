@@ -66,23 +66,22 @@ def test_train_benchmarl_names_the_missing_extra():
     assert proc.returncode != 0 and "needs the benchmarl extra" in proc.stderr and "'.[benchmarl]'" in proc.stderr
 
 
-def test_ladder_and_imitation_run_on_a_small_budget(tmp_path):
+def test_ladder_and_imitation_run_on_a_small_budget(tmp_path, monkeypatch, capsys):
+    # both scripts in this process, as `python benchmarks/X.py ...` from the repository's root
     import json
 
     import pytest
 
-    proc = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / "ladder.py"), "--policies", "shortest", "--levels", "easy"]
-        + ["--episodes", "1", "--out-dir", str(tmp_path / "ladder")],
-        check=True,
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=600,
+    out = _run_in_process(
+        monkeypatch,
+        capsys,
+        ROOT / "benchmarks" / "ladder.py",
+        *["--policies", "shortest", "--levels", "easy", "--episodes", "1", "--out-dir", tmp_path / "ladder"],
     )
-    assert "| easy (random-3 at 0.5) | shortest |" in proc.stdout
+    assert "| easy (random-3 at 0.5) | shortest |" in out
     rows = json.loads((tmp_path / "ladder" / "ladder.json").read_text())["rows"]
     assert [(r["level"], r["policy"], r["tolerance"]) for r in rows] == [("easy", "shortest", 0.5)]
+    torch = pytest.importorskip("torch", reason="the rl extra is not installed: pip install '.[rl]'")
     pytest.importorskip("stable_baselines3", reason="the rl extra is not installed: pip install '.[rl]'")
     pytest.importorskip("minari", reason="the offline extra is not installed: pip install '.[offline]'")
     from dubins_env.cli import main
@@ -90,18 +89,18 @@ def test_ladder_and_imitation_run_on_a_small_budget(tmp_path):
     demos = str(tmp_path / "demos")
     assert main(["demonstrations", "--scenario", "random-3", "--episodes", "2", "--out", demos]) == 0
     out = tmp_path / "imitation"
-    subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / "imitation.py"), "--demos", demos]
-        + ["--dataset-id", "dubins_env/random-3-oracle-v0", "--epochs", "1", "--rounds", "1", "--episodes", "1"]
-        + ["--round-epochs", "1", "--fine-tune", "64", "--fine-tune-arrival", "min", "--eval-episodes", "1"]
-        + ["--fine-tune-envs", "1", "--collision-penalty", "2"]
-        + ["--out-dir", str(out)],
-        check=True,
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    threads = torch.get_num_threads()  # the script sets torch's threads to 1
+    try:
+        _run_in_process(
+            monkeypatch,
+            capsys,
+            ROOT / "benchmarks" / "imitation.py",
+            *["--demos", demos, "--dataset-id", "dubins_env/random-3-oracle-v0", "--epochs", "1", "--rounds", "1"],
+            *["--episodes", "1", "--round-epochs", "1", "--fine-tune", "64", "--fine-tune-arrival", "min"],
+            *["--eval-episodes", "1", "--fine-tune-envs", "1", "--collision-penalty", "2", "--out-dir", out],
+        )
+    finally:
+        torch.set_num_threads(threads)
     result = json.loads((out / "results-seed0.json").read_text())
     assert [r["stage"] for r in result["rows"]] == ["bc", "dagger-1", "bc+ppo"]
     assert result["rows"][1]["oracle_labels"] > result["rows"][0]["oracle_labels"]
