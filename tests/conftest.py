@@ -1,7 +1,13 @@
 import os
 
-import pytest
-from hypothesis import HealthCheck, settings
+# With the suite spread over the cores (pytest-xdist, `-n auto`) each worker computes on its
+# own core: torch's (OpenMP's) threads, one per core by default in every worker, would make
+# the workers take turns on the same cores. Read by torch when it is first imported, below.
+if int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")) > 1:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import pytest  # noqa: E402
+from hypothesis import HealthCheck, settings  # noqa: E402
 
 # Reproducible in CI, a fresh random search on a developer's machine.
 settings.register_profile(
