@@ -254,9 +254,9 @@ def test_supersuit_vec_env_seeds_and_gives_bool_dones():
 
 
 def test_supersuit_black_death_v3_cannot_end_our_episodes():
-    # the README's Training section says so: black_death_v3 ends an episode only where an agent is
+    # the README's Training section and docs/training.md say so: black_death_v3 ends an episode only where an agent is
     # terminated AND truncated, and ours terminate at T (or are truncated at max_cycles), never both.
-    # If this fails, a SuperSuit release has fixed the wrapper: change that paragraph.
+    # If this fails, a SuperSuit release has fixed the wrapper: change those paragraphs.
     import supersuit
 
     from dubins_env import formation_v0
