@@ -11,12 +11,17 @@ shaped reward; arrival at the minimum time):
   ``n_steps=256``, ``batch_size=1024``, 10 epochs, SB3's 64 x 64 MLP, ``VecNormalize``;
 - ``sb3-large``: the same PPO on 128 envs with ``n_steps=32`` (the same 4,096 env steps of
   rollout) and ``batch_size=8192``: fewer, larger optimizer steps on the same samples;
+- ``sb3-xl``: 512 envs, ``n_steps=8`` (the same 4,096 env steps), one minibatch of the whole
+  rollout (24,576 vehicle-steps): ten optimizer steps a rollout;
 - ``imitation-ppo``: the PPO of :func:`dubins_env.integrations.imitation.fine_tune`'s
   settings (16 envs, 256 x 256 MLPs) from an untrained clone.
 
 Prints one row per route (vehicle-steps, seconds, vehicle-steps/s, ratio to
 ``sb3-protocol``) and the share of the time spent stepping the env (measured by timing the
-env's own ``step`` calls), which tells whether the env or the learner limits a route.
+env's own ``step`` calls), which tells whether the env or the learner limits a route. With
+``--score`` each trained policy is also scored on random-6 (20 episodes, reset seeds 10,000
+on, the protocol's minimum arrival time): a route is only worth its speed if it learns as
+much from the same vehicle-steps.
 """
 
 from __future__ import annotations
@@ -63,7 +68,7 @@ def sb3_route(steps: int, num_envs: int, n_steps: int, batch_size: int, seed: in
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from dubins_env.envs.formation_vector import FormationVectorEnv
-    from dubins_env.integrations.sb3 import vehicle_vec_env
+    from dubins_env.integrations.sb3 import SB3Policy, vehicle_vec_env
 
     with env_time() as timer:
         envs = FormationVectorEnv(num_envs=num_envs, shaping_gamma=GAMMA, **TRAIN, **COMMON)
@@ -72,7 +77,7 @@ def sb3_route(steps: int, num_envs: int, n_steps: int, batch_size: int, seed: in
         start = time.perf_counter()
         model.learn(total_timesteps=steps)
         seconds = time.perf_counter() - start
-    return model.num_timesteps, seconds, timer.seconds
+    return model.num_timesteps, seconds, timer.seconds, SB3Policy(model, normalizer=venv)
 
 
 def imitation_route(steps: int, seed: int = 0):
@@ -86,12 +91,13 @@ def imitation_route(steps: int, seed: int = 0):
         start = time.perf_counter()
         tuned = imitation.fine_tune(policy, dict(TRAIN, **COMMON), steps, seed=seed, critic_warmup=0)
         seconds = time.perf_counter() - start
-    return tuned.model.num_timesteps, seconds, timer.seconds
+    return tuned.model.num_timesteps, seconds, timer.seconds, tuned
 
 
 ROUTES = {
     "sb3-protocol": lambda steps: sb3_route(steps, 16, 256, 1024),
     "sb3-large": lambda steps: sb3_route(steps, 128, 32, 8192),
+    "sb3-xl": lambda steps: sb3_route(steps, 512, 8, 24576),
     "imitation-ppo": imitation_route,
 }
 
@@ -100,24 +106,40 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--steps", type=int, default=300_000, help="vehicle-steps per route")
     parser.add_argument("--routes", nargs="+", choices=tuple(ROUTES), default=list(ROUTES))
+    parser.add_argument("--score", action="store_true", help="score each trained policy on random-6")
+    parser.add_argument("--episodes", type=int, default=20, help="episodes --score flies (the protocol: 20)")
     args = parser.parse_args()
-    if args.steps < 1:
-        parser.error("--steps must be positive")
+    if args.steps < 1 or args.episodes < 1:
+        parser.error("--steps and --episodes must be positive")
     import torch
 
     torch.set_num_threads(1)
     rows = []
     for name in args.routes:
-        done, seconds, env_seconds = ROUTES[name](args.steps)
-        rows.append((name, done, seconds, env_seconds))
+        done, seconds, env_seconds, policy = ROUTES[name](args.steps)
+        error = score(policy, args.episodes) if args.score else None
+        rows.append((name, done, seconds, env_seconds, error))
         print(f"{name}: {done} vehicle-steps in {seconds:.1f} s", flush=True)
-    base = next((done / seconds for name, done, seconds, _ in rows if name == "sb3-protocol"), None)
-    print("\n| route | vehicle-steps | seconds | vehicle-steps/s | vs sb3-protocol | env share |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: |")
-    for name, done, seconds, env_seconds in rows:
+    base = next((done / seconds for name, done, seconds, _, _ in rows if name == "sb3-protocol"), None)
+    scored = " random-6 formation error | success at 0.5 / 0.25 / 0.1 |" if args.score else ""
+    print(f"\n| route | vehicle-steps | seconds | vehicle-steps/s | vs sb3-protocol | env share |{scored}")
+    print("| --- | ---: | ---: | ---: | ---: | ---: |" + (" ---: | --- |" if args.score else ""))
+    for name, done, seconds, env_seconds, error in rows:
         rate = done / seconds
         ratio = f"{rate / base:.2f}x" if base else "-"
-        print(f"| {name} | {done:,} | {seconds:.1f} | {rate:,.0f} | {ratio} | {env_seconds / seconds:.0%} |")
+        line = f"| {name} | {done:,} | {seconds:.1f} | {rate:,.0f} | {ratio} | {env_seconds / seconds:.0%} |"
+        if error is not None:
+            line += f" {error[0]:.3f} | {' / '.join(f'{v:.2f}' for v in error[1].values())} |"
+        print(line)
+
+
+def score(policy, episodes: int = 20) -> tuple:
+    """Formation error and success rates of ``policy`` on random-6 (the protocol's scoring)."""
+    from dubins_env.baselines.evaluation import evaluate
+    from dubins_env.baselines.suites import SUITES
+
+    result = evaluate(policy, episodes=episodes, seed=10_000, feasibility_features=True, **COMMON, **SUITES["random-6"])
+    return result["formation_error"], result["success_rates"]
 
 
 if __name__ == "__main__":

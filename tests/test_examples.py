@@ -163,3 +163,23 @@ def test_plot_elongation_writes_under_out_by_default(tmp_path, monkeypatch, caps
     runpy.run_path(str(ROOT / "examples" / "plot_elongation.py"), run_name="__main__")
     assert "wrote out/elongation.png" in capsys.readouterr().out
     assert (tmp_path / "out" / "elongation.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_train_speed_compares_the_routes_and_scores_them(monkeypatch, capsys):
+    import pytest
+
+    torch = pytest.importorskip("torch", reason="the rl extra is not installed: pip install '.[rl]'")
+    pytest.importorskip("stable_baselines3", reason="the rl extra is not installed: pip install '.[rl]'")
+    threads = torch.get_num_threads()  # the script sets torch's threads to 1
+    try:
+        out = _run_in_process(
+            monkeypatch,
+            capsys,
+            ROOT / "benchmarks" / "train_speed.py",
+            *["--steps", "1000", "--routes", "sb3-protocol", "sb3-xl", "--score", "--episodes", "1"],
+        )
+    finally:
+        torch.set_num_threads(threads)
+    rows = [line for line in out.splitlines() if line.startswith("| sb3-")]
+    assert [row.split(" | ")[0] for row in rows] == ["| sb3-protocol", "| sb3-xl"]
+    assert "| 1.00x |" in rows[0] and rows[1].count("|") == 9  # the ratio, then the scores
