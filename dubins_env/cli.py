@@ -401,12 +401,6 @@ def _render_frames(
     return written, next(iter(infos.values()))
 
 
-_positive_float = checks.positive_float_option
-_count = checks.count_option
-_positive_int = checks.positive_int_option
-_seed = checks.count_option
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="dubins-env", description="Exact planning and environments for Dubins fleets.")
     from . import __version__
@@ -435,15 +429,15 @@ def build_parser() -> argparse.ArgumentParser:
         )
         q.add_argument(
             "--dt",
-            type=_positive_float,
+            type=checks.positive_float_option,
             default=None,
             help=f"step duration (default: {dt_default} for a baseline, a policy file's own for a file)",
         )
         q.set_defaults(dt_default=dt_default)
-        q.add_argument("--seed", type=_seed, default=0, help="episode k is reset with seed + k")
+        q.add_argument("--seed", type=checks.count_option, default=0, help="episode k is reset with seed + k")
         q.add_argument(
             "--n-agents",
-            type=_positive_int,
+            type=checks.positive_int_option,
             default=None,
             help="vehicles, with --scenario random only (6 when not given)",
         )
@@ -470,7 +464,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("evaluate", help="run episodes of formation_v0 with a baseline policy and score them")
     episode_args(p)
-    p.add_argument("--episodes", type=_positive_int, default=10, help="episodes to score")
+    p.add_argument("--episodes", type=checks.positive_int_option, default=10, help="episodes to score")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=cmd_evaluate)
 
@@ -481,7 +475,7 @@ def build_parser() -> argparse.ArgumentParser:
         q.add_argument(
             "--goal", type=float, nargs=3, metavar=("X", "Y", "THETA"), required=True, help="goal pose (radians)"
         )
-        q.add_argument("--radius", type=_positive_float, default=1.0, help="minimum turning radius")
+        q.add_argument("--radius", type=checks.positive_float_option, default=1.0, help="minimum turning radius")
         q.add_argument("--json", action="store_true", help="print one JSON object")
 
     p = sub.add_parser("plan", help="a path of exactly --length between two poses")
@@ -497,17 +491,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", help="render an episode to a GIF (or numbered PNG frames)")
     episode_args(p)
     p.add_argument("--out", required=True, metavar="FILE.gif", help="a .gif animation or .png frames")
-    p.add_argument("--every", type=_positive_int, default=2, help="keep every n-th frame")
+    p.add_argument("--every", type=checks.positive_int_option, default=2, help="keep every n-th frame")
     p.set_defaults(run=cmd_render)
 
     p = sub.add_parser(
         "demonstrations", help="record episodes of a baseline as a Minari dataset, one episode per vehicle"
     )
     episode_args(p, scenario_default="random-6", dt_default=0.1, arrival_default="separated")
-    p.add_argument("--episodes", type=_positive_int, default=100, help="fleet episodes to record")
+    p.add_argument("--episodes", type=checks.positive_int_option, default=100, help="fleet episodes to record")
     p.add_argument("--out", required=True, metavar="DIR", help="the datasets folder (Minari's MINARI_DATASETS_PATH)")
     p.add_argument("--dataset-id", default=None, help="the dataset's id (default: dubins_env/SCENARIO-POLICY-v0)")
-    p.add_argument("--n-neighbours", type=_count, default=2, help="neighbours each vehicle observes")
+    p.add_argument("--n-neighbours", type=checks.count_option, default=2, help="neighbours each vehicle observes")
     p.add_argument("--reward", choices=("sparse", "shaped"), default="shaped", help="the reward recorded")
     p.add_argument(
         "--no-feasibility-features", action="store_true", help="observations without the three feasibility numbers"
