@@ -53,7 +53,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import pickle
 import sys
@@ -64,6 +63,7 @@ import numpy as np
 
 from dubins_env.baselines.evaluation import evaluate, json_ready
 from dubins_env.baselines.suites import COMMON, SUITES  # the suites, and the arguments every one is flown with
+from dubins_env.checks import nonnegative_float_option
 
 GAMMA = 0.995
 NUM_ENVS = 16
@@ -357,7 +357,7 @@ def main() -> None:
     )
     parser.add_argument(
         "--collision-penalty",
-        type=float,
+        type=nonnegative_float_option,
         default=0.0,
         help="PPO rows: reward a vehicle loses per contact it begins, while it trains (the protocol: 0)",
     )
@@ -385,8 +385,6 @@ def main() -> None:
     args = parser.parse_args()
     if args.timesteps < 1 or args.episodes < 1:
         parser.error("--timesteps and --episodes must be positive")
-    if not (math.isfinite(args.collision_penalty) and args.collision_penalty >= 0):
-        parser.error(f"--collision-penalty must be a number >= 0; got {args.collision_penalty}")
     if args.export:
         if len(args.variants) != 1 or len(args.seeds) != 1:
             parser.error("--export takes one variant and one seed")

@@ -32,6 +32,7 @@ import time
 import numpy as np
 
 from dubins_env.baselines.suites import COMMON
+from dubins_env.checks import positive_int_option
 
 TRAIN = dict(n_agents=6, formation="triangle", scenario="random", reward="shaped", feasibility_features=True)
 GAMMA = 0.995
@@ -104,13 +105,13 @@ ROUTES = {
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--steps", type=int, default=300_000, help="vehicle-steps per route")
+    parser.add_argument("--steps", type=positive_int_option, default=300_000, help="vehicle-steps per route")
     parser.add_argument("--routes", nargs="+", choices=tuple(ROUTES), default=list(ROUTES))
     parser.add_argument("--score", action="store_true", help="score each trained policy on random-6")
-    parser.add_argument("--episodes", type=int, default=20, help="episodes --score flies (the protocol: 20)")
+    parser.add_argument(
+        "--episodes", type=positive_int_option, default=20, help="episodes --score flies (the protocol: 20)"
+    )
     args = parser.parse_args()
-    if args.steps < 1 or args.episodes < 1:
-        parser.error("--steps and --episodes must be positive")
     import torch
 
     torch.set_num_threads(1)

@@ -268,9 +268,6 @@ class FormationParallelEnv(SingleEnvAdapter, ParallelEnv):
 ARGUMENTS = argument_table(FormationParallelEnv.__init__, own={"render_mode": MEANINGS["render_mode"]})
 __doc__ = __doc__.replace("{argument_table}", ARGUMENTS)
 ARGUMENTS_SECTION = with_arguments("", ARGUMENTS)  # what help(formation_v0.env) shows after its line
-ARGUMENTS = argument_table(FormationParallelEnv.__init__, own={"render_mode": MEANINGS["render_mode"]})
-__doc__ = __doc__.replace("{argument_table}", ARGUMENTS)
-ARGUMENTS_SECTION = with_arguments("", ARGUMENTS)  # what help(formation_v0.env) shows after its line
 FormationParallelEnv.__doc__ = __doc__  # help() on an env shows its tables
 
 

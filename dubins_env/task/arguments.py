@@ -59,8 +59,6 @@ MEANINGS: Dict[str, str] = {
 def _default(value: Any) -> str:
     if isinstance(value, Enum):
         return f"``{type(value).__name__}.{value.name}``"
-    if value is None or value == ():
-        return f"``{value!r}``"
     if isinstance(value, str):
         return f'``"{value}"``'
     return f"``{value!r}``"
