@@ -1,7 +1,9 @@
 """Training throughput of each route, in vehicle-steps per second, side by side in one run.
 
     pip install torch==2.13.0 && pip install ".[rl]"
-    python benchmarks/train_speed.py [--steps 300000] [--routes sb3-protocol sb3-large]
+    python benchmarks/train_speed.py [--steps 300000] [--routes sb3-protocol sb3-large=1000000]
+    python benchmarks/train_speed.py --steps 2000000 --score --seeds 0 1 2 \
+        --routes sb3-protocol vector-ppo vector-ppo-recommended
 
 Routes (one core, ``torch.set_num_threads(1)``, each trained on random 6-vehicle triangles
 with the protocol's observations: ``dt`` 0.1, two neighbours, feasibility features, the
@@ -13,15 +15,22 @@ shaped reward; arrival at the minimum time):
   rollout) and ``batch_size=8192``: fewer, larger optimizer steps on the same samples;
 - ``sb3-xl``: 512 envs, ``n_steps=8`` (the same 4,096 env steps), one minibatch of the whole
   rollout (24,576 vehicle-steps): ten optimizer steps a rollout;
+- ``vector-ppo``: :func:`dubins_env.integrations.vector_ppo.train` with the protocol's
+  settings (SB3's update without SB3's per-step and per-minibatch overhead);
+- ``vector-ppo-128-e5``: the same on 128 envs of 32 steps with 5 epochs;
+- ``vector-ppo-recommended``: its recommended settings, ``vector_ppo.RECOMMENDED`` (64 envs
+  of 64 steps, 4 epochs, learning rate 1e-3);
 - ``imitation-ppo``: the PPO of :func:`dubins_env.integrations.imitation.fine_tune`'s
   settings (16 envs, 256 x 256 MLPs) from an untrained clone.
 
-Prints one row per route (vehicle-steps, seconds, vehicle-steps/s, ratio to
-``sb3-protocol``) and the share of the time spent stepping the env (measured by timing the
+Each route is trained once per ``--seeds`` seed, for ``--steps`` vehicle-steps or its own
+``ROUTE=STEPS``. Prints one row per route (vehicle-steps and seconds a run, vehicle-steps/s
+over its runs, ratio to ``sb3-protocol``) and the share of the time spent stepping the env (measured by timing the
 env's own ``step`` calls), which tells whether the env or the learner limits a route. With
 ``--score`` each trained policy is also scored on random-6 (20 episodes, reset seeds 10,000
-on, the protocol's minimum arrival time): a route is only worth its speed if it learns as
-much from the same vehicle-steps.
+on, the protocol's minimum arrival time), the row giving the mean over the seeds and each
+seed's formation error: a route is only worth its speed if it learns as much from the same
+vehicle-steps.
 """
 
 from __future__ import annotations
@@ -32,7 +41,7 @@ import time
 import numpy as np
 
 from dubins_env.baselines.suites import COMMON
-from dubins_env.checks import positive_int_option
+from dubins_env.checks import count_option, positive_int_option
 
 TRAIN = dict(n_agents=6, formation="triangle", scenario="random", reward="shaped", feasibility_features=True)
 GAMMA = 0.995
@@ -81,6 +90,24 @@ def sb3_route(steps: int, num_envs: int, n_steps: int, batch_size: int, seed: in
     return model.num_timesteps, seconds, timer.seconds, SB3Policy(model, normalizer=venv)
 
 
+def vector_route(steps: int, seed: int = 0, **settings):
+    """:func:`dubins_env.integrations.vector_ppo.train` with ``settings`` over its defaults
+    (the protocol's)."""
+    from dubins_env.integrations import vector_ppo
+
+    with env_time() as timer:
+        start = time.perf_counter()
+        policy = vector_ppo.train(dict(TRAIN, **COMMON, shaping_gamma=GAMMA), steps, seed=seed, gamma=GAMMA, **settings)
+        seconds = time.perf_counter() - start
+    return policy.model.num_timesteps, seconds, timer.seconds, policy
+
+
+def vector_recommended() -> dict:
+    from dubins_env.integrations.vector_ppo import RECOMMENDED
+
+    return RECOMMENDED
+
+
 def imitation_route(steps: int, seed: int = 0):
     from dubins_env.integrations import imitation
     from dubins_env.integrations.sb3 import ObservationNorm, SB3Policy
@@ -96,18 +123,39 @@ def imitation_route(steps: int, seed: int = 0):
 
 
 ROUTES = {
-    "sb3-protocol": lambda steps: sb3_route(steps, 16, 256, 1024),
-    "sb3-large": lambda steps: sb3_route(steps, 128, 32, 8192),
-    "sb3-xl": lambda steps: sb3_route(steps, 512, 8, 24576),
+    "sb3-protocol": lambda steps, seed: sb3_route(steps, 16, 256, 1024, seed),
+    "sb3-large": lambda steps, seed: sb3_route(steps, 128, 32, 8192, seed),
+    "sb3-xl": lambda steps, seed: sb3_route(steps, 512, 8, 24576, seed),
+    "vector-ppo": lambda steps, seed: vector_route(steps, seed, num_envs=16, n_steps=256),
+    "vector-ppo-128-e5": lambda steps, seed: vector_route(steps, seed, num_envs=128, n_steps=32, n_epochs=5),
+    "vector-ppo-recommended": lambda steps, seed: vector_route(steps, seed, **vector_recommended()),
     "imitation-ppo": imitation_route,
 }
+
+
+def route_option(text: str) -> tuple:
+    """``NAME`` or ``NAME=STEPS`` (a route of :data:`ROUTES` and its own budget) for argparse."""
+    name, _, steps = text.partition("=")
+    if name not in ROUTES:
+        raise argparse.ArgumentTypeError(f"unknown route {name!r}; allowed: {', '.join(ROUTES)}")
+    return name, positive_int_option(steps) if steps else None
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--steps", type=positive_int_option, default=300_000, help="vehicle-steps per route")
-    parser.add_argument("--routes", nargs="+", choices=tuple(ROUTES), default=list(ROUTES))
+    parser.add_argument(
+        "--routes",
+        nargs="+",
+        type=route_option,
+        default=[(name, None) for name in ROUTES],
+        metavar="ROUTE[=STEPS]",
+        help=f"routes to train (of {', '.join(ROUTES)}), each for --steps or its own =STEPS vehicle-steps",
+    )
     parser.add_argument("--score", action="store_true", help="score each trained policy on random-6")
+    parser.add_argument(
+        "--seeds", nargs="+", type=count_option, default=[0], help="training seeds: each route once per seed"
+    )
     parser.add_argument(
         "--episodes", type=positive_int_option, default=20, help="episodes --score flies (the protocol: 20)"
     )
@@ -116,21 +164,37 @@ def main() -> None:
 
     torch.set_num_threads(1)
     rows = []
-    for name in args.routes:
-        done, seconds, env_seconds, policy = ROUTES[name](args.steps)
-        error = score(policy, args.episodes) if args.score else None
-        rows.append((name, done, seconds, env_seconds, error))
-        print(f"{name}: {done} vehicle-steps in {seconds:.1f} s", flush=True)
-    base = next((done / seconds for name, done, seconds, _, _ in rows if name == "sb3-protocol"), None)
-    scored = " random-6 formation error | success at 0.5 / 0.25 / 0.1 |" if args.score else ""
-    print(f"\n| route | vehicle-steps | seconds | vehicle-steps/s | vs sb3-protocol | env share |{scored}")
-    print("| --- | ---: | ---: | ---: | ---: | ---: |" + (" ---: | --- |" if args.score else ""))
-    for name, done, seconds, env_seconds, error in rows:
-        rate = done / seconds
-        ratio = f"{rate / base:.2f}x" if base else "-"
-        line = f"| {name} | {done:,} | {seconds:.1f} | {rate:,.0f} | {ratio} | {env_seconds / seconds:.0%} |"
-        if error is not None:
-            line += f" {error[0]:.3f} | {' / '.join(f'{v:.2f}' for v in error[1].values())} |"
+    for name, steps in args.routes:
+        runs = []
+        for seed in args.seeds:
+            done, seconds, env_seconds, policy = ROUTES[name](steps or args.steps, seed)
+            runs.append((done, seconds, env_seconds, score(policy, args.episodes) if args.score else None))
+            print(f"{name}, seed {seed}: {done} vehicle-steps in {seconds:.1f} s", flush=True)
+        rows.append((name, runs))
+    print_table(rows, args.seeds, args.score)
+
+
+def print_table(rows: list, seeds: list, scored: bool) -> None:
+    """The Markdown table: per route its vehicle-steps/s over every seed's run, the ratio to
+    ``sb3-protocol``'s and, when scored, the formation error and success rates averaged over
+    the seeds (with each seed's formation error)."""
+    rate = {name: sum(r[0] for r in runs) / sum(r[1] for r in runs) for name, runs in rows}
+    base = rate.get("sb3-protocol")
+    head = " random-6 formation error | per seed | success at 0.5 / 0.25 / 0.1 |" if scored else ""
+    print(f"\n| route | seeds | vehicle-steps | seconds | vehicle-steps/s | vs sb3-protocol | env share |{head}")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: |" + (" ---: | --- | --- |" if scored else ""))
+    for name, runs in rows:
+        done, seconds, env_seconds = (sum(r[k] for r in runs) for k in range(3))
+        ratio = f"{rate[name] / base:.2f}x" if base else "-"
+        line = (
+            f"| {name} | {' '.join(map(str, seeds))} | {done // len(runs):,} | {seconds / len(runs):.1f} | "
+            f"{rate[name]:,.0f} | {ratio} | {env_seconds / seconds:.0%} |"
+        )
+        if scored:
+            errors = [r[3][0] for r in runs]
+            success = [np.mean([r[3][1][tol] for r in runs]) for tol in runs[0][3][1]]
+            line += f" {np.mean(errors):.3f} | {' / '.join(f'{e:.3f}' for e in errors)} |"
+            line += f" {' / '.join(f'{v:.2f}' for v in success)} |"
         print(line)
 
 

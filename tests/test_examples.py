@@ -130,6 +130,8 @@ NONSENSE = [
     ("train_sb3_formation.py", "--dt", "nan"),
     ("train_sb3_arrival.py", "--timesteps", "0"),
     ("train_sb3_arrival.py", "--slack", "-1"),
+    ("train_vector_ppo.py", "--timesteps", "0"),
+    ("train_vector_ppo.py", "--seed", "-1"),
     ("train_rllib_formation.py", "--timesteps", "0"),
     ("train_rllib_formation.py", "--batch-size", "two"),
     ("baseline_table.py", "--episodes", "0"),
@@ -176,10 +178,14 @@ def test_train_speed_compares_the_routes_and_scores_them(monkeypatch, capsys):
             monkeypatch,
             capsys,
             ROOT / "benchmarks" / "train_speed.py",
-            *["--steps", "1000", "--routes", "sb3-protocol", "sb3-xl", "--score", "--episodes", "1"],
+            *["--steps", "1000", "--routes", "sb3-protocol", "vector-ppo-recommended=2000", "--score"],
+            *["--episodes", "1", "--seeds", "0", "1"],
         )
     finally:
         torch.set_num_threads(threads)
-    rows = [line for line in out.splitlines() if line.startswith("| sb3-")]
-    assert [row.split(" | ")[0] for row in rows] == ["| sb3-protocol", "| sb3-xl"]
-    assert "| 1.00x |" in rows[0] and rows[1].count("|") == 9  # the ratio, then the scores
+    rows = [line.split(" | ") for line in out.splitlines() if line.startswith(("| sb3-", "| vector-"))]
+    assert [row[0] for row in rows] == ["| sb3-protocol", "| vector-ppo-recommended"]
+    assert all(row[1] == "0 1" and row[2] == "24,576" for row in rows)  # each seed, one whole rollout each
+    assert rows[0][5] == "1.00x" and rows[1][5].endswith("x") and len(rows[1]) == 10  # the ratio, then the scores
+    errors = [float(e) for e in rows[1][8].split(" / ")]  # each seed's, and their mean
+    assert len(errors) == 2 and float(rows[1][7]) == pytest.approx(sum(errors) / 2, abs=1e-3)
