@@ -110,6 +110,29 @@ def test_ladder_and_imitation_run_on_a_small_budget(tmp_path, monkeypatch, capsy
     assert (tuned["ppo_num_envs"], tuned["ppo_collision_penalty"], tuned["ppo_arrival_time"]) == (1, 2.0, "min")
 
 
+def test_penalty_curriculum_runs_on_a_small_budget(tmp_path, monkeypatch, capsys):
+    import json
+
+    torch = pytest.importorskip("torch", reason="the rl extra is not installed: pip install '.[rl]'")
+    pytest.importorskip("stable_baselines3", reason="the rl extra is not installed: pip install '.[rl]'")
+    threads = torch.get_num_threads()  # the script sets torch's threads to 1
+    start = ROOT / "examples" / "pretrained" / "ppo-random6.zip"
+    try:
+        _run_in_process(
+            monkeypatch,
+            capsys,
+            ROOT / "benchmarks" / "penalty_curriculum.py",
+            *["--start", start, "--steps", "3000", "--penalty", "4", "--ramp", "0.5", "--arrival-time", "min"],
+            *["--eval-every", "1500", "--eval-episodes", "1", "--num-envs", "4", "--out-dir", tmp_path],
+        )
+    finally:
+        torch.set_num_threads(threads)
+    result = json.loads((tmp_path / "results.json").read_text())
+    # the start, after the first of two rollouts of 4 envs x 64 steps x 6 vehicles, the end
+    assert [(r["vehicle_steps"], r["penalty"]) for r in result["rows"]] == [(0, 0.0), (1536, 4.0), (3072, 4.0)]
+    assert result["train_kwargs"]["arrival_time"] == "min" and (tmp_path / "policy.zip").exists()
+
+
 def _refused(monkeypatch, capsys, script, *args):
     """Runs ``script args`` from a fresh folder and returns (exit status, what it wrote to stderr)."""
     import pytest
@@ -134,6 +157,8 @@ NONSENSE = [
     ("train_vector_ppo.py", "--seed", "-1"),
     ("train_rllib_formation.py", "--timesteps", "0"),
     ("train_rllib_formation.py", "--batch-size", "two"),
+    ("../benchmarks/penalty_curriculum.py", "--ramp", "1.5"),
+    ("../benchmarks/penalty_curriculum.py", "--penalty", "-1"),
     ("baseline_table.py", "--episodes", "0"),
     ("baseline_table.py", "--seed", "-3"),
 ]

@@ -140,3 +140,33 @@ def test_the_example_trains_saves_and_scores(tmp_path, monkeypatch, capsys):
     assert policy.env_kwargs["feasibility_features"] is True and policy.env_kwargs["reward"] == "shaped"
     curve = (tmp_path / "out" / "vector_ppo" / "learning_curve.csv").read_text().splitlines()
     assert curve[0] == "timesteps,episode_return"
+
+
+def test_a_started_policy_trains_on_with_its_statistics_and_a_penalty_schedule(tmp_path):
+    kwargs = dict(KWARGS, max_cycles=40)
+    first = vector_ppo.train(kwargs, 500, num_envs=4, n_steps=32, batch_size=128, n_epochs=1, seed=0)
+    path = save_policy(str(tmp_path / "first.zip"), first.model, first.normalizer, kwargs)
+    shares = []
+
+    def penalty(share):
+        shares.append(share)
+        return 3.0 * share
+
+    again = vector_ppo.train(
+        kwargs,
+        1000,
+        num_envs=4,
+        n_steps=32,
+        batch_size=128,
+        n_epochs=1,
+        seed=0,
+        start=load_policy(path),
+        collision_penalty=penalty,
+    )
+    assert shares == [0.0, 384 / 1000, 768 / 1000]  # before each of the three rollouts
+    np.testing.assert_array_equal(again.normalizer.mean, first.normalizer.mean)  # kept, not relearnt
+    assert not torch.equal(_weights(again), _weights(first))
+    with pytest.raises(ValueError, match="collision_penalty"):
+        vector_ppo.train(kwargs, 100, num_envs=2, n_steps=16, batch_size=64, collision_penalty=lambda share: -1.0)
+    with pytest.raises(ValueError, match="the same observations"):
+        vector_ppo.train(dict(kwargs, feasibility_features=False), 100, start=load_policy(path))

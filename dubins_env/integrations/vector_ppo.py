@@ -86,6 +86,8 @@ def train(
     ent_coef: float = 0.0,
     max_grad_norm: float = 0.5,
     seed: int = 0,
+    start: Optional[SB3Policy] = None,
+    collision_penalty: Optional[Callable[[float], float]] = None,
     on_rollout: Optional[Callable[[int, SB3Policy, List[float]], None]] = None,
     progress: Optional[TextIO] = None,
 ) -> SB3Policy:
@@ -101,6 +103,13 @@ def train(
     policy acts with the observation statistics of that moment); ``progress`` (a text stream) gets one
     line per rollout: steps done, the mean return of the last 100 vehicle episodes, seconds.
     Deterministic per ``seed`` on the CPU.
+
+    ``start``: a policy to train on (an SB3 PPO policy, e.g. from
+    :func:`~dubins_env.integrations.sb3.load_policy`) instead of a new network; it keeps its
+    observation statistics as they are (a file holds no count to continue them from).
+    ``collision_penalty``: a schedule, the contact penalty as a function of the share of
+    ``total_steps`` done (0 to 1), set before each rollout (instead of a fixed
+    ``env_kwargs["collision_penalty"]``), e.g. ``lambda done: 2.0 * done``.
     """
     import gymnasium
     import torch
@@ -112,6 +121,9 @@ def train(
     for name, value in (("num_envs", num_envs), ("n_steps", n_steps), ("batch_size", batch_size)):
         checks.count(value, name, 1, allowed="a positive integer")
     checks.count(n_epochs, "n_epochs", 1, allowed="a positive integer")
+    if collision_penalty is not None:
+        # the env counts each vehicle's contacts only when made with a penalty: make it with one
+        env_kwargs = dict(env_kwargs, collision_penalty=1.0)
     envs = FormationVectorEnv(num_envs=num_envs, **env_kwargs)
     if not isinstance(envs.config.action_space(), gymnasium.spaces.Box):
         raise ValueError(
@@ -125,27 +137,40 @@ def train(
             f"batch_size={batch_size} is larger than a rollout ({n_steps} steps x {vehicles} vehicles); "
             f"allowed: at most {n_steps * vehicles}"
         )
-    model = PPO(
-        "MlpPolicy",
-        vehicle_vec_env(envs),
-        learning_rate=learning_rate,
-        gamma=gamma,
-        seed=seed,
-        device="cpu",
-        verbose=0,
-    )
+    if start is None:
+        model = PPO(
+            "MlpPolicy",
+            vehicle_vec_env(envs),
+            learning_rate=learning_rate,
+            gamma=gamma,
+            seed=seed,
+            device="cpu",
+            verbose=0,
+        )
+        norm = RunningNorm(int(np.prod(envs.config.observation_space().shape or (1,))))
+    else:
+        from stable_baselines3.common.utils import set_random_seed
+
+        model, norm = start.model, start.normalizer
+        wanted, given = envs.config.observation_space().shape, model.observation_space.shape
+        if wanted != given or norm is None:
+            raise ValueError(
+                f"start observes {given} numbers{'' if norm is not None else ' without observation statistics'};"
+                f" the env of env_kwargs gives {wanted}: allowed: a policy file trained on the same observations"
+            )
+        set_random_seed(seed)
     policy = model.policy
     policy.set_training_mode(True)
     params = list(policy.parameters())
     # SB3's Adam (the same learning rate and eps), fused: one kernel for every parameter
-    policy.optimizer = optimizer = torch.optim.Adam(params, **dict(policy.optimizer.defaults, fused=True))
+    policy.optimizer = optimizer = torch.optim.Adam(params, lr=learning_rate, eps=1e-5, fused=True)
     generator = torch.Generator().manual_seed(seed)
     obs_size = int(np.prod(envs.config.observation_space().shape or (1,)))
     space = envs.config.action_space()
     assert isinstance(space, gymnasium.spaces.Box)
     act_size = int(space.shape[0])
     low, high = torch.as_tensor(space.low), torch.as_tensor(space.high)
-    norm = RunningNorm(obs_size)
+    learns_statistics = isinstance(norm, RunningNorm)
     acting = SB3Policy(model, normalizer=norm)
 
     def forward(obs: Any) -> tuple:
@@ -160,7 +185,7 @@ def train(
 
     def observe(raw: np.ndarray, update: bool = True) -> Any:
         flat = raw.reshape(vehicles, obs_size)
-        if update:
+        if update and learns_statistics:
             norm.update(flat)
         return torch.as_tensor(norm.normalize_obs(flat))
 
@@ -177,6 +202,11 @@ def train(
     finished: List[float] = []  # the returns of the vehicle episodes that ended
     done_steps, reported, started = 0, 0, time.monotonic()
     while done_steps < total_steps:
+        if collision_penalty is not None:
+            share = done_steps / total_steps
+            envs.config.collision_penalty = checks.positive(
+                collision_penalty(share), f"collision_penalty({share:g})", allow_zero=True
+            )
         policy.set_training_mode(False)
         with torch.no_grad():
             for step in range(n_steps):
@@ -196,7 +226,8 @@ def train(
                         # the last observation, normalised with the statistics after this step (as SB3)
                         last = raw.reshape(vehicles, obs_size)
                         raw = envs.reset_finished()
-                        norm.update(raw.reshape(vehicles, obs_size))
+                        if learns_statistics:
+                            norm.update(raw.reshape(vehicles, obs_size))
                         _, last_value = forward(torch.as_tensor(norm.normalize_obs(last[timeout])))
                         rewards[timeout] += gamma * last_value.numpy()
                         obs = torch.as_tensor(norm.normalize_obs(raw.reshape(vehicles, obs_size)))
@@ -248,7 +279,8 @@ def train(
                 flush=True,
             )
     policy.set_training_mode(False)
-    return SB3Policy(model, normalizer=norm.frozen(), name="vector-ppo")
+    frozen = norm.frozen() if isinstance(norm, RunningNorm) else norm
+    return SB3Policy(model, normalizer=frozen, name="vector-ppo")
 
 
 def _gae(rewards: Any, values: Any, starts: Any, last_values: Any, last_starts: Any, gamma: float, lam: float) -> Any:

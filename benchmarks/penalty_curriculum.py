@@ -1,0 +1,114 @@
+"""Contacts against formation: PPO trained on with a contact penalty that grows over training.
+
+    pip install torch==2.13.0 && pip install ".[rl]"
+    python benchmarks/penalty_curriculum.py --start examples/pretrained/ppo-random6.zip \\
+        --steps 5000000 --penalty 2 --ramp 0.6 --seed 0 --out-dir out/curriculum
+
+Trains the policy file ``--start`` on (``dubins_env.integrations.vector_ppo.train`` with its
+recommended settings, ``--learning-rate`` over them) on random 6-vehicle triangles with the
+observations the file records, at ``--arrival-time`` (default ``separated``, where safe
+success is scored), with a contact penalty that grows linearly from 0 to ``--penalty`` over
+the first ``--ramp`` of the steps and then stays: the formation first, the contacts as it
+is kept. Every ``--eval-every`` vehicle-steps, and at the end, the policy is scored by
+``evaluate`` on the protocol's 20 random-6 episodes (seeds 10,000 on; ``--eval-episodes``) at the separated
+arrival time: formation error, success and safe success at 0.5 / 0.25 / 0.1, contacts an
+episode. Writes ``results.json`` (the command, the settings, a row per evaluation) and the
+policy file ``policy.zip`` to ``--out-dir``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+from dubins_env.baselines.evaluation import evaluate, json_ready
+from dubins_env.baselines.suites import SUITES
+from dubins_env.checks import count_option, nonnegative_float_option, positive_float_option, positive_int_option
+
+EVAL_EPISODES = 20
+EVAL_SEED = 10_000
+KEYS = ("formation_error", "success_rates", "safe_success_rates", "collisions")
+
+
+def share_option(text: str) -> float:
+    """A share of the steps, in (0, 1]."""
+    value = positive_float_option(text)
+    if value > 1:
+        raise argparse.ArgumentTypeError(f"must be in (0, 1]: {text!r}")
+    return value
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--start", required=True, help="the policy file to train on")
+    parser.add_argument("--steps", type=positive_int_option, default=5_000_000, help="vehicle-steps")
+    parser.add_argument("--penalty", type=nonnegative_float_option, default=2.0, help="the penalty at the end")
+    parser.add_argument("--ramp", type=share_option, default=0.6, help="share of the steps the penalty grows over")
+    parser.add_argument("--arrival-time", choices=("min", "separated"), default="separated")
+    parser.add_argument("--learning-rate", type=positive_float_option, default=3e-4)
+    parser.add_argument("--eval-every", type=positive_int_option, default=1_000_000)
+    parser.add_argument("--eval-episodes", type=positive_int_option, default=EVAL_EPISODES)
+    parser.add_argument("--num-envs", type=positive_int_option, default=64, help="envs (of 64 steps a rollout)")
+    parser.add_argument("--seed", type=count_option, default=0)
+    parser.add_argument("--out-dir", default="out/curriculum")
+    args = parser.parse_args()
+    import torch
+
+    from dubins_env.integrations import vector_ppo
+    from dubins_env.integrations.sb3 import load_policy, observed_with, save_policy
+
+    torch.set_num_threads(1)
+    os.makedirs(args.out_dir, exist_ok=True)
+    start = load_policy(args.start)
+    observed = observed_with(start)
+    train_kwargs = dict(SUITES["random-6"], **observed, reward="shaped", shaping_gamma=vector_ppo.GAMMA)
+    train_kwargs["arrival_time"] = args.arrival_time
+    score_kwargs = dict(SUITES["random-6"], **observed, arrival_time="separated")
+    settings = dict(
+        vector_ppo.RECOMMENDED, num_envs=args.num_envs, learning_rate=args.learning_rate, gamma=vector_ppo.GAMMA
+    )
+    command = " ".join(["python", "benchmarks/penalty_curriculum.py", *sys.argv[1:]])
+    rows: list = []
+    began = time.perf_counter()
+
+    def penalty(share: float) -> float:
+        return args.penalty * min(1.0, share / args.ramp)
+
+    def report(steps: int, policy) -> None:
+        scores = evaluate(policy, episodes=args.eval_episodes, seed=EVAL_SEED, **score_kwargs)
+        row = {"vehicle_steps": steps, "penalty": penalty(steps / args.steps), **{k: scores[k] for k in KEYS}}
+        row["seconds"] = round(time.perf_counter() - began, 1)
+        rows.append(row)
+        print(json.dumps(json_ready(row)), flush=True)
+        record = {"command": command, "start": args.start, "settings": settings, "train_kwargs": train_kwargs}
+        with open(os.path.join(args.out_dir, "results.json"), "w") as fh:
+            json.dump(json_ready(dict(record, rows=rows)), fh, indent=1)
+
+    report(0, start)
+    due = [args.eval_every]
+
+    def on_rollout(steps: int, policy, _returns) -> None:
+        if steps >= due[0] and steps < args.steps:
+            due[0] += args.eval_every
+            report(steps, policy)
+
+    tuned = vector_ppo.train(
+        train_kwargs,
+        args.steps,
+        seed=args.seed,
+        start=start,
+        collision_penalty=penalty,
+        on_rollout=on_rollout,
+        progress=sys.stderr,
+        **settings,
+    )
+    report(tuned.model.num_timesteps, tuned)
+    about = {"name": "ppo+curriculum", "command": command, "seed": args.seed, "start": args.start}
+    save_policy(os.path.join(args.out_dir, "policy.zip"), tuned.model, tuned.normalizer, train_kwargs, about)
+
+
+if __name__ == "__main__":
+    main()
