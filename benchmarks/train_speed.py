@@ -163,32 +163,30 @@ def main() -> None:
     import torch
 
     torch.set_num_threads(1)
-    rows = []
-    for name, steps in args.routes:
-        runs = []
-        for seed in args.seeds:
+    runs: list = [[] for _ in args.routes]
+    for seed in args.seeds:  # seed by seed, every route in turn: a change in the machine's load spreads over all
+        for (name, steps), done_runs in zip(args.routes, runs):
             done, seconds, env_seconds, policy = ROUTES[name](steps or args.steps, seed)
-            runs.append((done, seconds, env_seconds, score(policy, args.episodes) if args.score else None))
+            done_runs.append((done, seconds, env_seconds, score(policy, args.episodes) if args.score else None))
             print(f"{name}, seed {seed}: {done} vehicle-steps in {seconds:.1f} s", flush=True)
-        rows.append((name, runs))
-    print_table(rows, args.seeds, args.score)
+    print_table([(name, done_runs) for (name, _), done_runs in zip(args.routes, runs)], args.seeds, args.score)
 
 
 def print_table(rows: list, seeds: list, scored: bool) -> None:
     """The Markdown table: per route its vehicle-steps/s over every seed's run, the ratio to
     ``sb3-protocol``'s and, when scored, the formation error and success rates averaged over
     the seeds (with each seed's formation error)."""
-    rate = {name: sum(r[0] for r in runs) / sum(r[1] for r in runs) for name, runs in rows}
-    base = rate.get("sb3-protocol")
+    rates = [sum(r[0] for r in runs) / sum(r[1] for r in runs) for _, runs in rows]
+    base = next((rate for (name, _), rate in zip(rows, rates) if name == "sb3-protocol"), None)
     head = " random-6 formation error | per seed | success at 0.5 / 0.25 / 0.1 |" if scored else ""
     print(f"\n| route | seeds | vehicle-steps | seconds | vehicle-steps/s | vs sb3-protocol | env share |{head}")
     print("| --- | --- | ---: | ---: | ---: | ---: | ---: |" + (" ---: | --- | --- |" if scored else ""))
-    for name, runs in rows:
+    for (name, runs), rate in zip(rows, rates):
         done, seconds, env_seconds = (sum(r[k] for r in runs) for k in range(3))
-        ratio = f"{rate[name] / base:.2f}x" if base else "-"
+        ratio = f"{rate / base:.2f}x" if base else "-"
         line = (
             f"| {name} | {' '.join(map(str, seeds))} | {done // len(runs):,} | {seconds / len(runs):.1f} | "
-            f"{rate[name]:,.0f} | {ratio} | {env_seconds / seconds:.0%} |"
+            f"{rate:,.0f} | {ratio} | {env_seconds / seconds:.0%} |"
         )
         if scored:
             errors = [r[3][0] for r in runs]
