@@ -382,11 +382,23 @@ def test_a_vehicle_in_the_notch_of_an_l_shaped_wall_touches_nothing():
         ([[0, 0], [2, 2], [2, 0], [0, 2]], "edges 0 and 2 cross"),  # a bow tie
         ([[0, 0], [4, 0], [4, 4], [0, 4], [2, 0]], "must be a simple polygon"),  # a vertex on an edge
         ([[0, 0], [1, 1], [2, 2]], "positive area"),
+        # a sliver: positive area (about 1e-210), flat to within rounding; pymunk missed a disc on it
+        ([[0, -1.35e-257], [-1, 1], [-1.35e-257, 2.29e-210]], "at most 1e-12 of its size squared"),
+        ([[0, 0], [2, 0], [1, 1e-12]], "at most 1e-12 of its size squared"),
     ],
 )
 def test_self_intersecting_and_flat_obstacles_are_refused(poly, message):
     with pytest.raises(ValueError, match=message):
         formation_v0.parallel_env(obstacles=[poly])
+
+
+def test_a_thin_polygon_above_the_flatness_bound_is_kept_and_touched_exactly():
+    from dubins_env.sim.collisions import ObstacleWorld, check_obstacles
+
+    (thin,) = check_obstacles([[[0, 0], [2, 0], [1, 1e-11]]])  # area 1e-11, above 1e-12 * 2^2
+    world = ObstacleWorld(0.25, [thin])
+    for point in [(1.0, 0.2), (1.0, -0.2), (1.0, 0.3), (2.2, 0.0), (2.3, 0.0), (-0.2, 0.1)]:
+        assert bool(world.touching(point)) == _disc_touches_polygon(point, 0.25, thin), point
 
 
 def test_ear_triangles_tile_a_concave_polygon_exactly():

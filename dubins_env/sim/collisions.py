@@ -23,9 +23,15 @@ from planners.pose import real_array
 
 from .grid import bin_cells
 
+# A polygon whose area is at most this share of its size squared (a sliver 1e-12 as thick as it
+# is long) is refused: at such flatness, with tiny coordinates, the squared lengths of pymunk's
+# edge normals underflow and a disc on the polygon goes unseen
+FLATNESS = 1e-12
+
 
 def check_obstacles(obstacles: Any) -> List[np.ndarray]:
-    """Validate obstacles: a sequence of polygons, each an (M >= 3, 2) array of finite vertices."""
+    """Validate obstacles: a sequence of polygons, each an (M >= 3, 2) array of finite
+    vertices, simple, and not flat (area above :data:`FLATNESS` times its size squared)."""
     if obstacles is None:
         return []
     if (
@@ -48,8 +54,15 @@ def check_obstacles(obstacles: Any) -> List[np.ndarray]:
                 f"obstacle {k} must be a simple polygon (its edges meet only at shared vertices); "
                 f"edges {crossing[0]} and {crossing[1]} cross"
             )
-        if not abs(signed_area(arr)) > 0.0:
+        area, size = abs(signed_area(arr)), float(np.ptp(arr, axis=0).max())
+        if not area > 0.0:
             raise ValueError(f"obstacle {k} must be a polygon of positive area; its vertices {arr.tolist()} have none")
+        if not area > FLATNESS * size * size:
+            raise ValueError(
+                f"obstacle {k} must be a polygon of positive area; its area {area:.3g} is at most "
+                f"{FLATNESS:g} of its size squared ({size:.3g}^2): flat to within rounding, which "
+                "pymunk's contact tests do not resolve"
+            )
         out.append(arr)
     return out
 

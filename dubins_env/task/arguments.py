@@ -43,7 +43,7 @@ MEANINGS: Dict[str, str] = {
     "collision_radius": "vehicle disc radius (distance units); 0 disables collisions",
     "collision_penalty": "reward taken off a vehicle per contact it begins; 0 or more",
     "obstacles": "static polygons, each an ``(M, 2)`` array of vertices in order, simple (convex or "
-    "concave; a self-intersecting or flat one is refused)",
+    "concave; a self-intersecting one, or one flat to within 1e-12 of its size, is refused)",
     "on_collision": '``"count"`` (count contacts) or ``"terminate"`` (end the episode at the first)',
     "start_region": "``(x0, x1, y0, y1)`` of the random starts (distance units); by default "
     "``(-5, 5, -5, 5)``, grown to hold a fleet of more than 42 (``default_start_region``)",
