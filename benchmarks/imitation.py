@@ -23,6 +23,7 @@ import time
 
 from dubins_env.baselines.demonstrations import env_kwargs_of, load_minari
 from dubins_env.baselines.evaluation import evaluate, json_ready
+from dubins_env.checks import count_option, nonnegative_float_option, positive_int_option
 from dubins_env.integrations.imitation import clone, dagger, dataset_pairs, fine_tune, make_ppo
 from dubins_env.integrations.sb3 import ObservationNorm, SB3Policy, load_policy, save_policy
 
@@ -61,30 +62,39 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--demos", default="out/demos", help="the datasets folder of dubins-env demonstrations")
     parser.add_argument("--dataset-id", default="dubins_env/random-6-oracle-v0")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--epochs", type=int, default=30, help="cloning epochs")
-    parser.add_argument("--rounds", type=int, default=4, help="DAgger rounds (0: cloning only)")
-    parser.add_argument("--episodes", type=int, default=32, help="episodes a DAgger round")
-    parser.add_argument("--round-epochs", type=int, default=10, help="epochs after each DAgger round")
-    parser.add_argument("--fine-tune", type=int, default=0, help="PPO vehicle-steps from the imitated policy (0: none)")
+    parser.add_argument("--seed", type=count_option, default=0)
+    parser.add_argument("--epochs", type=positive_int_option, default=30, help="cloning epochs")
+    parser.add_argument("--rounds", type=count_option, default=4, help="DAgger rounds (0: cloning only)")
+    parser.add_argument("--episodes", type=positive_int_option, default=32, help="episodes a DAgger round")
+    parser.add_argument("--round-epochs", type=positive_int_option, default=10, help="epochs after each DAgger round")
     parser.add_argument(
-        "--fine-tune-arrival", default="separated", help="the arrival time PPO trains at (min is cheaper to reset)"
+        "--fine-tune", type=count_option, default=0, help="PPO vehicle-steps from the imitated policy (0: none)"
     )
     parser.add_argument(
-        "--collision-penalty", type=float, default=0.0, help="reward taken off per contact while PPO trains"
+        "--fine-tune-arrival",
+        choices=("min", "separated"),
+        default="separated",
+        help="the arrival time PPO trains at (min is cheaper to reset)",
     )
-    parser.add_argument("--fine-tune-envs", type=int, default=16, help="envs PPO trains on (16 x 256 steps a rollout)")
+    parser.add_argument(
+        "--collision-penalty",
+        type=nonnegative_float_option,
+        default=0.0,
+        help="reward taken off per contact while PPO trains",
+    )
+    parser.add_argument(
+        "--fine-tune-envs", type=positive_int_option, default=16, help="envs PPO trains on (16 x 256 steps a rollout)"
+    )
     parser.add_argument("--name", default="bc+ppo", help="the fine-tuned policy's name (its row and file)")
     parser.add_argument("--start", default=None, help="a policy file to fine-tune, instead of cloning and DAgger")
     parser.add_argument(
-        "--eval-episodes", type=int, default=EVAL_EPISODES, help=f"episodes scored (the protocol: {EVAL_EPISODES})"
+        "--eval-episodes",
+        type=positive_int_option,
+        default=EVAL_EPISODES,
+        help=f"episodes scored (the protocol: {EVAL_EPISODES})",
     )
     parser.add_argument("--out-dir", default="out/imitation")
     args = parser.parse_args()
-    if min(args.epochs, args.episodes, args.round_epochs) < 1 or min(args.rounds, args.seed, args.fine_tune) < 0:
-        parser.error("--epochs, --episodes and --round-epochs must be positive, --rounds, --seed, --fine-tune >= 0")
-    if args.eval_episodes < 1 or args.fine_tune_envs < 1:
-        parser.error("--eval-episodes and --fine-tune-envs must be positive")
     if args.start and not args.fine_tune:
         parser.error("--start FILE goes with --fine-tune STEPS")
     import torch

@@ -63,7 +63,7 @@ import numpy as np
 
 from dubins_env.baselines.evaluation import evaluate, json_ready
 from dubins_env.baselines.suites import COMMON, SUITES  # the suites, and the arguments every one is flown with
-from dubins_env.checks import nonnegative_float_option
+from dubins_env.checks import count_option, nonnegative_float_option, positive_int_option
 
 GAMMA = 0.995
 NUM_ENVS = 16
@@ -325,8 +325,8 @@ def plot_curves(curves: dict, path: str) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--timesteps", type=int, default=2_000_000, help="vehicle-steps per PPO run")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--timesteps", type=positive_int_option, default=2_000_000, help="vehicle-steps per PPO run")
+    parser.add_argument("--seeds", type=count_option, nargs="+", default=[0, 1, 2])
     parser.add_argument(
         "--variants",
         nargs="*",
@@ -377,14 +377,12 @@ def main() -> None:
     )
     parser.add_argument(
         "--episodes",
-        type=int,
+        type=positive_int_option,
         default=EPISODES,
         help=f"episodes per suite (the protocol: {EPISODES}; fewer only for a smoke test)",
     )
     parser.add_argument("--out-dir", default="out/rl_benchmark")
     args = parser.parse_args()
-    if args.timesteps < 1 or args.episodes < 1:
-        parser.error("--timesteps and --episodes must be positive")
     if args.export:
         if len(args.variants) != 1 or len(args.seeds) != 1:
             parser.error("--export takes one variant and one seed")
