@@ -9,7 +9,8 @@ recommended settings, ``--learning-rate`` over them) on random 6-vehicle triangl
 observations the file records, at ``--arrival-time`` (default ``separated``, where safe
 success is scored), with a contact penalty that grows linearly from 0 to ``--penalty`` over
 the first ``--ramp`` of the steps and then stays: the formation first, the contacts as it
-is kept. Every ``--eval-every`` vehicle-steps, and at the end, the policy is scored by
+is kept. ``--log-std`` sets the policy's exploration first (a converged policy barely
+explores). Every ``--eval-every`` vehicle-steps, and at the end, the policy is scored by
 ``evaluate`` on the protocol's 20 random-6 episodes (seeds 10,000 on; ``--eval-episodes``) at the separated
 arrival time: formation error, success and safe success at 0.5 / 0.25 / 0.1, contacts an
 episode. Writes ``results.json`` (the command, the settings, a row per evaluation) and the
@@ -26,7 +27,13 @@ import time
 
 from dubins_env.baselines.evaluation import evaluate, json_ready
 from dubins_env.baselines.suites import SUITES
-from dubins_env.checks import count_option, nonnegative_float_option, positive_float_option, positive_int_option
+from dubins_env.checks import (
+    count_option,
+    finite_float_option,
+    nonnegative_float_option,
+    positive_float_option,
+    positive_int_option,
+)
 
 EVAL_EPISODES = 20
 EVAL_SEED = 10_000
@@ -52,6 +59,12 @@ def main() -> None:
     parser.add_argument("--eval-every", type=positive_int_option, default=1_000_000)
     parser.add_argument("--eval-episodes", type=positive_int_option, default=EVAL_EPISODES)
     parser.add_argument("--num-envs", type=positive_int_option, default=64, help="envs (of 64 steps a rollout)")
+    parser.add_argument(
+        "--log-std",
+        type=finite_float_option,
+        default=None,
+        help="set the policy's exploration (log of the std of its turn commands) before training on",
+    )
     parser.add_argument("--seed", type=count_option, default=0)
     parser.add_argument("--out-dir", default="out/curriculum")
     args = parser.parse_args()
@@ -63,6 +76,10 @@ def main() -> None:
     torch.set_num_threads(1)
     os.makedirs(args.out_dir, exist_ok=True)
     start = load_policy(args.start)
+    if args.log_std is not None:
+        # a converged policy explores little (the 20M PPO: log std -2.7, a std of 0.07 a step),
+        # too little to find a way around another vehicle
+        start.model.policy.log_std.data.fill_(args.log_std)
     observed = observed_with(start)
     train_kwargs = dict(SUITES["random-6"], **observed, reward="shaped", shaping_gamma=vector_ppo.GAMMA)
     train_kwargs["arrival_time"] = args.arrival_time
@@ -83,7 +100,8 @@ def main() -> None:
         row["seconds"] = round(time.perf_counter() - began, 1)
         rows.append(row)
         print(json.dumps(json_ready(row)), flush=True)
-        record = {"command": command, "start": args.start, "settings": settings, "train_kwargs": train_kwargs}
+        record = {"command": command, "start": args.start, "log_std": args.log_std, "settings": settings}
+        record["train_kwargs"] = train_kwargs
         with open(os.path.join(args.out_dir, "results.json"), "w") as fh:
             json.dump(json_ready(dict(record, rows=rows)), fh, indent=1)
 

@@ -122,6 +122,14 @@ def _float_option(text: str) -> float:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
 
 
+def finite_float_option(text: str) -> float:
+    """A finite number."""
+    value = _float_option(text)
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number: {text!r}")
+    return value
+
+
 def positive_float_option(text: str) -> float:
     """A finite number > 0."""
     value = _float_option(text)

@@ -123,14 +123,19 @@ def test_penalty_curriculum_runs_on_a_small_budget(tmp_path, monkeypatch, capsys
             capsys,
             ROOT / "benchmarks" / "penalty_curriculum.py",
             *["--start", start, "--steps", "3000", "--penalty", "4", "--ramp", "0.5", "--arrival-time", "min"],
-            *["--eval-every", "1500", "--eval-episodes", "1", "--num-envs", "4", "--out-dir", tmp_path],
+            *["--eval-every", "1500", "--eval-episodes", "1", "--num-envs", "4", "--log-std", "-1"],
+            *["--out-dir", tmp_path],
         )
     finally:
         torch.set_num_threads(threads)
     result = json.loads((tmp_path / "results.json").read_text())
     # the start, after the first of two rollouts of 4 envs x 64 steps x 6 vehicles, the end
     assert [(r["vehicle_steps"], r["penalty"]) for r in result["rows"]] == [(0, 0.0), (1536, 4.0), (3072, 4.0)]
-    assert result["train_kwargs"]["arrival_time"] == "min" and (tmp_path / "policy.zip").exists()
+    assert result["train_kwargs"]["arrival_time"] == "min" and result["log_std"] == -1.0
+    from dubins_env.integrations.sb3 import load_policy
+
+    # trained on from the exploration it was given (the file's own is -2.7)
+    assert abs(float(load_policy(str(tmp_path / "policy.zip")).model.policy.log_std) + 1.0) < 0.1
 
 
 def _refused(monkeypatch, capsys, script, *args):
@@ -164,6 +169,7 @@ NONSENSE = [
     ("../benchmarks/rl_benchmark.py", "--seeds", "-1"),
     ("../benchmarks/rl_benchmark.py", "--timesteps", "0"),
     ("../benchmarks/penalty_curriculum.py", "--penalty", "-1"),
+    ("../benchmarks/penalty_curriculum.py", "--log-std", "nan"),
     ("baseline_table.py", "--episodes", "0"),
     ("baseline_table.py", "--seed", "-3"),
 ]
