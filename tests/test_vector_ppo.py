@@ -108,6 +108,9 @@ def test_it_learns_the_formation():
         (dict(n_epochs=0), "n_epochs"),
         (dict(num_envs=0), "num_envs"),
         (dict(action_type="discrete"), "continuous turn commands"),
+        (dict(gamma=1.5), "gamma must be in"),
+        (dict(learning_rate=0.0), "learning_rate"),
+        (dict(ent_coef=float("nan")), "ent_coef"),
     ],
 )
 def test_bad_settings_are_refused(argument, message):

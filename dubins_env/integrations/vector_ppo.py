@@ -121,6 +121,17 @@ def train(
     for name, value in (("num_envs", num_envs), ("n_steps", n_steps), ("batch_size", batch_size)):
         checks.count(value, name, 1, allowed="a positive integer")
     checks.count(n_epochs, "n_epochs", 1, allowed="a positive integer")
+    for name, number in (
+        ("learning_rate", learning_rate),
+        ("clip_range", clip_range),
+        ("max_grad_norm", max_grad_norm),
+    ):
+        checks.positive(number, name)
+    for name, number in (("vf_coef", vf_coef), ("ent_coef", ent_coef)):
+        checks.positive(number, name, allow_zero=True)
+    for name, number in (("gamma", gamma), ("gae_lambda", gae_lambda)):
+        if not 0.0 <= checks.real(number, name) <= 1.0:
+            raise ValueError(f"{name} must be in [0, 1]; got {number!r}")
     if collision_penalty is not None:
         # the env counts each vehicle's contacts only when made with a penalty: make it with one
         env_kwargs = dict(env_kwargs, collision_penalty=1.0)
