@@ -94,8 +94,9 @@ def test_it_learns_the_formation():
         on_rollout=lambda steps, policy, returns: calls.append((steps, len(returns))),
     )
     assert [steps for steps, _ in calls] == [3072 * k for k in range(1, 21)]  # one call after every update
-    # every vehicle episode ends once: 3 vehicles x 8 envs an episode, about 33 steps of 0.1 each
-    assert all(n % 3 == 0 for _, n in calls) and sum(n for _, n in calls) >= 20 * 128 * 8 * 3 // 60
+    # the returns come an env's 3 vehicles at a time; random-3 episodes last under 300 steps of
+    # 0.1 (about 86), so each of the 8 envs finished at least 8 in the 2,560 steps
+    assert all(n % 3 == 0 for _, n in calls) and sum(n for _, n in calls) >= 8 * 8 * 3
     before = evaluate(first, episodes=10, seed=10_000, **KWARGS)["formation_error"]
     after = evaluate(trained, episodes=10, seed=10_000, **KWARGS)["formation_error"]
     assert after < 0.5 * before, (before, after)
