@@ -16,7 +16,8 @@ FILES = sorted(PRETRAINED.glob("*.zip"))
 
 def test_there_is_a_policy_of_each_family_and_the_readme_names_each():
     names = {load_policy(str(f)).about["name"] for f in FILES}
-    assert {"bc", "dagger", "bc+ppo", "ppo-shaped+feat"} <= names  # imitation, imitation + PPO, from scratch
+    # imitation, imitation + PPO, from scratch (the protocol's SB3 route and the vector route)
+    assert {"bc", "dagger", "bc+ppo", "ppo-shaped+feat", "vector-ppo"} <= names
     text = (PRETRAINED / "README.md").read_text()
     for f in FILES:
         assert f"`{f.name}`" in text
@@ -26,7 +27,8 @@ def test_there_is_a_policy_of_each_family_and_the_readme_names_each():
 @pytest.mark.parametrize("path", FILES, ids=[f.name for f in FILES])
 def test_each_says_how_it_was_made_and_is_scored_by_the_cli(path, capsys):
     policy = load_policy(str(path))
-    assert policy.about["command"].startswith("python benchmarks/") and isinstance(policy.about["seed"], int)
+    assert policy.about["command"].startswith(("python benchmarks/", "python examples/"))
+    assert isinstance(policy.about["seed"], int)
     assert policy.env_kwargs["n_neighbours"] == 2 and policy.env_kwargs["dt"] == 0.1
     argv = ["evaluate", "--policy", str(path), "--scenario", "random-6", "--arrival-time", "separated"]
     assert main(argv + ["--episodes", "1", "--seed", "10000", "--json"]) == 0
