@@ -19,7 +19,8 @@ shaped reward; arrival at the minimum time):
   settings (SB3's update without SB3's per-step and per-minibatch overhead);
 - ``vector-ppo-128-e5``: the same on 128 envs of 32 steps with 5 epochs;
 - ``vector-ppo-recommended``: its recommended settings, ``vector_ppo.RECOMMENDED`` (64 envs
-  of 64 steps, 4 epochs, learning rate 1e-3);
+  of 64 steps, 4 epochs, learning rate 1e-3); ``vector-ppo-recommended-e3``: the same with
+  3 epochs;
 - ``imitation-ppo``: the PPO of :func:`dubins_env.integrations.imitation.fine_tune`'s
   settings (16 envs, 256 x 256 MLPs) from an untrained clone.
 
@@ -129,6 +130,9 @@ ROUTES = {
     "vector-ppo": lambda steps, seed: vector_route(steps, seed, num_envs=16, n_steps=256),
     "vector-ppo-128-e5": lambda steps, seed: vector_route(steps, seed, num_envs=128, n_steps=32, n_epochs=5),
     "vector-ppo-recommended": lambda steps, seed: vector_route(steps, seed, **vector_recommended()),
+    "vector-ppo-recommended-e3": lambda steps, seed: vector_route(
+        steps, seed, **dict(vector_recommended(), n_epochs=3)
+    ),
     "imitation-ppo": imitation_route,
 }
 
