@@ -156,6 +156,7 @@ def test_a_started_policy_trains_on_with_its_statistics_and_a_penalty_schedule(t
         shares.append(share)
         return 3.0 * share
 
+    start = load_policy(path)
     again = vector_ppo.train(
         kwargs,
         1000,
@@ -164,9 +165,10 @@ def test_a_started_policy_trains_on_with_its_statistics_and_a_penalty_schedule(t
         batch_size=128,
         n_epochs=1,
         seed=0,
-        start=load_policy(path),
+        start=start,
         collision_penalty=penalty,
     )
+    assert torch.equal(_weights(start), _weights(first))  # the policy given is left as it was
     assert shares == [0.0, 384 / 1000, 768 / 1000]  # before each of the three rollouts
     np.testing.assert_array_equal(again.normalizer.mean, first.normalizer.mean)  # kept, not relearnt
     assert not torch.equal(_weights(again), _weights(first))

@@ -32,6 +32,7 @@ It is not bit-identical to SB3 (the random streams differ); ``benchmarks/train_s
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from typing import Any, Callable, Dict, List, Optional, TextIO
@@ -105,8 +106,9 @@ def train(
     Deterministic per ``seed`` on the CPU.
 
     ``start``: a policy to train on (an SB3 PPO policy, e.g. from
-    :func:`~dubins_env.integrations.sb3.load_policy`) instead of a new network; it keeps its
-    observation statistics as they are (a file holds no count to continue them from).
+    :func:`~dubins_env.integrations.sb3.load_policy`) instead of a new network: a copy of it
+    is trained, ``start`` is left as it was; the copy keeps its observation statistics as
+    they are (a file holds no count to continue them from).
     ``collision_penalty``: a schedule, the contact penalty as a function of the share of
     ``total_steps`` done (0 to 1), set before each rollout (instead of a fixed
     ``env_kwargs["collision_penalty"]``), e.g. ``lambda done: 2.0 * done``.
@@ -162,7 +164,7 @@ def train(
     else:
         from stable_baselines3.common.utils import set_random_seed
 
-        model, norm = start.model, start.normalizer
+        model, norm = copy.deepcopy(start.model), start.normalizer  # start itself stays as given
         wanted, given = envs.config.observation_space().shape, model.observation_space.shape
         if wanted != given or norm is None:
             raise ValueError(
