@@ -43,6 +43,7 @@ import numpy as np
 
 from dubins_env.baselines.suites import COMMON
 from dubins_env.checks import count_option, positive_int_option
+from dubins_env.integrations.vector_ppo import RECOMMENDED  # numpy only: torch and SB3 load when a route runs
 
 TRAIN = dict(n_agents=6, formation="triangle", scenario="random", reward="shaped", feasibility_features=True)
 GAMMA = 0.995
@@ -103,12 +104,6 @@ def vector_route(steps: int, seed: int = 0, **settings):
     return policy.model.num_timesteps, seconds, timer.seconds, policy
 
 
-def vector_recommended() -> dict:
-    from dubins_env.integrations.vector_ppo import RECOMMENDED
-
-    return RECOMMENDED
-
-
 def imitation_route(steps: int, seed: int = 0):
     from dubins_env.integrations import imitation
     from dubins_env.integrations.sb3 import ObservationNorm, SB3Policy
@@ -129,10 +124,8 @@ ROUTES = {
     "sb3-xl": lambda steps, seed: sb3_route(steps, 512, 8, 24576, seed),
     "vector-ppo": lambda steps, seed: vector_route(steps, seed, num_envs=16, n_steps=256),
     "vector-ppo-128-e5": lambda steps, seed: vector_route(steps, seed, num_envs=128, n_steps=32, n_epochs=5),
-    "vector-ppo-recommended": lambda steps, seed: vector_route(steps, seed, **vector_recommended()),
-    "vector-ppo-recommended-e3": lambda steps, seed: vector_route(
-        steps, seed, **dict(vector_recommended(), n_epochs=3)
-    ),
+    "vector-ppo-recommended": lambda steps, seed: vector_route(steps, seed, **RECOMMENDED),
+    "vector-ppo-recommended-e3": lambda steps, seed: vector_route(steps, seed, **dict(RECOMMENDED, n_epochs=3)),
     "imitation-ppo": imitation_route,
 }
 

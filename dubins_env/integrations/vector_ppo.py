@@ -150,6 +150,7 @@ def train(
             f"batch_size={batch_size} is larger than a rollout ({n_steps} steps x {vehicles} vehicles); "
             f"allowed: at most {n_steps * vehicles}"
         )
+    obs_size = int(np.prod(envs.config.observation_space().shape or (1,)))
     if start is None:
         model = PPO(
             "MlpPolicy",
@@ -160,7 +161,7 @@ def train(
             device="cpu",
             verbose=0,
         )
-        norm = RunningNorm(int(np.prod(envs.config.observation_space().shape or (1,))))
+        norm = RunningNorm(obs_size)
     else:
         from stable_baselines3.common.utils import set_random_seed
 
@@ -173,12 +174,10 @@ def train(
             )
         set_random_seed(seed)
     policy = model.policy
-    policy.set_training_mode(True)
     params = list(policy.parameters())
     # SB3's Adam (the same learning rate and eps), fused: one kernel for every parameter
     policy.optimizer = optimizer = torch.optim.Adam(params, lr=learning_rate, eps=1e-5, fused=True)
     generator = torch.Generator().manual_seed(seed)
-    obs_size = int(np.prod(envs.config.observation_space().shape or (1,)))
     space = envs.config.action_space()
     assert isinstance(space, gymnasium.spaces.Box)
     act_size = int(space.shape[0])
@@ -196,9 +195,9 @@ def train(
         z = (actions - mean) * torch.exp(-log_std)
         return (-0.5 * z * z - log_std - LOG_SQRT_2PI).sum(dim=-1)
 
-    def observe(raw: np.ndarray, update: bool = True) -> Any:
+    def observe(raw: np.ndarray) -> Any:
         flat = raw.reshape(vehicles, obs_size)
-        if update and learns_statistics:
+        if learns_statistics:
             norm.update(flat)
         return torch.as_tensor(norm.normalize_obs(flat))
 
@@ -235,17 +234,12 @@ def train(
                 returns_now += rewards
                 if done.any():
                     timeout = np.repeat(trunc & ~term, n_agents)
+                    last = raw.reshape(vehicles, obs_size)[timeout]  # a copy: the reset overwrites raw's rows
+                    obs = observe(envs.reset_finished())
                     if timeout.any():
                         # the last observation, normalised with the statistics after this step (as SB3)
-                        last = raw.reshape(vehicles, obs_size)
-                        raw = envs.reset_finished()
-                        if learns_statistics:
-                            norm.update(raw.reshape(vehicles, obs_size))
-                        _, last_value = forward(torch.as_tensor(norm.normalize_obs(last[timeout])))
+                        _, last_value = forward(torch.as_tensor(norm.normalize_obs(last)))
                         rewards[timeout] += gamma * last_value.numpy()
-                        obs = torch.as_tensor(norm.normalize_obs(raw.reshape(vehicles, obs_size)))
-                    else:
-                        obs = observe(envs.reset_finished())
                     finished.extend(returns_now[done].tolist())
                     returns_now[done] = 0.0
                 else:
