@@ -1,7 +1,7 @@
 """The ``dubins-env`` command line.
 
     dubins-env paper [--out-dir out]
-    dubins-env evaluate --policy oracle --scenario paper-A --episodes 5 --dt 0.05 --seed 0 [--json]
+    dubins-env evaluate --policy oracle --scenario paper-A --episodes 5 --dt 0.05 --seed 0 [--json] [--safety-filter]
     dubins-env plan --start 0 0 0 --goal 4 3 1.57 --length 9 [--radius 1] [--plot path.png] [--json]
     dubins-env feasible --start 0 0 0 --goal 0.5 0.2 3 [--radius 1] [--json]
     dubins-env render --scenario paper-A --policy oracle --out episode.gif
@@ -27,6 +27,7 @@ from planners.paper import CASES, MIN_COMMON, RADIUS, TABLE4, goals
 from planners.schedule import earliest_arrival
 
 from . import checks
+from .baselines.safety import CLEARANCE, HORIZON
 from .baselines.suites import SUITES
 from .task.scenarios import SCENARIOS
 
@@ -123,6 +124,9 @@ def _table(result: dict) -> str:
     lines.append(f"success within tol turning radii and tol rad, by tol: {graded}")
     safe = "  ".join(f"{tol}: {rate:.3f}" for tol, rate in result["safe_success_rates"].items())
     lines.append(f"the same without a contact (safe success), by tol: {safe}")
+    if "safety_filter" in result:
+        share = result["filter_override_share"]
+        lines.append(f"flown through {result['safety_filter']}: it overrode {share:.2%} of the commands")
     return "\n".join(lines)
 
 
@@ -131,7 +135,24 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
     policy, observe = _policy(args)
     kwargs = dict(arrival_time=args.arrival_time, **observe, **_fleet(args))
+    shielded = None
+    given = [f"--filter-{k}" for k in ("horizon", "clearance") if getattr(args, f"filter_{k}") is not None]
+    if given and not args.safety_filter:
+        raise UsageError(f"{' and '.join(given)} set the safety filter: give --safety-filter too")
+    if args.safety_filter:
+        from .baselines.policies import make_policy
+        from .baselines.safety import FilteredPolicy, SafetyFilter
+
+        flown = make_policy(policy, seed=args.seed) if isinstance(policy, str) else policy
+        shield = SafetyFilter(
+            horizon=HORIZON if args.filter_horizon is None else args.filter_horizon,
+            clearance=CLEARANCE if args.filter_clearance is None else args.filter_clearance,
+        )
+        policy = shielded = FilteredPolicy(flown, shield)
     result = evaluate(policy, episodes=args.episodes, seed=args.seed, progress=True, **kwargs)
+    if shielded is not None:
+        result["safety_filter"] = repr(shielded.safety_filter)
+        result["filter_override_share"] = shielded.overrides / max(shielded.commands, 1)
     if args.json:
         result.pop("per_episode")
         print(json.dumps(json_ready(result), allow_nan=False))
@@ -466,6 +487,24 @@ def build_parser() -> argparse.ArgumentParser:
     episode_args(p)
     p.add_argument("--episodes", type=checks.positive_int_option, default=10, help="episodes to score")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument(
+        "--safety-filter",
+        action="store_true",
+        help="fly the policy through dubins_env.baselines.safety.SafetyFilter (it overrides the turns that "
+        "would bring two vehicles near within the horizon)",
+    )
+    p.add_argument(
+        "--filter-horizon",
+        type=checks.positive_float_option,
+        default=None,
+        help=f"its horizon (time units; default {HORIZON:g})",
+    )
+    p.add_argument(
+        "--filter-clearance",
+        type=checks.positive_float_option,
+        default=None,
+        help=f"the distance it keeps between centres (distance units; default {CLEARANCE:g})",
+    )
     p.set_defaults(run=cmd_evaluate)
 
     def pose_args(q):

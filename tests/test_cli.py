@@ -335,3 +335,20 @@ def test_an_output_that_cannot_be_written_is_refused_before_the_episode_flies(tm
     assert main(base + [str(tmp_path / "p.png")]) == 2
     assert "is not writable" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]  # nothing written, no frames folder
+
+
+def test_evaluate_flies_a_policy_through_the_safety_filter(capsys):
+    common = ["evaluate", "--policy", "shortest", "--scenario", "random-6", "--episodes", "2", "--json"]
+    assert main(common) == 0
+    plain = json.loads(capsys.readouterr().out)
+    assert "safety_filter" not in plain and plain["collisions"] > 0
+    assert main(common + ["--safety-filter", "--filter-horizon", "1.5", "--filter-clearance", "0.6"]) == 0
+    shielded = json.loads(capsys.readouterr().out)
+    assert shielded["policy"] == "shortest+filter" and shielded["collisions"] < plain["collisions"]
+    assert shielded["safety_filter"].startswith("SafetyFilter(horizon=1.5, clearance=0.6,")
+    assert 0 < shielded["filter_override_share"] < 1
+    assert main(common[:-1] + ["--safety-filter"]) == 0
+    assert "it overrode" in capsys.readouterr().out
+    assert main(common + ["--safety-filter", "--filter-clearance", "-1"]) == 2
+    assert main(common + ["--filter-horizon", "2"]) == 2  # a filter setting without the filter is not dropped
+    assert "give --safety-filter too" in capsys.readouterr().err

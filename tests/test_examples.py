@@ -138,6 +138,73 @@ def test_penalty_curriculum_runs_on_a_small_budget(tmp_path, monkeypatch, capsys
     assert abs(float(load_policy(str(tmp_path / "policy.zip")).model.policy.log_std) + 1.0) < 0.1
 
 
+def test_penalty_curriculum_trains_a_new_policy_with_the_filter_a_proximity_cost_and_contacts_that_end(
+    tmp_path, monkeypatch, capsys
+):
+    import json
+
+    torch = pytest.importorskip("torch", reason="the rl extra is not installed: pip install '.[rl]'")
+    pytest.importorskip("stable_baselines3", reason="the rl extra is not installed: pip install '.[rl]'")
+    threads = torch.get_num_threads()  # the script sets torch's threads to 1
+    try:
+        _run_in_process(
+            monkeypatch,
+            capsys,
+            ROOT / "benchmarks" / "penalty_curriculum.py",
+            *["--steps", "1500", "--penalty", "0", "--arrival-time", "min", "--terminate", "--proximity", "2"],
+            *["--filter", "--filter-horizon", "0.5", "--intervention-penalty", "0.1"],
+            *["--eval-every", "1500", "--eval-episodes", "1", "--num-envs", "4", "--out-dir", tmp_path],
+        )
+    finally:
+        torch.set_num_threads(threads)
+    result = json.loads((tmp_path / "results.json").read_text())
+    # no start to score first: one row, at the end, scored alone and through the filter
+    assert [r["vehicle_steps"] for r in result["rows"]] == [1536]
+    filtered = result["rows"][0]["filtered"]
+    assert 0.0 <= filtered["override_share"] < 1.0 and "safe_success_rates" in filtered
+    assert result["start"] is None and result["train_kwargs"]["on_collision"] == "terminate"
+    assert result["safety_filter"].startswith("SafetyFilter(horizon=0.5, clearance=0.55,")
+    assert result["proximity"] == {"penalty": 2.0, "radius": 1.0} and result["intervention_penalty"] == 0.1
+    code, err = _refused(
+        monkeypatch, capsys, ROOT / "benchmarks" / "penalty_curriculum.py", "--intervention-penalty", "1"
+    )
+    assert code == 2 and "give --filter" in err
+
+
+def test_the_ladder_and_the_filter_sweep_fly_policies_through_the_safety_filter(tmp_path, monkeypatch, capsys):
+    import json
+
+    _run_in_process(
+        monkeypatch,
+        capsys,
+        ROOT / "benchmarks" / "ladder.py",
+        *["--policies", "shortest", "--levels", "easy", "--episodes", "1", "--safety-filter"],
+        *["--out-dir", tmp_path / "ladder"],
+    )
+    record = json.loads((tmp_path / "ladder" / "ladder.json").read_text())
+    assert [r["policy"] for r in record["rows"]] == ["shortest+filter"]
+    assert record["safety_filter"].startswith("SafetyFilter(")
+    out = tmp_path / "sweep.json"
+    _run_in_process(
+        monkeypatch,
+        capsys,
+        ROOT / "benchmarks" / "safety_filter.py",
+        *["--policy", "shortest", "--horizons", "0.6", "1.0", "--orders", "spare", "index"],
+        *["--episodes", "1", "--out", out],
+    )
+    out_contacts = _run_in_process(
+        monkeypatch, capsys, ROOT / "benchmarks" / "contacts.py", "--policy", "shortest", "--episodes", "2"
+    )
+    assert out_contacts.strip().splitlines()[-1].split()[0] != "0"  # the shortest paths touch
+    assert "contacts in 2 episodes; the more spare of each pair: min " in out_contacts
+    rows = json.loads(out.read_text())["rows"]
+    assert [(r["filter"] is None, r.get("order")) for r in rows] == [(True, None)] + [
+        (False, "spare"),
+        (False, "index"),
+    ] * 2
+    assert rows[0]["collisions"] > 0 and all(r["collisions"] < rows[0]["collisions"] for r in rows[1:])
+
+
 def _refused(monkeypatch, capsys, script, *args):
     """Runs ``script args`` from a fresh folder and returns (exit status, what it wrote to stderr)."""
     import pytest
@@ -170,6 +237,11 @@ NONSENSE = [
     ("../benchmarks/rl_benchmark.py", "--timesteps", "0"),
     ("../benchmarks/penalty_curriculum.py", "--penalty", "-1"),
     ("../benchmarks/penalty_curriculum.py", "--log-std", "nan"),
+    ("../benchmarks/penalty_curriculum.py", "--proximity", "-1"),
+    ("../benchmarks/penalty_curriculum.py", "--filter-clearance", "0"),
+    ("../benchmarks/safety_filter.py", "--episodes", "0"),
+    ("../benchmarks/safety_filter.py", "--horizons", "nan"),
+    ("../benchmarks/contacts.py", "--episodes", "0"),
     ("baseline_table.py", "--episodes", "0"),
     ("baseline_table.py", "--seed", "-3"),
 ]

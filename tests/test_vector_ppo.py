@@ -176,3 +176,73 @@ def test_a_started_policy_trains_on_with_its_statistics_and_a_penalty_schedule(t
         vector_ppo.train(kwargs, 100, num_envs=2, n_steps=16, batch_size=64, collision_penalty=lambda share: -1.0)
     with pytest.raises(ValueError, match="the same observations"):
         vector_ppo.train(dict(kwargs, feasibility_features=False), 100, start=load_policy(path))
+
+
+def test_the_nearness_charges_observed_neighbours_between_contact_and_the_radius():
+    from dubins_env.task.config import TaskConfig
+
+    config = TaskConfig(**dict(KWARGS, collision_radius=0.25))  # contact at 0.5
+    nearness = vector_ppo._nearness(config, 1.0)
+    raw = np.zeros((1, 3, config.obs_dim), dtype=np.float32)
+    at = config.layout.neighbours
+    # vehicle 0: neighbours at 0.4 (inside contact: 1) and 0.75 (half way: 0.5); vehicle 1: at
+    # 0.6 (0.8) and 3.0 (0); vehicle 2: both at 1.0 and beyond (0)
+    raw[0, 0, at] = [0.4, 0.0, 0, 1, 0.0, -0.75, 0, 1]
+    raw[0, 1, at] = [0.36, 0.48, 0, 1, 3.0, 0.0, 0, 1]
+    raw[0, 2, at] = [1.0, 0.0, 0, 1, 0.0, 5.0, 0, 1]
+    np.testing.assert_allclose(nearness(raw), [[1.5, 0.8, 0.0]], atol=1e-6)
+
+
+def test_a_proximity_penalty_lowers_the_training_returns_only_where_vehicles_came_near():
+    settings = dict(num_envs=4, n_steps=48, batch_size=128, n_epochs=1, seed=3)
+    kwargs = dict(KWARGS, max_cycles=40)  # the random-3 starts are 1 apart: some begin within 2 of another
+    plain, charged = [], []
+    vector_ppo.train(kwargs, 100, on_rollout=lambda s, p, returns: plain.extend(returns), **settings)
+    vector_ppo.train(
+        kwargs,
+        100,
+        proximity_penalty=2.0,
+        proximity_radius=2.0,
+        on_rollout=lambda s, p, returns: charged.extend(returns),
+        **settings,
+    )
+    # the first rollout flies the same actions (the same seed, the same network before any update)
+    plain, charged = np.array(plain), np.array(charged)
+    assert len(plain) == len(charged) > 0
+    assert np.all(charged <= plain + 1e-6) and np.any(charged < plain - 1e-3)
+    with pytest.raises(ValueError, match="beyond the contact distance"):
+        vector_ppo.train(kwargs, 100, proximity_penalty=1.0, proximity_radius=0.5, **settings)
+    with pytest.raises(ValueError, match="needs neighbours"):
+        vector_ppo.train(dict(kwargs, n_neighbours=0), 100, proximity_penalty=1.0, **settings)
+    with pytest.raises(ValueError, match="proximity_penalty"):
+        vector_ppo.train(kwargs, 100, proximity_penalty=-1.0, **settings)
+
+
+def test_a_safety_filter_flies_inside_the_env_and_its_overrides_cost():
+    import io
+
+    from dubins_env.baselines.safety import SafetyFilter
+
+    settings = dict(num_envs=4, n_steps=48, batch_size=128, n_epochs=1, seed=3)
+    kwargs = dict(KWARGS, max_cycles=40)
+    plain, charged, log = [], [], io.StringIO()
+    vector_ppo.train(kwargs, 100, on_rollout=lambda s, p, returns: plain.extend(returns), **settings)
+    everywhere = SafetyFilter(clearance=100.0)  # every vehicle is near: each command it can better, it overrides
+    vector_ppo.train(
+        kwargs,
+        100,
+        safety_filter=everywhere,
+        intervention_penalty=0.5,
+        on_rollout=lambda s, p, returns: charged.extend(returns),
+        progress=log,
+        **settings,
+    )
+    share = float(log.getvalue().split("the filter overrode ")[1].split("%")[0])
+    assert share > 50.0
+    # other commands were flown, and each override cost 0.5: the returns fall by far more than
+    # any change of the formation error could explain
+    assert np.mean(charged) < np.mean(plain) - 5.0
+    with pytest.raises(ValueError, match="give a safety_filter"):
+        vector_ppo.train(kwargs, 100, intervention_penalty=1.0, **settings)
+    with pytest.raises(ValueError, match="safety_filter must be a SafetyFilter"):
+        vector_ppo.train(kwargs, 100, safety_filter="on", **settings)

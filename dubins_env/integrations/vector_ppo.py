@@ -89,6 +89,10 @@ def train(
     seed: int = 0,
     start: Optional[SB3Policy] = None,
     collision_penalty: Optional[Callable[[float], float]] = None,
+    proximity_penalty: float = 0.0,
+    proximity_radius: float = 1.0,
+    safety_filter: Optional[Any] = None,
+    intervention_penalty: float = 0.0,
     on_rollout: Optional[Callable[[int, SB3Policy, List[float]], None]] = None,
     progress: Optional[TextIO] = None,
 ) -> SB3Policy:
@@ -112,11 +116,27 @@ def train(
     ``collision_penalty``: a schedule, the contact penalty as a function of the share of
     ``total_steps`` done (0 to 1), set before each rollout (instead of a fixed
     ``env_kwargs["collision_penalty"]``), e.g. ``lambda done: 2.0 * done``.
+    ``proximity_penalty``: a cost for coming near another vehicle, before a contact, that
+    only training sees (the env's rewards and every score are unchanged): each step takes
+    ``proximity_penalty * dt * sum_j clip((proximity_radius - d_j) / (proximity_radius - 2
+    collision_radius), 0, 1)`` off a vehicle's reward, over the neighbours it observes
+    (``d_j``: the distance between centres, distance units): nothing from
+    ``proximity_radius`` out, ``proximity_penalty`` a time unit at contact distance and
+    nearer. It needs neighbours in the observations (``n_neighbours`` >= 1) and
+    ``proximity_radius`` beyond the contact distance ``2 collision_radius``.
+    ``safety_filter``: a :class:`~dubins_env.baselines.safety.SafetyFilter` put inside the
+    env: the policy's turn commands are flown through it (PPO learns the policy's own
+    actions, the filter being part of the env's dynamics), and every command it overrides
+    costs ``intervention_penalty``, so that the policy learns to fly where the filter need
+    not act (each env's vehicles are taken by their spare length, the most first, when the
+    observations hold the feasibility features: :func:`~dubins_env.baselines.safety.slack_order`);
+    the progress line gives the share it overrode.
     """
     import gymnasium
     import torch
     from stable_baselines3 import PPO
 
+    from ..baselines.safety import slack_order
     from ..envs.formation_vector import FormationVectorEnv
 
     total_steps = checks.count(total_steps, "total_steps", 1, allowed="a positive integer")
@@ -134,6 +154,13 @@ def train(
     for name, number in (("gamma", gamma), ("gae_lambda", gae_lambda)):
         if not 0.0 <= checks.real(number, name) <= 1.0:
             raise ValueError(f"{name} must be in [0, 1]; got {number!r}")
+    proximity_penalty = checks.positive(proximity_penalty, "proximity_penalty", allow_zero=True)
+    proximity_radius = checks.positive(proximity_radius, "proximity_radius")
+    intervention_penalty = checks.positive(intervention_penalty, "intervention_penalty", allow_zero=True)
+    if safety_filter is not None and not callable(getattr(safety_filter, "filter", None)):
+        raise ValueError(f"safety_filter must be a SafetyFilter (or None); got {safety_filter!r}")
+    if intervention_penalty and safety_filter is None:
+        raise ValueError("intervention_penalty charges the safety filter's overrides: give a safety_filter")
     if collision_penalty is not None:
         # the env counts each vehicle's contacts only when made with a penalty: make it with one
         env_kwargs = dict(env_kwargs, collision_penalty=1.0)
@@ -151,6 +178,7 @@ def train(
             f"allowed: at most {n_steps * vehicles}"
         )
     obs_size = int(np.prod(envs.config.observation_space().shape or (1,)))
+    nearness = _nearness(envs.config, proximity_radius) if proximity_penalty else None
     if start is None:
         model = PPO(
             "MlpPolicy",
@@ -207,12 +235,13 @@ def train(
     buf_val = torch.zeros(n_steps, vehicles)
     buf_rew = torch.zeros(n_steps, vehicles)
     buf_start = torch.zeros(n_steps, vehicles)
-    raw, _ = envs.reset(seed=seed)
-    obs = observe(raw)
+    seen, _ = envs.reset(seed=seed)  # the raw observations the policy acts on
+    obs = observe(seen)
     starts = torch.ones(vehicles)
     returns_now = np.zeros(vehicles)
     finished: List[float] = []  # the returns of the vehicle episodes that ended
     done_steps, reported, started = 0, 0, time.monotonic()
+    overrides = 0  # commands the safety filter changed
     while done_steps < total_steps:
         if collision_penalty is not None:
             share = done_steps / total_steps
@@ -228,14 +257,27 @@ def train(
                 buf_obs[step], buf_act[step], buf_val[step], buf_start[step] = obs, actions, value, starts
                 buf_logp[step] = log_density(actions, mean)
                 clipped = torch.clamp(actions, low, high).numpy()
-                raw, _, term, trunc, info = envs.step(clipped.reshape(num_envs, n_agents, act_size).squeeze(-1))
+                commands = clipped.reshape(num_envs, n_agents, act_size).squeeze(-1)
+                if safety_filter is not None:
+                    fleet = envs.task.fleet
+                    turns_first = slack_order(seen, envs.config)
+                    commands, overridden = safety_filter.filter(
+                        envs.poses, fleet.speeds, fleet.radii, commands, turns_first
+                    )
+                    overrides += int(overridden.sum())
+                raw, _, term, trunc, info = envs.step(commands)
                 rewards = info["agent_rewards"].reshape(vehicles).astype(np.float32)
+                if intervention_penalty:
+                    rewards -= intervention_penalty * overridden.reshape(vehicles)
+                if nearness is not None:
+                    rewards -= (proximity_penalty * envs.config.dt) * nearness(raw).reshape(vehicles)
                 done = np.repeat(term | trunc, n_agents)
                 returns_now += rewards
                 if done.any():
                     timeout = np.repeat(trunc & ~term, n_agents)
                     last = raw.reshape(vehicles, obs_size)[timeout]  # a copy: the reset overwrites raw's rows
-                    obs = observe(envs.reset_finished())
+                    seen = envs.reset_finished()
+                    obs = observe(seen)
                     if timeout.any():
                         # the last observation, normalised with the statistics after this step (as SB3)
                         _, last_value = forward(torch.as_tensor(norm.normalize_obs(last)))
@@ -243,6 +285,7 @@ def train(
                     finished.extend(returns_now[done].tolist())
                     returns_now[done] = 0.0
                 else:
+                    seen = raw
                     obs = observe(raw)
                 buf_rew[step] = torch.as_tensor(rewards)
                 starts = torch.as_tensor(done, dtype=torch.float32)
@@ -280,14 +323,38 @@ def train(
             mean_return = (
                 f"mean return {np.mean(recent):.3f} ({len(recent)} episodes)" if recent else "no episode ended yet"
             )
+            filtered = f", the filter overrode {overrides / done_steps:.2%}" if safety_filter is not None else ""
             print(
-                f"steps {done_steps:,} / {total_steps:,}: {mean_return}, {time.monotonic() - started:.0f} s",
+                f"steps {done_steps:,} / {total_steps:,}: {mean_return}{filtered}, {time.monotonic() - started:.0f} s",
                 file=progress,
                 flush=True,
             )
     policy.set_training_mode(False)
     frozen = norm.frozen() if isinstance(norm, RunningNorm) else norm
     return SB3Policy(model, normalizer=frozen, name="vector-ppo")
+
+
+def _nearness(config: Any, radius: float) -> Callable[[np.ndarray], np.ndarray]:
+    """``nearness(raw)`` (E, N): for each vehicle, the sum over the neighbours it observes of
+    ``clip((radius - d) / (radius - contact), 0, 1)``, from its raw observations (E, N, D)."""
+    k, contact = config.k, 2.0 * config.collision_radius
+    if k < 1:
+        raise ValueError(
+            f"proximity_penalty needs neighbours in the observations: n_neighbours={config.n_neighbours} with "
+            f"n_agents={config.n_agents} observes none; allowed: n_neighbours >= 1 and n_agents >= 2"
+        )
+    if radius <= contact:
+        raise ValueError(
+            f"proximity_radius must be beyond the contact distance 2 * collision_radius = {contact:g}; got {radius!r}"
+        )
+    at = config.layout.neighbours
+
+    def nearness(raw: np.ndarray) -> np.ndarray:
+        near = raw[..., at].reshape(raw.shape[0], raw.shape[1], k, 4)
+        distance = np.hypot(near[..., 0], near[..., 1])
+        return np.clip((radius - distance) / (radius - contact), 0.0, 1.0).sum(axis=-1)
+
+    return nearness
 
 
 def _gae(rewards: Any, values: Any, starts: Any, last_values: Any, last_starts: Any, gamma: float, lam: float) -> Any:
