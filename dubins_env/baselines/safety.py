@@ -4,11 +4,13 @@ horizon, overriding a policy's only where it would bring two of them near.
 Each vehicle's flight over the next ``horizon`` time units is predicted as its current turn
 command held (an arc, sampled every ``step`` time units). A vehicle whose predicted flight
 comes within ``clearance`` (centre to centre, distance units) of another's takes, instead,
-the command among ``candidates`` whose flight keeps farthest from the others' (the others'
-as already filtered: vehicles are taken in index order), and keeps its own where none keeps
-farther. It uses every vehicle's pose, which a policy's observations do not hold: it is a
-shield around a policy, not a policy (``FilteredPolicy``), and training can put it inside
-the env (:func:`dubins_env.integrations.vector_ppo.train` with ``safety_filter``).
+the command of ``candidates`` nearest its own among those whose flight keeps the clearance
+from the others' (the others' as already filtered: the vehicles are taken one by one, in
+index order or by their spare length, :func:`slack_order`), or, where none does, the one
+that keeps farthest, and keeps its own where none keeps farther than it. It uses every
+vehicle's pose, which a policy's observations do not hold: it is a shield around a
+policy, not a policy (``FilteredPolicy``), and training can put it inside the env
+(:func:`dubins_env.integrations.vector_ppo.train` with ``safety_filter``).
 
 Cost: ``O(N^2 * horizon / step)`` per env and step, for the small fleets of the benchmark.
 """
@@ -45,7 +47,7 @@ class SafetyFilter:
         self.step = checks.positive(step, "step")
         if self.step > self.horizon:
             raise ValueError(f"step must be at most the horizon {self.horizon:g}; got {step!r}")
-        given = np.asarray(candidates, dtype=float)
+        given = np.array(candidates, dtype=float)  # a copy: later changes to the sequence given do not reach it
         if given.ndim != 1 or given.size == 0 or not np.all(np.isfinite(given)) or np.any(np.abs(given) > 1):
             raise ValueError(f"candidates must be a non-empty sequence of turn commands in [-1, 1]; got {candidates!r}")
         self.candidates = given
