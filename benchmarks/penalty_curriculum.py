@@ -93,6 +93,7 @@ def main() -> None:
         default=None,
         help="set the policy's exploration (log of the std of its turn commands) before training on",
     )
+    parser.add_argument("--name", default="ppo+curriculum", help="the policy's name in its file (what evaluate shows)")
     parser.add_argument("--seed", type=count_option, default=0)
     parser.add_argument("--out-dir", default="out/curriculum")
     args = parser.parse_args()
@@ -172,7 +173,7 @@ def main() -> None:
         **settings,
     )
     report(tuned.model.num_timesteps, tuned)
-    about = {"name": "ppo+curriculum", "command": command, "seed": args.seed, "start": args.start}
+    about = {"name": args.name, "command": command, "seed": args.seed, "start": args.start}
     save_policy(os.path.join(args.out_dir, "policy.zip"), tuned.model, tuned.normalizer, train_kwargs, about)
 
 

@@ -154,9 +154,13 @@ def test_penalty_curriculum_trains_a_new_policy_with_the_filter_a_proximity_cost
             *["--steps", "1500", "--penalty", "0", "--arrival-time", "min", "--terminate", "--proximity", "2"],
             *["--filter", "--filter-horizon", "0.5", "--intervention-penalty", "0.1"],
             *["--eval-every", "1500", "--eval-episodes", "1", "--num-envs", "4", "--out-dir", tmp_path],
+            *["--name", "shielded"],
         )
     finally:
         torch.set_num_threads(threads)
+    from dubins_env.integrations.sb3 import load_policy
+
+    assert load_policy(str(tmp_path / "policy.zip")).name == "shielded"
     result = json.loads((tmp_path / "results.json").read_text())
     # no start to score first: one row, at the end, scored alone and through the filter
     assert [r["vehicle_steps"] for r in result["rows"]] == [1536]
