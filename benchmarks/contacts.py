@@ -20,9 +20,9 @@ import argparse
 import numpy as np
 
 from dubins_env import formation_v0
-from dubins_env.baselines.policies import make_policy
 from dubins_env.baselines.suites import suite_kwargs
 from dubins_env.checks import count_option, positive_int_option
+from dubins_env.integrations.sb3 import policy_named
 from planners.batch import feasible_lengths
 
 
@@ -32,13 +32,7 @@ def main() -> None:
     parser.add_argument("--episodes", type=positive_int_option, default=20)
     parser.add_argument("--seed", type=count_option, default=10_000)
     args = parser.parse_args()
-    if args.policy.endswith(".zip"):
-        from dubins_env.integrations.sb3 import load_policy, observed_with
-
-        policy = load_policy(args.policy)
-        observe = observed_with(policy)
-    else:
-        policy, observe = make_policy(args.policy, seed=args.seed), {}
+    policy, observe = policy_named(args.policy, seed=args.seed)
     env = formation_v0.parallel_env(**{**suite_kwargs("random-6"), **observe}, arrival_time="separated")
     contact = 2.0 * env.config.collision_radius
     spares_of_contacts = []

@@ -27,9 +27,9 @@ import time
 
 from dubins_env.baselines import safety
 from dubins_env.baselines.evaluation import evaluate, json_ready
-from dubins_env.baselines.policies import make_policy
 from dubins_env.baselines.suites import suite_kwargs
 from dubins_env.checks import count_option, positive_float_option, positive_int_option
+from dubins_env.integrations.sb3 import policy_named
 
 KEYS = ("formation_error", "success_rates", "safe_success_rates", "collisions")
 
@@ -44,13 +44,7 @@ def main() -> None:
     parser.add_argument("--seed", type=count_option, default=20_000)
     parser.add_argument("--out", default="out/safety_filter.json")
     args = parser.parse_args()
-    if args.policy.endswith(".zip"):
-        from dubins_env.integrations.sb3 import load_policy, observed_with
-
-        policy = load_policy(args.policy)
-        observe = observed_with(policy)
-    else:
-        policy, observe = make_policy(args.policy, seed=args.seed), {}
+    policy, observe = policy_named(args.policy, seed=args.seed)
     kwargs = dict(suite_kwargs("random-6"), **observe, arrival_time="separated")
     command = " ".join(["python", "benchmarks/safety_filter.py", *sys.argv[1:]])
     rows = []

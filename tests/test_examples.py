@@ -110,24 +110,29 @@ def test_ladder_and_imitation_run_on_a_small_budget(tmp_path, monkeypatch, capsy
     assert (tuned["ppo_num_envs"], tuned["ppo_collision_penalty"], tuned["ppo_arrival_time"]) == (1, 2.0, "min")
 
 
+def _curriculum(monkeypatch, capsys, *args):
+    """``python benchmarks/penalty_curriculum.py args`` in this process (the rl extra), with
+    torch's threads as they were after it (the script sets them to 1)."""
+    torch = pytest.importorskip("torch", reason="the rl extra is not installed: pip install '.[rl]'")
+    pytest.importorskip("stable_baselines3", reason="the rl extra is not installed: pip install '.[rl]'")
+    threads = torch.get_num_threads()
+    try:
+        return _run_in_process(monkeypatch, capsys, ROOT / "benchmarks" / "penalty_curriculum.py", *args)
+    finally:
+        torch.set_num_threads(threads)
+
+
 def test_penalty_curriculum_runs_on_a_small_budget(tmp_path, monkeypatch, capsys):
     import json
 
-    torch = pytest.importorskip("torch", reason="the rl extra is not installed: pip install '.[rl]'")
-    pytest.importorskip("stable_baselines3", reason="the rl extra is not installed: pip install '.[rl]'")
-    threads = torch.get_num_threads()  # the script sets torch's threads to 1
     start = ROOT / "examples" / "pretrained" / "ppo-random6.zip"
-    try:
-        _run_in_process(
-            monkeypatch,
-            capsys,
-            ROOT / "benchmarks" / "penalty_curriculum.py",
-            *["--start", start, "--steps", "3000", "--penalty", "4", "--ramp", "0.5", "--arrival-time", "min"],
-            *["--eval-every", "1500", "--eval-episodes", "1", "--num-envs", "4", "--log-std", "-1"],
-            *["--out-dir", tmp_path],
-        )
-    finally:
-        torch.set_num_threads(threads)
+    _curriculum(
+        monkeypatch,
+        capsys,
+        *["--start", start, "--steps", "3000", "--penalty", "4", "--ramp", "0.5", "--arrival-time", "min"],
+        *["--eval-every", "1500", "--eval-episodes", "1", "--num-envs", "4", "--log-std", "-1"],
+        *["--out-dir", tmp_path],
+    )
     result = json.loads((tmp_path / "results.json").read_text())
     # the start, after the first of two rollouts of 4 envs x 64 steps x 6 vehicles, the end
     assert [(r["vehicle_steps"], r["penalty"]) for r in result["rows"]] == [(0, 0.0), (1536, 4.0), (3072, 4.0)]
@@ -143,21 +148,14 @@ def test_penalty_curriculum_trains_a_new_policy_with_the_filter_a_proximity_cost
 ):
     import json
 
-    torch = pytest.importorskip("torch", reason="the rl extra is not installed: pip install '.[rl]'")
-    pytest.importorskip("stable_baselines3", reason="the rl extra is not installed: pip install '.[rl]'")
-    threads = torch.get_num_threads()  # the script sets torch's threads to 1
-    try:
-        _run_in_process(
-            monkeypatch,
-            capsys,
-            ROOT / "benchmarks" / "penalty_curriculum.py",
-            *["--steps", "1500", "--penalty", "0", "--arrival-time", "min", "--terminate", "--proximity", "2"],
-            *["--filter", "--filter-horizon", "0.5", "--intervention-penalty", "0.1"],
-            *["--eval-every", "1500", "--eval-episodes", "1", "--num-envs", "4", "--out-dir", tmp_path],
-            *["--name", "shielded"],
-        )
-    finally:
-        torch.set_num_threads(threads)
+    _curriculum(
+        monkeypatch,
+        capsys,
+        *["--steps", "1500", "--penalty", "0", "--arrival-time", "min", "--terminate", "--proximity", "2"],
+        *["--filter", "--filter-horizon", "0.5", "--intervention-penalty", "0.1"],
+        *["--eval-every", "1500", "--eval-episodes", "1", "--num-envs", "4", "--out-dir", tmp_path],
+        *["--name", "shielded"],
+    )
     from dubins_env.integrations.sb3 import load_policy
 
     assert load_policy(str(tmp_path / "policy.zip")).name == "shielded"

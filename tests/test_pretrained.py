@@ -34,3 +34,17 @@ def test_each_says_how_it_was_made_and_is_scored_by_the_cli(path, capsys):
     assert main(argv + ["--episodes", "1", "--seed", "10000", "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["policy"] == policy.name and result["dt"] == 0.1 and result["formation_error"] < 2.0
+
+
+def test_a_policy_is_named_by_a_baseline_or_a_file():
+    from dubins_env.baselines.policies import ShortestPolicy
+    from dubins_env.integrations.sb3 import SB3Policy, policy_named
+
+    baseline, observe = policy_named("shortest")
+    assert isinstance(baseline, ShortestPolicy) and observe == {}
+    loaded, observe = policy_named(str(FILES[0]))
+    assert isinstance(loaded, SB3Policy) and observe["n_neighbours"] == 2 and observe["dt"] == 0.1
+    with pytest.raises(ValueError, match="no policy file"):
+        policy_named("missing.zip")
+    with pytest.raises(ValueError):
+        policy_named("nonsense")

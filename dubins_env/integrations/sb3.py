@@ -174,6 +174,18 @@ def load_policy(path: str, deterministic: bool = True) -> "SB3Policy":
     return policy
 
 
+def policy_named(name: str, seed: int = 0) -> tuple:
+    """``(policy, observe)``: a baseline (``"oracle"``, ``"shortest"``, ``"random"``; ``seed``
+    for the random one) and no env arguments, or the policy file ``name`` (``.zip``,
+    :func:`load_policy`) and the env arguments it observes with (:func:`observed_with`)."""
+    if not name.endswith(".zip"):
+        from ..baselines.policies import make_policy
+
+        return make_policy(name, seed=seed), {}
+    policy = load_policy(name)
+    return policy, observed_with(policy)
+
+
 def vehicle_vec_env(vector_env: Any) -> Any:
     """A FormationVectorEnv as an SB3 ``VecEnv`` with one entry per vehicle (SB3 imported here)."""
     from stable_baselines3.common.vec_env import VecEnv
