@@ -53,7 +53,13 @@ def test_every_other_readme_example_runs_and_says_what_it_does():
         if "class TurnLeft" in block:
             seen.add("policy")
             assert env["result"]["policy"] == "turn-left" and env["result"]["episodes"] == 5
-    assert seen == {"schedule", "env", "policy", "vector"}
+        if "SafetyFilter(" in block:
+            seen.add("filter")
+            plain = env["evaluate"]("shortest", episodes=3, seed=0, scenario="random", dt=0.1)
+            assert env["result"]["policy"] == "shortest+filter"
+            assert env["result"]["collisions"] < plain["collisions"]
+            assert 0 < env["shielded"].overrides < env["shielded"].commands
+    assert seen == {"schedule", "env", "policy", "vector", "filter"}
 
 
 def test_readme_assign_slots_claim():
