@@ -139,8 +139,8 @@ def slack_order(observations: np.ndarray, config: Any) -> Optional[np.ndarray]:
     env made with ``config``; None when the observations hold no features."""
     if not config.feasibility_features:
         return None
-    spare = -np.asarray(observations)[..., config.layout.feasibility.start]  # -(lm - b) / r
-    return np.argsort(-spare, axis=1, kind="stable")
+    short = np.asarray(observations)[..., config.layout.feasibility.start]  # (lm - b) / r: the spare length negated
+    return np.argsort(short, axis=1, kind="stable")
 
 
 class FilteredPolicy(Policy):
@@ -176,8 +176,8 @@ class FilteredPolicy(Policy):
         u = np.zeros(len(index))
         for agent, action in actions.items():
             u[index[agent]] = float(np.clip(np.ravel(action)[0], -1.0, 1.0))
-        order = None
-        if self.order == "spare" and env.config.feasibility_features and len(observations) == len(index):
+        order = None  # slack_order gives None too when the observations hold no features
+        if self.order == "spare" and len(observations) == len(index):
             raw = np.stack([np.asarray(observations[a]) for a in env.possible_agents])[None]
             order = slack_order(raw, env.config)
         filtered, overridden = self.safety_filter.filter(poses[None], env.speeds, env.radii, u[None], order)
