@@ -13,15 +13,16 @@ observations: two neighbours, the feasibility features, ``dt`` 0.1) with
 linearly from 0 to ``--penalty`` over the first ``--ramp`` of the steps and then stays: the
 formation first, the contacts as it is kept. ``--proximity W`` adds vector_ppo's cost for
 coming near (``proximity_penalty=W`` a time unit at contact distance, nothing from
-``--proximity-radius`` out). ``--terminate`` ends a training episode at its first contact, so that a contact costs every
-vehicle its distance from its slot. ``--log-std`` sets the policy's exploration first (a converged
-policy barely explores). ``--filter`` trains with a ``SafetyFilter`` (``--filter-horizon``,
-``--filter-clearance``) inside the env, each override costing ``--intervention-penalty``;
-each evaluation then scores the policy alone and flown through the filter (``filtered``). Every ``--eval-every`` vehicle-steps, and at the end, the policy is scored by
-``evaluate`` on the protocol's 20 random-6 episodes (seeds 10,000 on; ``--eval-episodes``) at the separated
-arrival time: formation error, success and safe success at 0.5 / 0.25 / 0.1, contacts an
-episode. Writes ``results.json`` (the command, the settings, a row per evaluation) and the
-policy file ``policy.zip`` to ``--out-dir``.
+``--proximity-radius`` out). ``--terminate`` ends a training episode at its first contact,
+so that a contact costs every vehicle its distance from its slot. ``--log-std`` sets the
+policy's exploration first (a converged policy barely explores). ``--filter`` trains with a
+``SafetyFilter`` (``--filter-horizon``, ``--filter-clearance``) inside the env, each
+override costing ``--intervention-penalty``; each evaluation then scores the policy alone
+and flown through the filter (``filtered``). Every ``--eval-every`` vehicle-steps, and at
+the end, the policy is scored by ``evaluate`` on the protocol's 20 random-6 episodes (seeds
+10,000 on; ``--eval-episodes``) at the separated arrival time: formation error, success and
+safe success at 0.5 / 0.25 / 0.1, contacts an episode. Writes ``results.json`` (the command,
+the settings, a row per evaluation) and the policy file ``policy.zip`` to ``--out-dir``.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ import sys
 import time
 
 from dubins_env.baselines.evaluation import evaluate, json_ready
-from dubins_env.baselines.safety import FilteredPolicy, SafetyFilter
+from dubins_env.baselines.safety import CLEARANCE, HORIZON, FilteredPolicy, SafetyFilter
 from dubins_env.baselines.suites import COMMON, SUITES
 from dubins_env.checks import (
     count_option,
@@ -77,8 +78,12 @@ def main() -> None:
     parser.add_argument(
         "--filter", action="store_true", help="train with the safety filter inside the env (SafetyFilter)"
     )
-    parser.add_argument("--filter-horizon", type=positive_float_option, default=1.0, help="time units")
-    parser.add_argument("--filter-clearance", type=positive_float_option, default=0.55, help="distance units")
+    parser.add_argument(
+        "--filter-horizon", type=positive_float_option, default=None, help=f"time units (default {HORIZON:g})"
+    )
+    parser.add_argument(
+        "--filter-clearance", type=positive_float_option, default=None, help=f"distance units (default {CLEARANCE:g})"
+    )
     parser.add_argument(
         "--intervention-penalty", type=nonnegative_float_option, default=0.0, help="cost of each override"
     )
@@ -105,6 +110,9 @@ def main() -> None:
     torch.set_num_threads(1)
     os.makedirs(args.out_dir, exist_ok=True)
     start = load_policy(args.start) if args.start is not None else None
+    given = [name for name in ("horizon", "clearance") if getattr(args, f"filter_{name}") is not None]
+    if given and not args.filter:
+        parser.error(f"--filter-{given[0]} sets the safety filter: give --filter")
     if args.intervention_penalty and not args.filter:
         parser.error("--intervention-penalty charges the filter's overrides: give --filter")
     if args.log_std is not None and start is None:
@@ -124,7 +132,10 @@ def main() -> None:
     )
     command = " ".join(["python", "benchmarks/penalty_curriculum.py", *sys.argv[1:]])
     rows: list = []
-    shield = SafetyFilter(args.filter_horizon, args.filter_clearance) if args.filter else None
+    shield = None
+    if args.filter:
+        horizon = HORIZON if args.filter_horizon is None else args.filter_horizon
+        shield = SafetyFilter(horizon, CLEARANCE if args.filter_clearance is None else args.filter_clearance)
     began = time.perf_counter()
 
     def penalty(share: float) -> float:

@@ -171,6 +171,8 @@ def test_penalty_curriculum_trains_a_new_policy_with_the_filter_a_proximity_cost
         monkeypatch, capsys, ROOT / "benchmarks" / "penalty_curriculum.py", "--intervention-penalty", "1"
     )
     assert code == 2 and "give --filter" in err
+    code, err = _refused(monkeypatch, capsys, ROOT / "benchmarks" / "penalty_curriculum.py", "--filter-horizon", "2")
+    assert code == 2 and "--filter-horizon sets the safety filter: give --filter" in err  # not dropped
 
 
 def test_the_ladder_and_the_filter_sweep_fly_policies_through_the_safety_filter(tmp_path, monkeypatch, capsys):
