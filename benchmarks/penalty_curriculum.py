@@ -13,8 +13,10 @@ observations: two neighbours, the feasibility features, ``dt`` 0.1) with
 linearly from 0 to ``--penalty`` over the first ``--ramp`` of the steps and then stays: the
 formation first, the contacts as it is kept. ``--proximity W`` adds vector_ppo's cost for
 coming near (``proximity_penalty=W`` a time unit at contact distance, nothing from
-``--proximity-radius`` out). ``--terminate`` ends a training episode at its first contact,
-so that a contact costs every vehicle its distance from its slot. ``--log-std`` sets the
+``--proximity-radius`` out). ``--neighbour-intent`` has a new policy observe each
+neighbour's last turn command and spare length as well. ``--terminate`` ends a training
+episode at its first contact, so that a contact costs every vehicle its distance from its
+slot. ``--log-std`` sets the
 policy's exploration first (a converged policy barely explores). ``--filter`` trains with a
 ``SafetyFilter`` (``--filter-horizon``, ``--filter-clearance``) inside the env, each
 override costing ``--intervention-penalty``; each evaluation then scores the policy alone
@@ -87,6 +89,11 @@ def main() -> None:
     parser.add_argument(
         "--intervention-penalty", type=nonnegative_float_option, default=0.0, help="cost of each override"
     )
+    parser.add_argument(
+        "--neighbour-intent",
+        action="store_true",
+        help="a new policy observes each neighbour's last command and spare length (neighbour_intent=True)",
+    )
     parser.add_argument("--arrival-time", choices=("min", "separated"), default="separated")
     parser.add_argument("--learning-rate", type=positive_float_option, default=3e-4)
     parser.add_argument("--eval-every", type=positive_int_option, default=1_000_000)
@@ -115,6 +122,8 @@ def main() -> None:
         parser.error(f"--filter-{given[0]} sets the safety filter: give --filter")
     if args.intervention_penalty and not args.filter:
         parser.error("--intervention-penalty charges the filter's overrides: give --filter")
+    if args.neighbour_intent and start is not None:
+        parser.error("--neighbour-intent sets what a new policy observes; --start observes as it was trained")
     if args.log_std is not None and start is None:
         parser.error("--log-std sets the exploration of --start: give --start")
     if args.log_std is not None:
@@ -122,6 +131,8 @@ def main() -> None:
         # too little to find a way around another vehicle
         start.model.policy.log_std.data.fill_(args.log_std)
     observed = observed_with(start) if start is not None else dict(COMMON, feasibility_features=True)
+    if args.neighbour_intent:
+        observed["neighbour_intent"] = True
     train_kwargs = dict(SUITES["random-6"], **observed, reward="shaped", shaping_gamma=vector_ppo.GAMMA)
     train_kwargs["arrival_time"] = args.arrival_time
     if args.terminate:

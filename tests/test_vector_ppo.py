@@ -1,6 +1,8 @@
 """PPO on the batched core (:mod:`dubins_env.integrations.vector_ppo`): SB3's statistics and
 advantages, a policy file, determinism per seed, learning, and clear errors."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -246,3 +248,16 @@ def test_a_safety_filter_flies_inside_the_env_and_its_overrides_cost():
         vector_ppo.train(kwargs, 100, intervention_penalty=1.0, **settings)
     with pytest.raises(ValueError, match="safety_filter must be a SafetyFilter"):
         vector_ppo.train(kwargs, 100, safety_filter="on", **settings)
+
+
+def test_a_policy_observing_its_neighbours_intent_is_scored_with_it(tmp_path, capsys):
+    from dubins_env.cli import main
+    from dubins_env.integrations.sb3 import observed_with
+
+    kwargs = dict(KWARGS, max_cycles=40, neighbour_intent=True)
+    trained = vector_ppo.train(kwargs, 500, num_envs=4, n_steps=32, batch_size=128, n_epochs=1, seed=0)
+    assert trained.model.observation_space.shape == (7 + 4 * 2 + 3 + 2 * 2,)
+    path = save_policy(str(tmp_path / "intent.zip"), trained.model, trained.normalizer, kwargs)
+    assert observed_with(load_policy(path))["neighbour_intent"] is True  # the file keeps what it observes
+    assert main(["evaluate", "--policy", path, "--scenario", "random-3", "--episodes", "1", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["episodes"] == 1  # without it the observations would not fit

@@ -6,7 +6,7 @@ full rules; the arguments are in the table below), seen by a single-agent algori
 | | |
 | --- | --- |
 | Action space | ``Box(-1, 1, (N,), float32)``: one turn command per vehicle; ``action_type="discrete"``: ``MultiDiscrete([3] * N)`` |
-| Observation space | ``Box(-inf, inf, (N * D,), float32)``: the per-vehicle observations of ``formation_v0`` (``D = 7 + 4k [+ 3]``), vehicle 0 first |
+| Observation space | ``Box(-inf, inf, (N * D,), float32)``: the per-vehicle observations of ``formation_v0`` (``D = 7 + 4k [+ 3] [+ 2k]``), vehicle 0 first |
 | Reward | the sum over vehicles of the ``formation_v0`` rewards (``"sparse"`` or ``"shaped"``) |
 | Starting state | as ``formation_v0`` (``scenario`` ``"random"`` or ``"paper-A/B/C"``) |
 | Episode end | terminated exactly at the arrival time ``T`` (or at a collision with ``on_collision="terminate"``); truncated after ``max_cycles`` steps |

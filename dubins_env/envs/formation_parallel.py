@@ -20,7 +20,7 @@ at ``T``.
 
 ## Observation space
 
-``Box(-inf, inf, (7 + 4k [+ 3],), float32)`` per agent, ``k = min(n_neighbours, n_agents - 1)``:
+``Box(-inf, inf, (7 + 4k [+ 3] [+ 2k],), float32)`` per agent, ``k = min(n_neighbours, n_agents - 1)``:
 
 {observation_table}
 

@@ -48,7 +48,7 @@ class SB3Policy(Policy):
 
 
 # the env arguments that set what a vehicle observes and does: a policy file keeps them, and is scored with them
-OBSERVATION_KWARGS = ("n_neighbours", "feasibility_features", "action_type", "dt")
+OBSERVATION_KWARGS = ("n_neighbours", "feasibility_features", "neighbour_intent", "action_type", "dt")
 
 
 class ObservationNorm:

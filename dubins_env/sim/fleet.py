@@ -181,7 +181,7 @@ class Fleet:
             spread[everyone] = first[everyone].max(axis=1) - first[everyone].min(axis=1)
         return {"arrived": arrived, "arrival_times": first, "all_arrived": everyone, "arrival_spread": spread}
 
-    def frame_features(self, k: int) -> np.ndarray:
+    def frame_features(self, k: int, with_order: bool = False) -> Any:
         """The slot and the ``k`` nearest other vehicles in each vehicle's frame, in one pass.
 
         Returns (E, N, 4 (k + 1)): four numbers for the slot, then four for each neighbour,
@@ -190,6 +190,8 @@ class Fleet:
         is j seen from i and ``h_j conj(h_i)`` the relative heading, ``h = exp(i theta)``; a
         pair of complex numbers ``(z, i conj(h))`` is the four floats ``x, y, sin, cos`` in
         memory. Only the distances are computed for every pair; the rest for the chosen.
+        With ``with_order``, also which vehicles were chosen: ``(features, order)``, ``order``
+        (k, E, N) the chosen vehicles' indices in the flattened fleet (``e * N + j``).
         """
         p = self.poses
         e, n = p.shape[:2]
@@ -198,6 +200,7 @@ class Fleet:
         heads = np.exp(1j * p[..., 2])
         back = heads.conj()  # rotates into vehicle i's frame
         out = np.empty((e, n, k + 1, 2), dtype=complex)
+        order = np.empty((0, e, n), dtype=np.intp)
         np.multiply(self._slot_z - z, back, out=out[:, :, 0, 0])
         np.multiply(self._slot_ih, heads, out=out[:, :, 0, 1])
         if k:
@@ -210,4 +213,5 @@ class Fleet:
             np.multiply(gathered, back, out=seen[..., 0])
             turned = 1j * back  # i conj(h_j): taken before the gather, the same numbers
             np.multiply(turned.reshape(-1)[order], heads, out=seen[..., 1])  # i conj(h_j conj(h_i))
-        return out.view(np.float64).reshape(e, n, 4 * (k + 1))
+        features = out.view(np.float64).reshape(e, n, 4 * (k + 1))
+        return (features, order) if with_order else features

@@ -38,6 +38,8 @@ MEANINGS: Dict[str, str] = {
     "(turning radii); 0 scores position only",
     "n_neighbours": "nearest neighbours in each observation (``k = min(n_neighbours, N - 1)``)",
     "feasibility_features": "append ``lm``, ``l1``, ``l2`` of the remaining problem (in turning radii)",
+    "neighbour_intent": "append, for each neighbour, its last turn command and its spare length negated, "
+    "``(lm_j - b_j) / r_j`` (what a vehicle would broadcast of its plan)",
     "pos_tol": "arrival tolerance on the position (distance units)",
     "heading_tol": "arrival tolerance on the heading (radians)",
     "collision_radius": "vehicle disc radius (distance units); 0 disables collisions",

@@ -70,6 +70,7 @@ class TaskConfig:
     heading_weight: float = 1.0
     n_neighbours: int = 3
     feasibility_features: bool = False
+    neighbour_intent: bool = False
     pos_tol: float = 0.1
     heading_tol: float = 0.1
     collision_radius: float = 0.25
@@ -122,6 +123,7 @@ class TaskConfig:
         self.heading_weight = checks.positive(self.heading_weight, "heading_weight", allow_zero=True)
         self.n_neighbours = checks.count(self.n_neighbours, "n_neighbours", 0)
         self.feasibility_features = checks.flag(self.feasibility_features, "feasibility_features")
+        self.neighbour_intent = checks.flag(self.neighbour_intent, "neighbour_intent")
         self.pos_tol = checks.positive(self.pos_tol, "pos_tol")
         self.heading_tol = checks.positive(self.heading_tol, "heading_tol")
         self.collision_radius = checks.positive(self.collision_radius, "collision_radius", allow_zero=True)
@@ -142,11 +144,12 @@ class TaskConfig:
     @property
     def layout(self) -> ObservationLayout:
         """Where each quantity sits in an observation."""
-        return ObservationLayout.make(self.k, self.feasibility_features)
+        return ObservationLayout.make(self.k, self.feasibility_features, self.neighbour_intent)
 
     @property
     def obs_dim(self) -> int:
-        """Length ``D`` of one vehicle's observation: ``7 + 4 k`` (``+ 3`` with the features)."""
+        """Length ``D`` of one vehicle's observation: ``7 + 4 k`` (``+ 3`` with the features,
+        ``+ 2 k`` with the neighbours' intent)."""
         return self.layout.size
 
     def observation_space(self) -> spaces.Box:

@@ -89,6 +89,8 @@ class FormationTask:
         self._obs = np.zeros((self.num_envs, n, config.obs_dim), dtype=np.float32)
         self._obs[..., self._layout.speed] = self.fleet.speeds
         self._obs[..., self._layout.radius] = self.fleet.radii
+        # each vehicle's turn command of the last step, for the neighbours' intent only
+        self._last_command = np.zeros((self.num_envs, n)) if config.neighbour_intent else None
         self._placeholders = {k: v for k, v in RESULTS.items() if k not in PER_VEHICLE}
         self._result_placeholders = {
             k: np.full((self.num_envs, n) if k in PER_VEHICLE else self.num_envs, v) for k, v in RESULTS.items()
@@ -127,7 +129,8 @@ class FormationTask:
     @property
     def _tracks_sets(self) -> bool:
         """Whether the feasible sets of the remaining problems are kept (for the features or the shaping)."""
-        return self.config.feasibility_features or self.config.reward == "shaped"
+        cfg = self.config
+        return cfg.feasibility_features or cfg.neighbour_intent or cfg.reward == "shaped"
 
     @property
     def prepares_in_batches(self) -> bool:
@@ -229,6 +232,8 @@ class FormationTask:
             self.plans[e] = ep.plan
         self.collisions.reset(envs)
         self.cycles[envs] = 0
+        if self._last_command is not None:
+            self._last_command[envs] = 0.0
         self.done[envs] = False
         self.collisions.began(self.fleet.poses[..., :2], envs, count=False)  # contacts at the start do not count
         f.record_arrivals(envs)
@@ -298,6 +303,8 @@ class FormationTask:
         shaped = cfg.reward == "shaped"
         before = self._potential[sel].copy() if shaped else None
         f.integrate(u, durations, sel)
+        if self._last_command is not None:
+            self._last_command[sel] = u
         if np.count_nonzero(last):
             f.time[envs[last]] = f.arrival_time[envs[last]]  # land exactly on T, no rounding residue
         self.cycles[sel] += 1
@@ -333,15 +340,23 @@ class FormationTask:
         out = self._obs  # speed and radius columns were filled once; the rest is written here
         k = self._k
         at = self._layout
-        frames = f.frame_features(k)  # the slot's 4 numbers, then 4 per neighbour
+        frames, order = f.frame_features(k, with_order=True)  # the slot's 4 numbers, then 4 per neighbour
         out[..., at.slot] = frames[..., :SLOT]
         out[..., at.time_to_go] = (f.arrival_time - f.time)[:, None]
         if k:
             out[..., at.neighbours] = frames[..., SLOT:]
-        if cfg.feasibility_features:
+        if cfg.feasibility_features or cfg.neighbour_intent:
             budget = f.speeds * (f.arrival_time - f.time)[:, None]
             rel = (self._feasible - budget[..., None]) / f.radii[..., None]
-            out[..., at.feasibility] = np.clip(np.nan_to_num(rel, posinf=FEATURE_CAP), -FEATURE_CAP, FEATURE_CAP)
+            rel = np.clip(np.nan_to_num(rel, posinf=FEATURE_CAP), -FEATURE_CAP, FEATURE_CAP)
+            if cfg.feasibility_features:
+                out[..., at.feasibility] = rel
+            if cfg.neighbour_intent and k:
+                assert self._last_command is not None
+                intent = out[..., at.intent].reshape(*out.shape[:2], k, 2)  # a copy: written back below
+                intent[..., 0] = self._last_command.reshape(-1)[order].transpose(1, 2, 0)
+                intent[..., 1] = rel[..., 0].reshape(-1)[order].transpose(1, 2, 0)
+                out[..., at.intent] = intent.reshape(*out.shape[:2], 2 * k)
         return out[envs].copy()
 
     def state(self, envs: Any = slice(None)) -> np.ndarray:

@@ -1,6 +1,7 @@
 """The observation layout, written once: where each quantity sits in a vehicle's
-observation (``7 + 4 k`` numbers, ``+ 3`` with the feasibility features), and the table the
-env docstrings show. Everything else reads the named slices of :class:`ObservationLayout`."""
+observation (``7 + 4 k`` numbers, ``+ 3`` with the feasibility features, ``+ 2 k`` with the
+neighbours' intent), and the table the env docstrings show. Everything else reads the
+named slices of :class:`ObservationLayout`."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ FEATURE_CAP = 100.0  # feasibility features are clipped to +-100 turning radii (
 SLOT = 4  # the slot's x, y in the vehicle's frame, sin and cos of its heading offset
 NEIGHBOUR = 4  # a neighbour's x, y in the vehicle's frame, sin and cos of its relative heading
 FEATURES = 3  # (lm - b) / r, (l1 - b) / r, (l2 - b) / r
+INTENT = 2  # a neighbour's last turn command, and its (lm - b) / r (its spare length negated)
 
 
 class ObservationLayout(NamedTuple):
@@ -22,17 +24,29 @@ class ObservationLayout(NamedTuple):
     radius: int
     neighbours: slice  # 4 numbers a neighbour, nearest first
     feasibility: slice  # (lm - b) / r, (l1 - b) / r, (l2 - b) / r; empty when off
+    intent: slice  # 2 numbers a neighbour, in the order of ``neighbours``; empty when off
     size: int
 
     @classmethod
-    def make(cls, k: int, feasibility_features: bool) -> "ObservationLayout":
-        """The layout of ``k`` neighbours, with or without the feasibility features:
-        ``SLOT + 3 + NEIGHBOUR k (+ FEATURES)`` numbers, ``7 + 4 k (+ 3)``."""
+    def make(cls, k: int, feasibility_features: bool, neighbour_intent: bool = False) -> "ObservationLayout":
+        """The layout of ``k`` neighbours, with or without the feasibility features and the
+        neighbours' intent: ``SLOT + 3 + NEIGHBOUR k (+ FEATURES) (+ INTENT k)`` numbers,
+        ``7 + 4 k (+ 3) (+ 2 k)``. The intent comes last, so that turning it on moves nothing else."""
         time_to_go = SLOT  # then the speed and the radius
         own = time_to_go + 3
         end = own + NEIGHBOUR * k
-        size = end + FEATURES * bool(feasibility_features)
-        return cls(slice(0, SLOT), time_to_go, time_to_go + 1, time_to_go + 2, slice(own, end), slice(end, size), size)
+        features = end + FEATURES * bool(feasibility_features)
+        size = features + INTENT * k * bool(neighbour_intent)
+        return cls(
+            slice(0, SLOT),
+            time_to_go,
+            time_to_go + 1,
+            time_to_go + 2,
+            slice(own, end),
+            slice(end, features),
+            slice(features, size),
+            size,
+        )
 
 
 def observation_table() -> str:
@@ -58,6 +72,12 @@ def observation_table() -> str:
             f"``b = v_i (T - t)``; clipped to ``[-{FEATURE_CAP:g}, {FEATURE_CAP:g}]``, "
             f"``+{FEATURE_CAP:g}`` for ``+inf``",
             "turning radii",
+        ),
+        (
+            "last 2k (``neighbour_intent=True``)",
+            "neighbour ``j`` (in the order above): its turn command of the last step (0 before the first), and "
+            "its own first feasibility feature ``(lm_j - b_j) / r_j`` (its spare length negated), clipped as above",
+            "-, turning radii",
         ),
     ]
     return "\n".join(
