@@ -12,7 +12,8 @@ vehicle-steps. BenchMARL's default configs, but the discount is the task's shapi
 and MASAC's critics read the env's global ``state()``. The experiment
 (csv logs, checkpoint) goes to ``--out-dir``; then the policy is scored by
 :func:`dubins_env.baselines.evaluation.evaluate` on ``--episodes`` episodes of the task (reset seeds
-``--eval-seed + k``) and the summary printed and written to ``evaluation.json``. With
+``--eval-seed + k``) and the summary printed and written to ``evaluation.json``, at the
+task's arrival time or ``--arrival-time`` (``separated``: where safe success is scored). With
 ``--restore`` the checkpoint is loaded and scored, without training.
 """
 
@@ -75,6 +76,12 @@ def main() -> None:
     )
     parser.add_argument("--episodes", type=positive_int_option, default=20, help="evaluation episodes")
     parser.add_argument("--eval-seed", type=count_option, default=10_000)
+    parser.add_argument(
+        "--arrival-time",
+        choices=("min", "separated"),
+        default=None,
+        help="the arrival time of the evaluation episodes (default: the task's, min)",
+    )
     parser.add_argument("--restore", default=None, help="a checkpoint to score instead of training")
     parser.add_argument("--out-dir", default="out/benchmarl")
     args = parser.parse_args()
@@ -121,9 +128,11 @@ def main() -> None:
     policy = BenchMARLPolicy.from_experiment(exp, name=args.algorithm)
     env_kwargs = bt.env_kwargs(TASK_CONFIGS[args.task])
     env_kwargs.pop("max_cycles")  # scored as the RL protocol scores: the episode ends at T
+    if args.arrival_time is not None:
+        env_kwargs["arrival_time"] = args.arrival_time
     result = evaluate(policy, episodes=args.episodes, seed=args.eval_seed, **env_kwargs)
     result.pop("per_episode")
-    result = json_ready(result)
+    result = json_ready(dict(result, arrival_time=env_kwargs.get("arrival_time", "min")))
     with open(os.path.join(str(exp.folder_name), "evaluation.json"), "w") as fh:
         json.dump(result, fh, indent=1)
     print(
@@ -137,8 +146,10 @@ def main() -> None:
                     "heading_rmse",
                     "success_rate",
                     "success_rates",
+                    "safe_success_rates",
                     "arrival_spread",
                     "collisions",
+                    "arrival_time",
                 )
             },
             indent=1,

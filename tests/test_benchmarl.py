@@ -283,6 +283,19 @@ def test_train_benchmarl_end_to_end(algorithm, tmp_path):
     assert "trained " not in restored.stdout
     again = json.loads(restored.stdout[restored.stdout.index("{") :])
     assert again["formation_error"] == result["formation_error"]  # the same policy, the same episodes
+    assert result["arrival_time"] == "min" and set(result["safe_success_rates"]) == {"0.5", "0.25", "0.1"}
+    if algorithm == "ippo":  # scored at the separated arrival time instead: the episodes' T are others
+        separated = subprocess.run(
+            [a if a != "0" else "5" for a in args]
+            + ["--out-dir", str(tmp_path / "separated"), "--restore", checkpoint, "--arrival-time", "separated"],
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+            timeout=900,
+        )
+        assert separated.returncode == 0, separated.stderr[-3000:]
+        later = json.loads(separated.stdout[separated.stdout.index("{") :])
+        assert later["arrival_time"] == "separated" and later["formation_error"] != result["formation_error"]
     if algorithm == "masac":
         # a checkpoint of another algorithm: one line that says so, not BenchMARL's internals
         wrong = subprocess.run(
