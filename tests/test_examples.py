@@ -154,11 +154,12 @@ def test_penalty_curriculum_trains_a_new_policy_with_the_filter_a_proximity_cost
         *["--steps", "1500", "--penalty", "0", "--arrival-time", "min", "--terminate", "--proximity", "2"],
         *["--filter", "--filter-horizon", "0.5", "--intervention-penalty", "0.1"],
         *["--eval-every", "1500", "--eval-episodes", "1", "--num-envs", "4", "--out-dir", tmp_path],
-        *["--name", "shielded"],
+        *["--name", "shielded", "--neighbour-intent"],
     )
-    from dubins_env.integrations.sb3 import load_policy
+    from dubins_env.integrations.sb3 import load_policy, observed_with
 
     assert load_policy(str(tmp_path / "policy.zip")).name == "shielded"
+    assert observed_with(load_policy(str(tmp_path / "policy.zip")))["neighbour_intent"] is True
     result = json.loads((tmp_path / "results.json").read_text())
     # no start to score first: one row, at the end, scored alone and through the filter
     assert [r["vehicle_steps"] for r in result["rows"]] == [1536]
@@ -173,6 +174,11 @@ def test_penalty_curriculum_trains_a_new_policy_with_the_filter_a_proximity_cost
     assert code == 2 and "give --filter" in err
     code, err = _refused(monkeypatch, capsys, ROOT / "benchmarks" / "penalty_curriculum.py", "--filter-horizon", "2")
     assert code == 2 and "--filter-horizon sets the safety filter: give --filter" in err  # not dropped
+    start = ROOT / "examples" / "pretrained" / "ppo-random6.zip"
+    code, err = _refused(
+        monkeypatch, capsys, ROOT / "benchmarks" / "penalty_curriculum.py", "--start", start, "--neighbour-intent"
+    )
+    assert code == 2 and "--start observes as it was trained" in err
 
 
 def test_the_ladder_and_the_filter_sweep_fly_policies_through_the_safety_filter(tmp_path, monkeypatch, capsys):
@@ -301,3 +307,42 @@ def test_train_speed_compares_the_routes_and_scores_them(monkeypatch, capsys):
     assert rows[0][5] == "1.00x" and rows[1][5].endswith("x") and len(rows[1]) == 10  # the ratio, then the scores
     errors = [float(e) for e in rows[1][8].split(" / ")]  # each seed's, and their mean
     assert len(errors) == 2 and float(rows[1][7]) == pytest.approx(sum(errors) / 2, abs=1e-3)
+
+
+def test_plot_runs_draws_the_curves_of_scored_runs(tmp_path, monkeypatch, capsys):
+    import json
+
+    import pytest
+
+    def row(steps, contacts, safe):
+        rates = {"0.5": 0.9, "0.25": 0.8, "0.1": 0.3}
+        return {
+            "vehicle_steps": steps,
+            "collisions": contacts,
+            "success_rates": rates,
+            "safe_success_rates": dict(rates, **{"0.25": safe}),
+        }
+
+    first, second = tmp_path / "a.json", tmp_path / "b.json"
+    first.write_text(json.dumps({"rows": [row(0, 1.6, 0.2), row(10**6, 1.5, 0.25)]}))
+    second.write_text(json.dumps({"rows": [row(2 * 10**6, 1.8, 0.1)]}))
+    script = ROOT / "benchmarks" / "plot_runs.py"
+    out = tmp_path / "runs.png"
+    _run_in_process(monkeypatch, capsys, script, first, second, "--labels", "one", "two", "--out", out)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 20000
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import plot_runs
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    assert plot_runs.curves(str(first), "0.25") == {
+        "vehicle_steps": [0, 10**6],
+        "collisions": [1.6, 1.5],
+        "success": [0.8, 0.8],
+        "safe_success": [0.2, 0.25],
+    }
+    code, err = _refused(monkeypatch, capsys, script, first, second, "--labels", "one", "--out", out)
+    assert code == 2 and "2 files and 1 labels" in err
+    (tmp_path / "c.json").write_text(json.dumps({"command": "x"}))
+    with pytest.raises(ValueError, match="no rows of evaluations"):
+        plot_runs.curves(str(tmp_path / "c.json"))
