@@ -9,7 +9,8 @@ success at a tolerance, against the vehicle-steps each run trained.
 Each file is a ``results.json`` of ``benchmarks/penalty_curriculum.py`` (its ``rows``: one
 evaluation each, on the protocol's random-6 episodes at the separated arrival time). A run
 that started from a policy file starts at that policy's row; a run from scratch at its
-first evaluation. ``--tolerance`` picks the success columns (0.5, 0.25 or 0.1; default 0.25).
+first evaluation. ``A.json,B.json`` is one run in two parts, B started from A's policy: B's
+steps follow A's. ``--tolerance`` picks the success columns (0.5, 0.25 or 0.1; default 0.25).
 """
 
 from __future__ import annotations
@@ -22,13 +23,21 @@ TOLERANCES = ("0.5", "0.25", "0.1")
 
 
 def curves(path: str, tolerance: str = "0.25") -> dict:
-    """The rows of one results file as columns: ``vehicle_steps``, ``collisions``,
-    ``success`` and ``safe_success`` at ``tolerance``."""
-    with open(path) as fh:
-        record = json.load(fh)
-    rows = record.get("rows")
-    if not rows:
-        raise ValueError(f"{path} has no rows of evaluations (a penalty_curriculum.py results.json has)")
+    """The rows of one results file (or of ``A.json,B.json``, a run and its continuation) as
+    columns: ``vehicle_steps``, ``collisions``, ``success`` and ``safe_success`` at ``tolerance``."""
+    rows: list = []
+    for part in path.split(","):
+        with open(part) as fh:
+            record = json.load(fh)
+        more = record.get("rows")
+        if not more:
+            raise ValueError(f"{part} has no rows of evaluations (a penalty_curriculum.py results.json has)")
+        if rows:  # a continuation: its first row is the policy it started from, the last row so far
+            if more[0]["vehicle_steps"] != 0:
+                raise ValueError(f"{part} does not start from a policy file's row, so it continues no run")
+            done = rows[-1]["vehicle_steps"]
+            more = [dict(row, vehicle_steps=done + row["vehicle_steps"]) for row in more[1:]]
+        rows += more
     return {
         "vehicle_steps": [row["vehicle_steps"] for row in rows],
         "collisions": [row["collisions"] for row in rows],

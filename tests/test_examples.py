@@ -341,6 +341,13 @@ def test_plot_runs_draws_the_curves_of_scored_runs(tmp_path, monkeypatch, capsys
         "success": [0.8, 0.8],
         "safe_success": [0.2, 0.25],
     }
+    # a run and its continuation: the second part's steps follow the first's, its start row dropped
+    third = tmp_path / "d.json"
+    third.write_text(json.dumps({"rows": [row(0, 1.5, 0.25), row(5 * 10**5, 1.2, 0.3)]}))
+    joined = plot_runs.curves(f"{first},{third}")
+    assert joined["vehicle_steps"] == [0, 10**6, 15 * 10**5] and joined["collisions"] == [1.6, 1.5, 1.2]
+    with pytest.raises(ValueError, match="continues no run"):
+        plot_runs.curves(f"{first},{second}")
     code, err = _refused(monkeypatch, capsys, script, first, second, "--labels", "one", "--out", out)
     assert code == 2 and "2 files and 1 labels" in err
     (tmp_path / "c.json").write_text(json.dumps({"command": "x"}))
