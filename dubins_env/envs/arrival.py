@@ -53,6 +53,7 @@ _NOT_HERE = (
     "formation",
     "scenario",
     "n_neighbours",
+    "neighbour_intent",
     "arrival_slack",
     "formation_spacing",
     "formation_heading",
