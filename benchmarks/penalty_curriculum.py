@@ -16,11 +16,10 @@ coming near (``proximity_penalty=W`` a time unit at contact distance, nothing fr
 ``--proximity-radius`` out). ``--neighbour-intent`` has a new policy observe each
 neighbour's last turn command and spare length as well. ``--terminate`` ends a training
 episode at its first contact, so that a contact costs every vehicle its distance from its
-slot. ``--log-std`` sets the
-policy's exploration first (a converged policy barely explores). ``--filter`` trains with a
-``SafetyFilter`` (``--filter-horizon``, ``--filter-clearance``) inside the env, each
-override costing ``--intervention-penalty``; each evaluation then scores the policy alone
-and flown through the filter (``filtered``). Every ``--eval-every`` vehicle-steps, and at
+slot. ``--log-std`` sets the policy's exploration first (a converged policy barely
+explores). ``--filter`` trains with a ``SafetyFilter`` (``--filter-horizon``,
+``--filter-clearance``) inside the env, each override costing ``--intervention-penalty``;
+each evaluation then scores the policy alone and flown through the filter (``filtered``). Every ``--eval-every`` vehicle-steps, and at
 the end, the policy is scored by ``evaluate`` on the protocol's 20 random-6 episodes (seeds
 10,000 on; ``--eval-episodes``) at the separated arrival time: formation error, success and
 safe success at 0.5 / 0.25 / 0.1, contacts an episode. Writes ``results.json`` (the command,

@@ -353,10 +353,9 @@ class FormationTask:
                 out[..., at.feasibility] = rel
             if cfg.neighbour_intent and k:
                 assert self._last_command is not None
-                intent = out[..., at.intent].reshape(*out.shape[:2], k, 2)  # a copy: written back below
-                intent[..., 0] = self._last_command.reshape(-1)[order].transpose(1, 2, 0)
-                intent[..., 1] = rel[..., 0].reshape(-1)[order].transpose(1, 2, 0)
-                out[..., at.intent] = intent.reshape(*out.shape[:2], 2 * k)
+                # each neighbour's command and (lm - b) / r, gathered as the neighbours were: (k, E, N) each
+                seen = (self._last_command.reshape(-1)[order], rel[..., 0].reshape(-1)[order])
+                out[..., at.intent] = np.stack(seen, axis=-1).transpose(1, 2, 0, 3).reshape(*out.shape[:2], 2 * k)
         return out[envs].copy()
 
     def state(self, envs: Any = slice(None)) -> np.ndarray:
